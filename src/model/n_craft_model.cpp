@@ -1,7 +1,8 @@
 #include "emff/model/n_craft_model.hpp"
 
-#include <cmath>
 #include <fmt/format.h>
+
+#include <cmath>
 #include <stdexcept>
 #include <unsupported/Eigen/AutoDiff>
 
@@ -19,7 +20,7 @@ Matrix3<S> dcm_from_quaternion(const Eigen::Matrix<S, 4, 1>& q_raw) {
   const S w = q_raw(0) / norm, x = q_raw(1) / norm, y = q_raw(2) / norm, z = q_raw(3) / norm;
   Matrix3<S> C;
   C << S(1) - S(2) * (y * y + z * z), S(2) * (x * y - w * z), S(2) * (x * z + w * y),  //
-      S(2) * (x * y + w * z), S(1) - S(2) * (x * x + z * z), S(2) * (y * z - w * x),    //
+      S(2) * (x * y + w * z), S(1) - S(2) * (x * x + z * z), S(2) * (y * z - w * x),   //
       S(2) * (x * z - w * y), S(2) * (y * z + w * x), S(1) - S(2) * (x * x + y * y);
   return C;
 }
@@ -28,14 +29,12 @@ NCraftModel::NCraftModel(std::vector<FreeCraftParameters> craft) : craft_(std::m
   if (craft_.size() < 2) throw std::invalid_argument("NCraftModel needs at least two spacecraft");
   for (std::size_t i = 0; i < craft_.size(); ++i) {
     const auto& c = craft_[i];
-    auto bad = [&](const std::string& what) {
-      throw std::invalid_argument(fmt::format("spacecraft {}: {}", i, what));
-    };
+    auto bad = [&](const std::string& what) { throw std::invalid_argument(fmt::format("spacecraft {}: {}", i, what)); };
     if (!(std::isfinite(c.mass_kg) && c.mass_kg > 0)) bad("mass_kg must be finite and > 0");
     for (int k = 0; k < 3; ++k) {
       if (!(std::isfinite(c.inertia_kg_m2[k]) && c.inertia_kg_m2[k] > 0)) bad("inertia_kg_m2 must be finite and > 0");
-      if (!(std::isfinite(c.wheel_axial_inertia_kg_m2[k]) && c.wheel_axial_inertia_kg_m2[k] > 0)) {
-        bad("wheel_axial_inertia_kg_m2 must be finite and > 0");
+      if (!(std::isfinite(c.wheel_axial_inertia_kg_m2[k]) && c.wheel_axial_inertia_kg_m2[k] >= 0)) {
+        bad("wheel_axial_inertia_kg_m2 must be finite and >= 0 (0: a pure torque source)");
       }
     }
   }
@@ -110,14 +109,15 @@ void NCraftModel::state_derivative(const Eigen::Matrix<S, Eigen::Dynamic, 1>& x,
     qdot *= S(0.5);
     qdot += S(quaternion_stabilization_per_s) * (S(1) - q.squaredNorm()) * q;
     xdot.template segment<4>(o + 6) = qdot;
-    // Gyrostat: J ω̇ = T − T_m − ω × H, and each wheel's axial law I_w (ω̇_k + Ω̇_k) = T_m,k.
+    // Gyrostat: J ω̇ = T − T_m − ω × H, and each wheel's axial law I_w (ω̇_k + Ω̇_k) = T_m,k; a torque-source wheel
+    // (I_w = 0) has no axial law and keeps its rate.
     const Vector3<S> torque_B = ci.C.transpose() * torque_N;
     const Vector3<S> motor = u.template segment<3>(kCraftInputs * i + 3);
     const Vector3<S> rhs = torque_B - motor - w.cross(body_momentum(p, ci));
     Vector3<S> w_dot, wheel_dot;
     for (int k = 0; k < 3; ++k) {
       w_dot(k) = rhs(k) / S(p.inertia_kg_m2[k]);
-      wheel_dot(k) = motor(k) / S(p.wheel_axial_inertia_kg_m2[k]) - w_dot(k);
+      wheel_dot(k) = p.wheel_stores_momentum(k) ? S(motor(k) / S(p.wheel_axial_inertia_kg_m2[k]) - w_dot(k)) : S(0);
     }
     xdot.template segment<3>(o + 10) = w_dot;
     xdot.template segment<3>(o + 13) = wheel_dot;
@@ -143,7 +143,8 @@ Vector3<S> NCraftModel::angular_momentum(const Eigen::Matrix<S, Eigen::Dynamic, 
 }
 
 template <class S>
-S NCraftModel::energy(const Eigen::Matrix<S, Eigen::Dynamic, 1>& x, const Eigen::Matrix<S, Eigen::Dynamic, 1>& u) const {
+S NCraftModel::energy(const Eigen::Matrix<S, Eigen::Dynamic, 1>& x,
+                      const Eigen::Matrix<S, Eigen::Dynamic, 1>& u) const {
   S E(0);
   for (int i = 0; i < craft_count(); ++i) {
     const auto& p = craft_[static_cast<std::size_t>(i)];
@@ -164,14 +165,15 @@ S NCraftModel::energy(const Eigen::Matrix<S, Eigen::Dynamic, 1>& x, const Eigen:
 // One-direction AutoDiff: time derivatives of conserved quantities along the flow (tests, diagnostics).
 using AutoDiffDirectional = Eigen::AutoDiffScalar<Eigen::Matrix<double, 1, 1>>;
 
-#define EMFF_N_CRAFT_INSTANTIATE(S)                                                                              \
-  template Matrix3<S> dcm_from_quaternion<S>(const Eigen::Matrix<S, 4, 1>&);                                     \
-  template void NCraftModel::state_derivative<S>(const Eigen::Matrix<S, Eigen::Dynamic, 1>&,                     \
-                                                 const Eigen::Matrix<S, Eigen::Dynamic, 1>&,                     \
-                                                 Eigen::Matrix<S, Eigen::Dynamic, 1>&) const;                    \
-  template Vector3<S> NCraftModel::linear_momentum<S>(const Eigen::Matrix<S, Eigen::Dynamic, 1>&) const;        \
-  template Vector3<S> NCraftModel::angular_momentum<S>(const Eigen::Matrix<S, Eigen::Dynamic, 1>&) const;       \
-  template S NCraftModel::energy<S>(const Eigen::Matrix<S, Eigen::Dynamic, 1>&, const Eigen::Matrix<S, Eigen::Dynamic, 1>&) const;
+#define EMFF_N_CRAFT_INSTANTIATE(S)                                                                       \
+  template Matrix3<S> dcm_from_quaternion<S>(const Eigen::Matrix<S, 4, 1>&);                              \
+  template void NCraftModel::state_derivative<S>(const Eigen::Matrix<S, Eigen::Dynamic, 1>&,              \
+                                                 const Eigen::Matrix<S, Eigen::Dynamic, 1>&,              \
+                                                 Eigen::Matrix<S, Eigen::Dynamic, 1>&) const;             \
+  template Vector3<S> NCraftModel::linear_momentum<S>(const Eigen::Matrix<S, Eigen::Dynamic, 1>&) const;  \
+  template Vector3<S> NCraftModel::angular_momentum<S>(const Eigen::Matrix<S, Eigen::Dynamic, 1>&) const; \
+  template S NCraftModel::energy<S>(const Eigen::Matrix<S, Eigen::Dynamic, 1>&,                           \
+                                    const Eigen::Matrix<S, Eigen::Dynamic, 1>&) const;
 EMFF_N_CRAFT_INSTANTIATE(double)
 EMFF_N_CRAFT_INSTANTIATE(AutoDiffDirectional)
 

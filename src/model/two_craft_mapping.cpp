@@ -20,7 +20,7 @@ std::vector<FreeCraftParameters> n_craft_parameters(const TwoCraftParameters& p)
     f.mass_kg = c->total_mass_kg();
     f.inertia_kg_m2 = {c->body_inertia_kg_m2[0] + c->wheel_inertia_kg_m2[0],
                        c->body_inertia_kg_m2[1] + c->wheel_inertia_kg_m2[1], c->body_inertia_kg_m2[2]};
-    f.wheel_axial_inertia_kg_m2 = {kLumpedWheelInertia_kg_m2, kLumpedWheelInertia_kg_m2, c->wheel_inertia_kg_m2[2]};
+    f.wheel_axial_inertia_kg_m2 = {0.0, 0.0, c->wheel_inertia_kg_m2[2]};
     out.push_back(f);
   }
   return out;

@@ -126,11 +126,41 @@ TEST(NCraftModel, LongRunsConserveMomentumAndEnergyToTheTolerance) {
   }
 }
 
+TEST(NCraftModel, TorqueSourceWheelsApplyAnExternalTorqueAndKeepTheirRate) {
+  // Zero axial inertia on some wheels: their motor torque reaches the body with no reaction anywhere in the model,
+  // so dH/dt = −Σ C_NB T_m over those wheels (the momentum wheels' torques stay internal), P stays constant, and the
+  // torque-source wheel rates do not change.
+  for (int n : {2, 3}) {
+    Configuration c = random_configuration(n, 7 + static_cast<unsigned>(n), 2e4, 0.05);
+    std::vector<FreeCraftParameters> craft = c.model.craft();
+    for (auto& p : craft) p.wheel_axial_inertia_kg_m2 = {0.0, 0.0, 0.1};
+    c.model = NCraftModel(craft);
+    Eigen::Vector3d external = Eigen::Vector3d::Zero();
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Matrix3d C = dcm_from_quaternion<double>(Eigen::Vector4d(c.x.segment<4>(16 * i + 6)));
+      external -= C * Eigen::Vector3d(c.u(6 * i + 3), c.u(6 * i + 4), 0.0);
+    }
+    const Rates r = rates(c);
+    EXPECT_LE(r.P_dot.norm(), 1e-14);
+    EXPECT_LE((r.H_dot - external).norm(), 1e-13 + 1e-12 * external.norm()) << "N=" << n;
+    Eigen::VectorXd xdot;
+    c.model.state_derivative<double>(c.x, c.u, xdot);
+    for (int i = 0; i < n; ++i) {
+      EXPECT_EQ(xdot(16 * i + 13), 0.0);
+      EXPECT_EQ(xdot(16 * i + 14), 0.0);
+      EXPECT_NE(xdot(16 * i + 15), 0.0);
+    }
+  }
+}
+
 TEST(NCraftModel, RefusesBadParameters) {
   EXPECT_THROW(NCraftModel({FreeCraftParameters{}}), std::invalid_argument);
   FreeCraftParameters bad;
   bad.mass_kg = -1.0;
   EXPECT_THROW(NCraftModel({FreeCraftParameters{}, bad}), std::invalid_argument);
+  FreeCraftParameters negative_wheel;
+  negative_wheel.wheel_axial_inertia_kg_m2[1] = -0.1;
+  EXPECT_THROW(NCraftModel({FreeCraftParameters{}, negative_wheel}), std::invalid_argument);
 }
 
 }  // namespace

@@ -79,7 +79,9 @@ TEST(TwoCraftCrossValidation, SameInitialConditionsGiveTheSameOpenLoopTrajectori
       const Eigen::Matrix3d C1 = dcm_from_quaternion<double>(Eigen::Vector4d(mapped.segment<4>(o + 6)));
       const Eigen::Matrix3d C2 = dcm_from_quaternion<double>(Eigen::Vector4d(actual.segment<4>(o + 6)));
       EXPECT_LE((C1 - C2).norm(), 1e-7) << "t=" << a.times[j] << " craft " << craft;
-      EXPECT_LE((mapped.segment<3>(o + 10) - actual.segment<3>(o + 10)).norm(), 1e-9) << "t=" << a.times[j];
+      // Transverse body rates (~3e-5 rad/s) oscillate at the 4.2 rad/s nutation: after ~1300 periods either run's
+      // phase error at rtol 1e-11 is ~1e-9 rad/s (both runs converge to the same rates as rtol → 1e-13).
+      EXPECT_LE((mapped.segment<3>(o + 10) - actual.segment<3>(o + 10)).norm(), 5e-9) << "t=" << a.times[j];
       EXPECT_NEAR(mapped(o + 15), actual(o + 15), 1e-7 * std::abs(actual(o + 15))) << "t=" << a.times[j];
     }
     // The paper's dependent-B assumption holds in the free model: B stays at −r_A.

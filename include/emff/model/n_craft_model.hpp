@@ -7,6 +7,10 @@
 /// State per craft (16): r_N (3, m), v_N (3, m/s), q_BN (4, scalar first, body→inertial rotation), ω_B (3, rad/s,
 /// body components), Ω_w (3, rad/s, wheel rates relative to the body). Inputs per craft (6): dipole_B (3, A·m²),
 /// motor torque on each wheel (3, N·m; the body receives the opposite).
+///
+/// A wheel of zero axial inertia is a pure torque source (the paper's RW-1 and RW-2, Sec. I): its motor torque still
+/// acts on the body, but the wheel stores no momentum and its rate state stays constant. Its reaction is not
+/// modelled, so such a motor torque is an external torque on the array: dH/dt = −Σ C_NB T_m over those wheels.
 #include <Eigen/Core>
 #include <array>
 #include <vector>
@@ -20,9 +24,17 @@ inline constexpr int kCraftInputs = 6;
 
 /// One craft of the N-craft model.
 struct FreeCraftParameters {
-  double mass_kg = 608.9;                                  ///< total translating mass (body and wheels)
-  std::array<double, 3> inertia_kg_m2 = {7.08, 7.08, 10.0};  ///< principal inertia of the body with the wheels' transverse inertias, without their axial ones
-  std::array<double, 3> wheel_axial_inertia_kg_m2 = {0.1, 0.1, 0.1};  ///< axial inertia of the wheel on each body axis
+  double mass_kg = 608.9;  ///< total translating mass (body and wheels)
+  std::array<double, 3> inertia_kg_m2 = {
+      7.08, 7.08,
+      10.0};  ///< principal inertia of the body with the wheels' transverse inertias, without their axial ones
+  /// Axial inertia of the wheel on each body axis; 0 makes that wheel a pure torque source (header comment).
+  std::array<double, 3> wheel_axial_inertia_kg_m2 = {0.1, 0.1, 0.1};
+
+  /// True when the wheel on body axis k stores momentum (axial inertia > 0), false for a pure torque source.
+  [[nodiscard]] bool wheel_stores_momentum(int k) const {
+    return wheel_axial_inertia_kg_m2[static_cast<std::size_t>(k)] > 0;
+  }
 };
 
 class NCraftModel {

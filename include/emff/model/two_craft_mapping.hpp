@@ -9,12 +9,8 @@
 
 namespace emff::model {
 
-/// Negligible axial inertia (kg·m²) given to the N-craft model's wheels on body axes 1 and 2, which the paper models
-/// as pure torque sources lumped into the body: with no motor torque they store no momentum (relative 1e-13).
-inline constexpr double kLumpedWheelInertia_kg_m2 = 1e-12;
-
 /// The two identical craft of the paper as N-craft parameters: mass m_A + m_D, inertia J' = diag(I1A + I1D,
-/// I2A + I2D, I3A), wheel axial inertias [~0, ~0, I3D]. Requires wheel_stores_momentum (the paper's model).
+/// I2A + I2D, I3A), wheel axial inertias [0, 0, I3D]: RW-1 and RW-2 are pure torque sources, as in the paper. Requires wheel_stores_momentum (the paper's model).
 std::vector<FreeCraftParameters> n_craft_parameters(const TwoCraftParameters& parameters);
 
 /// Paper state x = [q; q̇] (22) → N-craft state (32): r_A = r e_r, r_B = −r_A, v from the spherical rates, q_BN from
