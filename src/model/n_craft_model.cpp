@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <unsupported/Eigen/AutoDiff>
 
+#include "emff/model/autodiff.hpp"
 #include "emff/physics/dipole.hpp"
 
 namespace emff::model {
@@ -161,9 +162,6 @@ S NCraftModel::energy(const Eigen::Matrix<S, Eigen::Dynamic, 1>& x,
   }
   return E;
 }
-
-// One-direction AutoDiff: time derivatives of conserved quantities along the flow (tests, diagnostics).
-using AutoDiffDirectional = Eigen::AutoDiffScalar<Eigen::Matrix<double, 1, 1>>;
 
 #define EMFF_N_CRAFT_INSTANTIATE(S)                                                                       \
   template Matrix3<S> dcm_from_quaternion<S>(const Eigen::Matrix<S, 4, 1>&);                              \

@@ -12,5 +12,9 @@ namespace emff::model {
 using AutoDiffState = Eigen::AutoDiffScalar<Eigen::Matrix<double, 22, 1>>;
 /// Derivatives with respect to the 22 states and 12 inputs (linearization A, B in one pass).
 using AutoDiffStateInput = Eigen::AutoDiffScalar<Eigen::Matrix<double, 34, 1>>;
+/// One direction: a directional derivative. Time derivatives of conserved quantities along the flow, and the N-craft
+/// Jacobians column by column (their size depends on N; Eigen's run-time-sized AutoDiff mishandles constants, whose
+/// derivative vectors are empty, so it is not used).
+using AutoDiffDirectional = Eigen::AutoDiffScalar<Eigen::Matrix<double, 1, 1>>;
 
 }  // namespace emff::model
