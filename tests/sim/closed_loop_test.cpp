@@ -4,18 +4,12 @@
 
 #include <gtest/gtest.h>
 
-#include "emff/control/steady_spin_lqr.hpp"
-#include "support/parameter_sets.hpp"
+#include "support/paper_design.hpp"
 
 namespace emff::sim {
 namespace {
 
-struct Fixture {
-  model::TwoCraftModel model{test_support::paper_table2()};
-  linear::Linearization lin = linear::linearize_about_steady_spin(model, 0.0);
-  control::SteadySpinLqr design = control::design_steady_spin_lqr(lin, control::paper_lqr_weights(), "reasonable");
-  ClosedLoop::Gain gain = design.lqr.K;
-};
+using Fixture = test_support::PaperDesign;
 
 TEST(ClosedLoop, NominalSpinIsASolution) {
   Fixture f;

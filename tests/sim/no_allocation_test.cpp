@@ -6,9 +6,8 @@
 #include <cstdlib>
 #include <new>
 
-#include "emff/control/steady_spin_lqr.hpp"
 #include "emff/sim/closed_loop.hpp"
-#include "support/parameter_sets.hpp"
+#include "support/paper_design.hpp"
 
 namespace {
 std::atomic<long> g_allocations{0};
@@ -27,10 +26,9 @@ namespace emff::sim {
 namespace {
 
 TEST(NoAllocation, ModelAndClosedLoopRightHandSides) {
-  const model::TwoCraftModel model(test_support::paper_table2());
-  const auto lin = linear::linearize_about_steady_spin(model, 0.0);
-  const auto design = control::design_steady_spin_lqr(lin, control::paper_lqr_weights(), "reasonable");
-  const ClosedLoop loop(model, design.lqr.K);
+  const test_support::PaperDesign paper;
+  const model::TwoCraftModel& model = paper.model;
+  const ClosedLoop loop(model, paper.gain);
   model::StateVector<double> x = loop.trim().state(100.0);
   x(model::kR) *= 1.1;
   const model::InputVector<double> u = loop.trim().input();
