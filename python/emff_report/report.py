@@ -31,6 +31,9 @@ SECTIONS = (
     ("boundary", "Stability boundary", "Paper Sec. V: 35 % converges, 40 % diverges; emff bisects for the "
                                        "critical offset."),
     ("coil", "Coil sizing", "Paper Sec. VI, Eqs. 82-83 and Fig. 12."),
+    ("n_craft", "Independent N-craft model", "Not in the paper: emff's second formulation (inertial positions, "
+                                             "quaternions, both craft free; docs/n-craft-model.md) against the "
+                                             "paper's closed forms and the paper model's own runs."),
 )
 OTHER = ("other", "Other comparisons", "Comparisons that match none of the sections above.")
 

@@ -1,12 +1,13 @@
 #include "emff/io/paper_reproduction.hpp"
 
+#include <fmt/format.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <Eigen/Eigenvalues>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
-#include <fmt/format.h>
 #include <numbers>
 #include <tuple>
 
@@ -16,7 +17,10 @@
 #include "emff/io/json.hpp"
 #include "emff/io/simulation_output.hpp"
 #include "emff/linear/open_loop.hpp"
+#include "emff/linear/rotating_frame_linearization.hpp"
+#include "emff/model/two_craft_mapping.hpp"
 #include "emff/physics/constants.hpp"
+#include "emff/sim/n_craft_closed_loop.hpp"
 #include "emff/sizing/coil_sizing.hpp"
 #include "emff/version.hpp"
 
@@ -38,7 +42,8 @@ struct Comparison {
 
 json to_json(const Comparison& c) {
   std::optional<double> difference;
-  if (c.paper && c.ours.is_number() && *c.paper != 0.0) difference = (c.ours.get<double>() - *c.paper) / std::abs(*c.paper);
+  if (c.paper && c.ours.is_number() && *c.paper != 0.0)
+    difference = (c.ours.get<double>() - *c.paper) / std::abs(*c.paper);
   return {{"id", c.id},
           {"section", c.section},
           {"quantity", c.quantity},
@@ -56,21 +61,113 @@ json to_json(const Comparison& c) {
 Comparison numeric(std::string id, std::string section, std::string quantity, std::string unit, double paper,
                    std::string paper_text, double ours, double tolerance, std::string note = "") {
   const bool pass = std::abs(ours - paper) <= tolerance * std::abs(paper);
-  return {std::move(id), std::move(section), std::move(quantity), std::move(unit), std::move(paper_text), paper, ours,
-          tolerance, pass ? "pass" : "differs", std::move(note)};
+  return {std::move(id), std::move(section), std::move(quantity),       std::move(unit), std::move(paper_text), paper,
+          ours,          tolerance,          pass ? "pass" : "differs", std::move(note)};
 }
 
 /// A yes/no or text comparison.
-Comparison claim(std::string id, std::string section, std::string quantity, std::string paper_text, json ours, bool agrees,
-                 std::string note = "") {
-  return {std::move(id), std::move(section), std::move(quantity), "", std::move(paper_text), std::nullopt,
-          std::move(ours), std::nullopt, agrees ? "pass" : "differs", std::move(note)};
+Comparison claim(std::string id, std::string section, std::string quantity, std::string paper_text, json ours,
+                 bool agrees, std::string note = "") {
+  return {std::move(id),
+          std::move(section),
+          std::move(quantity),
+          "",
+          std::move(paper_text),
+          std::nullopt,
+          std::move(ours),
+          std::nullopt,
+          agrees ? "pass" : "differs",
+          std::move(note)};
 }
 
 std::string csv_eigenvalues(const linear::ModalAnalysis& modes) {
   std::string out = "re,im,class\n";
   for (const auto& m : modes.modes) {
-    out += fmt::format("{:.17g},{:.17g},{}\n", m.eigenvalue.real(), m.eigenvalue.imag(), linear::to_string(m.classification));
+    out += fmt::format("{:.17g},{:.17g},{}\n", m.eigenvalue.real(), m.eigenvalue.imag(),
+                       linear::to_string(m.classification));
+  }
+  return out;
+}
+
+/// The paper's numbers again from emff's second formulation, the N-craft model (docs/n-craft-model.md): its
+/// rotating-frame spectrum against Eqs. 73-74 and the expected extra modes, and the "reasonable" 10 % run repeated
+/// on it under the same gain (when the scenario defines that level). Appends the comparisons; returns the data for
+/// summary.json.
+json n_craft_cross_check(const model::TwoCraftParameters& p, double eq73, double eq74, const sim::ClosedLoop* loop,
+                         const linear::Linearization& linearization, const sim::SimulationOptions& options,
+                         std::vector<Comparison>& comparisons) {
+  const std::string section = "n_craft";
+  const model::RotatingFrameChart chart = model::paper_steady_spin_chart(p);
+  const model::SteadySpin trim = model::steady_spin(p);
+  const linear::RotatingFrameLinearization lin =
+      linear::linearize_in_rotating_frame(chart, model::to_n_craft_input(trim.input()));
+  // Eigenvalues of the scaled A (r0, Ω r0, 1 rad, Ω per coordinate): similar to A, better conditioned.
+  const double spin = std::abs(p.spin_rate_rad_s);
+  Eigen::VectorXd scale = Eigen::VectorXd::Constant(chart.size(), spin);
+  for (int i = 0; i < 2; ++i) {
+    scale.segment<3>(chart.craft_offset(i)).setConstant(p.radius_m);
+    scale.segment<3>(chart.craft_offset(i) + 3).setConstant(spin * p.radius_m);
+    scale.segment<3>(chart.craft_offset(i) + 6).setConstant(1.0);
+  }
+  const Eigen::MatrixXd scaled = scale.cwiseInverse().asDiagonal() * lin.A * scale.asDiagonal();
+  const Eigen::VectorXcd ev = Eigen::EigenSolver<Eigen::MatrixXd>(scaled, false).eigenvalues();
+  double largest_real = -INFINITY, nearest74 = INFINITY;
+  int at_zero = 0, at_plus_spin = 0, at_minus_spin = 0;
+  const double cluster = 1e-2 * spin;  // multiple (defective) eigenvalues are counted within a radius
+  json eigenvalues = json::array();
+  for (const auto& e : ev) {
+    eigenvalues.push_back({e.real(), e.imag()});
+    largest_real = std::max(largest_real, e.real());
+    if (std::abs(e.imag() - eq74) < std::abs(nearest74 - eq74)) nearest74 = e.imag();
+    at_zero += std::abs(e) < cluster;
+    at_plus_spin += std::abs(e - std::complex<double>(0, spin)) < cluster;
+    at_minus_spin += std::abs(e + std::complex<double>(0, spin)) < cluster;
+  }
+  comparisons.push_back(numeric("n_craft_eq73", section, "unstable eigenvalue of the N-craft model (rotating frame)",
+                                "1/s", eq73, "Eq. 73 evaluated for the scenario", largest_real, 1e-8));
+  comparisons.push_back(numeric("n_craft_eq74", section, "in-plane oscillation of the N-craft model", "rad/s", eq74,
+                                "Eq. 74 evaluated for the scenario", nearest74, 1e-8));
+  comparisons.push_back(claim(
+      "n_craft_extra_modes", section, "eigenvalues at 0, +iφ̇0, −iφ̇0 (N-craft model, 26 states)",
+      "6, 4, 4: the paper's 2, 2, 2 plus the RW-3 rates (0, 0) and the free centre of mass (0, 0, ±iφ̇0 twice)",
+      fmt::format("{}, {}, {}", at_zero, at_plus_spin, at_minus_spin),
+      at_zero == 6 && at_plus_spin == 4 && at_minus_spin == 4,
+      "The paper's linearization embeds exactly in the N-craft model's; the rest is the centre of mass, which the "
+      "paper fixes (docs/n-craft-model.md §4)."));
+  json out = {
+      {"states", chart.size()}, {"eigenvalues", eigenvalues}, {"equilibrium_residual", lin.equilibrium_residual}};
+  if (loop) {
+    // The run on both models at the scenario's tolerance and at a tenth of it: the models agree if the difference
+    // is integration error, i.e. shrinks with the tolerance (a model difference would not).
+    json runs = json::array();
+    double difference[2] = {0.0, 0.0};
+    bool ok = true;
+    for (int k = 0; k < 2; ++k) {
+      sim::SimulationOptions o = options;
+      o.radial_offset_fraction = 0.10;
+      o.linear = false;
+      o.relative_tolerance = options.relative_tolerance * (k == 0 ? 1.0 : 0.1);
+      const sim::SimulationResult paper_run = sim::simulate_closed_loop(*loop, linearization, o);
+      const sim::FormulationComparison run =
+          sim::compare_with_n_craft_model(*loop, paper_run.times_s, paper_run.nonlinear_state, o.relative_tolerance);
+      ok = ok && run.ok && !paper_run.outcome.solver_failed;
+      difference[k] = run.max_scaled_difference;
+      runs.push_back({{"relative_tolerance", o.relative_tolerance},
+                      {"ok", run.ok},
+                      {"max_scaled_difference", run.max_scaled_difference},
+                      {"max_dependent_b_offset_m", run.max_dependent_b_offset_m},
+                      {"wall_time_s", run.wall_time_s},
+                      {"steps", run.statistics.steps}});
+    }
+    comparisons.push_back(claim(
+        "n_craft_run10", section,
+        "10 % run (reasonable) on the N-craft model: max scaled difference from the paper model, at rtol and rtol/10",
+        "integration error only: shrinks with the tolerance",
+        json(fmt::format("{:.2e} → {:.2e}", difference[0], difference[1])), ok && difference[1] < 0.5 * difference[0],
+        fmt::format("Same gain, same initial state; scaled by r0, 1 rad, r0 φ̇0, φ̇0 and the RW-3 rate. B stays at −r_A "
+                    "to {:.1e} m in the free model.",
+                    runs[0]["max_dependent_b_offset_m"].get<double>())));
+    out["run10"] = runs;
   }
   return out;
 }
@@ -127,10 +224,12 @@ ReproductionResult reproduce_into(const Scenario& scenario, const ReproductionOp
     const control::LqrWeights paper_weights = control::paper_lqr_weights();
     const bool same_q = (scenario.lqr.state_weight - paper_weights.state_weight).norm() == 0.0;
     const bool same_r = (scenario.lqr.input_weight - paper_weights.input_weight).norm() == 0.0;
-    comparisons.push_back(claim("table3_weights", "Parameters", "state penalties (Table 3)", "Table 3", same_q ? "as Table 3" : "changed",
-                                same_q, "An input: differs only if the scenario changed it."));
-    comparisons.push_back(claim("table4_weights", "Parameters", "\"reasonable\" actuator penalties (Table 4)", "Table 4",
-                                same_r ? "as Table 4" : "changed", same_r, "An input: differs only if the scenario changed it."));
+    comparisons.push_back(claim("table3_weights", "Parameters", "state penalties (Table 3)", "Table 3",
+                                same_q ? "as Table 3" : "changed", same_q,
+                                "An input: differs only if the scenario changed it."));
+    comparisons.push_back(claim("table4_weights", "Parameters", "\"reasonable\" actuator penalties (Table 4)",
+                                "Table 4", same_r ? "as Table 4" : "changed", same_r,
+                                "An input: differs only if the scenario changed it."));
     for (const auto& [percent, meters, text] : std::vector<std::tuple<double, double, std::string>>{
              {10.0, 0.75, "0.75 m (Sec. V)"}, {35.0, 2.6, "~2.6 m (Sec. V)"}}) {
       comparisons.push_back(numeric(fmt::format("offset_{:g}pct_m", percent), "Parameters",
@@ -141,6 +240,7 @@ ReproductionResult reproduce_into(const Scenario& scenario, const ReproductionOp
   }
 
   // --- Trim, spectrum, controllability (Sec. III.B-IV.B) ---------------------------------------------------------
+  double eq73 = 0.0, eq74 = 0.0;  // the closed forms, also checked against the N-craft model below
   step("trim, open-loop spectrum and controllability", [&] {
     open_loop = linear::analyze_open_loop(model);
     const auto& trim = open_loop.linearization.trim;
@@ -160,8 +260,8 @@ ReproductionResult reproduce_into(const Scenario& scenario, const ReproductionOp
     const double a = m * r0 * r0, I = p.wheel_stores_momentum ? I3A : I3A + I3D;
     const double root = std::sqrt((a + 2 * I) * (a + 2 * I) + 16 * I * I);
     double largest_real = -INFINITY, nearest74 = INFINITY, nearest72 = INFINITY;
-    const double eq73 = std::abs(spin) * std::sqrt((-a + root) / (2 * I));
-    const double eq74 = std::abs(spin) * std::sqrt((a + root) / (2 * I));
+    eq73 = std::abs(spin) * std::sqrt((-a + root) / (2 * I));
+    eq74 = std::abs(spin) * std::sqrt((a + root) / (2 * I));
     const double eq72_printed = std::abs(r0 * spin) * std::sqrt(m / (3 * p.craft_a.body_inertia_kg_m2[1]));
     const double eq72_corrected = std::abs(r0 * spin) * std::sqrt(m / (3 * I));
     double nearest_to_printed72 = INFINITY;
@@ -170,31 +270,33 @@ ReproductionResult reproduce_into(const Scenario& scenario, const ReproductionOp
       largest_real = std::max(largest_real, e.real());
       if (std::abs(e.imag() - eq74) < std::abs(nearest74 - eq74)) nearest74 = e.imag();
       if (std::abs(e.imag() - eq72_corrected) < std::abs(nearest72 - eq72_corrected)) nearest72 = e.imag();
-      if (std::abs(e.imag() - eq72_printed) < std::abs(nearest_to_printed72 - eq72_printed)) nearest_to_printed72 = e.imag();
+      if (std::abs(e.imag() - eq72_printed) < std::abs(nearest_to_printed72 - eq72_printed))
+        nearest_to_printed72 = e.imag();
     }
     comparisons.push_back(numeric("eq73_unstable", "Open-loop spectrum", "unstable real eigenvalue λ15", "1/s", eq73,
                                   "Eq. 73 evaluated for the scenario", largest_real, 1e-8));
     comparisons.push_back(numeric("eq74_oscillation", "Open-loop spectrum", "in-plane oscillation |λ17|", "rad/s", eq74,
                                   "Eq. 74 evaluated for the scenario", nearest74, 1e-8));
-    comparisons.push_back(numeric("eq72_as_printed", "Open-loop spectrum", "differential yaw |λ13| (Eq. 72 as printed, I2A)",
-                                  "rad/s", eq72_printed, "Eq. 72 evaluated for the scenario", nearest_to_printed72, 1e-8,
-                                  "Eq. 72 prints I2A; the mode is yaw α3 − β3, whose inertia is I3A: with I3A the closed "
-                                  "form matches to 1e-8 (docs/derivation.md §7)."));
+    comparisons.push_back(
+        numeric("eq72_as_printed", "Open-loop spectrum", "differential yaw |λ13| (Eq. 72 as printed, I2A)", "rad/s",
+                eq72_printed, "Eq. 72 evaluated for the scenario", nearest_to_printed72, 1e-8,
+                "Eq. 72 prints I2A; the mode is yaw α3 − β3, whose inertia is I3A: with I3A the closed "
+                "form matches to 1e-8 (docs/derivation.md §7)."));
     comparisons.push_back(numeric("eq72_corrected", "Open-loop spectrum", "differential yaw |λ13| (Eq. 72 with I3A)",
-                                  "rad/s", eq72_corrected, "Eq. 72 with the inertia corrected", nearest72,
-                                  1e-8));
+                                  "rad/s", eq72_corrected, "Eq. 72 with the inertia corrected", nearest72, 1e-8));
     using linear::ModeClass;
     const auto& modes = open_loop.modes;
-    comparisons.push_back(claim("spectrum_shape", "Open-loop spectrum", "eigenvalue classes (origin, unstable, stable, imaginary)",
-                                "2, 1, 1, 14", fmt::format("{}, {}, {}, {}", modes.count(ModeClass::kZero),
-                                                           modes.count(ModeClass::kUnstableReal),
-                                                           modes.count(ModeClass::kStableReal),
-                                                           modes.count(ModeClass::kOscillatory)),
-                                modes.count(ModeClass::kZero) == 2 && modes.count(ModeClass::kUnstableReal) == 1 &&
-                                    modes.count(ModeClass::kStableReal) == 1 && modes.count(ModeClass::kOscillatory) == 14));
-    comparisons.push_back(numeric("eq76_rank", "Controllability", "rank of the controllability matrix", "", 18,
-                                  "Eq. 76: 18", open_loop.controllability.rank, 0.0,
-                                  "Rank of the physically scaled, column-normalized matrix; PBH confirms every eigenvalue."));
+    comparisons.push_back(
+        claim("spectrum_shape", "Open-loop spectrum", "eigenvalue classes (origin, unstable, stable, imaginary)",
+              "2, 1, 1, 14",
+              fmt::format("{}, {}, {}, {}", modes.count(ModeClass::kZero), modes.count(ModeClass::kUnstableReal),
+                          modes.count(ModeClass::kStableReal), modes.count(ModeClass::kOscillatory)),
+              modes.count(ModeClass::kZero) == 2 && modes.count(ModeClass::kUnstableReal) == 1 &&
+                  modes.count(ModeClass::kStableReal) == 1 && modes.count(ModeClass::kOscillatory) == 14));
+    comparisons.push_back(
+        numeric("eq76_rank", "Controllability", "rank of the controllability matrix", "", 18, "Eq. 76: 18",
+                open_loop.controllability.rank, 0.0,
+                "Rank of the physically scaled, column-normalized matrix; PBH confirms every eigenvalue."));
   });
 
   // --- LQR designs (Sec. IV.C-D) ----------------------------------------------------------------------------------
@@ -216,10 +318,10 @@ ReproductionResult reproduce_into(const Scenario& scenario, const ReproductionOp
       comparisons.push_back(claim("closed_loop_stable_" + level, "LQR designs",
                                   fmt::format("closed loop \"{}\" stable (slowest Re λ, 1/s)", level),
                                   "stable (Fig. 5)", slowest, slowest < 0));
-      comparisons.push_back({"riccati_residual_" + level, "LQR designs",
-                             fmt::format("relative Riccati residual \"{}\"", level), "", "≤ 1e-10 (issue bar)", std::nullopt,
-                             d.lqr.relative_residual, std::nullopt, d.lqr.relative_residual <= 1e-10 ? "pass" : "differs",
-                             "The paper reports no residual; the bar is emff's."});
+      comparisons.push_back(
+          {"riccati_residual_" + level, "LQR designs", fmt::format("relative Riccati residual \"{}\"", level), "",
+           "≤ 1e-10 (issue bar)", std::nullopt, d.lqr.relative_residual, std::nullopt,
+           d.lqr.relative_residual <= 1e-10 ? "pass" : "differs", "The paper reports no residual; the bar is emff's."});
     }
     summary["designs"] = js;
     write_file_atomically(staging / "data" / "closed_loop_eigenvalues.csv", csv);
@@ -260,32 +362,46 @@ ReproductionResult reproduce_into(const Scenario& scenario, const ReproductionOp
                              std::abs(std::log10(peak_mu / 1e5)) < 0.5 ? "pass" : "differs",
                              "Order of magnitude: pass when within a factor √10 of 1e5."});
       const double peak_T = (*r10)["peak_torque_Nm"];
-      comparisons.push_back({"run10_peak_torque", "Closed-loop runs", "peak |wheel torque|, 10 % run (reasonable)", "N·m",
-                             "~0.14 (Sec. V: wheels with ~140 mN·m exist)", 0.14, peak_T, std::nullopt,
+      comparisons.push_back({"run10_peak_torque", "Closed-loop runs", "peak |wheel torque|, 10 % run (reasonable)",
+                             "N·m", "~0.14 (Sec. V: wheels with ~140 mN·m exist)", 0.14, peak_T, std::nullopt,
                              std::abs(std::log10(peak_T / 0.14)) < 0.5 ? "pass" : "differs",
                              "Order of magnitude: the paper quotes the capability of existing wheels."});
     }
     if (const json* r35 = find(paper_level, 35.0)) {
       const bool converged = (*r35)["converged"];
-      comparisons.push_back(claim("run35_converges", "Closed-loop runs", "35 % (~2.6 m) run converges (reasonable)",
-                                  "converges (Fig. 8)", converged ? json("converges")
-                                            : (*r35)["diverged_at_s"].is_number()
-                                                  ? json(fmt::format("diverges at {:.4g} s in {}", (*r35)["diverged_at_s"].get<double>(),
-                                                                     (*r35)["first_failing_dof"].get<std::string>()))
-                                                  : json("does not converge within the horizon"),
-                                  converged, "See docs/simulation.md: with Tables 3-4 as printed the boundary of the "
-                                             "\"reasonable\" design is 30.5 %, failing in α3/β3 as the paper's 40 % run."));
+      comparisons.push_back(
+          claim("run35_converges", "Closed-loop runs", "35 % (~2.6 m) run converges (reasonable)", "converges (Fig. 8)",
+                converged ? json("converges")
+                : (*r35)["diverged_at_s"].is_number()
+                    ? json(fmt::format("diverges at {:.4g} s in {}", (*r35)["diverged_at_s"].get<double>(),
+                                       (*r35)["first_failing_dof"].get<std::string>()))
+                    : json("does not converge within the horizon"),
+                converged,
+                "See docs/simulation.md: with Tables 3-4 as printed the boundary of the "
+                "\"reasonable\" design is 30.5 %, failing in α3/β3 as the paper's 40 % run."));
     }
     if (const json* r40 = find(paper_level, 40.0)) {
       const bool converged = (*r40)["converged"];
-      const std::string dof = (*r40)["first_failing_dof"].is_string() ? (*r40)["first_failing_dof"].get<std::string>() : "";
+      const std::string dof =
+          (*r40)["first_failing_dof"].is_string() ? (*r40)["first_failing_dof"].get<std::string>() : "";
       comparisons.push_back(claim("run40_diverges", "Closed-loop runs", "40 % run goes unstable (reasonable)",
                                   "unstable (Fig. 10)", converged ? "converges" : "diverges", !converged));
-      comparisons.push_back(claim("run40_failing_dof", "Closed-loop runs", "first failing DOF, 40 % run",
-                                  "Δα3 and Δβ3", dof.empty() ? json(nullptr) : json(dof), dof == "alpha3" || dof == "beta3",
-                                  "A and B fail at the same instant (symmetric initial condition); the root reports one."));
+      comparisons.push_back(
+          claim("run40_failing_dof", "Closed-loop runs", "first failing DOF, 40 % run", "Δα3 and Δβ3",
+                dof.empty() ? json(nullptr) : json(dof), dof == "alpha3" || dof == "beta3",
+                "A and B fail at the same instant (symmetric initial condition); the root reports one."));
     }
   });
+
+  // --- The independent N-craft model (issue 6) --------------------------------------------------------------------
+  if (p.wheel_stores_momentum) {
+    step("independent N-craft model", [&] {
+      std::optional<sim::ClosedLoop> loop;
+      if (designs.count("reasonable")) loop.emplace(model, designs.at("reasonable").lqr.K, base.limits);
+      summary["n_craft"] =
+          n_craft_cross_check(p, eq73, eq74, loop ? &*loop : nullptr, open_loop.linearization, base, comparisons);
+    });
+  }
 
   // --- Stability boundary ----------------------------------------------------------------------------------------
   step("stability boundary", [&] {
@@ -302,11 +418,12 @@ ReproductionResult reproduce_into(const Scenario& scenario, const ReproductionOp
       }
       write_file_atomically(staging / "data" / fmt::format("boundary_{}.csv", level), csv);
       if (level == "reasonable") {
-        comparisons.push_back({"boundary_reasonable", "Stability boundary", "critical radial offset (reasonable)", "%",
-                               "between 35 % (stable) and 40 % (unstable)", 37.5, b.critical_offset_percent, 2.5 / 37.5,
-                               b.critical_offset_percent >= 35.0 && b.critical_offset_percent <= 40.0 ? "pass" : "differs",
-                               "docs/simulation.md gives the mechanism and the evidence (tolerance, criterion, chart and "
-                               "model ruled out; RW-3 authority restores convergence)."});
+        comparisons.push_back(
+            {"boundary_reasonable", "Stability boundary", "critical radial offset (reasonable)", "%",
+             "between 35 % (stable) and 40 % (unstable)", 37.5, b.critical_offset_percent, 2.5 / 37.5,
+             b.critical_offset_percent >= 35.0 && b.critical_offset_percent <= 40.0 ? "pass" : "differs",
+             "docs/simulation.md gives the mechanism and the evidence (tolerance, criterion, chart and "
+             "model ruled out; RW-3 authority restores convergence)."});
       }
     }
     summary["boundary"] = jb;
@@ -330,12 +447,15 @@ ReproductionResult reproduce_into(const Scenario& scenario, const ReproductionOp
     write_file_atomically(staging / "data" / "coil_force_vs_separation.csv", csv);
     const double today = sizing::separation_for_force_m(tech, 30.0, 0.01);
     const double better = sizing::separation_for_force_m(3 * tech, 30.0, 0.01);
-    const json example = {{"force_N", 0.01}, {"McRc_kg_m", 30.0}, {"separation_today_m", today}, {"separation_3x_m", better},
+    const json example = {{"force_N", 0.01},
+                          {"McRc_kg_m", 30.0},
+                          {"separation_today_m", today},
+                          {"separation_3x_m", better},
                           {"technology_A_m_per_kg", tech}};
     write_file_atomically(staging / "data" / "coil_worked_example.json", example.dump(2) + "\n");
     summary["sizing"] = example;
-    comparisons.push_back(numeric("coil_43m", "Coil sizing", "separation for 10 mN, 1 m × 30 kg coils, today's wire", "m", 43.0,
-                                  "43 m (Sec. VI)", today, 0.5 / 43.0, "The paper rounds to the metre."));
+    comparisons.push_back(numeric("coil_43m", "Coil sizing", "separation for 10 mN, 1 m × 30 kg coils, today's wire",
+                                  "m", 43.0, "43 m (Sec. VI)", today, 0.5 / 43.0, "The paper rounds to the metre."));
     comparisons.push_back(numeric("coil_77m", "Coil sizing", "same with 3× better wire", "m", 77.0,
                                   "≈ 77 m, read off Fig. 12b", better, 0.05,
                                   "Eq. 83 gives d ∝ √(Ic/ρc): 43.45 × √3; the paper's value is read off a log plot."));
@@ -352,9 +472,11 @@ ReproductionResult reproduce_into(const Scenario& scenario, const ReproductionOp
     if (c.status == "differs") ++result.differing;
   }
   summary["comparisons"] = jc;
-  summary["figures_expected"] = {"fig04_open_loop_poles", "fig05_closed_loop_poles", "fig06_states_10pct",
-                                 "fig07_inputs_10pct", "fig08_states_35pct", "fig09_inputs_35pct", "fig10_states_40pct",
-                                 "fig11_inputs_40pct", "fig12_coil_force", "boundary"};
+  summary["figures_expected"] = {"fig04_open_loop_poles", "fig05_closed_loop_poles",
+                                 "fig06_states_10pct",    "fig07_inputs_10pct",
+                                 "fig08_states_35pct",    "fig09_inputs_35pct",
+                                 "fig10_states_40pct",    "fig11_inputs_40pct",
+                                 "fig12_coil_force",      "boundary"};
   write_file_atomically(staging / "scenario.toml", scenario.text);
 
   if (options.render) {
@@ -377,7 +499,8 @@ ReproductionResult reproduce_into(const Scenario& scenario, const ReproductionOp
   write_file_atomically(staging / "summary.json", summary.dump(2) + "\n");
 
   // Swap the finished folder in: the old report survives until the new one is complete.
-  const std::filesystem::path old = out.parent_path() / fmt::format(".{}.old-{}", out.filename().string(), static_cast<long>(::getpid()));
+  const std::filesystem::path old =
+      out.parent_path() / fmt::format(".{}.old-{}", out.filename().string(), static_cast<long>(::getpid()));
   std::filesystem::remove_all(old);  // a leftover from an earlier crash of this pid
   const bool had_previous = std::filesystem::exists(out);
   if (had_previous) std::filesystem::rename(out, old);

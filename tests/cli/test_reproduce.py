@@ -55,6 +55,11 @@ def test_numbers_beside_the_papers(report):
     root = math.sqrt((a + 2 * I3A) ** 2 + (4 * I3A) ** 2)
     assert comparison(s, "eq73_unstable")["ours"] == pytest.approx(SPIN * math.sqrt((-a + root) / (2 * I3A)), rel=1e-8)
     assert comparison(s, "eq74_oscillation")["ours"] == pytest.approx(SPIN * math.sqrt((a + root) / (2 * I3A)), rel=1e-8)
+    # The independent N-craft model has the same unstable and in-plane eigenvalues, and the extra modes it must have.
+    assert comparison(s, "n_craft_eq73")["ours"] == pytest.approx(SPIN * math.sqrt((-a + root) / (2 * I3A)), rel=1e-8)
+    assert comparison(s, "n_craft_eq74")["ours"] == pytest.approx(SPIN * math.sqrt((a + root) / (2 * I3A)), rel=1e-8)
+    assert comparison(s, "n_craft_extra_modes")["ours"] == "6, 4, 4"
+    assert comparison(s, "n_craft_run10")["status"] == "pass"
     assert comparison(s, "eq76_rank")["ours"] == 18
     assert comparison(s, "spectrum_shape")["status"] == "pass"
     for level in ("cheap", "reasonable", "expensive"):

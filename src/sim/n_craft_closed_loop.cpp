@@ -1,0 +1,91 @@
+#include "emff/sim/n_craft_closed_loop.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "emff/linear/physical_scales.hpp"
+#include "emff/model/two_craft_mapping.hpp"
+
+namespace emff::sim {
+
+namespace {
+
+/// rtol × the natural size of each N-craft state on the steady spin: r0, r0 |φ̇0|, 1 for quaternions, |φ̇0| for body
+/// rates and the RW-3 rate for wheels.
+Eigen::VectorXd absolute_tolerances(const model::SteadySpin& trim, double radius_m, double rtol) {
+  const double spin = std::abs(trim.spin_rate_rad_s);
+  const double wheel = std::max(std::abs(trim.wheel_rate_rad_s), spin);
+  Eigen::VectorXd atol(2 * model::kCraftStates);
+  for (int i = 0; i < 2; ++i) {
+    const int o = model::kCraftStates * i;
+    atol.segment<3>(o).setConstant(rtol * radius_m);
+    atol.segment<3>(o + 3).setConstant(rtol * radius_m * spin);
+    atol.segment<4>(o + 6).setConstant(rtol);
+    atol.segment<3>(o + 10).setConstant(rtol * spin);
+    atol.segment<3>(o + 13).setConstant(rtol * wheel);
+  }
+  return atol;
+}
+
+}  // namespace
+
+FormulationComparison compare_with_n_craft_model(const ClosedLoop& loop, const std::vector<double>& times_s,
+                                                 const Eigen::MatrixXd& paper_states, double relative_tolerance) {
+  if (paper_states.rows() != model::kNumStates || paper_states.cols() != static_cast<Eigen::Index>(times_s.size()) ||
+      times_s.empty()) {
+    throw std::invalid_argument("compare_with_n_craft_model: paper_states must be 22 × (number of times), not empty");
+  }
+  const model::TwoCraftParameters& p = loop.model().parameters();
+  const model::SteadySpin& trim = loop.trim();
+  const model::NCraftModel free(model::n_craft_parameters(p));
+
+  OdeSystem system;
+  system.size = free.state_size();
+  system.rhs = [&](double t, Eigen::Ref<const Eigen::VectorXd> x, Eigen::Ref<Eigen::VectorXd> xdot) {
+    const Eigen::VectorXd state(x);
+    const model::StateVector<double> seen = model::to_paper_state(state, trim.state(t));
+    Eigen::VectorXd out;
+    free.state_derivative<double>(state, model::to_n_craft_input(loop.input<double>(t, seen)), out);
+    xdot = out;
+  };
+  IntegratorOptions options;
+  options.nonlinear_solver = NonlinearSolver::kNewton;
+  options.jacobian = JacobianSource::kDifferenceQuotient;
+  options.relative_tolerance = relative_tolerance;
+  options.absolute_tolerance = absolute_tolerances(trim, p.radius_m, relative_tolerance);
+  options.max_steps = 2'000'000;
+
+  const auto start = std::chrono::steady_clock::now();
+  const model::StateVector<double> x0 = paper_states.col(0);
+  const IntegrationResult run = integrate(system, model::to_n_craft_state(x0), times_s, options);
+  FormulationComparison out;
+  out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  out.ok = run.ok();
+  out.message = run.message;
+  out.statistics = run.statistics;
+  out.times_s = run.times;
+
+  const Eigen::VectorXd scale = linear::physical_scales(trim).state;
+  const auto index = linear::paper_state_indices();
+  const double wheel_scale = std::max(std::abs(trim.wheel_rate_rad_s), std::abs(trim.spin_rate_rad_s));
+  out.free_state_seen.resize(model::kNumStates, static_cast<Eigen::Index>(run.times.size()));
+  for (std::size_t j = 0; j < run.times.size(); ++j) {
+    const auto col = static_cast<Eigen::Index>(j);
+    const Eigen::VectorXd free_state = run.states.col(col);
+    const model::StateVector<double> seen = model::to_paper_state(free_state, trim.state(run.times[j]));
+    out.free_state_seen.col(col) = seen;
+    const model::StateVector<double> difference = seen - paper_states.col(col);
+    for (int i = 0; i < linear::kPaperStates; ++i) {
+      out.max_scaled_difference = std::max(out.max_scaled_difference, std::abs(difference(index[i])) / scale(i));
+    }
+    for (int wheel : {model::kDelta3, model::kEpsilon3}) {
+      out.max_scaled_difference =
+          std::max(out.max_scaled_difference, std::abs(difference(model::kNumCoordinates + wheel)) / wheel_scale);
+    }
+    out.max_dependent_b_offset_m = std::max(out.max_dependent_b_offset_m, model::dependent_b_offset_m(free_state));
+  }
+  return out;
+}
+
+}  // namespace emff::sim
