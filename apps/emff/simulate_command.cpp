@@ -1,16 +1,23 @@
-// `emff simulate` and `emff boundary`: closed-loop free responses and the stability boundary (paper Sec. V).
+// `emff simulate` and `emff boundary`: closed-loop free responses and the stability boundary (paper Sec. V), and
+// open-loop runs of N-spacecraft formation scenarios (a file with a [formation] table).
 #include <fmt/format.h>
 
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <sstream>
+#include <stdexcept>
 
 #include "commands.hpp"
 #include "emff/control/steady_spin_lqr.hpp"
 #include "emff/io/atomic_file.hpp"
+#include "emff/io/formation_output.hpp"
+#include "emff/io/formation_scenario.hpp"
 #include "emff/io/simulation_output.hpp"
 #include "emff/linear/linearize.hpp"
 #include "emff/model/two_craft_model.hpp"
 #include "emff/sim/closed_loop_simulation.hpp"
+#include "emff/sim/formation_simulation.hpp"
 
 namespace emff::cli {
 namespace {
@@ -61,17 +68,96 @@ void add_common(CLI::App* cmd, RunOptions& o) {
   cmd->add_flag("--json", o.json, "Print the summary as one JSON object on stdout");
 }
 
+/// True when --scenario names a readable file with a [formation] table. An unreadable file is left to the paper
+/// reader, which refuses it with the usual message.
+bool names_formation_scenario(const std::string& path) {
+  if (path.empty()) return false;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  return io::is_formation_scenario_text(buffer.str());
+}
+
+/// Options of the paper's closed loop that mean nothing for an open-loop formation run are refused, not ignored.
+void refuse_closed_loop_options(const RunOptions& o) {
+  std::string given;
+  auto note = [&given](bool present, const char* option) {
+    if (present) given += (given.empty() ? "" : ", ") + std::string(option);
+  };
+  note(!o.cost.empty(), "--cost");
+  note(o.offset_percent >= 0, "--offset");
+  note(!o.method.empty(), "--method");
+  note(!o.jacobian.empty(), "--jacobian");
+  if (!given.empty()) {
+    throw std::invalid_argument(fmt::format(
+        "{}: a formation scenario runs open loop with constant inputs (CVODE BDF, difference-quotient Jacobian); "
+        "{} apply only to the paper's closed loop (allowed with a formation: --horizon, --rtol, --out, --json)",
+        o.scenario, given));
+  }
+}
+
+void simulate_formation_scenario(const RunOptions& o) {
+  refuse_closed_loop_options(o);
+  io::FormationScenario scenario = io::load_formation_scenario(o.scenario);
+  if (o.horizon_s > 0) scenario.simulation.horizon_s = o.horizon_s;
+  if (o.rtol > 0) scenario.simulation.relative_tolerance = o.rtol;
+  const model::NCraftModel model = scenario.model();
+  const sim::FormationSimulationResult r =
+      sim::simulate_formation(model, scenario.initial_state(), scenario.inputs(), scenario.simulation);
+
+  const std::filesystem::path out(o.out);
+  const std::filesystem::path states = out / (scenario.name + "_states.csv");
+  const std::filesystem::path invariants = out / (scenario.name + "_invariants.csv");
+  const std::filesystem::path summary_path = out / (scenario.name + "_summary.json");
+  nlohmann::json summary = io::formation_summary_json(scenario, r);
+  summary["files"] = {
+      {"states_csv", states.string()}, {"invariants_csv", invariants.string()}, {"summary", summary_path.string()}};
+  io::write_file_atomically(states, io::formation_states_csv(scenario, r));
+  io::write_file_atomically(invariants, io::formation_invariants_csv(scenario, r));
+  io::write_file_atomically(summary_path, summary.dump(2) + "\n");
+  if (o.json) {
+    std::cout << summary.dump(2) << "\n";
+  } else {
+    fmt::print("emff simulate: {} — formation \"{}\", {} spacecraft, open loop, horizon {:g} s, rtol {:g}\n",
+               scenario.source, scenario.name, scenario.craft.size(), r.options.horizon_s,
+               r.options.relative_tolerance);
+    auto drift_line = [](const char* label, const sim::ConservationDrift& d, bool expected) {
+      fmt::print("  {:<17} max change {:.3e} (scale {:.3e}, relative {:.2e}){}\n", label, d.max_change, d.scale,
+                 d.relative, expected ? "" : " — not conserved with these motor torques");
+    };
+    drift_line("linear momentum:", r.linear_momentum_drift, r.expected.linear_momentum);
+    drift_line("angular momentum:", r.angular_momentum_drift, r.expected.angular_momentum);
+    drift_line("energy:", r.energy_drift, r.expected.energy);
+    fmt::print("  max | |q| - 1 |:  {:.3e}\n", r.max_quaternion_norm_error);
+    fmt::print("  CVODE: {} steps, {} RHS (+{} for Jacobians), {} Jacobians, {} error-test failures, wall {:.4f} s\n",
+               r.stats.steps, r.stats.rhs_evaluations, r.stats.rhs_evaluations_for_jacobian,
+               r.stats.jacobian_evaluations, r.stats.error_test_failures, r.wall_time_s);
+    if (r.solver_failed) fmt::print("  integrator failed at t = {:.6g} s: {}\n", r.final_time_s, r.solver_message);
+    fmt::print("  wrote {}, {} and {}\n", states.string(), invariants.string(), summary_path.string());
+  }
+  if (r.solver_failed) {
+    throw std::runtime_error(fmt::format("{}: integrator failed at t = {:.6g} s ({}): {}", scenario.source,
+                                         r.final_time_s, r.solver_flag, r.solver_message));
+  }
+}
+
 }  // namespace
 
 void register_simulate(CLI::App& app) {
   auto o = std::make_shared<RunOptions>();
   CLI::App* cmd = app.add_subcommand("simulate", "Nonlinear and linear closed-loop free response from a radial offset "
-                                                 "(paper Sec. V, Figs. 6-11)");
+                                                 "(paper Sec. V, Figs. 6-11); a formation scenario (a "
+                                                 "[formation] table) runs open loop instead");
   add_common(cmd, *o);
   cmd->add_option("--offset", o->offset_percent, "Initial radial offset in percent of r0 (default 10)")
       ->check(CLI::Range(0.0, 89.0));
   cmd->add_option("--out", o->out, "Directory for the CSV time series and JSON summary (default out/simulate)");
   cmd->callback([o] {
+    if (names_formation_scenario(o->scenario)) {
+      simulate_formation_scenario(*o);
+      return;
+    }
     Prepared p = prepare(*o);
     p.options.radial_offset_fraction = (o->offset_percent >= 0 ? o->offset_percent : 10.0) / 100.0;
     const sim::ClosedLoop loop(p.model, p.design.lqr.K, p.options.limits);

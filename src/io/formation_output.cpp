@@ -1,0 +1,117 @@
+#include "emff/io/formation_output.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "emff/io/digest.hpp"
+
+namespace emff::io {
+namespace {
+
+nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+nlohmann::json drift_json(const sim::ConservationDrift& d, bool expected_constant) {
+  return {{"max_change", d.max_change},
+          {"scale", d.scale},
+          {"relative", number_or_null(d.relative)},
+          {"expected_constant", expected_constant}};
+}
+
+nlohmann::json statistics_json(const sim::IntegratorStatistics& s) {
+  return {{"steps", s.steps},
+          {"rhs_evaluations", s.rhs_evaluations},
+          {"rhs_evaluations_for_jacobian", s.rhs_evaluations_for_jacobian},
+          {"jacobian_evaluations", s.jacobian_evaluations},
+          {"error_test_failures", s.error_test_failures},
+          {"nonlinear_iterations", s.nonlinear_iterations},
+          {"nonlinear_convergence_failures", s.nonlinear_convergence_failures},
+          {"linear_solver_setups", s.linear_solver_setups},
+          {"initial_step_s", s.initial_step},
+          {"last_step_s", s.last_step},
+          {"last_order", s.last_order}};
+}
+
+}  // namespace
+
+const std::vector<std::string>& formation_state_column_suffixes() {
+  static const std::vector<std::string> suffixes = {
+      "r_x_m", "r_y_m", "r_z_m",     "v_x_m_s",   "v_y_m_s",   "v_z_m_s",       "q_w",           "q_x",
+      "q_y",   "q_z",   "w_1_rad_s", "w_2_rad_s", "w_3_rad_s", "wheel_1_rad_s", "wheel_2_rad_s", "wheel_3_rad_s"};
+  return suffixes;
+}
+
+std::string formation_states_csv(const FormationScenario& scenario, const sim::FormationSimulationResult& result) {
+  std::string out = "time_s";
+  for (const auto& c : scenario.craft) {
+    for (const auto& suffix : formation_state_column_suffixes()) out += "," + c.name + "." + suffix;
+  }
+  out += "\n";
+  for (std::size_t j = 0; j < result.times_s.size(); ++j) {
+    out += fmt::format("{:.17g}", result.times_s[j]);
+    const auto column = static_cast<Eigen::Index>(j);
+    for (Eigen::Index i = 0; i < result.states.rows(); ++i) out += fmt::format(",{:.17g}", result.states(i, column));
+    out += "\n";
+  }
+  return out;
+}
+
+std::string formation_invariants_csv(const FormationScenario& scenario, const sim::FormationSimulationResult& result) {
+  std::string out = "time_s,P_x_Ns,P_y_Ns,P_z_Ns,H_x_kg_m2_s,H_y_kg_m2_s,H_z_kg_m2_s,E_J";
+  for (const auto& c : scenario.craft) out += "," + c.name + ".q_norm";
+  out += "\n";
+  for (std::size_t j = 0; j < result.times_s.size(); ++j) {
+    const auto column = static_cast<Eigen::Index>(j);
+    out += fmt::format("{:.17g}", result.times_s[j]);
+    for (int k = 0; k < 3; ++k) out += fmt::format(",{:.17g}", result.linear_momentum_Ns(k, column));
+    for (int k = 0; k < 3; ++k) out += fmt::format(",{:.17g}", result.angular_momentum_kg_m2_s(k, column));
+    out += fmt::format(",{:.17g}", result.energy_J(column));
+    for (Eigen::Index i = 0; i < result.quaternion_norms.rows(); ++i) {
+      out += fmt::format(",{:.17g}", result.quaternion_norms(i, column));
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+nlohmann::json formation_summary_json(const FormationScenario& scenario, const sim::FormationSimulationResult& r) {
+  nlohmann::json names = nlohmann::json::array();
+  for (const auto& c : scenario.craft) names.push_back(c.name);
+  const auto& a = r.absolute_tolerances;
+  const auto& o = r.options;
+  return {
+      {"kind", "formation_open_loop"},
+      {"scenario", scenario.source},
+      {"scenario_sha256", sha256_hex(scenario.text)},
+      {"formation", scenario.name},
+      {"spacecraft_count", scenario.craft.size()},
+      {"spacecraft", names},
+      {"horizon_s", o.horizon_s},
+      {"output_interval_s", o.output_interval_s},
+      {"output_count", r.times_s.size()},
+      {"final_time_s", r.final_time_s},
+      {"integrator",
+       {{"method", "bdf"},
+        {"jacobian", "difference-quotient"},
+        {"relative_tolerance", o.relative_tolerance},
+        {"absolute_tolerance",
+         {{"position_m", a.position_m},
+          {"velocity_m_s", a.velocity_m_s},
+          {"quaternion", a.quaternion},
+          {"body_rate_rad_s", a.body_rate_rad_s},
+          {"wheel_rate_rad_s", a.wheel_rate_rad_s}}},
+        {"max_steps_per_output", o.max_steps_per_output}}},
+      {"solver_failed", r.solver_failed},
+      {"solver_flag", r.solver_flag},
+      {"solver_message", r.solver_message},
+      {"stats", statistics_json(r.stats)},
+      {"wall_time_s", r.wall_time_s},
+      {"conservation",
+       {{"linear_momentum_Ns", drift_json(r.linear_momentum_drift, r.expected.linear_momentum)},
+        {"angular_momentum_kg_m2_s", drift_json(r.angular_momentum_drift, r.expected.angular_momentum)},
+        {"energy_J", drift_json(r.energy_drift, r.expected.energy)},
+        {"max_quaternion_norm_error", r.max_quaternion_norm_error}}},
+  };
+}
+
+}  // namespace emff::io

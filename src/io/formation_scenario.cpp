@@ -1,0 +1,283 @@
+#include "emff/io/formation_scenario.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <fstream>
+#include <optional>
+#include <set>
+#include <sstream>
+
+#include "emff/physics/rotations.hpp"
+#include "toml_reader.hpp"
+
+namespace emff::io {
+
+using detail::NumberRule;
+using detail::TableReader;
+
+namespace {
+
+constexpr std::size_t kMaxCraft = 64;  // the dense Newton matrix is (16N)²; beyond this the run is impractical
+constexpr double kQuaternionNormTolerance = 1e-6;
+const char* kNameRule = "1 to 32 characters from A-Z a-z 0-9 _ - (they name CSV columns and files)";
+
+NumberRule finite() {
+  return {"finite", [](double v) { return std::isfinite(v); }};
+}
+NumberRule whole_number(double minimum, double maximum) {
+  return {fmt::format("a whole number in [{:g}, {:g}]", minimum, maximum),
+          [=](double v) { return std::isfinite(v) && v == std::floor(v) && v >= minimum && v <= maximum; }};
+}
+
+std::string node_type_name(const toml::node& n) {
+  if (n.is_table()) return "a table";
+  if (n.is_array()) return "an array";
+  if (n.is_string()) return "a string";
+  if (n.is_integer()) return "an integer";
+  if (n.is_floating_point()) return "a number";
+  if (n.is_boolean()) return "a boolean";
+  return "a date/time";
+}
+
+bool is_valid_name(const std::string& s) {
+  if (s.empty() || s.size() > 32) return false;
+  for (char c : s) {
+    const bool ok = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '-';
+    if (!ok) return false;
+  }
+  return true;
+}
+
+/// An optional name-like string. TableReader only reads strings from a fixed set, so the value is checked here and
+/// then passed through TableReader::string with itself as the only choice, which marks the key as read.
+std::optional<std::string> optional_name(TableReader& reader, const toml::table& table, const std::string& key) {
+  const toml::node* n = table.get(key);
+  if (!n) return std::nullopt;
+  if (!n->is_string()) throw reader.error(key, fmt::format("expected a string, got {}", node_type_name(*n)), kNameRule);
+  const std::string value = n->as_string()->get();
+  if (!is_valid_name(value)) throw reader.error(key, fmt::format("\"{}\" is not a valid name", value), kNameRule);
+  return reader.string(key, {value}, value);
+}
+
+/// The file's stem as a name: characters a name may not hold become '_' (the name is part of output file names).
+std::string name_from_source(const std::string& source) {
+  std::string stem = std::filesystem::path(source).stem().string().substr(0, 32);
+  for (char& c : stem) {
+    if (!is_valid_name(std::string(1, c))) c = '_';
+  }
+  return stem.empty() ? std::string("formation") : stem;
+}
+
+Eigen::Vector3d vector3(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
+
+Eigen::Vector3d optional_vector3(TableReader& t, const std::string& key) {
+  return t.has(key) ? vector3(t.triple(key, finite())) : Eigen::Vector3d::Zero();
+}
+
+Eigen::Vector4d read_attitude(TableReader& t) {
+  const std::string quaternion_key = "attitude_quaternion_wxyz", euler_key = "attitude_euler_321_rad";
+  const std::string allowed = fmt::format("exactly one of {} (4 numbers, norm within {:g} of 1) and {} (3 numbers)",
+                                          quaternion_key, kQuaternionNormTolerance, euler_key);
+  if (t.has(quaternion_key) == t.has(euler_key)) {
+    throw t.error(t.has(quaternion_key) ? euler_key : quaternion_key,
+                  t.has(quaternion_key) ? "the attitude is given twice" : "the attitude is missing", allowed);
+  }
+  if (t.has(quaternion_key)) {
+    const auto v = t.numbers(quaternion_key, 4, finite());
+    Eigen::Vector4d q(v[0], v[1], v[2], v[3]);
+    if (!(std::abs(q.norm() - 1.0) <= kQuaternionNormTolerance)) {
+      throw t.error(quaternion_key, fmt::format("the norm {:.9g} is not 1", q.norm()),
+                    fmt::format("a unit quaternion [w, x, y, z] (norm within {:g} of 1)", kQuaternionNormTolerance));
+    }
+    return q / q.norm();  // exactly unit: the file's rounding is not a physical initial condition
+  }
+  const auto a = t.triple(euler_key, finite());
+  const Eigen::Matrix3d body_to_inertial = physics::dcm_321<double>(vector3(a));
+  const Eigen::Quaterniond q(body_to_inertial);
+  const Eigen::Vector4d wxyz(q.w(), q.x(), q.y(), q.z());
+  return q.w() < 0 ? Eigen::Vector4d(-wxyz) : wxyz;  // q and −q are one attitude; pick w ≥ 0
+}
+
+void check_triangle_inequality(TableReader& t, const std::array<double, 3>& J) {
+  for (int k = 0; k < 3; ++k) {
+    const double others = J[(k + 1) % 3] + J[(k + 2) % 3];
+    if (J[k] > others) {
+      throw t.error("inertia_kg_m2",
+                    fmt::format("inertia_kg_m2[{}] = {:g} exceeds the sum of the other two ({:g})", k, J[k], others),
+                    "3 numbers > 0, each <= the sum of the other two (triangle inequality of a rigid body)");
+    }
+  }
+}
+
+FormationCraft read_craft(const toml::table& table, std::size_t index, const std::string& source) {
+  TableReader t(table, fmt::format("spacecraft[{}]", index + 1), source);
+  FormationCraft c;
+  c.name = optional_name(t, table, "name").value_or(fmt::format("sc{}", index + 1));
+  model::FreeCraftParameters& p = c.parameters;
+  p.mass_kg = t.number("mass_kg", detail::positive());
+  p.inertia_kg_m2 = t.triple("inertia_kg_m2", detail::positive());
+  check_triangle_inequality(t, p.inertia_kg_m2);
+  p.wheel_axial_inertia_kg_m2 = t.triple("wheel_axial_inertia_kg_m2", detail::at_least(0.0));
+  c.position_m = vector3(t.triple("position_m", finite()));
+  c.velocity_m_s = vector3(t.triple("velocity_m_s", finite()));
+  c.attitude_quaternion_wxyz = read_attitude(t);
+  c.body_rate_rad_s = optional_vector3(t, "body_rate_rad_s");
+  c.wheel_rate_rad_s = optional_vector3(t, "wheel_rate_rad_s");
+  c.dipole_Am2 = vector3(t.triple("dipole_Am2", finite()));
+  c.wheel_motor_torque_Nm = optional_vector3(t, "wheel_motor_torque_Nm");
+  t.reject_unknown_keys();
+  return c;
+}
+
+void read_simulation(TableReader& t, sim::FormationSimulationOptions& o) {
+  o.horizon_s = t.number("horizon_s", detail::positive());
+  o.output_interval_s = t.number("output_interval_s", detail::positive());
+  if (o.output_interval_s > o.horizon_s) {
+    throw t.error("output_interval_s",
+                  fmt::format("{:g} s is longer than horizon_s = {:g} s", o.output_interval_s, o.horizon_s),
+                  "finite, > 0 and <= horizon_s");
+  }
+  if (auto v = t.optional_number("relative_tolerance", detail::in_range(1e-14, 1e-2))) o.relative_tolerance = *v;
+  sim::FormationAbsoluteTolerances& a = o.absolute_tolerances;
+  a.position_m = t.optional_number("absolute_tolerance_position_m", detail::positive());
+  a.velocity_m_s = t.optional_number("absolute_tolerance_velocity_m_s", detail::positive());
+  a.quaternion = t.optional_number("absolute_tolerance_quaternion", detail::positive());
+  a.body_rate_rad_s = t.optional_number("absolute_tolerance_body_rate_rad_s", detail::positive());
+  a.wheel_rate_rad_s = t.optional_number("absolute_tolerance_wheel_rate_rad_s", detail::positive());
+  if (auto v = t.optional_number("max_steps_per_output", whole_number(1, 1e9))) {
+    o.max_steps_per_output = static_cast<long>(*v);
+  }
+  t.reject_unknown_keys();
+}
+
+/// The [[spacecraft]] array: each element a table, at least two.
+std::vector<const toml::table*> craft_tables(const toml::table& document, const TableReader& root) {
+  const std::string allowed = fmt::format("2 to {} [[spacecraft]] tables", kMaxCraft);
+  const toml::node* n = document.get("spacecraft");
+  if (!n) throw root.error("spacecraft", "required array of tables [[spacecraft]] is missing", allowed);
+  const toml::array* array = n->as_array();
+  if (!array || !array->is_array_of_tables()) {
+    throw root.error("spacecraft",
+                     fmt::format("expected an array of tables [[spacecraft]], got {}", node_type_name(*n)), allowed);
+  }
+  if (array->size() < 2 || array->size() > kMaxCraft) {
+    throw root.error("spacecraft", fmt::format("{} spacecraft given", array->size()), allowed);
+  }
+  std::vector<const toml::table*> tables;
+  for (const toml::node& element : *array) tables.push_back(element.as_table());
+  return tables;
+}
+
+void check_names_and_separations(const std::vector<FormationCraft>& craft,
+                                 const std::vector<const toml::table*>& tables, const std::string& source) {
+  for (std::size_t j = 0; j < craft.size(); ++j) {
+    const TableReader t(*tables[j], fmt::format("spacecraft[{}]", j + 1), source);
+    for (std::size_t i = 0; i < j; ++i) {
+      if (craft[i].name == craft[j].name) {
+        throw t.error("name", fmt::format("\"{}\" is also the name of spacecraft[{}]", craft[j].name, i + 1),
+                      "a name no other spacecraft has");
+      }
+      const double separation = (craft[j].position_m - craft[i].position_m).norm();
+      if (!(separation >= kMinimumInitialSeparation_m)) {
+        throw t.error(
+            "position_m",
+            fmt::format("{} is {:g} m from {} (spacecraft[{}])", craft[j].name, separation, craft[i].name, i + 1),
+            fmt::format("every pair at least {:g} m apart (the far-field dipole model needs separations of "
+                        "several coil radii)",
+                        kMinimumInitialSeparation_m));
+      }
+    }
+  }
+}
+
+void reject_unknown_root_keys(const toml::table& document, const std::string& source) {
+  static const std::set<std::string> known = {"formation", "simulation", "spacecraft"};
+  for (const auto& [key, value] : document) {
+    const std::string name(key.str());
+    if (!known.count(name)) {
+      throw ScenarioError(source, static_cast<int>(value.source().begin.line), name, "unknown key",
+                          "one of: formation, simulation, spacecraft");
+    }
+  }
+}
+
+}  // namespace
+
+model::NCraftModel FormationScenario::model() const {
+  std::vector<model::FreeCraftParameters> parameters;
+  for (const auto& c : craft) parameters.push_back(c.parameters);
+  return model::NCraftModel(std::move(parameters));
+}
+
+Eigen::VectorXd FormationScenario::initial_state() const {
+  Eigen::VectorXd x(model::kCraftStates * static_cast<Eigen::Index>(craft.size()));
+  for (std::size_t i = 0; i < craft.size(); ++i) {
+    const FormationCraft& c = craft[i];
+    x.segment<model::kCraftStates>(model::kCraftStates * static_cast<Eigen::Index>(i)) << c.position_m, c.velocity_m_s,
+        c.attitude_quaternion_wxyz, c.body_rate_rad_s, c.wheel_rate_rad_s;
+  }
+  return x;
+}
+
+Eigen::VectorXd FormationScenario::inputs() const {
+  Eigen::VectorXd u(model::kCraftInputs * static_cast<Eigen::Index>(craft.size()));
+  for (std::size_t i = 0; i < craft.size(); ++i) {
+    u.segment<model::kCraftInputs>(model::kCraftInputs * static_cast<Eigen::Index>(i)) << craft[i].dipole_Am2,
+        craft[i].wheel_motor_torque_Nm;
+  }
+  return u;
+}
+
+bool is_formation_scenario_text(std::string_view text) {
+  try {
+    const toml::table document = toml::parse(text);
+    return document.contains("formation");
+  } catch (const toml::parse_error&) {
+    return false;
+  }
+}
+
+FormationScenario parse_formation_scenario(std::string_view text, const std::string& source) {
+  toml::table document;
+  try {
+    document = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    throw ScenarioError(source, static_cast<int>(e.source().begin.line), "(syntax)", std::string(e.description()),
+                        "valid TOML (https://toml.io)");
+  }
+  FormationScenario scenario;
+  scenario.source = source;
+  scenario.text = std::string(text);
+  TableReader root(document, "", source);
+  reject_unknown_root_keys(document, source);
+
+  auto formation = root.table("formation");
+  if (!formation) throw root.error("formation", "required table [formation] is missing", "a [formation] table");
+  const toml::table& formation_table = *document.get("formation")->as_table();
+  scenario.name = optional_name(*formation, formation_table, "name").value_or(name_from_source(source));
+  formation->reject_unknown_keys();
+
+  auto simulation = root.table("simulation");
+  if (!simulation) {
+    throw root.error("simulation", "required table [simulation] is missing",
+                     "a [simulation] table with horizon_s and output_interval_s");
+  }
+  read_simulation(*simulation, scenario.simulation);
+
+  const std::vector<const toml::table*> tables = craft_tables(document, root);
+  for (std::size_t i = 0; i < tables.size(); ++i) scenario.craft.push_back(read_craft(*tables[i], i, source));
+  check_names_and_separations(scenario.craft, tables, source);
+  return scenario;
+}
+
+FormationScenario load_formation_scenario(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ScenarioError(path.string(), 0, "(file)", "cannot open the scenario file", "a readable TOML file");
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  return parse_formation_scenario(buffer.str(), path.string());
+}
+
+}  // namespace emff::io

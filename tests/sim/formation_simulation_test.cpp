@@ -1,0 +1,180 @@
+// Open-loop formation runs: short runs against closed forms, and solver failure reported rather than thrown.
+#include "emff/sim/formation_simulation.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace emff::sim {
+namespace {
+
+using model::FreeCraftParameters;
+
+FreeCraftParameters craft(double mass_kg, std::array<double, 3> inertia, std::array<double, 3> wheels) {
+  FreeCraftParameters p;
+  p.mass_kg = mass_kg;
+  p.inertia_kg_m2 = inertia;
+  p.wheel_axial_inertia_kg_m2 = wheels;
+  return p;
+}
+
+/// One craft's 16 states: position, velocity, identity attitude, body rate, wheel rates.
+Eigen::VectorXd craft_state(const Eigen::Vector3d& r, const Eigen::Vector3d& v, const Eigen::Vector3d& w,
+                            const Eigen::Vector3d& wheel) {
+  Eigen::VectorXd x(16);
+  x << r, v, 1.0, 0.0, 0.0, 0.0, w, wheel;
+  return x;
+}
+
+TEST(FormationSimulation, OutputTimesEndOnTheHorizon) {
+  EXPECT_EQ(formation_output_times(100.0, 25.0), (std::vector<double>{0, 25, 50, 75, 100}));
+  EXPECT_EQ(formation_output_times(90.0, 25.0), (std::vector<double>{0, 25, 50, 75, 90}));
+  EXPECT_EQ(formation_output_times(10.0, 25.0), (std::vector<double>{0, 10}));
+}
+
+TEST(FormationSimulation, WithoutDipolesEachCraftCoastsAndSpinsUniformly) {
+  // No forces and no torques: r(t) = r0 + v t, and a spin ω about principal axis 3 (wheel 3 spinning along it, so
+  // ω × H = 0) stays steady: q(t) = [cos(ωt/2), 0, 0, sin(ωt/2)].
+  const model::NCraftModel model({craft(600, {7, 7.5, 10}, {0.1, 0.1, 0.1}), craft(650, {8, 7, 11}, {0, 0, 0.1})});
+  const Eigen::Vector3d r0(-8, 1, 0), v0(0.01, -0.02, 0.003), r1(8, 0, 2), v1(-0.005, 0.0, 0.001);
+  const double w0 = 2e-3, w1 = -5e-3;
+  Eigen::VectorXd x0(32);
+  x0 << craft_state(r0, v0, {0, 0, w0}, {0, 0, 30}), craft_state(r1, v1, {0, 0, w1}, {0, 0, -20});
+  FormationSimulationOptions options;
+  options.horizon_s = 2000;
+  options.output_interval_s = 250;
+  const FormationSimulationResult r = simulate_formation(model, x0, Eigen::VectorXd::Zero(12), options);
+  ASSERT_FALSE(r.solver_failed) << r.solver_message;
+  ASSERT_EQ(r.times_s.size(), 9u);
+  for (std::size_t j = 0; j < r.times_s.size(); ++j) {
+    const double t = r.times_s[j];
+    const Eigen::VectorXd x = r.states.col(static_cast<Eigen::Index>(j));
+    EXPECT_LE((x.segment<3>(0) - (r0 + v0 * t)).norm(), 1e-8) << t;
+    EXPECT_LE((x.segment<3>(16) - (r1 + v1 * t)).norm(), 1e-8) << t;
+    // BDF's phase error grows with the angle turned (10 rad for the second craft): 1e-7 is 1000 × rtol.
+    EXPECT_LE((x.segment<4>(6) - Eigen::Vector4d(std::cos(w0 * t / 2), 0, 0, std::sin(w0 * t / 2))).norm(), 1e-7);
+    EXPECT_LE((x.segment<4>(22) - Eigen::Vector4d(std::cos(w1 * t / 2), 0, 0, std::sin(w1 * t / 2))).norm(), 1e-7);
+    EXPECT_EQ(x(15), 30.0);
+  }
+  EXPECT_LE(r.max_quaternion_norm_error, 1e-7);
+  EXPECT_TRUE(r.expected.energy && r.expected.angular_momentum && r.expected.linear_momentum);
+}
+
+TEST(FormationSimulation, CoaxialPairFallsTogetherConservingItsEnergyInClosedForm) {
+  // Two craft at rest on the x axis with coaxial dipoles along x attract. Along the flow, by momentum conservation
+  // m_a v_a = −m_b v_b, and ½ m_a v_a² + ½ m_b v_b² − μ0/(4π) 2 μ_a μ_b / d³ stays constant (the closed-form
+  // energy of two coaxial dipoles, written here independently of the library).
+  const double ma = 600, mb = 700, mu_a = 2e4, mu_b = 3e4, d0 = 12;
+  const model::NCraftModel model({craft(ma, {7, 7, 10}, {0, 0, 0}), craft(mb, {8, 8, 11}, {0, 0, 0})});
+  Eigen::VectorXd x0(32), u(12);
+  x0 << craft_state({-d0 / 2, 0, 0}, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()),
+      craft_state({d0 / 2, 0, 0}, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+  u << mu_a, 0, 0, 0, 0, 0, mu_b, 0, 0, 0, 0, 0;
+  FormationSimulationOptions options;
+  options.horizon_s = 300;  // they would collide at 432 s (next test)
+  options.output_interval_s = 20;
+  const FormationSimulationResult r = simulate_formation(model, x0, u, options);
+  ASSERT_FALSE(r.solver_failed) << r.solver_message;
+  auto closed_form_energy = [&](const Eigen::VectorXd& x) {
+    const double d = (x.segment<3>(16) - x.segment<3>(0)).norm();
+    return 0.5 * ma * x.segment<3>(3).squaredNorm() + 0.5 * mb * x.segment<3>(19).squaredNorm() -
+           1e-7 * 2 * mu_a * mu_b / (d * d * d);
+  };
+  const double E0 = closed_form_energy(x0);
+  const Eigen::VectorXd x_end = r.states.rightCols<1>();
+  const double moved_m = d0 - (x_end.segment<3>(16) - x_end.segment<3>(0)).norm();
+  EXPECT_GT(moved_m, 0.5);  // they really fell toward each other
+  // Bar: CVODE's error test bounds each step's weighted RMS error by 1, so each component's local error is within
+  // √n (rtol |x_i| + atol_i). Through E that is at most √n rtol Σ |∂E/∂x_i| |x_i| = √n rtol (2 K + 3 |U|) (K the
+  // kinetic energy, U ∝ 1/d³), largest at the end of the fall; the fall amplifies earlier errors, so they are
+  // allowed to add up linearly over all S steps.
+  const double final_d = (x_end.segment<3>(16) - x_end.segment<3>(0)).norm();
+  const double u0 = 1e-7 * 2 * mu_a * mu_b / (d0 * d0 * d0), u_end = 1e-7 * 2 * mu_a * mu_b / std::pow(final_d, 3);
+  const double sensitivity_J = 2 * (u_end - u0) + 3 * u_end;
+  const double bar = static_cast<double>(r.stats.steps) * std::sqrt(32.0) * options.relative_tolerance * sensitivity_J;
+  for (Eigen::Index j = 0; j < r.states.cols(); ++j) {
+    const Eigen::VectorXd x = r.states.col(j);
+    EXPECT_LE(std::abs(closed_form_energy(x) - E0), bar);
+    EXPECT_LE((ma * x.segment<3>(3) + mb * x.segment<3>(19)).norm(), 1e-12);
+    EXPECT_NEAR(r.energy_J(j), closed_form_energy(x), 1e-12 * std::abs(E0));  // the library's energy: same physics
+  }
+  EXPECT_LE(r.energy_drift.max_change, bar);
+}
+
+TEST(FormationSimulation, ACollisionIsASolverFailureAtTheClosedFormCollisionTime) {
+  // The same pair run past its collision. With k = μ0/(4π) 2 μ_a μ_b and the reduced mass m_r, energy gives
+  // ½ m_r ḋ² = k (1/d³ − 1/d0³), so the fall from rest takes t_c = √(m_r d0⁵ / (2k)) ∫₀¹ s^{3/2} / √(1 − s³) ds,
+  // and the integral is B(5/6, 1/2) / 3. The far-field force diverges there and CVODE must give up just before.
+  const double ma = 600, mb = 700, mu_a = 2e4, mu_b = 3e4, d0 = 12;
+  const model::NCraftModel model({craft(ma, {7, 7, 10}, {0, 0, 0}), craft(mb, {8, 8, 11}, {0, 0, 0})});
+  Eigen::VectorXd x0(32), u(12);
+  x0 << craft_state({-d0 / 2, 0, 0}, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()),
+      craft_state({d0 / 2, 0, 0}, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+  u << mu_a, 0, 0, 0, 0, 0, mu_b, 0, 0, 0, 0, 0;
+  const double k = 1e-7 * 2 * mu_a * mu_b, reduced_mass = ma * mb / (ma + mb);
+  const double collision_s = std::sqrt(reduced_mass * std::pow(d0, 5) / (2 * k)) * std::beta(5.0 / 6.0, 0.5) / 3.0;
+  FormationSimulationOptions options;
+  options.horizon_s = 1000;
+  options.output_interval_s = 100;
+  options.max_steps_per_output = 5000;
+  FormationSimulationResult r;
+  ASSERT_NO_THROW(r = simulate_formation(model, x0, u, options));
+  EXPECT_TRUE(r.solver_failed);
+  EXPECT_FALSE(r.solver_message.empty());
+  EXPECT_LE(r.final_time_s, collision_s * (1 + 1e-9));
+  EXPECT_GE(r.final_time_s, collision_s * (1 - 1e-3));
+  EXPECT_EQ(r.times_s.back(), 400.0);  // the outputs before the collision are kept
+}
+
+TEST(FormationSimulation, SolverFailureIsReportedWithThePartialRun) {
+  const model::NCraftModel model({craft(600, {7, 7, 10}, {0.1, 0.1, 0.1}), craft(600, {7, 7, 10}, {0.1, 0.1, 0.1})});
+  Eigen::VectorXd x0(32), u = Eigen::VectorXd::Zero(12);
+  x0 << craft_state({-8, 0, 0}, {0, -0.01, 0}, {1e-3, 0, 1e-3}, {5, 0, 30}),
+      craft_state({8, 0, 0}, {0, 0.01, 0}, {0, 1e-3, 1e-3}, {0, 5, -30});
+  u(0) = u(6) = 2e4;
+  FormationSimulationOptions options;
+  options.horizon_s = 1000;
+  options.output_interval_s = 10;
+  options.max_steps_per_output = 20;  // too few for the wheels' nutation at rtol 1e-10: CV_TOO_MUCH_WORK
+  FormationSimulationResult r;
+  ASSERT_NO_THROW(r = simulate_formation(model, x0, u, options));
+  EXPECT_TRUE(r.solver_failed);
+  EXPECT_EQ(r.solver_flag, "CV_TOO_MUCH_WORK");
+  EXPECT_FALSE(r.solver_message.empty());
+  EXPECT_LT(r.final_time_s, options.horizon_s);
+  EXPECT_GE(r.times_s.size(), 1u);  // at least the initial state
+  EXPECT_EQ(r.states.cols(), static_cast<Eigen::Index>(r.times_s.size()));
+  EXPECT_EQ(r.energy_J.size(), static_cast<Eigen::Index>(r.times_s.size()));
+}
+
+TEST(FormationSimulation, MotorTorquesMarkTheLawsTheyBreak) {
+  const model::NCraftModel model({craft(600, {7, 7, 10}, {0.0, 0.1, 0.1}), craft(600, {7, 7, 10}, {0.1, 0.1, 0.1})});
+  Eigen::VectorXd x0(32);
+  x0 << craft_state({-8, 0, 0}, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()),
+      craft_state({8, 0, 0}, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+  FormationSimulationOptions options;
+  options.horizon_s = 10;
+  options.output_interval_s = 10;
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(12);
+  u(6 + 4) = 1e-3;  // a momentum wheel: internal torque, does work
+  FormationSimulationResult r = simulate_formation(model, x0, u, options);
+  EXPECT_TRUE(r.expected.angular_momentum);
+  EXPECT_FALSE(r.expected.energy);
+  u(3) = 1e-3;  // the torque-source wheel: an external torque
+  r = simulate_formation(model, x0, u, options);
+  EXPECT_FALSE(r.expected.angular_momentum);
+  EXPECT_TRUE(r.expected.linear_momentum);
+}
+
+TEST(FormationSimulation, RefusesBadSetUp) {
+  const model::NCraftModel model({FreeCraftParameters{}, FreeCraftParameters{}});
+  FormationSimulationOptions options;
+  EXPECT_THROW(simulate_formation(model, Eigen::VectorXd::Zero(31), Eigen::VectorXd::Zero(12), options),
+               std::invalid_argument);
+  options.horizon_s = -1;
+  EXPECT_THROW(simulate_formation(model, Eigen::VectorXd::Zero(32), Eigen::VectorXd::Zero(12), options),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace emff::sim
