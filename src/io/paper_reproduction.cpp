@@ -103,12 +103,7 @@ json n_craft_cross_check(const model::TwoCraftParameters& p, double eq73, double
       linear::linearize_in_rotating_frame(chart, model::to_n_craft_input(trim.input()));
   // Eigenvalues of the scaled A (r0, Ω r0, 1 rad, Ω per coordinate): similar to A, better conditioned.
   const double spin = std::abs(p.spin_rate_rad_s);
-  Eigen::VectorXd scale = Eigen::VectorXd::Constant(chart.size(), spin);
-  for (int i = 0; i < 2; ++i) {
-    scale.segment<3>(chart.craft_offset(i)).setConstant(p.radius_m);
-    scale.segment<3>(chart.craft_offset(i) + 3).setConstant(spin * p.radius_m);
-    scale.segment<3>(chart.craft_offset(i) + 6).setConstant(1.0);
-  }
+  const Eigen::VectorXd scale = chart.natural_scales(p.radius_m);
   const Eigen::MatrixXd scaled = scale.cwiseInverse().asDiagonal() * lin.A * scale.asDiagonal();
   const Eigen::VectorXcd ev = Eigen::EigenSolver<Eigen::MatrixXd>(scaled, false).eigenvalues();
   double largest_real = -INFINITY, nearest74 = INFINITY;
@@ -137,8 +132,9 @@ json n_craft_cross_check(const model::TwoCraftParameters& p, double eq73, double
   json out = {
       {"states", chart.size()}, {"eigenvalues", eigenvalues}, {"equilibrium_residual", lin.equilibrium_residual}};
   if (loop) {
-    // The run on both models at the scenario's tolerance and at a tenth of it: the models agree if the difference
-    // is integration error, i.e. shrinks with the tolerance (a model difference would not).
+    // The run on both models at the scenario's tolerance and at a tenth of it. The difference must be small (1e-6,
+    // scaled) and shrink with the tolerance: a model difference δ would not shrink, so δ is at most the difference
+    // at rtol/10.
     json runs = json::array();
     double difference[2] = {0.0, 0.0};
     bool ok = true;
@@ -162,8 +158,8 @@ json n_craft_cross_check(const model::TwoCraftParameters& p, double eq73, double
     comparisons.push_back(claim(
         "n_craft_run10", section,
         "10 % run (reasonable) on the N-craft model: max scaled difference from the paper model, at rtol and rtol/10",
-        "integration error only: shrinks with the tolerance",
-        json(fmt::format("{:.2e} → {:.2e}", difference[0], difference[1])), ok && difference[1] < 0.5 * difference[0],
+        "≤ 1e-6 and shrinking with the tolerance", json(fmt::format("{:.2e} → {:.2e}", difference[0], difference[1])),
+        ok && difference[1] < 0.5 * difference[0] && difference[1] <= 1e-6,
         fmt::format("Same gain, same initial state; scaled by r0, 1 rad, r0 φ̇0, φ̇0 and the RW-3 rate. B stays at −r_A "
                     "to {:.1e} m in the free model.",
                     runs[0]["max_dependent_b_offset_m"].get<double>())));

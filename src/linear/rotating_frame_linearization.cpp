@@ -31,24 +31,6 @@ Eigen::VectorXd derivatives_of(const DirectionalVector& v) {
   return out;
 }
 
-/// Natural size of each deviation rate on the nominal: Ω·ρ for positions, Ω²·ρ for velocities, Ω for attitudes and
-/// Ω² for body and wheel rates (ρ the largest nominal distance from the axis, at least 1 m).
-Eigen::VectorXd rate_scales(const model::RotatingFrameChart& chart, const Eigen::VectorXd& nominal_state) {
-  const double spin = std::abs(chart.spin_rate_rad_s());
-  double reach_m = 1.0;
-  for (int i = 0; i < chart.model().craft_count(); ++i) {
-    reach_m = std::max(reach_m, nominal_state.segment<3>(model::kCraftStates * i).norm());
-  }
-  Eigen::VectorXd scale = Eigen::VectorXd::Constant(chart.size(), spin * spin);
-  for (int i = 0; i < chart.model().craft_count(); ++i) {
-    const int o = chart.craft_offset(i);
-    scale.segment<3>(o).setConstant(spin * reach_m);
-    scale.segment<3>(o + 3).setConstant(spin * spin * reach_m);
-    scale.segment<3>(o + 6).setConstant(spin);
-  }
-  return scale;
-}
-
 }  // namespace
 
 RotatingFrameLinearization linearize_in_rotating_frame(const model::RotatingFrameChart& chart,
@@ -70,7 +52,8 @@ RotatingFrameLinearization linearize_in_rotating_frame(const model::RotatingFram
     (k < n ? out.A.col(k) : out.B.col(k - n)) = derivatives_of(zdot);
   }
   const Eigen::VectorXd residual = chart.deviation_derivative<double>(z0, nominal_input, 0.0);
-  const Eigen::VectorXd scale = rate_scales(chart, chart.state<double>(z0, 0.0));
+  // Natural size of each rate of change on the nominal: |Ω| times the coordinate's own scale.
+  const Eigen::VectorXd scale = std::abs(chart.spin_rate_rad_s()) * chart.natural_scales(chart.nominal_reach_m());
   out.equilibrium_residual = residual.cwiseAbs().cwiseQuotient(scale).maxCoeff();
   if (!(out.equilibrium_residual <= relative_bar)) {
     throw std::logic_error(fmt::format(

@@ -31,11 +31,21 @@ Vector4<S> cayley_quaternion(const Vector3<S>& theta) {
   return Vector4<S>(S(1), S(0.5) * theta(0), S(0.5) * theta(1), S(0.5) * theta(2));
 }
 
+double value_of(double x) { return x; }
+template <class Derivatives>
+double value_of(const Eigen::AutoDiffScalar<Derivatives>& x) {
+  return x.value();
+}
+
 /// θ of a rotation R = Cayley(θ): with R's quaternion (w, v), R − Rᵀ = 4w[v]× and 1 + tr R = 4w², so
 /// θ = 2v/w = 2 vee(R − Rᵀ)/(1 + tr R). Smooth wherever the rotation angle is below π.
 template <class S>
 Vector3<S> cayley_coordinates(const Matrix3<S>& R) {
-  const S scale = S(2) / (S(1) + R.trace());
+  const S denominator = S(1) + R.trace();
+  if (!(value_of(denominator) > 1e-12)) {
+    throw std::domain_error("RotatingFrameChart: an attitude error of π (or more) is outside the tangent-space chart");
+  }
+  const S scale = S(2) / denominator;
   return Vector3<S>(scale * (R(2, 1) - R(1, 2)), scale * (R(0, 2) - R(2, 0)), scale * (R(1, 0) - R(0, 1)));
 }
 
@@ -60,6 +70,24 @@ RotatingFrameChart::RotatingFrameChart(NCraftModel model, Eigen::VectorXd nomina
     size_ += 12;
     for (int k = 0; k < 3; ++k) size_ += model_.craft()[static_cast<std::size_t>(i)].wheel_stores_momentum(k) ? 1 : 0;
   }
+}
+
+Eigen::VectorXd RotatingFrameChart::natural_scales(double length_m) const {
+  const double spin = std::abs(spin_rate_);
+  Eigen::VectorXd scale = Eigen::VectorXd::Constant(size_, spin);
+  for (int i = 0; i < model_.craft_count(); ++i) {
+    const int o = craft_offset(i);
+    scale.segment<3>(o).setConstant(length_m);
+    scale.segment<3>(o + 3).setConstant(spin * length_m);
+    scale.segment<3>(o + 6).setConstant(1.0);
+  }
+  return scale;
+}
+
+double RotatingFrameChart::nominal_reach_m() const {
+  double reach_m = 1.0;
+  for (const auto& k : nominal_) reach_m = std::max(reach_m, k.position_N_m.norm());
+  return reach_m;
 }
 
 std::string RotatingFrameChart::coordinate_name(int index) const {

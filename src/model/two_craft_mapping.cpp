@@ -72,7 +72,16 @@ StateVector<double> to_paper_state(const Eigen::VectorXd& n_craft_state, const S
   StateVector<double> x = reference;
   const CraftKinematics<double> a = craft_kinematics<double>(n_craft_state, 0);
   const double r = a.position_N_m.norm();
-  const double psi = std::asin(a.position_N_m.z() / r);
+  const double in_plane = std::hypot(a.position_N_m.x(), a.position_N_m.y());
+  // The spherical rates divide by r cos ψ, the Euler rates by cos α2 (Table 1): refuse their singularities rather
+  // than return infinities.
+  constexpr double kSingular = 1e-9;
+  if (!(in_plane > kSingular * std::max(r, 1.0))) {
+    throw std::domain_error(
+        "to_paper_state: spacecraft A is on the spin axis (ψ = ±π/2 or r = 0), where the paper's "
+        "spherical coordinates are singular");
+  }
+  const double psi = std::atan2(a.position_N_m.z(), in_plane);
   const double phi = nearest_branch(std::atan2(a.position_N_m.y(), a.position_N_m.x()), reference(kPhi));
   // [ṙ, r φ̇ cos ψ, r ψ̇] are v's components on [e_r e_φ e_ψ] (Eq. 8).
   const Eigen::Vector3d v_S = physics::dcm_spherical<double>(phi, psi).transpose() * a.velocity_N_m_s;
@@ -87,9 +96,12 @@ StateVector<double> to_paper_state(const Eigen::VectorXd& n_craft_state, const S
   for (int craft = 0; craft < 2; ++craft) {
     const CraftKinematics<double> k = craft_kinematics<double>(n_craft_state, craft);
     Eigen::Vector3d angles = euler_321_from_dcm(k.C_NB);
-    for (int axis = 0; axis < 3; ++axis) {
-      angles(axis) = nearest_branch(angles(axis), reference(first_angle[craft] + axis));
+    if (!(std::abs(std::cos(angles(1))) > kSingular)) {
+      throw std::domain_error(
+          "to_paper_state: a spacecraft is at gimbal lock (pitch ±π/2), where the paper's 3-2-1 "
+          "angles are singular");
     }
+    for (int axis : {0, 2}) angles(axis) = nearest_branch(angles(axis), reference(first_angle[craft] + axis));
     x.segment<3>(first_angle[craft]) = angles;
     x.segment<3>(kNumCoordinates + first_angle[craft]) =
         physics::euler_rates_from_body_rates<double>(angles, k.body_rate_B_rad_s);

@@ -42,6 +42,8 @@ FormulationComparison compare_with_n_craft_model(const ClosedLoop& loop, const s
 
   OdeSystem system;
   system.size = free.state_size();
+  // This right-hand side allocates a few small vectors per call (the N-craft model works on dynamic vectors): fine
+  // for a cross-check, unlike the paper's allocation-free closed loop.
   system.rhs = [&](double t, Eigen::Ref<const Eigen::VectorXd> x, Eigen::Ref<Eigen::VectorXd> xdot) {
     const Eigen::VectorXd state(x);
     const model::StateVector<double> seen = model::to_paper_state(state, trim.state(t));
@@ -58,8 +60,14 @@ FormulationComparison compare_with_n_craft_model(const ClosedLoop& loop, const s
 
   const auto start = std::chrono::steady_clock::now();
   const model::StateVector<double> x0 = paper_states.col(0);
-  const IntegrationResult run = integrate(system, model::to_n_craft_state(x0), times_s, options);
   FormulationComparison out;
+  IntegrationResult run;
+  try {
+    run = integrate(system, model::to_n_craft_state(x0), times_s, options);
+  } catch (const std::domain_error& e) {  // the state left the paper's coordinates (to_paper_state)
+    out.message = e.what();
+    return out;
+  }
   out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   out.ok = run.ok();
   out.message = run.message;
@@ -73,9 +81,11 @@ FormulationComparison compare_with_n_craft_model(const ClosedLoop& loop, const s
   for (std::size_t j = 0; j < run.times.size(); ++j) {
     const auto col = static_cast<Eigen::Index>(j);
     const Eigen::VectorXd free_state = run.states.col(col);
-    const model::StateVector<double> seen = model::to_paper_state(free_state, trim.state(run.times[j]));
+    // Angles on the paper run's own branches, so a run that turns far from the nominal compares without 2π jumps.
+    const model::StateVector<double> paper_state = paper_states.col(col);
+    const model::StateVector<double> seen = model::to_paper_state(free_state, paper_state);
     out.free_state_seen.col(col) = seen;
-    const model::StateVector<double> difference = seen - paper_states.col(col);
+    const model::StateVector<double> difference = seen - paper_state;
     for (int i = 0; i < linear::kPaperStates; ++i) {
       out.max_scaled_difference = std::max(out.max_scaled_difference, std::abs(difference(index[i])) / scale(i));
     }

@@ -18,20 +18,7 @@ namespace {
 
 using model::kNumStates;
 
-/// Per-coordinate scales of the chart's deviation: r0 for positions, Ω r0 for velocities, 1 rad, Ω for rates.
-Eigen::VectorXd chart_scales(const model::RotatingFrameChart& chart, double radius_m) {
-  const double spin = std::abs(chart.spin_rate_rad_s());
-  Eigen::VectorXd s = Eigen::VectorXd::Constant(chart.size(), spin);
-  for (int i = 0; i < chart.model().craft_count(); ++i) {
-    const int o = chart.craft_offset(i);
-    s.segment<3>(o).setConstant(radius_m);
-    s.segment<3>(o + 3).setConstant(spin * radius_m);
-    s.segment<3>(o + 6).setConstant(1.0);
-  }
-  return s;
-}
-
-/// The same for the paper's 22 states: r0 and 1 rad for coordinates, Ω r0 and Ω for rates.
+/// Scales of the paper's 22 states, as the chart's natural_scales: r0 and 1 rad for coordinates, Ω r0 and Ω for rates.
 Eigen::VectorXd paper_scales(double radius_m, double spin) {
   Eigen::VectorXd s = Eigen::VectorXd::Ones(kNumStates);
   s(model::kR) = radius_m;
@@ -74,7 +61,7 @@ Comparison make_comparison(const model::TwoCraftParameters& p) {
   const Eigen::VectorXd u0 = model::to_n_craft_input(paper.trim.input());
   RotatingFrameLinearization free = linearize_in_rotating_frame(chart, u0);
   Eigen::MatrixXd T = paper_to_rotating_frame_tangent(chart, paper.trim.state(0.0), 0.0);
-  const Eigen::VectorXd zs = chart_scales(chart, p.radius_m);
+  const Eigen::VectorXd zs = chart.natural_scales(p.radius_m);
   const Eigen::VectorXd xs = paper_scales(p.radius_m, std::abs(p.spin_rate_rad_s));
   return {p, std::move(chart), std::move(free), std::move(paper), std::move(T), zs, xs};
 }
@@ -117,6 +104,11 @@ TEST(RotatingFrameLinearization, TheTangentMapIsTimeInvariantAndHasFullRank) {
   // The wheel angles do not exist in the free model; every other paper state maps to an independent direction.
   EXPECT_EQ(s.T.col(model::kDelta3).norm(), 0.0);
   EXPECT_EQ(s.T.col(model::kEpsilon3).norm(), 0.0);
+  Eigen::MatrixXd scaled = s.zs.cwiseInverse().asDiagonal() * s.T * s.xs.asDiagonal();
+  scaled.col(model::kDelta3).setZero();
+  scaled.col(model::kEpsilon3).setZero();
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(scaled);
+  EXPECT_EQ(svd.setThreshold(1e-10).rank(), 20);
 }
 
 TEST(RotatingFrameLinearization, TheCentreOfMassIsAFreeParticleInTheRotatingFrame) {
@@ -128,8 +120,7 @@ TEST(RotatingFrameLinearization, TheCentreOfMassIsAFreeParticleInTheRotatingFram
   EXPECT_LE((lhs - rhs).norm(), 1e-11 * rhs.norm());
 }
 
-/// Eigenvalues sorted by imaginary part, then real part.
-std::vector<std::complex<double>> sorted_eigenvalues(const Eigen::MatrixXd& A) {
+std::vector<std::complex<double>> eigenvalues_of(const Eigen::MatrixXd& A) {
   const Eigen::VectorXcd ev = Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues();
   std::vector<std::complex<double>> out(ev.data(), ev.data() + ev.size());
   return out;
@@ -162,12 +153,12 @@ TEST(RotatingFrameLinearization, SpectrumIsThePapersPlusWheelRatesPlusTheCentreO
   const Eigen::MatrixXd A18 = s.paper.A;
   const double spin = std::abs(s.p.spin_rate_rad_s);
   const Eigen::MatrixXd As = s.zs.cwiseInverse().asDiagonal() * s.free.A * s.zs.asDiagonal();
-  const auto free_ev = sorted_eigenvalues(As);
-  const auto paper_ev = sorted_eigenvalues(A18);
+  const auto free_ev = eigenvalues_of(As);
+  const auto paper_ev = eigenvalues_of(A18);
   auto count_near = [](const std::vector<std::complex<double>>& ev, std::complex<double> at, double radius) {
     return std::count_if(ev.begin(), ev.end(), [&](auto l) { return std::abs(l - at) < radius; });
   };
-  const double cluster = 1e-5;  // well below the 1.6e-4 rad/s between iΩ and the nearest other mode (7.1e-4 i)
+  const double cluster = 1e-2 * spin;  // well below the 0.18 Ω between iΩ and the nearest other mode (7.1e-4 i)
   const std::complex<double> i_spin(0.0, spin);
   EXPECT_EQ(count_near(paper_ev, 0.0, cluster), 2);
   EXPECT_EQ(count_near(free_ev, 0.0, cluster), 2 + 2 + 2);

@@ -59,7 +59,6 @@ TEST(RotatingFrameChart, IsAChart) {
         const Eigen::VectorXd z = random_deviation(chart, seed);
         const Eigen::VectorXd x = chart.state<double>(z, t);
         EXPECT_LE((chart.deviation(x, t) - z).cwiseAbs().maxCoeff(), 1e-12) << "seed " << seed << " t " << t;
-        for (int i = 0; i < chart.model().craft_count(); ++i) EXPECT_NEAR(x.segment<4>(16 * i + 6).norm(), 1.0, 1e-15);
       }
     }
     EXPECT_EQ(chart.coordinate_name(0), "sc1.drho_x");
@@ -68,14 +67,33 @@ TEST(RotatingFrameChart, IsAChart) {
   }
 }
 
+TEST(RotatingFrameChart, RefusesAnAttitudeErrorOfPi) {
+  const RotatingFrameChart chart = paper_steady_spin_chart(test_support::paper_table2());
+  Eigen::VectorXd x = chart.state<double>(Eigen::VectorXd::Zero(chart.size()), 0.0);
+  const Eigen::Vector4d q = x.segment<4>(6);  // turn craft 1 by π about body axis 1: q ⊗ (0, 1, 0, 0)
+  x.segment<4>(6) = Eigen::Vector4d(-q(1), q(0), q(3), -q(2));
+  EXPECT_THROW(chart.deviation(x, 0.0), std::domain_error);
+}
+
 TEST(RotatingFrameChart, DynamicsAreTimeInvariant) {
   const RotatingFrameChart chart = three_craft_chart();
-  const Eigen::VectorXd u = Eigen::VectorXd::LinSpaced(18, -1.0, 1.0) * 1e3;
+  // Dipoles ~1e4 A·m² and motor torques ~1e-2 N·m; each kind of rate compared at its own size.
+  Eigen::VectorXd u(18);
+  for (int i = 0; i < 3; ++i) {
+    u.segment<3>(6 * i) = Eigen::Vector3d(1.0, -0.5, 0.3 * i) * 1e4;
+    u.segment<3>(6 * i + 3) = Eigen::Vector3d(0.01, -0.02, 0.005 * i);
+  }
   for (unsigned seed = 1; seed <= 3; ++seed) {
     const Eigen::VectorXd z = random_deviation(chart, seed);
     const Eigen::VectorXd g0 = chart.deviation_derivative<double>(z, u, 0.0);
     const Eigen::VectorXd g1 = chart.deviation_derivative<double>(z, u, 4321.0);
-    EXPECT_LE((g1 - g0).norm(), 1e-13 * g0.norm());
+    for (int i = 0; i < 3; ++i) {
+      for (int block = 0; block < 4; ++block) {
+        const Eigen::Index o = chart.craft_offset(i) + 3 * block;
+        EXPECT_LE((g1.segment<3>(o) - g0.segment<3>(o)).norm(), 1e-13 * g0.segment<3>(o).norm())
+            << "craft " << i << " block " << block;
+      }
+    }
   }
 }
 

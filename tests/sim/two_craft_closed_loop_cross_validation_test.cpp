@@ -3,6 +3,7 @@
 // (issue 6). The feedback reads the N-craft state through the inverse map to the paper's coordinates.
 #include <gtest/gtest.h>
 
+#include <numbers>
 #include <random>
 
 #include "emff/model/two_craft_mapping.hpp"
@@ -35,6 +36,17 @@ TEST(TwoCraftInverseMap, RecoversThePaperStateOnAnyBranch) {
       EXPECT_LE((back - expected).cwiseAbs().maxCoeff(), 1e-12 * (1.0 + std::abs(x(model::kPhi)))) << "t=" << t;
     }
   }
+}
+
+TEST(TwoCraftInverseMap, RefusesTheCoordinateSingularities) {
+  const test_support::PaperDesign paper;
+  const model::SteadySpin trim = model::steady_spin(paper.model.parameters());
+  model::StateVector<double> gimbal_lock = trim.state(0.0);
+  gimbal_lock(model::kBeta2) = std::numbers::pi / 2;
+  EXPECT_THROW(model::to_paper_state(model::to_n_craft_state(gimbal_lock), trim.state(0.0)), std::domain_error);
+  Eigen::VectorXd on_axis = model::to_n_craft_state(trim.state(0.0));
+  on_axis.segment<3>(0) = Eigen::Vector3d(0.0, 0.0, 7.5);
+  EXPECT_THROW(model::to_paper_state(on_axis, trim.state(0.0)), std::domain_error);
 }
 
 TEST(TwoCraftClosedLoopCrossValidation, SameGainGivesTheSameClosedLoopTrajectories) {
@@ -90,7 +102,8 @@ TEST(TwoCraftClosedLoopCrossValidation, SameGainGivesTheSameClosedLoopTrajectori
     EXPECT_NEAR(seen(kNumCoordinates + model::kDelta3), xa(kNumCoordinates + model::kDelta3),
                 1e-8 * std::abs(trim.wheel_rate_rad_s));
   }
-  // Both craft free, and B stays at −r_A: the feedback is symmetric, so the centre of mass does not move.
+  // Both craft free, and B stays at −r_A: the dipole forces are equal and opposite and the masses equal, so the
+  // centre of mass stays at the origin whatever the feedback does (momentum conservation, checked numerically).
   EXPECT_LE(b.max_dependent_b_offset_m, 1e-10);
   // The summary agrees with the element-wise checks: 1e-8 rad is the largest scaled bar (rates 1e-9 / φ̇0 ≈ 1e-6).
   EXPECT_LE(b.max_scaled_difference, 2e-6);

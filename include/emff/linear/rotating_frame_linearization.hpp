@@ -13,7 +13,7 @@ namespace emff::linear {
 struct RotatingFrameLinearization {
   Eigen::MatrixXd A;  ///< chart.size() × chart.size()
   Eigen::MatrixXd B;  ///< chart.size() × model.input_size()
-  /// max_i |g_i(0, u0)| / scale_i: how far the nominal is from a relative equilibrium (scales in the .cpp).
+  /// max_i |g_i(0, u0)| / (|Ω| natural_scales_i): how far the nominal is from a relative equilibrium.
   double equilibrium_residual = 0.0;
 };
 

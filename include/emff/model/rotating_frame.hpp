@@ -33,8 +33,14 @@ class RotatingFrameChart {
   [[nodiscard]] std::string coordinate_name(int i) const;
   /// Index of the first coordinate of craft i.
   [[nodiscard]] int craft_offset(int i) const { return offsets_[static_cast<std::size_t>(i)]; }
+  /// Natural size of each coordinate on the steady spin, for scaling: `length_m` for positions, Ω·length for
+  /// velocities, 1 rad for attitudes, |Ω| for body and wheel rates. Their rates of change are |Ω| times these.
+  [[nodiscard]] Eigen::VectorXd natural_scales(double length_m) const;
+  /// The largest nominal distance from the origin, at least 1 m: the default length for natural_scales.
+  [[nodiscard]] double nominal_reach_m() const;
 
-  /// z = Z(kinematics, t): the deviation of the craft (one CraftKinematics each) at time t.
+  /// z = Z(kinematics, t): the deviation of the craft (one CraftKinematics each) at time t. The chart covers attitude
+  /// errors below π (θ grows without bound as the error approaches π); std::domain_error beyond.
   template <class S>
   Eigen::Matrix<S, Eigen::Dynamic, 1> deviation(const std::vector<CraftKinematics<S>>& craft, double time_s) const;
   /// The same from an N-craft state vector.

@@ -58,7 +58,8 @@ Eigen::VectorXd to_n_craft_input(const InputVector<double>& u);
 /// and their rates; each craft's DCM gives its 3-2-1 angles and its body rates their Euler rates (Table 1). Angles
 /// are taken on the 2π branch nearest `reference` (e.g. the nominal at the same time, whose φ and α3 grow without
 /// bound), and the wheel angles δ3, ε3, which the N-craft model does not carry, are copied from it. B's position is
-/// not read: the paper's model places it at −r_A (check that with dependent_b_offset_m).
+/// not read: the paper's model places it at −r_A (check that with dependent_b_offset_m). Throws std::domain_error at
+/// the coordinates' singularities: A on the spin axis (cos ψ = 0 or r = 0) or a craft at gimbal lock (cos α2 = 0).
 StateVector<double> to_paper_state(const Eigen::VectorXd& n_craft_state, const StateVector<double>& reference);
 
 /// The N-craft model's rotating-frame chart about the paper's steady spin (Eqs. 39-40, 54-57): nominal at t = 0

@@ -1,7 +1,9 @@
 #pragma once
 /// The paper's closed loop run on a second plant: the same feedback law (ClosedLoop) closed around the independent
 /// N-craft model of the same two spacecraft (issue 6; docs/n-craft-model.md §5). The law reads the free model's state
-/// through model::to_paper_state, so the controller is unchanged and any difference is a difference of plants.
+/// through model::to_paper_state, so the controller is unchanged and any difference is a difference of plants. The
+/// law reads angles on the 2π branch nearest the nominal, so the two loops see the same deviations while every angle
+/// deviation stays below π (the simulator's divergence bound is 1 rad).
 #include <Eigen/Core>
 #include <string>
 #include <vector>
@@ -15,7 +17,7 @@ namespace emff::sim {
 /// A paper-model trajectory beside the N-craft model's under the same law, from the same initial state.
 struct FormulationComparison {
   bool ok = false;                  ///< the N-craft run reached every output time
-  std::string message;              ///< CVODE's message when it did not
+  std::string message;              ///< CVODE's message, or the coordinate singularity reached, when it did not
   std::vector<double> times_s;      ///< output times reached
   Eigen::MatrixXd free_state_seen;  ///< 22 × k: the N-craft states in the paper's coordinates
   /// max over time and states of |Δ| / scale (scales: r0, 1 rad, r0 |φ̇0|, |φ̇0|, linear::physical_scales) on the
