@@ -87,12 +87,11 @@ void refuse_closed_loop_options(const RunOptions& o) {
   };
   note(!o.cost.empty(), "--cost");
   note(o.offset_percent >= 0, "--offset");
-  note(!o.method.empty(), "--method");
   note(!o.jacobian.empty(), "--jacobian");
   if (!given.empty()) {
     throw std::invalid_argument(fmt::format(
-        "{}: a formation scenario runs open loop with constant inputs (CVODE BDF, difference-quotient Jacobian); "
-        "{} apply only to the paper's closed loop (allowed with a formation: --horizon, --rtol, --out, --json)",
+        "{}: a formation scenario runs open loop with constant inputs; {} apply only to the paper's closed loop "
+        "(allowed with a formation: --horizon, --rtol, --method, --out, --json)",
         o.scenario, given));
   }
 }
@@ -102,6 +101,8 @@ void simulate_formation_scenario(const RunOptions& o) {
   io::FormationScenario scenario = io::load_formation_scenario(o.scenario);
   if (o.horizon_s > 0) scenario.simulation.horizon_s = o.horizon_s;
   if (o.rtol > 0) scenario.simulation.relative_tolerance = o.rtol;
+  if (o.method == "adams") scenario.simulation.method = sim::Method::kAdams;
+  if (o.method == "bdf") scenario.simulation.method = sim::Method::kBdf;
   const model::NCraftModel model = scenario.model();
   const sim::FormationSimulationResult r =
       sim::simulate_formation(model, scenario.initial_state(), scenario.inputs(), scenario.simulation);
@@ -146,9 +147,10 @@ void simulate_formation_scenario(const RunOptions& o) {
 
 void register_simulate(CLI::App& app) {
   auto o = std::make_shared<RunOptions>();
-  CLI::App* cmd = app.add_subcommand("simulate", "Nonlinear and linear closed-loop free response from a radial offset "
-                                                 "(paper Sec. V, Figs. 6-11); a formation scenario (a "
-                                                 "[formation] table) runs open loop instead");
+  CLI::App* cmd = app.add_subcommand("simulate",
+                                     "Nonlinear and linear closed-loop free response from a radial offset "
+                                     "(paper Sec. V, Figs. 6-11); a formation scenario (a "
+                                     "[formation] table) runs open loop instead");
   add_common(cmd, *o);
   cmd->add_option("--offset", o->offset_percent, "Initial radial offset in percent of r0 (default 10)")
       ->check(CLI::Range(0.0, 89.0));
@@ -178,7 +180,8 @@ void register_simulate(CLI::App& app) {
     fmt::print("emff simulate: {} — cost \"{}\", Δr(0) = {:g} % of r0, horizon {:g} s\n", p.scenario.source, p.level,
                100.0 * p.options.radial_offset_fraction, p.options.horizon_s);
     if (r.outcome.converged) {
-      fmt::print("  nonlinear closed loop: converged (final scaled deviation {:.2e})\n", r.outcome.final_scaled_deviation);
+      fmt::print("  nonlinear closed loop: converged (final scaled deviation {:.2e})\n",
+                 r.outcome.final_scaled_deviation);
     } else if (r.outcome.diverged_at_s) {
       fmt::print("  nonlinear closed loop: diverged at t = {:.6g} s, first in DOF {}\n", *r.outcome.diverged_at_s,
                  r.outcome.first_failing_dof);
@@ -199,13 +202,16 @@ void register_simulate(CLI::App& app) {
 
 void register_boundary(CLI::App& app) {
   auto o = std::make_shared<RunOptions>();
-  CLI::App* cmd = app.add_subcommand("boundary", "Bisection for the largest initial radial offset from which the "
-                                                 "nonlinear closed loop converges (paper Sec. V: 35 % yes, 40 % no)");
+  CLI::App* cmd = app.add_subcommand("boundary",
+                                     "Bisection for the largest initial radial offset from which the "
+                                     "nonlinear closed loop converges (paper Sec. V: 35 % yes, 40 % no)");
   add_common(cmd, *o);
   cmd->add_option("--precision", o->precision_percent, "Width of the final bracket in percent of r0 (default 0.5)")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--low", o->low_percent, "Lower start of the bracket, percent (default 0)")->check(CLI::Range(0.0, 90.0));
-  cmd->add_option("--high", o->high_percent, "Upper start of the bracket, percent (default 80)")->check(CLI::Range(0.0, 90.0));
+  cmd->add_option("--low", o->low_percent, "Lower start of the bracket, percent (default 0)")
+      ->check(CLI::Range(0.0, 90.0));
+  cmd->add_option("--high", o->high_percent, "Upper start of the bracket, percent (default 80)")
+      ->check(CLI::Range(0.0, 90.0));
   cmd->callback([o] {
     Prepared p = prepare(*o);
     const sim::ClosedLoop loop(p.model, p.design.lqr.K, p.options.limits);
@@ -222,13 +228,15 @@ void register_boundary(CLI::App& app) {
     for (const auto& t : b.trials) {
       fmt::print("  {:7.3f} %  {}\n", t.offset_percent,
                  t.converged ? std::string("converged")
-                             : t.diverged_at_s ? fmt::format("diverged at t = {:.5g} s in {}", *t.diverged_at_s, t.first_failing_dof)
-                                               : std::string("did not converge within the horizon"));
+                 : t.diverged_at_s
+                     ? fmt::format("diverged at t = {:.5g} s in {}", *t.diverged_at_s, t.first_failing_dof)
+                     : std::string("did not converge within the horizon"));
     }
     if (b.bracketed) {
-      fmt::print("  critical offset: {:.3f} % of r0 (converges at {:.3f} %, not at {:.3f} %); beyond it {} fails first\n",
-                 b.critical_offset_percent, b.converged_offset_percent, b.diverged_offset_percent,
-                 b.first_failing_dof.empty() ? "no bound (slow non-convergence)" : b.first_failing_dof);
+      fmt::print(
+          "  critical offset: {:.3f} % of r0 (converges at {:.3f} %, not at {:.3f} %); beyond it {} fails first\n",
+          b.critical_offset_percent, b.converged_offset_percent, b.diverged_offset_percent,
+          b.first_failing_dof.empty() ? "no bound (slow non-convergence)" : b.first_failing_dof);
     } else {
       fmt::print("  converges up to the upper start {:.3f} %: the boundary lies above it\n", b.critical_offset_percent);
     }

@@ -140,6 +140,7 @@ void read_simulation(TableReader& t, sim::FormationSimulationOptions& o) {
                   "finite, > 0 and <= horizon_s");
   }
   if (auto v = t.optional_number("relative_tolerance", detail::in_range(1e-14, 1e-2))) o.relative_tolerance = *v;
+  o.method = t.string("method", {"bdf", "adams"}, "bdf") == "bdf" ? sim::Method::kBdf : sim::Method::kAdams;
   sim::FormationAbsoluteTolerances& a = o.absolute_tolerances;
   a.position_m = t.optional_number("absolute_tolerance_position_m", detail::positive());
   a.velocity_m_s = t.optional_number("absolute_tolerance_velocity_m_s", detail::positive());

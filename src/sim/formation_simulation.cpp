@@ -171,8 +171,9 @@ FormationSimulationResult simulate_formation(const model::NCraftModel& model, co
     xdot = out;
   };
   IntegratorOptions integrator;
-  integrator.method = Method::kBdf;
-  integrator.nonlinear_solver = NonlinearSolver::kNewton;
+  integrator.method = options.method;
+  integrator.nonlinear_solver =
+      options.method == Method::kBdf ? NonlinearSolver::kNewton : NonlinearSolver::kFixedPoint;
   integrator.jacobian = JacobianSource::kDifferenceQuotient;
   integrator.relative_tolerance = options.relative_tolerance;
   integrator.absolute_tolerance = per_state_tolerances(model.craft_count(), result.absolute_tolerances);

@@ -143,7 +143,7 @@ TEST(FormationScenario, EachRefusalNamesItsKey) {
       {"horizon_s = 100.0", "horizon_s = -1.0", "simulation.horizon_s"},
       {"horizon_s = 100.0", "horizon_s = 100.0\nrelative_tolerance = 0.1", "simulation.relative_tolerance"},
       {"horizon_s = 100.0", "horizon_s = 100.0\nmax_steps_per_output = 2.5", "simulation.max_steps_per_output"},
-      {"horizon_s = 100.0", "horizon_s = 100.0\nmethod = \"bdf\"", "simulation.method"},
+      {"horizon_s = 100.0", "horizon_s = 100.0\nmethod = \"rk4\"", "simulation.method"},
       {"name = \"pair\"", "name = \"pair\"\ncolour = 1", "formation.colour"},
       {"[formation]", "[array]\nradius_m = 1.0\n[formation]", "array"},
   };

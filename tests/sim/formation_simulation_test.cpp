@@ -60,6 +60,37 @@ TEST(FormationSimulation, WithoutDipolesEachCraftCoastsAndSpinsUniformly) {
   EXPECT_TRUE(r.expected.energy && r.expected.angular_momentum && r.expected.linear_momentum);
 }
 
+TEST(FormationSimulation, AdamsAndBdfAgree) {
+  // Two integrators of different families (Adams–Moulton with fixed-point iteration, BDF with Newton) on one
+  // interacting, tumbling pair over 600 s: the same states to the integration tolerance.
+  const model::NCraftModel model({craft(600, {7, 7.5, 10}, {0.1, 0.1, 0.1}), craft(650, {8, 7, 11}, {0, 0, 0.1})});
+  Eigen::VectorXd x0(32), u(12);
+  x0 << craft_state({-7, 0, 0}, {0, -7e-3, 0}, {1e-3, -2e-3, 1e-3}, {3, -2, 30}),
+      craft_state({6.5, 0, 0.5}, {0, 6.5e-3, 0}, {0, 1e-3, 1e-3}, {0, 0, -20});
+  u << 2e4, 3e3, 0, 0, 0, 0, 1.8e4, 0, -2e3, 0, 0, 0;
+  FormationSimulationOptions options;
+  options.horizon_s = 600;  // they fall together and would meet near 1150 s
+  options.output_interval_s = 60;
+  options.relative_tolerance = 1e-11;
+  const FormationSimulationResult bdf = simulate_formation(model, x0, u, options);
+  options.method = Method::kAdams;
+  const FormationSimulationResult adams = simulate_formation(model, x0, u, options);
+  ASSERT_FALSE(bdf.solver_failed || adams.solver_failed) << bdf.solver_message << adams.solver_message;
+  ASSERT_EQ(bdf.times_s.size(), adams.times_s.size());
+  const Eigen::MatrixXd difference = bdf.states - adams.states;
+  for (int i = 0; i < 2; ++i) {
+    // Measured 4e-12 m, 9e-10 and 8e-10 rad/s: the rates carry a 0.4 rad/s nutation (wheel momentum over J) whose
+    // phase error over ~250 rad dominates. The bars leave a margin of 5 to 25.
+    EXPECT_LE(difference.middleRows(16 * i, 3).cwiseAbs().maxCoeff(), 1e-10);      // m, over ~10 m
+    EXPECT_LE(difference.middleRows(16 * i + 6, 4).cwiseAbs().maxCoeff(), 1e-8);   // quaternion
+    EXPECT_LE(difference.middleRows(16 * i + 10, 3).cwiseAbs().maxCoeff(), 5e-9);  // rad/s
+  }
+  // The dipoles did move the craft: the check compares a real interaction, not two coasting bodies.
+  EXPECT_GT(
+      (bdf.states.col(bdf.states.cols() - 1).segment<3>(0) - (x0.segment<3>(0) + 600.0 * x0.segment<3>(3))).norm(),
+      0.1);
+}
+
 TEST(FormationSimulation, CoaxialPairFallsTogetherConservingItsEnergyInClosedForm) {
   // Two craft at rest on the x axis with coaxial dipoles along x attract. Along the flow, by momentum conservation
   // m_a v_a = −m_b v_b, and ½ m_a v_a² + ½ m_b v_b² − μ0/(4π) 2 μ_a μ_b / d³ stays constant (the closed-form

@@ -27,6 +27,9 @@ struct FormationSimulationOptions {
   double horizon_s = 3600.0;          ///< end time
   double output_interval_s = 10.0;    ///< spacing of the output times; the last one is the horizon itself
   double relative_tolerance = 1e-10;  ///< CVODE rtol
+  /// BDF with Newton and a difference-quotient Jacobian (the default), or Adams–Moulton with fixed-point iteration:
+  /// free formations are not stiff, and Adams' higher orders take far fewer steps through the wheels' nutation.
+  Method method = Method::kBdf;
   FormationAbsoluteTolerances absolute_tolerances;
   long max_steps_per_output = 500'000;  ///< CVODE steps allowed between two output times
 };
