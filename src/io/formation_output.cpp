@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "emff/io/digest.hpp"
+#include "emff/io/json.hpp"
 
 namespace emff::io {
 namespace {
@@ -18,19 +19,6 @@ nlohmann::json drift_json(const sim::ConservationDrift& d, bool expected_constan
           {"expected_constant", expected_constant}};
 }
 
-nlohmann::json statistics_json(const sim::IntegratorStatistics& s) {
-  return {{"steps", s.steps},
-          {"rhs_evaluations", s.rhs_evaluations},
-          {"rhs_evaluations_for_jacobian", s.rhs_evaluations_for_jacobian},
-          {"jacobian_evaluations", s.jacobian_evaluations},
-          {"error_test_failures", s.error_test_failures},
-          {"nonlinear_iterations", s.nonlinear_iterations},
-          {"nonlinear_convergence_failures", s.nonlinear_convergence_failures},
-          {"linear_solver_setups", s.linear_solver_setups},
-          {"initial_step_s", s.initial_step},
-          {"last_step_s", s.last_step},
-          {"last_order", s.last_order}};
-}
 
 }  // namespace
 
@@ -104,7 +92,7 @@ nlohmann::json formation_summary_json(const FormationScenario& scenario, const s
       {"solver_failed", r.solver_failed},
       {"solver_flag", r.solver_flag},
       {"solver_message", r.solver_message},
-      {"stats", statistics_json(r.stats)},
+      {"stats", integrator_statistics_to_json(r.stats)},
       {"wall_time_s", r.wall_time_s},
       {"conservation",
        {{"linear_momentum_Ns", drift_json(r.linear_momentum_drift, r.expected.linear_momentum)},

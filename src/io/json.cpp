@@ -74,8 +74,9 @@ nlohmann::json open_loop_to_json(const linear::OpenLoopAnalysis& a) {
 }
 
 nlohmann::json lqr_design_to_json(const control::SteadySpinLqr& d) {
-  std::vector<std::complex<double>> closed_loop(d.lqr.closed_loop_eigenvalues.data(),
-                                                d.lqr.closed_loop_eigenvalues.data() + d.lqr.closed_loop_eigenvalues.size());
+  std::vector<std::complex<double>> closed_loop(
+      d.lqr.closed_loop_eigenvalues.data(),
+      d.lqr.closed_loop_eigenvalues.data() + d.lqr.closed_loop_eigenvalues.size());
   double slowest = -INFINITY;
   for (const auto& e : closed_loop) slowest = std::max(slowest, e.real());
   return {{"cost_level", d.cost_level},
@@ -89,6 +90,21 @@ nlohmann::json lqr_design_to_json(const control::SteadySpinLqr& d) {
           {"riccati_relative_residual", d.lqr.relative_residual},
           {"riccati_symmetry_error", d.lqr.symmetry_error},
           {"riccati_reciprocal_condition", d.lqr.reciprocal_condition}};
+}
+
+nlohmann::json integrator_statistics_to_json(const sim::IntegratorStatistics& s) {
+  return {{"steps", s.steps},
+          {"rhs_evaluations", s.rhs_evaluations},
+          {"rhs_evaluations_for_jacobian", s.rhs_evaluations_for_jacobian},
+          {"jacobian_evaluations", s.jacobian_evaluations},
+          {"error_test_failures", s.error_test_failures},
+          {"nonlinear_iterations", s.nonlinear_iterations},
+          {"nonlinear_convergence_failures", s.nonlinear_convergence_failures},
+          {"linear_solver_setups", s.linear_solver_setups},
+          {"root_evaluations", s.root_evaluations},
+          {"initial_step_s", s.initial_step},
+          {"last_step_s", s.last_step},
+          {"last_order", s.last_order}};
 }
 
 }  // namespace emff::io

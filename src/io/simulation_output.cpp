@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include "emff/io/json.hpp"
 #include "emff/linear/linearize.hpp"
 
 namespace emff::io {
@@ -40,7 +41,6 @@ nlohmann::json simulation_summary_json(const sim::SimulationResult& r, const std
       final_deviation[linear::paper_state_name(i)] = r.nonlinear_deviation(i, r.nonlinear_deviation.cols() - 1);
     }
   }
-  const auto& s = r.stats;
   nlohmann::json j = {
       {"cost_level", cost_level},
       {"radial_offset_percent", 100.0 * r.options.radial_offset_fraction},
@@ -62,16 +62,7 @@ nlohmann::json simulation_summary_json(const sim::SimulationResult& r, const std
       {"relative_tolerance", r.options.relative_tolerance},
       {"method", r.options.method == sim::Method::kBdf ? "bdf" : "adams"},
       {"jacobian", r.options.jacobian == sim::JacobianSource::kExact ? "exact" : "difference-quotient"},
-      {"stats",
-       {{"steps", s.steps},
-        {"rhs_evaluations", s.rhs_evaluations},
-        {"rhs_evaluations_for_jacobian", s.rhs_evaluations_for_jacobian},
-        {"jacobian_evaluations", s.jacobian_evaluations},
-        {"error_test_failures", s.error_test_failures},
-        {"nonlinear_iterations", s.nonlinear_iterations},
-        {"nonlinear_convergence_failures", s.nonlinear_convergence_failures},
-        {"linear_solver_setups", s.linear_solver_setups},
-        {"root_evaluations", s.root_evaluations}}}};
+      {"stats", integrator_statistics_to_json(r.stats)}};
   return j;
 }
 

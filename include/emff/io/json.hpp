@@ -1,9 +1,10 @@
 #pragma once
-/// JSON views of emff results (stable keys; docs/cli.md lists them).
+/// JSON views of emff results, under stable keys.
 #include <nlohmann/json.hpp>
 
 #include "emff/control/steady_spin_lqr.hpp"
 #include "emff/linear/open_loop.hpp"
+#include "emff/sim/cvode_integrator.hpp"
 
 namespace emff::io {
 
@@ -17,5 +18,8 @@ nlohmann::json open_loop_to_json(const linear::OpenLoopAnalysis& analysis);
 
 /// `emff design --json`: cost_level, K (12×18), P, closed_loop_eigenvalues, riccati_relative_residual, ...
 nlohmann::json lqr_design_to_json(const control::SteadySpinLqr& design);
+
+/// CVODE's counters of one run (steps, evaluations, failures, step sizes, last order), for every run's summary.
+nlohmann::json integrator_statistics_to_json(const sim::IntegratorStatistics& statistics);
 
 }  // namespace emff::io
