@@ -91,16 +91,32 @@ TEST(FormationSimulation, AdamsAndBdfAgree) {
       0.1);
 }
 
+/// Two craft at rest on the x axis, d0 apart, with coaxial dipoles μ_a, μ_b along x (they attract).
+struct CoaxialPair {
+  double ma = 600, mb = 700, mu_a = 2e4, mu_b = 3e4, d0 = 12;
+  model::NCraftModel model{{craft(ma, {7, 7, 10}, {0, 0, 0}), craft(mb, {8, 8, 11}, {0, 0, 0})}};
+  Eigen::VectorXd x0 = initial_state(), u = inputs();
+
+  Eigen::VectorXd initial_state() const {
+    Eigen::VectorXd x(32);
+    x << craft_state({-d0 / 2, 0, 0}, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()),
+        craft_state({d0 / 2, 0, 0}, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+    return x;
+  }
+  Eigen::VectorXd inputs() const {
+    Eigen::VectorXd v = Eigen::VectorXd::Zero(12);
+    v(0) = mu_a;
+    v(6) = mu_b;
+    return v;
+  }
+};
+
 TEST(FormationSimulation, CoaxialPairFallsTogetherConservingItsEnergyInClosedForm) {
   // Two craft at rest on the x axis with coaxial dipoles along x attract. Along the flow, by momentum conservation
   // m_a v_a = −m_b v_b, and ½ m_a v_a² + ½ m_b v_b² − μ0/(4π) 2 μ_a μ_b / d³ stays constant (the closed-form
   // energy of two coaxial dipoles, written here independently of the library).
-  const double ma = 600, mb = 700, mu_a = 2e4, mu_b = 3e4, d0 = 12;
-  const model::NCraftModel model({craft(ma, {7, 7, 10}, {0, 0, 0}), craft(mb, {8, 8, 11}, {0, 0, 0})});
-  Eigen::VectorXd x0(32), u(12);
-  x0 << craft_state({-d0 / 2, 0, 0}, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()),
-      craft_state({d0 / 2, 0, 0}, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
-  u << mu_a, 0, 0, 0, 0, 0, mu_b, 0, 0, 0, 0, 0;
+  const CoaxialPair pair;
+  const auto& [ma, mb, mu_a, mu_b, d0, model, x0, u] = pair;
   FormationSimulationOptions options;
   options.horizon_s = 300;  // they would collide at 432 s (next test)
   options.output_interval_s = 20;
@@ -136,12 +152,8 @@ TEST(FormationSimulation, ACollisionIsASolverFailureAtTheClosedFormCollisionTime
   // The same pair run past its collision. With k = μ0/(4π) 2 μ_a μ_b and the reduced mass m_r, energy gives
   // ½ m_r ḋ² = k (1/d³ − 1/d0³), so the fall from rest takes t_c = √(m_r d0⁵ / (2k)) ∫₀¹ s^{3/2} / √(1 − s³) ds,
   // and the integral is B(5/6, 1/2) / 3. The far-field force diverges there and CVODE must give up just before.
-  const double ma = 600, mb = 700, mu_a = 2e4, mu_b = 3e4, d0 = 12;
-  const model::NCraftModel model({craft(ma, {7, 7, 10}, {0, 0, 0}), craft(mb, {8, 8, 11}, {0, 0, 0})});
-  Eigen::VectorXd x0(32), u(12);
-  x0 << craft_state({-d0 / 2, 0, 0}, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()),
-      craft_state({d0 / 2, 0, 0}, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
-  u << mu_a, 0, 0, 0, 0, 0, mu_b, 0, 0, 0, 0, 0;
+  const CoaxialPair pair;
+  const auto& [ma, mb, mu_a, mu_b, d0, model, x0, u] = pair;
   const double k = 1e-7 * 2 * mu_a * mu_b, reduced_mass = ma * mb / (ma + mb);
   const double collision_s = std::sqrt(reduced_mass * std::pow(d0, 5) / (2 * k)) * std::beta(5.0 / 6.0, 0.5) / 3.0;
   FormationSimulationOptions options;
