@@ -61,7 +61,7 @@ void add_common(CLI::App* cmd, RunOptions& o) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--rtol", o.rtol, "CVODE relative tolerance (default: [simulation] relative_tolerance, 1e-10)")
       ->check(CLI::Range(1e-14, 1e-2));
-  cmd->add_option("--method", o.method, "bdf (stiff, default) or adams (non-stiff)")
+  cmd->add_option("--method", o.method, "bdf (stiff) or adams (non-stiff) (default: [simulation] method, bdf)")
       ->check(CLI::IsMember({"bdf", "adams"}));
   cmd->add_option("--jacobian", o.jacobian, "exact (AutoDiff, default) or difference-quotient (CVODE's)")
       ->check(CLI::IsMember({"exact", "difference-quotient"}));
