@@ -134,6 +134,14 @@ void simulate_formation_scenario(const RunOptions& o) {
     fmt::print("  CVODE: {} steps, {} RHS (+{} for Jacobians), {} Jacobians, {} error-test failures, wall {:.4f} s\n",
                r.stats.steps, r.stats.rhs_evaluations, r.stats.rhs_evaluations_for_jacobian,
                r.stats.jacobian_evaluations, r.stats.error_test_failures, r.wall_time_s);
+    if (r.close_approach) {
+      fmt::print(
+          "  close approach: {} and {} within {:g} m at t = {:.6g} s; the run stops there (the far-field model "
+          "does not hold closer)\n",
+          scenario.craft[static_cast<std::size_t>(r.close_approach->craft_a)].name,
+          scenario.craft[static_cast<std::size_t>(r.close_approach->craft_b)].name, r.options.close_approach_m,
+          r.close_approach->time_s);
+    }
     if (r.solver_failed) fmt::print("  integrator failed at t = {:.6g} s: {}\n", r.final_time_s, r.solver_message);
     fmt::print("  wrote {}, {} and {}\n", states.string(), invariants.string(), summary_path.string());
   }

@@ -19,7 +19,6 @@ nlohmann::json drift_json(const sim::ConservationDrift& d, bool expected_constan
           {"expected_constant", expected_constant}};
 }
 
-
 }  // namespace
 
 const std::vector<std::string>& formation_state_column_suffixes() {
@@ -88,7 +87,15 @@ nlohmann::json formation_summary_json(const FormationScenario& scenario, const s
           {"quaternion", a.quaternion},
           {"body_rate_rad_s", a.body_rate_rad_s},
           {"wheel_rate_rad_s", a.wheel_rate_rad_s}}},
-        {"max_steps_per_output", o.max_steps_per_output}}},
+        {"max_steps_per_output", o.max_steps_per_output},
+        {"close_approach_m", o.close_approach_m}}},
+      {"close_approach", r.close_approach
+                             ? nlohmann::json{{"time_s", r.close_approach->time_s},
+                                              {"craft",
+                                               {names[static_cast<std::size_t>(r.close_approach->craft_a)],
+                                                names[static_cast<std::size_t>(r.close_approach->craft_b)]}},
+                                              {"distance_m", o.close_approach_m}}
+                             : nlohmann::json(nullptr)},
       {"solver_failed", r.solver_failed},
       {"solver_flag", r.solver_flag},
       {"solver_message", r.solver_message},

@@ -147,6 +147,9 @@ void read_simulation(TableReader& t, sim::FormationSimulationOptions& o) {
   a.quaternion = t.optional_number("absolute_tolerance_quaternion", detail::positive());
   a.body_rate_rad_s = t.optional_number("absolute_tolerance_body_rate_rad_s", detail::positive());
   a.wheel_rate_rad_s = t.optional_number("absolute_tolerance_wheel_rate_rad_s", detail::positive());
+  if (auto v = t.optional_number("close_approach_m", detail::in_range(0.0, kMinimumInitialSeparation_m))) {
+    o.close_approach_m = *v;
+  }
   if (auto v = t.optional_number("max_steps_per_output", whole_number(1, 1e9))) {
     o.max_steps_per_output = static_cast<long>(*v);
   }
@@ -181,11 +184,11 @@ void check_names_and_separations(const std::vector<FormationCraft>& craft,
                       "a name no other spacecraft has");
       }
       const double separation = (craft[j].position_m - craft[i].position_m).norm();
-      if (!(separation >= kMinimumInitialSeparation_m)) {
+      if (!(separation > kMinimumInitialSeparation_m)) {
         throw t.error(
             "position_m",
             fmt::format("{} is {:g} m from {} (spacecraft[{}])", craft[j].name, separation, craft[i].name, i + 1),
-            fmt::format("every pair at least {:g} m apart (the far-field dipole model needs separations of "
+            fmt::format("every pair more than {:g} m apart (the far-field dipole model needs separations of "
                         "several coil radii)",
                         kMinimumInitialSeparation_m));
       }

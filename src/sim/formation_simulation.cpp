@@ -115,6 +115,19 @@ void validate(const model::NCraftModel& model, const Eigen::VectorXd& x0, const 
     throw std::invalid_argument("simulate_formation: relative_tolerance must lie in (0, 1)");
   }
   if (o.max_steps_per_output < 1) throw std::invalid_argument("simulate_formation: max_steps_per_output must be >= 1");
+  if (!(std::isfinite(o.close_approach_m) && o.close_approach_m >= 0)) {
+    throw std::invalid_argument("simulate_formation: close_approach_m must be finite and >= 0");
+  }
+  for (int i = 0; i < model.craft_count(); ++i) {
+    for (int j = i + 1; j < model.craft_count(); ++j) {
+      const double d = (segment3(x0, i, kPosition) - segment3(x0, j, kPosition)).norm();
+      if (!(d > o.close_approach_m)) {
+        throw std::invalid_argument(fmt::format(
+            "simulate_formation: craft {} and {} start {:g} m apart, not farther than close_approach_m = {:g} m", i + 1,
+            j + 1, d, o.close_approach_m));
+      }
+    }
+  }
 }
 
 }  // namespace
@@ -170,6 +183,24 @@ FormationSimulationResult simulate_formation(const model::NCraftModel& model, co
     model.state_derivative<double>(Eigen::VectorXd(x), u, out);
     xdot = out;
   };
+  // One root function per pair: |r_i − r_j|² − d², positive while they are farther apart than d.
+  std::vector<std::pair<int, int>> pairs;
+  if (options.close_approach_m > 0) {
+    for (int i = 0; i < model.craft_count(); ++i) {
+      for (int j = i + 1; j < model.craft_count(); ++j) pairs.emplace_back(i, j);
+    }
+  }
+  system.root_count = static_cast<int>(pairs.size());
+  if (!pairs.empty()) {
+    const double d2 = options.close_approach_m * options.close_approach_m;
+    system.roots = [&pairs, d2](double, Eigen::Ref<const Eigen::VectorXd> x, Eigen::Ref<Eigen::VectorXd> g) {
+      for (std::size_t k = 0; k < pairs.size(); ++k) {
+        const auto [i, j] = pairs[k];
+        g(static_cast<Eigen::Index>(k)) =
+            (x.segment<3>(kCraftStates * i) - x.segment<3>(kCraftStates * j)).squaredNorm() - d2;
+      }
+    };
+  }
   IntegratorOptions integrator;
   integrator.method = options.method;
   integrator.nonlinear_solver =
@@ -187,7 +218,20 @@ FormationSimulationResult simulate_formation(const model::NCraftModel& model, co
   result.times_s = run.times;
   result.states = run.states;
   result.final_time_s = run.final_time;
-  result.solver_failed = !run.ok();
+  if (run.status == IntegrationStatus::kRootFound && !run.root_events.empty()) {
+    const RootEvent& event = run.root_events.front();
+    CloseApproach c;
+    c.time_s = event.time;
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      if (event.directions[k] != 0) {
+        c.craft_a = pairs[k].first;
+        c.craft_b = pairs[k].second;
+        break;
+      }
+    }
+    result.close_approach = c;
+  }
+  result.solver_failed = run.status == IntegrationStatus::kFailed;
   result.solver_flag = run.flag_name;
   result.solver_message = run.message;
 

@@ -245,3 +245,26 @@ def test_paper_scenario_still_runs_the_closed_loop(tmp_path):
                  "--out", tmp_path, "--json")
     assert result.returncode == 0, result.stderr
     assert "converged" in json.loads(result.stdout)
+
+
+def test_a_collapsing_array_stops_at_the_close_approach_as_a_result(tmp_path):
+    # Released from rest, the coaxial dipoles pull the three craft together: the run stops when the first pair comes
+    # within close_approach_m (1 m), exits 0 like a diverged closed loop, and names the pair in its summary.
+    path = edited(tmp_path, [("velocity_m_s = [0.0, -0.0149, 0.0]", "velocity_m_s = [0.0, 0.0, 0.0]"),
+                             ("velocity_m_s = [0.0, 0.000279, 0.0]", "velocity_m_s = [0.0, 0.0, 0.0]"),
+                             ("velocity_m_s = [0.0, 0.0151, 0.0]", "velocity_m_s = [0.0, 0.0, 0.0]")],
+                  name="collapse.toml")
+    summary, states_csv, _ = simulate(path, tmp_path / "out", "--horizon", "20000")
+    approach = summary["close_approach"]
+    assert approach is not None and summary["solver_failed"] is False
+    assert approach["distance_m"] == 1.0 and approach["time_s"] < 20000
+    assert set(approach["craft"]) <= {"alpha", "beta", "gamma"} and len(set(approach["craft"])) == 2
+    # The last output before it still has every pair farther apart than 1 m, and some pair is already closing in.
+    document, craft = load_craft(path)
+    times, states = read_states(states_csv, craft)
+    assert times[-1] < approach["time_s"]
+    last = [s["r"][-1] for s in states]
+    gaps = [np.linalg.norm(last[i] - last[j]) for i in range(3) for j in range(i + 1, 3)]
+    assert min(gaps) > 1.0
+    first = [s["r"][0] for s in states]
+    assert min(gaps) < min(np.linalg.norm(first[i] - first[j]) for i in range(3) for j in range(i + 1, 3))

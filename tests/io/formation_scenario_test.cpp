@@ -144,6 +144,7 @@ TEST(FormationScenario, EachRefusalNamesItsKey) {
       {"horizon_s = 100.0", "horizon_s = 100.0\nrelative_tolerance = 0.1", "simulation.relative_tolerance"},
       {"horizon_s = 100.0", "horizon_s = 100.0\nmax_steps_per_output = 2.5", "simulation.max_steps_per_output"},
       {"horizon_s = 100.0", "horizon_s = 100.0\nmethod = \"rk4\"", "simulation.method"},
+      {"horizon_s = 100.0", "horizon_s = 100.0\nclose_approach_m = 2.0", "simulation.close_approach_m"},
       {"name = \"pair\"", "name = \"pair\"\ncolour = 1", "formation.colour"},
       {"[formation]", "[array]\nradius_m = 1.0\n[formation]", "array"},
   };
@@ -169,7 +170,7 @@ TEST(FormationScenario, RefusesMissingTablesAndTooFewCraft) {
 TEST(FormationScenario, RefusedPositionsStateTheMinimumSeparation) {
   const ScenarioError e = refusal(replaced(kValid, "position_m = [7.5, 0.0, 0.0]", "position_m = [-7.5, 0.0, 0.0]"));
   EXPECT_NE(std::string(e.what()).find("0 m from sc1"), std::string::npos) << e.what();
-  EXPECT_NE(e.allowed().find(fmt::format("at least {:g} m apart", kMinimumInitialSeparation_m)), std::string::npos);
+  EXPECT_NE(e.allowed().find(fmt::format("more than {:g} m apart", kMinimumInitialSeparation_m)), std::string::npos);
 }
 
 }  // namespace

@@ -152,11 +152,13 @@ TEST(FormationSimulation, ACollisionIsASolverFailureAtTheClosedFormCollisionTime
   // The same pair run past its collision. With k = μ0/(4π) 2 μ_a μ_b and the reduced mass m_r, energy gives
   // ½ m_r ḋ² = k (1/d³ − 1/d0³), so the fall from rest takes t_c = √(m_r d0⁵ / (2k)) ∫₀¹ s^{3/2} / √(1 − s³) ds,
   // and the integral is B(5/6, 1/2) / 3. The far-field force diverges there and CVODE must give up just before.
+  // (The close-approach stop is switched off to let it get there.)
   const CoaxialPair pair;
   const auto& [ma, mb, mu_a, mu_b, d0, model, x0, u] = pair;
   const double k = 1e-7 * 2 * mu_a * mu_b, reduced_mass = ma * mb / (ma + mb);
   const double collision_s = std::sqrt(reduced_mass * std::pow(d0, 5) / (2 * k)) * std::beta(5.0 / 6.0, 0.5) / 3.0;
   FormationSimulationOptions options;
+  options.close_approach_m = 0.0;
   options.horizon_s = 1000;
   options.output_interval_s = 100;
   options.max_steps_per_output = 5000;
@@ -167,6 +169,32 @@ TEST(FormationSimulation, ACollisionIsASolverFailureAtTheClosedFormCollisionTime
   EXPECT_LE(r.final_time_s, collision_s * (1 + 1e-9));
   EXPECT_GE(r.final_time_s, collision_s * (1 - 1e-3));
   EXPECT_EQ(r.times_s.back(), 400.0);  // the outputs before the collision are kept
+}
+
+TEST(FormationSimulation, ACloseApproachStopsTheRunInsideItsClosedFormBracket) {
+  // With the default 1 m close approach the same fall stops as a result, not a failure. The closed form brackets the
+  // time: it is before the collision t_c, and after t_c minus the rest of the fall, which takes at most
+  // d_min / |ḋ(d_min)| because the craft only speed up below d_min, with ½ m_r ḋ² = k (1/d³ − 1/d0³).
+  const CoaxialPair pair;
+  const auto& [ma, mb, mu_a, mu_b, d0, model, x0, u] = pair;
+  const double k = 1e-7 * 2 * mu_a * mu_b, reduced_mass = ma * mb / (ma + mb);
+  const double collision_s = std::sqrt(reduced_mass * std::pow(d0, 5) / (2 * k)) * std::beta(5.0 / 6.0, 0.5) / 3.0;
+  FormationSimulationOptions options;
+  options.horizon_s = 1000;
+  options.output_interval_s = 100;
+  const double d_min = options.close_approach_m;
+  const double speed_at_d_min = std::sqrt(2 * k / reduced_mass * (1 / std::pow(d_min, 3) - 1 / std::pow(d0, 3)));
+  const FormationSimulationResult r = simulate_formation(model, x0, u, options);
+  ASSERT_FALSE(r.solver_failed) << r.solver_message;
+  ASSERT_TRUE(r.close_approach.has_value());
+  EXPECT_EQ(r.close_approach->craft_a, 0);
+  EXPECT_EQ(r.close_approach->craft_b, 1);
+  EXPECT_LT(r.close_approach->time_s, collision_s);
+  EXPECT_GT(r.close_approach->time_s, collision_s - d_min / speed_at_d_min);
+  EXPECT_EQ(r.times_s.back(), 400.0);  // the outputs before it are kept
+  // A pair that starts within the close-approach distance is refused.
+  options.close_approach_m = 20.0;
+  EXPECT_THROW(simulate_formation(model, x0, u, options), std::invalid_argument);
 }
 
 TEST(FormationSimulation, SolverFailureIsReportedWithThePartialRun) {

@@ -32,6 +32,10 @@ struct FormationSimulationOptions {
   Method method = Method::kBdf;
   FormationAbsoluteTolerances absolute_tolerances;
   long max_steps_per_output = 500'000;  ///< CVODE steps allowed between two output times
+  /// The run stops, as a result and not a failure, when two craft come this close (m): the far-field dipole model
+  /// does not hold at a few coil radii, and the force diverges at contact. 0 turns the check off. Must be below the
+  /// initial separation of every pair.
+  double close_approach_m = 1.0;
 };
 
 /// The absolute tolerance actually used for each kind of state.
@@ -64,6 +68,12 @@ struct ExpectedConservation {
   bool energy = true;
 };
 
+/// Two craft reaching FormationSimulationOptions::close_approach_m (a CVODE root of |r_a − r_b|² − d²).
+struct CloseApproach {
+  double time_s = 0.0;
+  int craft_a = 0, craft_b = 0;  ///< indices, a < b
+};
+
 struct FormationSimulationResult {
   FormationSimulationOptions options;
   ResolvedAbsoluteTolerances absolute_tolerances;
@@ -76,8 +86,9 @@ struct FormationSimulationResult {
   ConservationDrift linear_momentum_drift, angular_momentum_drift, energy_drift;
   double max_quaternion_norm_error = 0.0;  ///< max over craft and times of | |q| − 1 |
   ExpectedConservation expected;
-  bool solver_failed = false;  ///< CVODE gave up; the series stop at the last output time reached
-  std::string solver_flag;     ///< e.g. "CV_TOO_MUCH_WORK"
+  std::optional<CloseApproach> close_approach;  ///< set when the run stopped there; the series end before it
+  bool solver_failed = false;                   ///< CVODE gave up; the series stop at the last output time reached
+  std::string solver_flag;                      ///< e.g. "CV_TOO_MUCH_WORK"
   std::string solver_message;
   double final_time_s = 0.0;  ///< where CVODE stopped (the horizon on success)
   IntegratorStatistics stats;
