@@ -103,6 +103,13 @@ struct CoaxialPair {
         craft_state({d0 / 2, 0, 0}, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
     return x;
   }
+  /// k = μ0/(4π) 2 μ_a μ_b of the coaxial interaction energy −k/d³ (J·m³), and the reduced mass (kg).
+  double coupling() const { return 1e-7 * 2 * mu_a * mu_b; }
+  double reduced_mass() const { return ma * mb / (ma + mb); }
+  /// From ½ m_r ḋ² = k (1/d³ − 1/d0³): the fall from rest to contact takes √(m_r d0⁵ / (2k)) B(5/6, 1/2) / 3.
+  double collision_time_s() const {
+    return std::sqrt(reduced_mass() * std::pow(d0, 5) / (2 * coupling())) * std::beta(5.0 / 6.0, 0.5) / 3.0;
+  }
   Eigen::VectorXd inputs() const {
     Eigen::VectorXd v = Eigen::VectorXd::Zero(12);
     v(0) = mu_a;
@@ -155,8 +162,7 @@ TEST(FormationSimulation, ACollisionIsASolverFailureAtTheClosedFormCollisionTime
   // (The close-approach stop is switched off to let it get there.)
   const CoaxialPair pair;
   const auto& [ma, mb, mu_a, mu_b, d0, model, x0, u] = pair;
-  const double k = 1e-7 * 2 * mu_a * mu_b, reduced_mass = ma * mb / (ma + mb);
-  const double collision_s = std::sqrt(reduced_mass * std::pow(d0, 5) / (2 * k)) * std::beta(5.0 / 6.0, 0.5) / 3.0;
+  const double collision_s = pair.collision_time_s();
   FormationSimulationOptions options;
   options.close_approach_m = 0.0;
   options.horizon_s = 1000;
@@ -177,8 +183,7 @@ TEST(FormationSimulation, ACloseApproachStopsTheRunInsideItsClosedFormBracket) {
   // d_min / |ḋ(d_min)| because the craft only speed up below d_min, with ½ m_r ḋ² = k (1/d³ − 1/d0³).
   const CoaxialPair pair;
   const auto& [ma, mb, mu_a, mu_b, d0, model, x0, u] = pair;
-  const double k = 1e-7 * 2 * mu_a * mu_b, reduced_mass = ma * mb / (ma + mb);
-  const double collision_s = std::sqrt(reduced_mass * std::pow(d0, 5) / (2 * k)) * std::beta(5.0 / 6.0, 0.5) / 3.0;
+  const double k = pair.coupling(), reduced_mass = pair.reduced_mass(), collision_s = pair.collision_time_s();
   FormationSimulationOptions options;
   options.horizon_s = 1000;
   options.output_interval_s = 100;
