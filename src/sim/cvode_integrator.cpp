@@ -378,6 +378,31 @@ std::string nonfinite_note(const CallbackData& data) {
       data.nonfinite_last_component);
 }
 
+// The dense output of CVODE's last step, for a StepObserver: CVodeGetDky into a work vector, then a copy.
+class CvodeDenseStep final : public DenseStep {
+ public:
+  CvodeDenseStep(void* memory, N_Vector work, Eigen::Index n, double start, double end)
+      : memory_(memory), work_(work), n_(n), start_(start), end_(end) {}
+  [[nodiscard]] double start() const override { return start_; }
+  [[nodiscard]] double end() const override { return end_; }
+  void state(double t, Eigen::Ref<Eigen::VectorXd> x) const override {
+    if (!(t >= start_ && t <= end_)) {
+      throw std::invalid_argument(fmt::format("DenseStep::state: t = {} lies outside the step [{}, {}]", t, start_, end_));
+    }
+    if (x.size() != n_) throw std::invalid_argument(fmt::format("DenseStep::state: x has size {}, not {}", x.size(), n_));
+    if (CVodeGetDky(memory_, t, 0, work_) != CV_SUCCESS) {
+      throw std::logic_error(fmt::format("DenseStep::state: CVodeGetDky refused t = {} in [{}, {}]", t, start_, end_));
+    }
+    x = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(work_), n_);
+  }
+
+ private:
+  void* memory_;
+  N_Vector work_;
+  Eigen::Index n_;
+  double start_, end_;
+};
+
 }  // namespace
 
 const IntegrationResult& throw_if_failed(const IntegrationResult& result) {
@@ -401,6 +426,7 @@ struct CvodeIntegrator::Impl {
 
   ContextPtr context;
   VectorPtr state;                 // y: initial state in, current state out
+  VectorPtr work;                  // dense output at output times and for the step observer
   VectorPtr absolute_tolerance;    // only when options.absolute_tolerance has size n
   MatrixPtr matrix;                // dense n×n Newton matrix (Newton only)
   LinearSolverPtr linear_solver;   // dense LU (Newton only)
@@ -424,6 +450,7 @@ struct CvodeIntegrator::Impl {
     }
     context.reset(raw_context);
     state.reset(require(N_VNew_Serial(n, context.get()), "N_VNew_Serial"));
+    work.reset(require(N_VNew_Serial(n, context.get()), "N_VNew_Serial"));
     if (options.absolute_tolerance.size() == system.size) {
       absolute_tolerance.reset(require(N_VNew_Serial(n, context.get()), "N_VNew_Serial"));
       Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(absolute_tolerance.get()), system.size) =
@@ -525,45 +552,78 @@ struct CvodeIntegrator::Impl {
     double t_reached = times.front();
     std::vector<int> roots_found(static_cast<std::size_t>(system.root_count));
 
-    for (Eigen::Index k = 1; k < k_total && result.status == IntegrationStatus::kSuccess;) {
-      const double t_out = times[static_cast<std::size_t>(k)];
+    // One internal step per call (CV_ONE_STEP), always toward the stop time: the step sequence then depends on x0, the
+    // options and times.back() only (CV_NORMAL's first step estimate would depend on times[1]), the observer sees
+    // every step, and each output time is read off the dense output of the step that covers it, as CV_NORMAL does.
+    const Eigen::Map<const Eigen::VectorXd> dense(N_VGetArrayPointer(work.get()), system.size);
+    const double t_stop = times.back();
+    double t_observed = times.front();  // the observer has seen [t0, t_observed]
+    long steps_at_last_output = 0;      // max_steps counts the steps between two output times, as CVODE's mxstep
+    Eigen::Index k = 1;                 // next output time
+    auto fail = [&](int flag, double t_return, const std::string& cvode_text) {
+      result.status = IntegrationStatus::kFailed;
+      result.flag = flag;
+      result.flag_name = return_flag_name(flag);
+      result.message = fmt::format(
+          "{}: CVODE failed with {} ({}) at t = {} while integrating from t = {} toward the output time t = {}. "
+          "CVODE says: {} {}{}",
+          kWho, result.flag_name, flag, t_return, times.front(), times[static_cast<std::size_t>(k)],
+          cvode_text.empty() ? "(no message)" : cvode_text, advice(flag, options), nonfinite_note(callbacks));
+    };
+    while (k < k_total && result.status == IntegrationStatus::kSuccess) {
       callbacks.last_error.clear();
       sunrealtype t_return = t_reached;
-      const int flag = CVode(mem, t_out, state.get(), &t_return, CV_NORMAL);
+      const int flag = CVode(mem, t_stop, state.get(), &t_return, CV_ONE_STEP);
       if (callbacks.exception) std::rethrow_exception(callbacks.exception);  // the user's exception, intact
-      t_reached = t_return;
       result.flag = flag;
-
+      if (flag < 0) {
+        t_reached = t_return;
+        fail(flag, t_return, callbacks.last_error);
+        break;
+      }
+      t_reached = t_return;
+      if (system.step_observer && t_return > t_observed) {
+        system.step_observer(CvodeDenseStep(mem, work.get(), system.size, t_observed, t_return));
+        t_observed = t_return;
+      }
+      // Output times this step reached (within CVODE's own roundoff of the step end).
+      double last_step = 0.0;
+      CVodeGetLastStep(mem, &last_step);
+      const double roundoff = 100.0 * std::numeric_limits<double>::epsilon() * (std::abs(t_return) + std::abs(last_step));
+      long steps = 0;
+      CVodeGetNumSteps(mem, &steps);
+      while (k < k_total && times[static_cast<std::size_t>(k)] <= t_return + roundoff) {
+        const double t_out = times[static_cast<std::size_t>(k)];
+        if (flag == CV_TSTOP_RETURN && k + 1 == k_total) {
+          N_VScale(1.0, state.get(), work.get());  // y(t_stop) itself
+        } else {
+          check(CVodeGetDky(mem, t_out, 0, work.get()), "CVodeGetDky");
+        }
+        if (const Eigen::Index i = first_nonfinite(dense); i >= 0) {
+          result.status = IntegrationStatus::kFailed;
+          result.flag_name = "NONFINITE_STATE";
+          result.message = fmt::format(
+              "{}: CVODE returned a non-finite state (component {}) at the output time t = {}; the right-hand side "
+              "or the tolerances let the solution overflow. Check the model for blow-up before this time.{}",
+              kWho, i, t_out, nonfinite_note(callbacks));
+          break;
+        }
+        result.times.push_back(t_out);
+        result.states.col(recorded++) = dense;
+        steps_at_last_output = steps;
+        ++k;
+      }
+      if (result.status != IntegrationStatus::kSuccess) break;
       if (flag == CV_ROOT_RETURN) {
         check(CVodeGetRootInfo(mem, roots_found.data()), "CVodeGetRootInfo");
         result.root_events.push_back(RootEvent{t_return, y, roots_found});
         if (options.root_action == RootAction::kStop) result.status = IntegrationStatus::kRootFound;
-        continue;  // kContinue: call CVode again toward the same output time
+        continue;  // kContinue: the next call returns the rest of this step, then steps on
       }
-      if (flag < 0) {
-        result.status = IntegrationStatus::kFailed;
-        result.flag_name = return_flag_name(flag);
-        result.message = fmt::format(
-            "{}: CVODE failed with {} ({}) at t = {} while integrating from t = {} toward the output time t = {}. "
-            "CVODE says: {} {}{}",
-            kWho, result.flag_name, flag, t_return, times.front(), t_out,
-            callbacks.last_error.empty() ? "(no message)" : callbacks.last_error, advice(flag, options),
-            nonfinite_note(callbacks));
-        break;
+      if (k < k_total && steps - steps_at_last_output >= options.max_steps) {
+        fail(CV_TOO_MUCH_WORK, t_return,
+             fmt::format("[CVODE CVode] At t = {}, mxstep steps taken before reaching tout.", t_return));
       }
-      // CV_SUCCESS, or CV_TSTOP_RETURN at the last output time (the stop time): x(t_out) is in y.
-      if (const Eigen::Index i = first_nonfinite(y); i >= 0) {
-        result.status = IntegrationStatus::kFailed;
-        result.flag_name = "NONFINITE_STATE";
-        result.message = fmt::format(
-            "{}: CVODE returned a non-finite state (component {}) at the output time t = {}; the right-hand side "
-            "or the tolerances let the solution overflow. Check the model for blow-up before this time.{}",
-            kWho, i, t_out, nonfinite_note(callbacks));
-        break;
-      }
-      result.times.push_back(t_out);
-      result.states.col(recorded++) = y;
-      ++k;
     }
 
     if (result.flag_name.empty()) result.flag_name = return_flag_name(result.flag);

@@ -44,7 +44,7 @@ TEST(TwoCraftCrossValidation, SameInitialConditionsGiveTheSameOpenLoopTrajectori
   std::vector<double> times;
   for (int k = 0; k <= 20; ++k) times.push_back(100.0 * k);
   sim::IntegratorOptions options;
-  options.relative_tolerance = 1e-11;
+  options.relative_tolerance = 1e-12;
   options.max_steps = 1'000'000;
 
   sim::OdeSystem paper_system;
@@ -79,9 +79,10 @@ TEST(TwoCraftCrossValidation, SameInitialConditionsGiveTheSameOpenLoopTrajectori
       const Eigen::Matrix3d C1 = dcm_from_quaternion<double>(Eigen::Vector4d(mapped.segment<4>(o + 6)));
       const Eigen::Matrix3d C2 = dcm_from_quaternion<double>(Eigen::Vector4d(actual.segment<4>(o + 6)));
       EXPECT_LE((C1 - C2).norm(), 1e-7) << "t=" << a.times[j] << " craft " << craft;
-      // Transverse body rates (~3e-5 rad/s) oscillate at the 4.2 rad/s nutation: after ~1300 periods either run's
-      // phase error at rtol 1e-11 is ~1e-9 rad/s (both runs converge to the same rates as rtol → 1e-13).
-      EXPECT_LE((mapped.segment<3>(o + 10) - actual.segment<3>(o + 10)).norm(), 5e-9) << "t=" << a.times[j];
+      // Transverse body rates (~3e-5 rad/s) oscillate at the 4.2 rad/s nutation: after ~1300 periods BDF's phase
+      // error is the step sequence's luck at rtol 1e-11 (3e-9 or 3e-8 rad/s, measured against rtol 1e-13), and
+      // 3e-11 rad/s at rtol 1e-12; 1e-9 leaves room for the free model's own error.
+      EXPECT_LE((mapped.segment<3>(o + 10) - actual.segment<3>(o + 10)).norm(), 1e-9) << "t=" << a.times[j];
       EXPECT_NEAR(mapped(o + 15), actual(o + 15), 1e-7 * std::abs(actual(o + 15))) << "t=" << a.times[j];
     }
     // The paper's dependent-B assumption holds in the free model: B stays at −r_A.

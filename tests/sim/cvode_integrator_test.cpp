@@ -263,6 +263,101 @@ TEST(CvodeIntegrator, ContinuingThroughRootsRecordsEveryCrossingWithItsDirection
   }
 }
 
+// --- Dense output and the step observer --------------------------------------------------------------------------
+
+// The observer's steps: each [start, end] as seen, plus the solution at its midpoint.
+struct ObservedSteps {
+  std::vector<double> starts, ends;
+  std::vector<VectorXd> midpoints;
+};
+
+OdeSystem observed(OdeSystem s, ObservedSteps& seen) {
+  s.step_observer = [&seen, n = s.size](const emff::sim::DenseStep& step) {
+    seen.starts.push_back(step.start());
+    seen.ends.push_back(step.end());
+    VectorXd x(n);
+    step.state(0.5 * (step.start() + step.end()), x);
+    seen.midpoints.push_back(x);
+  };
+  return s;
+}
+
+TEST(CvodeDenseOutput, StepsTileTheRunAndTheInterpolantMatchesTheClosedForm) {
+  // x = cos ωt: between the steps' ends the dense output is as accurate as at the output times.
+  const double omega = 2.0;
+  ObservedSteps seen;
+  const auto times = linspace(0.0, 10.0, 11);
+  const IntegrationResult r =
+      integrate(observed(oscillator(omega), seen), (VectorXd(2) << 1.0, 0.0).finished(), times, tight());
+  ASSERT_EQ(r.status, IntegrationStatus::kSuccess) << r.message;
+  ASSERT_EQ(static_cast<long>(seen.ends.size()), r.statistics.steps);  // one call per internal step
+  EXPECT_EQ(seen.starts.front(), 0.0);
+  EXPECT_EQ(seen.ends.back(), 10.0);
+  for (std::size_t i = 0; i < seen.ends.size(); ++i) {
+    EXPECT_LT(seen.starts[i], seen.ends[i]);
+    if (i > 0) {
+      EXPECT_EQ(seen.starts[i], seen.ends[i - 1]) << "gap or overlap at step " << i;
+    }
+    const double t = 0.5 * (seen.starts[i] + seen.ends[i]);
+    EXPECT_NEAR(seen.midpoints[i][0], std::cos(omega * t), kTightGlobalError) << "t = " << t;
+  }
+}
+
+TEST(CvodeDenseOutput, InternalStepsDoNotDependOnTheOutputTimes) {
+  // Two output grids over the same interval: the same steps, bitwise, hence the same state at the shared end.
+  ObservedSteps coarse, fine;
+  const VectorXd x0 = (VectorXd(2) << 1.0, 0.0).finished();
+  const IntegrationResult a = integrate(observed(oscillator(3.0), coarse), x0, {0.0, 7.0}, tight());
+  const IntegrationResult b = integrate(observed(oscillator(3.0), fine), x0, linspace(0.0, 7.0, 701), tight());
+  ASSERT_TRUE(a.ok() && b.ok()) << a.message << b.message;
+  EXPECT_EQ(coarse.ends, fine.ends);
+  EXPECT_EQ(a.final_state, b.final_state);
+  EXPECT_EQ(a.statistics.steps, b.statistics.steps);
+}
+
+TEST(CvodeDenseOutput, FindsThePeakThatTheOutputSamplesMiss) {
+  // x = sin t sampled at multiples of π reads 0 at every output time; the dense output sees the peak 1 at π/2.
+  OdeSystem s = oscillator(1.0);
+  double peak = 0.0;
+  s.step_observer = [&peak](const emff::sim::DenseStep& step) {
+    VectorXd x(2);
+    for (int i = 0; i <= 8; ++i) {
+      step.state(step.start() + (step.end() - step.start()) * i / 8.0, x);
+      peak = std::max(peak, std::abs(x[0]));
+    }
+  };
+  constexpr double pi = std::numbers::pi;
+  const IntegrationResult r = integrate(s, (VectorXd(2) << 0.0, 1.0).finished(), {0.0, pi, 2 * pi, 3 * pi}, tight());
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_LT(r.states.row(0).cwiseAbs().maxCoeff(), 1e-7);
+  // Nine samples per step: the largest miss is the curvature over an eighth of the step, far below 1e-6 here.
+  EXPECT_NEAR(peak, 1.0, 1e-6);
+}
+
+TEST(CvodeDenseOutput, TheLastStepEndsAtTheRootAndTheObserverMayThrow) {
+  const double h0 = 10.0, g = 9.81;
+  OdeSystem s;
+  s.size = 2;
+  s.rhs = [g](double, Ref<const VectorXd> x, Ref<VectorXd> xdot) {
+    xdot[0] = x[1];
+    xdot[1] = -g;
+  };
+  s.root_count = 1;
+  s.roots = [](double, Ref<const VectorXd> x, Ref<VectorXd> out) { out[0] = x[0]; };
+  ObservedSteps seen;
+  const IntegrationResult r = integrate(observed(s, seen), (VectorXd(2) << h0, 0.0).finished(), {0.0, 3.0}, tight());
+  ASSERT_EQ(r.status, IntegrationStatus::kRootFound) << r.message;
+  EXPECT_EQ(seen.ends.back(), r.root_events[0].time);  // nothing past the root is observed
+  // Asking the dense output for a time outside the step is refused, and the refusal reaches the caller intact.
+  OdeSystem outside = s;
+  outside.step_observer = [](const emff::sim::DenseStep& step) {
+    VectorXd x(2);
+    step.state(step.end() + 1.0, x);
+  };
+  EXPECT_THROW((void)integrate(outside, (VectorXd(2) << h0, 0.0).finished(), {0.0, 3.0}, tight()),
+               std::invalid_argument);
+}
+
 // --- Robertson (stiff) ------------------------------------------------------------------------------------------
 
 TEST(CvodeRobertson, BdfMatchesPublishedReferenceValues) {

@@ -39,13 +39,32 @@ using JacobianFunction =
 /// Root functions g(t, x), size root_count; CVODE locates the times where a component changes sign.
 using RootFunction = std::function<void(double t, Eigen::Ref<const Eigen::VectorXd> x, Eigen::Ref<Eigen::VectorXd> g)>;
 
-/// The problem ẋ = f(t, x) of dimension `size`, with an optional Jacobian and optional root functions.
+/// The solution over one internal step, [start(), end()], from CVODE's interpolating polynomial (the dense output,
+/// CVodeGetDky): the same accuracy as the values at the output times, which are read off the same polynomial.
+/// A DenseStep is valid only during the StepObserver call that receives it.
+class DenseStep {
+ public:
+  virtual ~DenseStep() = default;
+  [[nodiscard]] virtual double start() const = 0;  ///< step start [time unit]
+  [[nodiscard]] virtual double end() const = 0;    ///< step end [time unit] (a root time if the step ends at a root)
+  /// x(t), size n, for start() ≤ t ≤ end() [state units]; std::invalid_argument outside the step.
+  virtual void state(double t, Eigen::Ref<Eigen::VectorXd> x) const = 0;
+};
+
+/// Called once per internal step, in time order, after the step is accepted; the steps tile [t₀, final_time] without
+/// gaps or overlaps. The internal steps, and so what an observer sees, do not depend on the output times. It may
+/// throw: the exception reaches the caller of integrate() intact.
+using StepObserver = std::function<void(const DenseStep& step)>;
+
+/// The problem ẋ = f(t, x) of dimension `size`, with an optional Jacobian, optional root functions and an optional
+/// observer of every internal step.
 struct OdeSystem {
   int size = 0;               ///< state dimension n ≥ 1
   RhsFunction rhs;            ///< f(t, x); required
   JacobianFunction jacobian;  ///< ∂f/∂x; optional (empty → CVODE's difference quotients when Newton is used)
   int root_count = 0;         ///< number of root functions, ≥ 0
   RootFunction roots;         ///< g(t, x), size root_count; required when root_count > 0
+  StepObserver step_observer; ///< optional: sees the dense output of every internal step (peaks, quadratures)
 };
 
 /// Linear multistep family: BDF orders 1–5 (stiff; ode15s's family) or Adams–Moulton orders 1–12 (non-stiff).
@@ -175,8 +194,9 @@ class CvodeIntegrator {
   CvodeIntegrator& operator=(const CvodeIntegrator&) = delete;
 
   /// Integrates from x(times[0]) = x0 (size n) and records x at each of times (≥ 2 entries, strictly increasing,
-  /// finite) [time unit]. CVODE never steps past times.back() (CVodeSetStopTime). Throws std::invalid_argument on
-  /// bad x0/times and rethrows any exception a user callback threw; solver failures are returned (status kFailed).
+  /// finite) [time unit]. CVODE never steps past times.back() (CVodeSetStopTime), and its internal steps do not
+  /// depend on the other output times, which are read off the dense output. Throws std::invalid_argument on bad
+  /// x0/times and rethrows any exception a user callback threw; solver failures are returned (status kFailed).
   IntegrationResult integrate(const Eigen::VectorXd& x0, const std::vector<double>& times);
 
   /// The options this integrator was built with.
