@@ -6,6 +6,7 @@
 #include "emff/linear/linearize.hpp"
 #include "emff/sim/closed_loop.hpp"
 #include "emff/sim/closed_loop_simulation.hpp"
+#include "emff/sim/stability_boundary.hpp"
 
 namespace {
 
@@ -61,9 +62,10 @@ void BM_PaperTenPercentRun(benchmark::State& state) {
   // The case: nonlinear closed loop, 10 % radial offset, 10 h horizon, rtol 1e-10 (BDF, exact Jacobian).
   const Setup& s = setup();
   emff::sim::SimulationOptions o;
-  o.radial_offset_fraction = 0.10;
+  o.initial = emff::sim::InitialDeviation::radial(0.10 * s.loop.trim().radius_m);
+  o.perturbation.size = 0.0;  // the same start as the SciPy baseline's
   o.horizon_s = 36000.0;
-  o.relative_tolerance = 1e-10;
+  o.integrator.relative_tolerance = 1e-10;
   o.linear = false;
   o.initial_output_until_s = 0.0;  // outputs every 20 s, the grid bench/scipy_baseline.py gives SciPy
   for (auto _ : state) benchmark::DoNotOptimize(emff::sim::simulate_closed_loop(s.loop, s.lin, o));
@@ -74,18 +76,21 @@ void BM_PaperTenPercentRunWithReportGrid(benchmark::State& state) {
   // The same run with the report's output grid (1 s over the first 600 s, then 20 s): 600 more output points.
   const Setup& s = setup();
   emff::sim::SimulationOptions o;
+  o.initial = emff::sim::InitialDeviation::radial(0.10 * s.loop.trim().radius_m);
+  o.perturbation.size = 0.0;
   o.linear = false;
   for (auto _ : state) benchmark::DoNotOptimize(emff::sim::simulate_closed_loop(s.loop, s.lin, o));
 }
 BENCHMARK(BM_PaperTenPercentRunWithReportGrid)->Unit(benchmark::kMillisecond);
 
-void BM_BoundarySearch(benchmark::State& state) {
+void BM_BoundaryScan(benchmark::State& state) {
+  // The reasonable design's scan from -89.5 % to 89.5 % (2.5 % grid, transitions bisected to 0.5 %).
   const Setup& s = setup();
   emff::sim::SimulationOptions o;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(emff::sim::find_stability_boundary(s.loop, s.lin, o, 0.0, 80.0, 0.5));
+    benchmark::DoNotOptimize(emff::sim::scan_stability_boundary(s.loop, s.lin, o, emff::sim::BoundaryScanOptions{}));
   }
 }
-BENCHMARK(BM_BoundarySearch)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BoundaryScan)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -37,19 +37,20 @@ class PaperClosedLoop {
   }
   py::dict simulate(double offset_fraction, double horizon_s, double rtol, double output_interval_s) const {
     sim::SimulationOptions o;
-    o.radial_offset_fraction = offset_fraction;
+    o.initial = sim::InitialDeviation::radial(offset_fraction * loop_.trim().radius_m);
+    o.perturbation.size = 0.0;  // the same start as initial_state(offset_fraction)
     o.horizon_s = horizon_s;
-    o.relative_tolerance = rtol;
+    o.integrator.relative_tolerance = rtol;
     o.output_interval_s = output_interval_s;
     o.initial_output_until_s = 0.0;  // one uniform output grid, as given to SciPy's t_eval
     o.linear = false;
     const sim::SimulationResult r = sim::simulate_closed_loop(loop_, linearization_, o);
     py::dict d;
     d["wall_time_s"] = r.wall_time_s;
-    d["steps"] = r.stats.steps;
-    d["rhs_evaluations"] = r.stats.rhs_evaluations;
-    d["jacobian_evaluations"] = r.stats.jacobian_evaluations;
-    d["converged"] = r.outcome.converged;
+    d["steps"] = r.statistics.steps;
+    d["rhs_evaluations"] = r.statistics.rhs_evaluations;
+    d["jacobian_evaluations"] = r.statistics.jacobian_evaluations;
+    d["converged"] = r.outcome.converged();
     d["times_s"] = r.times_s;
     d["final_state"] = Eigen::VectorXd(r.nonlinear_state.col(r.nonlinear_state.cols() - 1));
     return d;

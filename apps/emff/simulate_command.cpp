@@ -2,8 +2,13 @@
 // open-loop runs of N-spacecraft formation scenarios (a file with a [formation] table).
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <iostream>
 #include <sstream>
 #include <stdexcept>
@@ -18,14 +23,22 @@
 #include "emff/model/two_craft_model.hpp"
 #include "emff/sim/closed_loop_simulation.hpp"
 #include "emff/sim/formation_simulation.hpp"
+#include "emff/sim/stability_boundary.hpp"
 
 namespace emff::cli {
 namespace {
 
 struct RunOptions {
   std::string scenario, cost, out = "out/simulate", method, jacobian;
-  double offset_percent = -1, horizon_s = -1, rtol = -1, precision_percent = 0.5, low_percent = 0, high_percent = 80;
+  std::vector<std::string> initial;  // NAME=VALUE
+  double offset_percent = 0, horizon_s = -1, rtol = -1, perturbation = 0;
+  std::uint64_t seed = 0;
+  double precision_percent = 0.5, low_percent = 0, high_percent = 0, step_percent = 2.5;
   bool json = false;
+  // Which options the user gave (CLI11 2.1 has no std::optional options).
+  CLI::Option *offset_given = nullptr, *perturbation_given = nullptr, *seed_given = nullptr, *low_given = nullptr,
+              *high_given = nullptr;
+  [[nodiscard]] static bool given(const CLI::Option* option) { return option != nullptr && option->count() > 0; }
 };
 
 /// Everything a closed-loop command needs, built from the scenario and the command-line overrides.
@@ -38,6 +51,55 @@ struct Prepared {
   sim::SimulationOptions options;
 };
 
+/// A finite number, the whole text: "1e-3" yes, "nan", "inf", "3x" and "" no.
+std::optional<double> parse_finite(std::string_view text) {
+  double value = 0.0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
+  if (ec != std::errc() || ptr != end || !std::isfinite(value)) return std::nullopt;
+  return value;
+}
+
+void require_finite(double value, const char* option) {
+  if (!std::isfinite(value)) throw std::invalid_argument(fmt::format("{} must be a finite number", option));
+}
+
+/// --initial NAME=VALUE (repeatable) and --offset P, as one initial deviation; nullopt when neither was given.
+std::optional<sim::InitialDeviation> command_line_initial(const RunOptions& o, double r0) {
+  if (o.initial.empty() && !RunOptions::given(o.offset_given)) return std::nullopt;
+  sim::InitialDeviation d;
+  std::vector<int> seen;
+  for (const std::string& item : o.initial) {
+    const auto eq = item.find('=');
+    std::string names;
+    for (const auto n : sim::initial_deviation_names()) names += (names.empty() ? "" : ", ") + std::string(n);
+    if (eq == std::string::npos) {
+      throw std::invalid_argument(fmt::format("--initial {}: expected NAME=VALUE with NAME one of {}", item, names));
+    }
+    const std::string name = item.substr(0, eq);
+    const std::optional<int> index = sim::initial_deviation_index(name);
+    if (!index) throw std::invalid_argument(fmt::format("--initial {}: unknown name \"{}\"; use one of {}", item, name, names));
+    const std::optional<double> value = parse_finite(std::string_view(item).substr(eq + 1));
+    if (!value) {
+      throw std::invalid_argument(fmt::format("--initial {}: the value must be a finite number in {}", item,
+                                              sim::initial_deviation_unit(*index)));
+    }
+    if (std::find(seen.begin(), seen.end(), *index) != seen.end()) {
+      throw std::invalid_argument(fmt::format("--initial {}: {} is given twice", item, name));
+    }
+    seen.push_back(*index);
+    d.values(*index) = *value;
+  }
+  if (RunOptions::given(o.offset_given)) {
+    require_finite(o.offset_percent, "--offset");
+    if (std::find(seen.begin(), seen.end(), static_cast<int>(model::kR)) != seen.end()) {
+      throw std::invalid_argument("--offset and --initial r=... both set the radial offset; give one");
+    }
+    d.values(model::kR) = o.offset_percent / 100.0 * r0;
+  }
+  return d;
+}
+
 Prepared prepare(const RunOptions& o) {
   io::Scenario scenario = load_scenario_option(o.scenario);
   const std::string level = o.cost.empty() ? scenario.default_cost_level : o.cost;
@@ -46,11 +108,16 @@ Prepared prepare(const RunOptions& o) {
   control::SteadySpinLqr design = control::design_steady_spin_lqr(lin, scenario.lqr, level);
   sim::SimulationOptions options = scenario.simulation;
   if (o.horizon_s > 0) options.horizon_s = o.horizon_s;
-  if (o.rtol > 0) options.relative_tolerance = o.rtol;
-  if (o.method == "adams") options.method = sim::Method::kAdams;
-  if (o.method == "bdf") options.method = sim::Method::kBdf;
-  if (o.jacobian == "difference-quotient") options.jacobian = sim::JacobianSource::kDifferenceQuotient;
-  if (o.jacobian == "exact") options.jacobian = sim::JacobianSource::kExact;
+  if (o.rtol > 0) options.integrator.relative_tolerance = o.rtol;
+  if (o.method == "adams") options.integrator.method = sim::Method::kAdams;
+  if (o.method == "bdf") options.integrator.method = sim::Method::kBdf;
+  if (o.jacobian == "difference-quotient") options.integrator.jacobian = sim::JacobianSource::kDifferenceQuotient;
+  if (o.jacobian == "exact") options.integrator.jacobian = sim::JacobianSource::kExact;
+  if (RunOptions::given(o.perturbation_given)) {
+    require_finite(o.perturbation, "--perturbation");
+    options.perturbation.size = o.perturbation;
+  }
+  if (RunOptions::given(o.seed_given)) options.perturbation.seed = o.seed;
   return {std::move(scenario), level, model, std::move(lin), std::move(design), options};
 }
 
@@ -65,7 +132,31 @@ void add_common(CLI::App* cmd, RunOptions& o) {
       ->check(CLI::IsMember({"bdf", "adams"}));
   cmd->add_option("--jacobian", o.jacobian, "exact (AutoDiff, default) or difference-quotient (CVODE's)")
       ->check(CLI::IsMember({"exact", "difference-quotient"}));
+  cmd->add_option("--initial", o.initial,
+                  "Initial deviation NAME=VALUE in SI units (m, rad, m/s, rad/s), repeatable; NAME is r phi psi "
+                  "alpha1 alpha2 alpha3 beta1 beta2 beta3, the same with _dot, delta3_dot or epsilon3_dot (the RW-3 "
+                  "rates of A and B relative to their bodies)");
+  o.perturbation_given =
+      cmd->add_option("--perturbation", o.perturbation,
+                      "Size of the seeded perturbation added to every state, as a fraction of its natural scale; "
+                      "0 switches it off (default: [simulation] perturbation_size, 1e-6)")
+          ->check(CLI::Range(0.0, 1e-3));
+  o.seed_given = cmd->add_option("--seed", o.seed, "Seed of the perturbation (default: [simulation] perturbation_seed, 1)");
   cmd->add_flag("--json", o.json, "Print the summary as one JSON object on stdout");
+}
+
+/// The name of a run's files: simulation_<cost>_<offset>pct for a radial start (the paper's), else the non-zero
+/// deviations, e.g. simulation_reasonable_alpha1=0.05_r=0.75.
+std::string run_stem(const std::string& level, const sim::InitialDeviation& d, double r0) {
+  const bool radial_only = (d.values.array() != 0.0).count() == (d.values(model::kR) != 0.0 ? 1 : 0);
+  if (radial_only) return fmt::format("simulation_{}_{:g}pct", level, 100.0 * d.values(model::kR) / r0);
+  std::string tag;
+  for (int i = 0; i < sim::kInitialDeviations; ++i) {
+    if (d.values(i) != 0.0) {
+      tag += fmt::format("_{}={:g}", sim::initial_deviation_names()[static_cast<std::size_t>(i)], d.values(i));
+    }
+  }
+  return "simulation_" + level + tag;
 }
 
 /// True when --scenario names a readable file with a [formation] table. An unreadable file is left to the paper
@@ -86,7 +177,10 @@ void refuse_closed_loop_options(const RunOptions& o) {
     if (present) given += (given.empty() ? "" : ", ") + std::string(option);
   };
   note(!o.cost.empty(), "--cost");
-  note(o.offset_percent >= 0, "--offset");
+  note(RunOptions::given(o.offset_given), "--offset");
+  note(!o.initial.empty(), "--initial");
+  note(RunOptions::given(o.perturbation_given), "--perturbation");
+  note(RunOptions::given(o.seed_given), "--seed");
   note(!o.jacobian.empty(), "--jacobian");
   if (!given.empty()) {
     throw std::invalid_argument(fmt::format(
@@ -100,9 +194,9 @@ void simulate_formation_scenario(const RunOptions& o) {
   refuse_closed_loop_options(o);
   io::FormationScenario scenario = io::load_formation_scenario(o.scenario);
   if (o.horizon_s > 0) scenario.simulation.horizon_s = o.horizon_s;
-  if (o.rtol > 0) scenario.simulation.relative_tolerance = o.rtol;
-  if (o.method == "adams") scenario.simulation.method = sim::Method::kAdams;
-  if (o.method == "bdf") scenario.simulation.method = sim::Method::kBdf;
+  if (o.rtol > 0) scenario.simulation.integrator.relative_tolerance = o.rtol;
+  if (o.method == "adams") scenario.simulation.integrator.method = sim::Method::kAdams;
+  if (o.method == "bdf") scenario.simulation.integrator.method = sim::Method::kBdf;
   const model::NCraftModel model = scenario.model();
   const sim::FormationSimulationResult r =
       sim::simulate_formation(model, scenario.initial_state(), scenario.inputs(), scenario.simulation);
@@ -122,7 +216,7 @@ void simulate_formation_scenario(const RunOptions& o) {
   } else {
     fmt::print("emff simulate: {} — formation \"{}\", {} spacecraft, open loop, horizon {:g} s, rtol {:g}\n",
                scenario.source, scenario.name, scenario.craft.size(), r.options.horizon_s,
-               r.options.relative_tolerance);
+               r.options.integrator.relative_tolerance);
     auto drift_line = [](const char* label, const sim::ConservationDrift& d, bool expected) {
       fmt::print("  {:<17} max change {:.3e} (scale {:.3e}, relative {:.2e}){}\n", label, d.max_change, d.scale,
                  d.relative, expected ? "" : " — not conserved with these motor torques");
@@ -132,8 +226,8 @@ void simulate_formation_scenario(const RunOptions& o) {
     drift_line("energy:", r.energy_drift, r.expected.energy);
     fmt::print("  max | |q| - 1 |:  {:.3e}\n", r.max_quaternion_norm_error);
     fmt::print("  CVODE: {} steps, {} RHS (+{} for Jacobians), {} Jacobians, {} error-test failures, wall {:.4f} s\n",
-               r.stats.steps, r.stats.rhs_evaluations, r.stats.rhs_evaluations_for_jacobian,
-               r.stats.jacobian_evaluations, r.stats.error_test_failures, r.wall_time_s);
+               r.statistics.steps, r.statistics.rhs_evaluations, r.statistics.rhs_evaluations_for_jacobian,
+               r.statistics.jacobian_evaluations, r.statistics.error_test_failures, r.wall_time_s);
     if (r.close_approach) {
       fmt::print(
           "  close approach: {} and {} within {:g} m at t = {:.6g} s; the run stops there (the far-field model "
@@ -151,17 +245,50 @@ void simulate_formation_scenario(const RunOptions& o) {
   }
 }
 
+/// One line per verdict, for the text output.
+std::string verdict_line(const sim::SimulationResult& r) {
+  const sim::Outcome& o = r.outcome;
+  switch (o.verdict) {
+    case sim::Verdict::kConverged:
+      return fmt::format("converged (final scaled deviation {:.2e}) on a closed-loop-stable equilibrium",
+                         o.final_scaled_deviation);
+    case sim::Verdict::kDiverged:
+      return fmt::format("diverged at t = {:.6g} s, first in {}", *o.diverged_at_s, o.first_failing_dof);
+    case sim::Verdict::kUnstableEquilibrium: {
+      std::string dofs;
+      for (const auto& m : r.final_equilibrium->unstable_modes) {
+        std::string mode;
+        for (const auto& p : m.dominant) mode += (mode.empty() ? "" : " ") + p.dof;
+        dofs += fmt::format("{}λ = {:.3e}{:+.3e}i in {}", dofs.empty() ? "" : "; ", m.eigenvalue.real(),
+                            m.eigenvalue.imag(), mode);
+      }
+      return fmt::format("NOT converged: settled near an equilibrium whose closed loop is unstable ({}); final scaled "
+                         "deviation {:.2e}",
+                         dofs, o.final_scaled_deviation);
+    }
+    case sim::Verdict::kNotSettled:
+      return fmt::format("did not settle within the horizon (final scaled deviation {:.2e}, equilibrium stable)",
+                         o.final_scaled_deviation);
+    case sim::Verdict::kStepLimit:
+      return fmt::format("unresolved: the integrator hit its step limit ({})", o.solver_message);
+    case sim::Verdict::kSolverFailure:
+      return fmt::format("integrator failed: {}", o.solver_message);
+  }
+  return "?";
+}
+
 }  // namespace
 
 void register_simulate(CLI::App& app) {
   auto o = std::make_shared<RunOptions>();
   CLI::App* cmd = app.add_subcommand("simulate",
-                                     "Nonlinear and linear closed-loop free response from a radial offset "
-                                     "(paper Sec. V, Figs. 6-11); a formation scenario (a "
-                                     "[formation] table) runs open loop instead");
+                                     "Nonlinear and linear closed-loop free response from any initial deviation "
+                                     "(paper Sec. V, Figs. 6-11); a formation scenario (a [formation] table) runs "
+                                     "open loop instead");
   add_common(cmd, *o);
-  cmd->add_option("--offset", o->offset_percent, "Initial radial offset in percent of r0 (default 10)")
-      ->check(CLI::Range(0.0, 89.0));
+  o->offset_given = cmd->add_option("--offset", o->offset_percent,
+                                    "Initial radial offset in percent of r0, negative inward (default 10, or the "
+                                    "scenario's [simulation.initial]); shortcut for --initial r=P/100*r0");
   cmd->add_option("--out", o->out, "Directory for the CSV time series and JSON summary (default out/simulate)");
   cmd->callback([o] {
     if (names_formation_scenario(o->scenario)) {
@@ -169,12 +296,15 @@ void register_simulate(CLI::App& app) {
       return;
     }
     Prepared p = prepare(*o);
-    p.options.radial_offset_fraction = (o->offset_percent >= 0 ? o->offset_percent : 10.0) / 100.0;
+    const double r0 = p.scenario.parameters.radius_m;
+    p.options.initial = command_line_initial(*o, r0)
+                            .value_or(p.scenario.initial_deviation.value_or(sim::InitialDeviation::radial(0.10 * r0)));
     const sim::ClosedLoop loop(p.model, p.design.lqr.K, p.options.limits);
     const sim::SimulationResult r = sim::simulate_closed_loop(loop, p.linearization, p.options);
     nlohmann::json summary = io::simulation_summary_json(r, p.level);
     summary["scenario"] = p.scenario.source;
-    const std::string stem = fmt::format("simulation_{}_{:g}pct", p.level, 100.0 * p.options.radial_offset_fraction);
+    summary["radial_offset_percent"] = 100.0 * p.options.initial.values(model::kR) / r0;
+    const std::string stem = run_stem(p.level, p.options.initial, r0);
     const std::filesystem::path csv = std::filesystem::path(o->out) / (stem + ".csv");
     const std::filesystem::path json = std::filesystem::path(o->out) / (stem + "_summary.json");
     summary["files"] = {{"csv", csv.string()}, {"summary", json.string()}};
@@ -182,73 +312,130 @@ void register_simulate(CLI::App& app) {
     io::write_file_atomically(json, summary.dump(2) + "\n");
     if (o->json) {
       std::cout << summary.dump(2) << "\n";
-      if (r.outcome.solver_failed) throw std::runtime_error(r.outcome.solver_message);
+      if (r.outcome.solver_failed()) throw std::runtime_error(r.outcome.solver_message);
       return;
     }
-    fmt::print("emff simulate: {} — cost \"{}\", Δr(0) = {:g} % of r0, horizon {:g} s\n", p.scenario.source, p.level,
-               100.0 * p.options.radial_offset_fraction, p.options.horizon_s);
-    if (r.outcome.converged) {
-      fmt::print("  nonlinear closed loop: converged (final scaled deviation {:.2e})\n",
-                 r.outcome.final_scaled_deviation);
-    } else if (r.outcome.diverged_at_s) {
-      fmt::print("  nonlinear closed loop: diverged at t = {:.6g} s, first in DOF {}\n", *r.outcome.diverged_at_s,
-                 r.outcome.first_failing_dof);
-    } else if (r.outcome.solver_failed) {
-      fmt::print("  nonlinear closed loop: integrator failed: {}\n", r.outcome.solver_message);
-    } else {
-      fmt::print("  nonlinear closed loop: did not converge within the horizon (final scaled deviation {:.2e})\n",
-                 r.outcome.final_scaled_deviation);
+    std::string start;
+    for (int i = 0; i < sim::kInitialDeviations; ++i) {
+      if (p.options.initial.values(i) != 0.0) {
+        start += fmt::format("{}{} = {:g} {}", start.empty() ? "" : ", ",
+                             sim::initial_deviation_names()[static_cast<std::size_t>(i)], p.options.initial.values(i),
+                             sim::initial_deviation_unit(i));
+      }
     }
-    fmt::print("  peak |dipole| {:.4e} A·m², peak |wheel torque| {:.4e} N·m\n", r.peak_input.head(6).maxCoeff(),
-               r.peak_input.tail(6).maxCoeff());
-    fmt::print("  CVODE: {} steps, {} RHS, {} Jacobians, {} error-test failures, wall {:.4f} s\n", r.stats.steps,
-               r.stats.rhs_evaluations, r.stats.jacobian_evaluations, r.stats.error_test_failures, r.wall_time_s);
+    fmt::print("emff simulate: {} — cost \"{}\", start {}, horizon {:g} s\n", p.scenario.source, p.level,
+               start.empty() ? "on the nominal" : start, p.options.horizon_s);
+    fmt::print("  perturbation: size {:g} of each state's scale, seed {}{}\n", p.options.perturbation.size,
+               p.options.perturbation.seed, p.options.perturbation.size == 0 ? " (off)" : "");
+    fmt::print("  nonlinear closed loop: {}\n", verdict_line(r));
+    if (r.wheel_momenta_Nms.cols() > 0) {
+      fmt::print("  RW-3 momenta h_A, h_B: {:.6g}, {:.6g} N·m·s at the start, {:.6g}, {:.6g} at the end; conservation "
+                 "predicts {:.6g}, {:.6g}\n",
+                 r.wheel_momenta_Nms(0, 0), r.wheel_momenta_Nms(1, 0), r.wheel_momenta_Nms.rightCols<1>()(0),
+                 r.wheel_momenta_Nms.rightCols<1>()(1), r.predicted_wheel_momenta.each_Nms(0),
+                 r.predicted_wheel_momenta.each_Nms(1));
+    }
+    fmt::print("  angular momentum: start ({:.6g}, {:.6g}, {:.6g}), end ({:.6g}, {:.6g}, {:.6g}) N·m·s, RW-1/2 impulse "
+               "{:.3e}; budget residual {:.2e} of {:.4g}\n",
+               r.angular_momentum.initial_Nms(0), r.angular_momentum.initial_Nms(1), r.angular_momentum.initial_Nms(2),
+               r.angular_momentum.final_Nms(0), r.angular_momentum.final_Nms(1), r.angular_momentum.final_Nms(2),
+               r.angular_momentum.external_impulse_Nms.norm(), r.angular_momentum.residual_Nms,
+               r.angular_momentum.scale_Nms);
+    fmt::print("  predicted final equilibrium: closed loop {} (max Re λ {:.3e} 1/s)\n",
+               r.predicted_equilibrium.stable ? "stable" : "UNSTABLE", r.predicted_equilibrium.max_real_part);
+    double peak_dipole = 0, peak_torque = 0;
+    for (int i = 0; i < 6; ++i) peak_dipole = std::max(peak_dipole, r.peaks.input[static_cast<std::size_t>(i)].value);
+    for (int i = 6; i < 12; ++i) peak_torque = std::max(peak_torque, r.peaks.input[static_cast<std::size_t>(i)].value);
+    fmt::print("  peak |dipole| {:.4e} A·m², peak |wheel torque| {:.4e} N·m (over every internal step)\n", peak_dipole,
+               peak_torque);
+    fmt::print("  CVODE: {} steps, {} RHS, {} Jacobians, {} error-test failures, wall {:.4f} s\n", r.statistics.steps,
+               r.statistics.rhs_evaluations, r.statistics.jacobian_evaluations, r.statistics.error_test_failures,
+               r.wall_time_s);
     fmt::print("  wrote {} and {}\n", csv.string(), json.string());
-    if (r.outcome.solver_failed) throw std::runtime_error(r.outcome.solver_message);
+    if (r.outcome.solver_failed()) throw std::runtime_error(r.outcome.solver_message);
   });
 }
 
 void register_boundary(CLI::App& app) {
   auto o = std::make_shared<RunOptions>();
   CLI::App* cmd = app.add_subcommand("boundary",
-                                     "Bisection for the largest initial radial offset from which the "
-                                     "nonlinear closed loop converges (paper Sec. V: 35 % yes, 40 % no)");
+                                     "Scan of the initial radial offset, inward to the collision bound and outward to "
+                                     "the divergence bound, with every change of verdict bisected (paper Sec. V: 35 % "
+                                     "converges, 40 % does not), beside the final-equilibrium prediction");
   add_common(cmd, *o);
-  cmd->add_option("--precision", o->precision_percent, "Width of the final bracket in percent of r0 (default 0.5)")
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--low", o->low_percent, "Lower start of the bracket, percent (default 0)")
-      ->check(CLI::Range(0.0, 90.0));
-  cmd->add_option("--high", o->high_percent, "Upper start of the bracket, percent (default 80)")
-      ->check(CLI::Range(0.0, 90.0));
+  cmd->add_option("--precision", o->precision_percent, "Width each transition is bisected to, percent of r0 (0.5)")
+      ->check(CLI::Range(1e-6, 50.0));
+  cmd->add_option("--step", o->step_percent, "Spacing of the first scan, percent of r0 (default 2.5)")
+      ->check(CLI::Range(1e-3, 100.0));
+  o->low_given = cmd->add_option("--low", o->low_percent,
+                                 "Lowest offset, percent (default: just above the collision bound, -89.5)");
+  o->high_given = cmd->add_option("--high", o->high_percent,
+                                  "Highest offset, percent (default: just below the divergence bound, 89.5)");
   cmd->callback([o] {
+    if (RunOptions::given(o->offset_given)) throw std::invalid_argument("boundary scans the offset: give --low/--high");
     Prepared p = prepare(*o);
+    const double r0 = p.scenario.parameters.radius_m;
+    if (auto initial = command_line_initial(*o, r0)) {
+      if (initial->values(model::kR) != 0.0) {
+        throw std::invalid_argument("boundary scans Δr itself: --initial may set the other deviations only");
+      }
+      p.options.initial = *initial;
+    }
+    sim::BoundaryScanOptions scan;
+    if (RunOptions::given(o->low_given)) {
+      require_finite(o->low_percent, "--low");
+      scan.low_percent = o->low_percent;
+    }
+    if (RunOptions::given(o->high_given)) {
+      require_finite(o->high_percent, "--high");
+      scan.high_percent = o->high_percent;
+    }
+    scan.grid_step_percent = o->step_percent;
+    scan.precision_percent = o->precision_percent;
     const sim::ClosedLoop loop(p.model, p.design.lqr.K, p.options.limits);
-    const sim::BoundaryResult b = sim::find_stability_boundary(loop, p.linearization, p.options, o->low_percent,
-                                                               o->high_percent, o->precision_percent);
-    nlohmann::json j = io::boundary_json(b, p.level);
+    const sim::BoundaryScan b = sim::scan_stability_boundary(loop, p.linearization, p.options, scan);
+    nlohmann::json j = io::boundary_json(b, p.level, p.options.perturbation);
     j["scenario"] = p.scenario.source;
     if (o->json) {
       std::cout << j.dump(2) << "\n";
       return;
     }
-    fmt::print("emff boundary: {} — cost \"{}\", precision {:g} % of r0\n", p.scenario.source, p.level,
-               o->precision_percent);
-    for (const auto& t : b.trials) {
-      fmt::print("  {:7.3f} %  {}\n", t.offset_percent,
-                 t.converged ? std::string("converged")
-                 : t.diverged_at_s
-                     ? fmt::format("diverged at t = {:.5g} s in {}", *t.diverged_at_s, t.first_failing_dof)
-                     : std::string("did not converge within the horizon"));
+    fmt::print("emff boundary: {} — cost \"{}\", offsets {:g} % to {:g} % of r0, grid {:g} %, precision {:g} %, "
+               "perturbation {:g} (seed {})\n",
+               p.scenario.source, p.level, b.low_percent, b.high_percent, b.grid_step_percent, b.precision_percent,
+               p.options.perturbation.size, p.options.perturbation.seed);
+    auto describe = [](const sim::BoundaryTrial& t) {
+      switch (t.verdict) {
+        case sim::Verdict::kDiverged: return fmt::format("diverged at t = {:.5g} s in {}", *t.diverged_at_s, t.first_failing_dof);
+        case sim::Verdict::kUnstableEquilibrium:
+          return fmt::format("settled on an unstable equilibrium (h = {:.3g} N·m·s; unstable in {})",
+                             t.final_wheel_momenta_Nms(0), t.unstable_mode_dofs);
+        default: return std::string(sim::to_string(t.verdict));
+      }
+    };
+    fmt::print("  {} trials, {} unresolved; verdict changes:\n", b.trials.size(), b.unresolved);
+    for (const auto& t : b.transitions) {
+      fmt::print("    {:8.3f} %  {} → {} (between {:.3f} % and {:.3f} %)\n", t.at_percent(), sim::to_string(t.below),
+                 sim::to_string(t.above), t.below_percent, t.above_percent);
     }
-    if (b.bracketed) {
-      fmt::print(
-          "  critical offset: {:.3f} % of r0 (converges at {:.3f} %, not at {:.3f} %); beyond it {} fails first\n",
-          b.critical_offset_percent, b.converged_offset_percent, b.diverged_offset_percent,
-          b.first_failing_dof.empty() ? "no bound (slow non-convergence)" : b.first_failing_dof);
+    if (b.transitions.empty()) fmt::print("    none: one verdict over the whole range\n");
+    if (b.critical_offset_percent) {
+      fmt::print("  critical offset: {:.3f} % of r0 (the smallest outward offset from which the loop fails; {} at "
+                 "{:.3f} %, fails at {:.3f} %: {})\n",
+                 *b.critical_offset_percent, sim::to_string(b.critical_bracket->below), b.critical_bracket->below_percent,
+                 b.critical_bracket->above_percent, describe(*b.critical_failure));
     } else {
-      fmt::print("  converges up to the upper start {:.3f} %: the boundary lies above it\n", b.critical_offset_percent);
+      fmt::print("  critical offset: none — no outward offset up to {:.3f} % fails{}\n", b.high_percent,
+                 b.nothing_fails ? " (nothing fails anywhere in the range)" : "");
     }
-    fmt::print("  wall time {:.3f} s for {} runs\n", b.wall_time_s, b.trials.size());
+    const sim::StableOffsetPrediction& pr = b.prediction;
+    std::string intervals;
+    for (const auto& i : pr.stable) intervals += fmt::format("{}[{:.2f}, {:.2f}] %", intervals.empty() ? "" : ", ", i.from_percent, i.to_percent);
+    fmt::print("  predicted (final equilibrium closed-loop stable): {}\n", intervals.empty() ? "nowhere" : intervals);
+    if (pr.first_unstable_outward_percent) {
+      fmt::print("    first predicted failure outward: {:.2f} %\n", *pr.first_unstable_outward_percent);
+    }
+    fmt::print("  wall time {:.3f} s\n", b.wall_time_s);
   });
 }
 

@@ -87,11 +87,41 @@ def dof_label(name):
     """Plain-text label of a DOF name for titles, e.g. alpha3 -> Δα3."""
     if not name:
         return "—"
-    table = {"phi": "φ", "psi": "ψ", "alpha": "α", "beta": "β", "r": "r"}
+    table = {"phi": "φ", "psi": "ψ", "alpha": "α", "beta": "β", "r": "r", "delta": "δ", "epsilon": "ε"}
     m = re.fullmatch(r"([a-z]+?)(\d?)(_dot)?", name)
     if not m or m.group(1) not in table:
         return name
-    return "Δ" + table[m.group(1)] + m.group(2) + ("̇" if m.group(3) else "")
+    return "Δ" + table[m.group(1)] + ("\u0307" if m.group(3) else "") + m.group(2)
+
+
+def attitude_text(deviation):
+    """The non-zero entries of an initial-deviation object, e.g. 'Δα1 = 0.01 rad, Δβ2 = -0.01 rad'."""
+    if not isinstance(deviation, dict):
+        return "an attitude error"
+    parts = []
+    for name, value in deviation.items():
+        v = as_float(value)
+        if math.isfinite(v) and v != 0:
+            _, unit = state_label(name) if name in STATE_NAMES else (name, "rad/s")
+            parts.append(f"{dof_label(name)} = {fmt_sig(v)} {unit}")
+    return ", ".join(parts) or "no attitude error"
+
+
+def run_status(run):
+    """One line on a run's verdict (summary.json runs[] entry), for captions and tables."""
+    if run is None:
+        return "no run entry in summary.json"
+    outcome = run.get("outcome")
+    div_t = as_float(run.get("diverged_at_s"))
+    if outcome == "diverged" or (outcome is None and math.isfinite(div_t)):
+        return f"nonlinear loop diverged at t = {fmt_sig(div_t)} s, first in {dof_label(run.get('first_failing_dof'))}"
+    if outcome == "unstable_equilibrium":
+        return "nonlinear loop settled on an equilibrium whose closed loop is unstable: not converged"
+    if outcome == "converged" or (outcome is None and run.get("converged")):
+        return "nonlinear loop converged (to a closed-loop-stable equilibrium)"
+    if outcome == "not_settled":
+        return "nonlinear loop did not settle within the horizon"
+    return f"nonlinear loop: {outcome or 'unknown outcome'}"
 
 
 def level_style(level, i=0):
@@ -290,9 +320,9 @@ def _sci_formatter():
     return f
 
 
-def fig_response(ctx, kind, offset, level):
+def fig_response(ctx, kind, offset, level, start="radial"):
     """States (9 DOF deviations) or inputs (12 actuator signals): nonlinear solid, linear dashed."""
-    path, run = ctx.simulation(level, offset)
+    path, run = ctx.simulation(level, offset, start)
     names = STATE_NAMES[:9] if kind == "states" else INPUT_NAMES
     prefix = "d_" if kind == "states" else "u_"
     cols = [prefix + n for n in names]
@@ -346,19 +376,14 @@ def fig_response(ctx, kind, offset, level):
         "actuator response: applied dipoles and wheel-motor torques (actual values)"
     fig_no = {("states", 10): 6, ("inputs", 10): 7, ("states", 35): 8, ("inputs", 35): 9,
               ("states", 40): 10, ("inputs", 40): 11}.get((kind, int(offset)))
-    head = f"Fig. {fig_no} — " if fig_no else ""
-    fig.suptitle(f"{head}{fmt_sig(offset)} % initial Δr, “{level}” LQR: {what}", fontsize=11.5, x=0.01,
-                 ha="left", y=0.995)
-    if run is None:
-        status = "no run entry in summary.json"
-    elif math.isfinite(div_t):
-        status = f"nonlinear loop diverged at t = {fmt_sig(div_t)} s, first in {dof_label(failing)}"
-        if kind == "states" and failing in names:
-            status += " (red frame)"
-    elif run.get("converged"):
-        status = "nonlinear loop converged"
-    else:
-        status = "nonlinear loop did not converge within the horizon"
+    head = f"Fig. {fig_no}{'t' if start == 'attitude' else ''} — " if fig_no else ""
+    start_text = f"{fmt_sig(offset)} % initial Δr"
+    if start == "attitude":
+        start_text += " and " + attitude_text(ctx.summary.get("attitude_error"))
+    fig.suptitle(f"{head}{start_text}, “{level}” LQR: {what}", fontsize=11.5, x=0.01, ha="left", y=0.995)
+    status = run_status(run)
+    if run is not None and math.isfinite(div_t) and kind == "states" and failing in names:
+        status += " (red frame)"
     peaks = []
     if run and run.get("peak_dipole_Am2") is not None:
         peaks.append(f"peak |μ| = {fmt_sig(as_float(run['peak_dipole_Am2']), 3)} A·m²")
@@ -445,58 +470,116 @@ def fig_coil_force(ctx):
     return fig
 
 
+VERDICT_STYLE = {
+    "converged": {"color": "#2ca02c", "marker": "o", "label": "converged"},
+    "diverged": {"color": "#d62728", "marker": "x", "label": "diverged"},
+    "unstable_equilibrium": {"color": "#9467bd", "marker": "D", "label": "settled on an unstable equilibrium"},
+    "not_settled": {"color": "#7f7f7f", "marker": "s", "label": "unresolved: not settled"},
+    "step_limit": {"color": "#7f7f7f", "marker": "^", "label": "unresolved: step limit"},
+    "solver_failure": {"color": "#000000", "marker": "v", "label": "unresolved: solver failure"},
+}
+
+
 def fig_boundary(ctx):
+    """One panel per design: every trial of the scan by verdict, the transitions, the critical offset, and the
+    offsets whose final equilibrium is predicted closed-loop stable (shaded)."""
     levels = ctx.boundary_levels()
-    fig = Figure(figsize=(10, 1.6 + 1.1 * max(len(levels), 1)))
-    ax = fig.add_axes([0.13, 0.2 if len(levels) > 2 else 0.3, 0.84, 0.62 if len(levels) > 2 else 0.5])
-    ax.axvspan(35, 40, color="0.85", zorder=0, label="paper: 35 % converges, 40 % diverges")
-    xmax = 0.0
-    for i, level in enumerate(levels):
-        data = read_csv(ctx.data(f"boundary_{level}.csv"), required=("offset_percent", "converged"))
+    n = max(len(levels), 1)
+    fig = Figure(figsize=(11, 1.0 + 1.55 * n))
+    axes = fig.subplots(n, 1, sharex=True, squeeze=False)[:, 0]
+    seen = set()
+    lo_all, hi_all = -90.0, 90.0
+    for ax, level in zip(axes, levels):
+        b = ctx.summary["boundary"].get(level, {}) or {}
+        data = read_csv(ctx.data(f"boundary_{level}.csv"), required=("offset_percent", "outcome"))
         x = data["offset_percent"]
-        conv = np.asarray(data["converged"], dtype=bool)
-        xmax = max(xmax, float(np.nanmax(x)) if len(x) else 0.0)
-        y = np.full(len(x), i, dtype=float)
-        ax.scatter(x[conv], y[conv], marker="o", s=45, c="#2ca02c", zorder=3,
-                   label="converged" if i == 0 else None)
-        ax.scatter(x[~conv], y[~conv], marker="x", s=55, c="#d62728", linewidths=1.6, zorder=3,
-                   label="diverged" if i == 0 else None)
-        b = ctx.summary["boundary"].get(level, {})
+        outcome = data["outcome"] if isinstance(data["outcome"], list) else [str(v) for v in data["outcome"]]
+        lo_all, hi_all = as_float(b.get("low_percent")), as_float(b.get("high_percent"))
+        ax.axvspan(35, 40, color="0.88", zorder=0, label=None if "paper" in seen else "paper: 35 % converges, 40 % not")
+        seen.add("paper")
+        for a, c in (b.get("prediction", {}) or {}).get("stable_intervals_percent", []) or []:
+            ax.fill_between([a, c], -0.45, -0.15, color="#2ca02c", alpha=0.25, lw=0, zorder=1,
+                            label=None if "pred" in seen else "prediction: final equilibrium stable")
+            seen.add("pred")
+        for key, st in VERDICT_STYLE.items():
+            sel = np.array([o == key for o in outcome])
+            if sel.any():
+                ax.scatter(x[sel], np.zeros(int(sel.sum())), marker=st["marker"], s=34, c=st["color"], zorder=3,
+                           linewidths=1.4, label=None if key in seen else st["label"])
+                seen.add(key)
+        for t in b.get("transitions", []) or []:
+            ax.axvline(as_float(t.get("at_percent")), color="0.35", lw=0.8, ls=":", zorder=2)
         crit = as_float(b.get("critical_offset_percent"))
-        if b.get("bracketed") is False and len(x) and (conv.all() or not conv.any()):
-            # No bracket: every trial converged (boundary above the range) or diverged (below it).
-            edge = float(np.nanmax(x)) if conv.all() else float(np.nanmin(x))
-            ax.annotate("", xy=(edge + (4 if conv.all() else -4), i), xytext=(edge, i),
-                        arrowprops={"arrowstyle": "->", "color": "k", "lw": 1.6})
-            ax.annotate(f"critical offset {'>' if conv.all() else '<'} {fmt_sig(edge)} % (not bracketed)",
-                        xy=(edge, i + 0.2), ha="right" if conv.all() else "left", va="bottom", fontsize=8)
-            xmax = max(xmax, edge + 5)
-        elif math.isfinite(crit):
-            ax.plot([crit, crit], [i - 0.32, i + 0.32], color="k", lw=2, zorder=4,
-                    label="critical offset" if i == 0 else None)
-            txt = f"{fmt_sig(crit)} %"
-            if b.get("first_failing_dof"):
-                txt += f", fails in {dof_label(b['first_failing_dof'])}"
-            if b.get("bracketed") is False:
-                txt += " (not bracketed)"
-            ax.annotate(txt, xy=(crit, i + 0.32), xytext=(0, 3), textcoords="offset points", ha="center",
-                        va="bottom", fontsize=8)
-            xmax = max(xmax, crit)
-        elif b:
-            ax.annotate("no critical offset" + (" (not bracketed)" if b.get("bracketed") is False else ""),
-                        xy=(0.99, i), xycoords=("axes fraction", "data"), ha="right", va="center", fontsize=8)
-    ax.set_yticks(range(len(levels)))
-    ax.set_yticklabels(levels)
-    ax.set_ylim(-0.6, len(levels) - 0.4)
-    ax.set_xlim(0, max(45.0, math.ceil((xmax + 5) / 5) * 5))
-    ax.set_xlabel("initial radial offset Δr(0) [% of r0]")
-    ax.set_ylabel("LQR cost level")
-    ax.grid(True, axis="x")
-    ax.grid(False, axis="y")
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2 if len(levels) > 2 else -0.35), ncol=4,
-              frameon=False)
-    fig.suptitle("Stability boundary of the nonlinear closed loop: bisection trials per cost level",
-                 fontsize=11.5, x=0.01, ha="left")
+        if math.isfinite(crit):
+            ax.axvline(crit, color="k", lw=2.0, zorder=4, label=None if "crit" in seen else "critical offset")
+            seen.add("crit")
+            how = b.get("failure_outcome") or ""
+            detail = " ".join(dof_label(d) for d in (b.get("first_failing_dof") or b.get("unstable_mode_dofs") or
+                                                     "").split())
+            ax.annotate(f"{fmt_sig(crit)} % ({how.replace('_', ' ')}{' in ' + detail if detail else ''})",
+                        xy=(crit, 0.25), xytext=(5, 0), textcoords="offset points", fontsize=8, va="bottom")
+        else:
+            ax.text(0.99, 0.8, "no outward offset fails in range", transform=ax.transAxes, ha="right", fontsize=8)
+        ax.set_ylim(-0.6, 0.8)
+        ax.set_yticks([])
+        ax.set_ylabel(level, rotation=0, ha="right", va="center", fontsize=9)
+        ax.grid(True, axis="x")
+    if math.isfinite(lo_all) and math.isfinite(hi_all):
+        axes[-1].set_xlim(lo_all - 2, hi_all + 2)
+    axes[-1].set_xlabel("initial radial offset Δr(0) [% of r0]  (negative: inward)")
+    handles, labels = [], []
+    for ax in axes:
+        h, lab = ax.get_legend_handles_labels()
+        handles += h
+        labels += lab
+    fig.legend(handles, labels, loc="lower center", ncol=4, frameon=False, fontsize=7.5)
+    fig.suptitle("Stability boundary: the scan of every design (trials by verdict, transitions dotted), beside "
+                 "the final-equilibrium prediction", fontsize=11, x=0.01, ha="left")
+    fig.subplots_adjust(left=0.11, right=0.985, top=0.9, bottom=0.1 + 0.12 / n * 3, hspace=0.15)
+    return fig
+
+
+def fig_stiffening(ctx):
+    """The attitude-error start with RW-3 storing momentum (the paper's model) and lumped into the body, controller
+    off (first 60 s and the whole run) and on (first 60 s)."""
+    st = ctx.summary.get("stiffening") or {}
+    runs = {(r.get("momentum"), r.get("loop")): r for r in st.get("runs", []) if isinstance(r, dict)}
+    fig = Figure(figsize=(11, 7.4))
+    axes = fig.subplots(3, 2, squeeze=False)
+    panels = [("open", 60.0, "controller off, first 60 s"), ("open", None, "controller off, whole run"),
+              ("closed", 5.0, "closed loop, first 5 s")]
+    styles = {"stored": {"color": NONLINEAR_COLOR, "ls": "-", "label": "RW-3 stores momentum (paper)"},
+              "lumped": {"color": LINEAR_COLOR, "ls": "--", "label": "RW-3 lumped into the body"}}
+    for row, (loop, window, title) in enumerate(panels):
+        for col, name in enumerate(("alpha1", "beta2")):
+            ax = axes[row][col]
+            for momentum, style in styles.items():
+                run = runs.get((momentum, loop))
+                if not run:
+                    continue
+                data = read_csv(ctx.out / run["csv"], required=("time_s", "d_" + name))
+                t = data["time_s"]
+                keep = t <= window if window else np.ones(len(t), dtype=bool)
+                scale = 1.0 if window else 3600.0
+                ax.plot(t[keep] / scale, data["d_" + name][keep], color=style["color"], ls=style["ls"],
+                        lw=1.1, label=style["label"])
+            label, unit = state_label(name)
+            ax.set_title(f"{label}: {title}", pad=3)
+            ax.set_ylabel(f"[{unit}]")
+            ax.set_xlabel("time [h]" if window is None else "time [s]")
+            ax.yaxis.set_major_formatter(_sci_formatter())
+    lines = []
+    for momentum in ("stored", "lumped"):
+        run = runs.get((momentum, "open")) or {}
+        closed = (runs.get((momentum, "closed")) or {}).get("fastest_closed_loop_eigenvalue") or [math.nan, math.nan]
+        lines.append(f"{styles[momentum]['label']}: fastest open-loop frequency "
+                     f"{fmt_sig(as_float(run.get('fastest_open_loop_frequency_rad_s')))} rad/s; fastest closed-loop "
+                     f"pair {fmt_sig(as_float(closed[0]))} ± {fmt_sig(as_float(closed[1]))}i 1/s")
+    fig.legend(*axes[0][0].get_legend_handles_labels(), loc="upper right", ncol=2, bbox_to_anchor=(0.99, 0.955))
+    fig.text(0.01, 0.918, "\n".join(lines), fontsize=8, va="top", color="0.2")
+    fig.suptitle("Gyroscopic stiffening: the same attitude error (" + attitude_text(st.get("initial_deviation")) +
+                 ") with and without stored momentum", fontsize=11, x=0.01, ha="left", y=0.995)
+    fig.subplots_adjust(left=0.08, right=0.985, bottom=0.07, top=0.85, hspace=0.55, wspace=0.22)
     return fig
 
 
@@ -504,7 +587,7 @@ def fig_boundary(ctx):
 # Registry
 # ----------------------------------------------------------------------------------------------------------
 
-_RESPONSE = re.compile(r"fig(\d\d)_(states|inputs)_(\d+(?:\.\d+)?)pct(?:_([A-Za-z0-9-]+))?")
+_RESPONSE = re.compile(r"fig(\d\d)(t?)_(states|inputs)_(-?\d+(?:\.\d+)?)pct(?:_([A-Za-z0-9-]+))?")
 
 
 def figure_spec(name, default_level):
@@ -529,22 +612,29 @@ def figure_spec(name, default_level):
                              lambda ctx: [ctx.data("coil_force_vs_separation.csv"),
                                           ctx.data("coil_worked_example.json")]),
         "boundary": ("boundary", fig_boundary,
-                     "Stability boundary — converged and diverged bisection trials against the initial radial "
-                     "offset, critical offset marked.",
+                     "Stability boundary — every trial of each design's scan by verdict, the transitions (dotted), "
+                     "the critical offset, and the offsets whose final equilibrium is predicted stable (green band).",
                      lambda ctx: [ctx.data(f"boundary_{lev}.csv") for lev in ctx.boundary_levels()]),
+        "stiffening": ("stiffening", fig_stiffening,
+                       "Gyroscopic stiffening — the attitude-error start with and without the RW-3 wheels' stored "
+                       "momentum, controller off and on.",
+                       lambda ctx: [ctx.out / r["csv"] for r in (ctx.summary.get("stiffening") or {}).get("runs", [])
+                                    if isinstance(r, dict) and r.get("csv")]),
     }
     if name in fixed:
         return fixed[name]
     m = _RESPONSE.fullmatch(name)
     if not m:
         return None
-    kind, offset = m.group(2), float(m.group(3))
-    level = m.group(4) or default_level
+    start = "attitude" if m.group(2) else "radial"
+    kind, offset = m.group(3), float(m.group(4))
+    level = m.group(5) or default_level
     what = "state response (nonlinear solid, linear dashed)" if kind == "states" else \
         "actuator response (nonlinear solid, linear dashed)"
-    caption = f"Fig. {int(m.group(1))} — {fmt_sig(offset)} % initial Δr, “{level}” design: {what}."
-    return ("runs", lambda ctx: fig_response(ctx, kind, offset, level), caption,
-            lambda ctx: [ctx.simulation(level, offset)[0]])
+    with_error = " with the attitude error" if start == "attitude" else ""
+    caption = f"Fig. {int(m.group(1))}{m.group(2)} — {fmt_sig(offset)} % initial Δr{with_error}, “{level}” design: {what}."
+    return ("runs", lambda ctx: fig_response(ctx, kind, offset, level, start), caption,
+            lambda ctx: [ctx.simulation(level, offset, start)[0]])
 
 
 def render_figure(draw, ctx):

@@ -11,13 +11,15 @@ import numpy as np
 
 from . import atomic
 from .document import Doc, slug, to_html, to_markdown
-from .figures import dof_label, figure_spec, fmt_sig, render_figure
+from .figures import attitude_text, dof_label, figure_spec, fmt_sig, render_figure, run_status
 from .inputs import InputError, as_float, check_summary, load_json, order_levels, read_csv
 
 STANDARD_FIGURES = (
     "fig04_open_loop_poles", "fig05_closed_loop_poles",
     "fig06_states_10pct", "fig07_inputs_10pct", "fig08_states_35pct", "fig09_inputs_35pct",
-    "fig10_states_40pct", "fig11_inputs_40pct", "fig12_coil_force", "boundary",
+    "fig10_states_40pct", "fig11_inputs_40pct",
+    "fig06t_states_10pct", "fig07t_inputs_10pct", "fig08t_states_35pct", "fig09t_inputs_35pct",
+    "fig10t_states_40pct", "fig11t_inputs_40pct", "fig12_coil_force", "boundary", "stiffening",
 )
 
 SECTIONS = (
@@ -27,9 +29,18 @@ SECTIONS = (
     ("controllability", "Controllability", "Paper Sec. IV.B, Eqs. 75-76."),
     ("lqr", "LQR designs", "Paper Sec. IV.C-D, Tables 3-4 and Fig. 5."),
     ("runs", "Closed-loop runs", "Paper Sec. V, Figs. 6-11: nonlinear and linearized closed loops from "
-                                 "10 %, 35 % and 40 % initial radial offsets."),
-    ("boundary", "Stability boundary", "Paper Sec. V: 35 % converges, 40 % diverges; emff bisects for the "
-                                       "critical offset."),
+                                 "10 %, 35 % and 40 % initial radial offsets, for every design. Every run adds a "
+                                 "small seeded perturbation to every state, so that no subspace stays unexcited, and "
+                                 "a run counts as converged only if the equilibrium it ends on (the RW-3 momenta "
+                                 "conservation leaves it) is closed-loop stable. Figs. 6t-11t repeat Figs. 6-11 "
+                                 "with an attitude error added to the start."),
+    ("boundary", "Stability boundary", "Paper Sec. V: 35 % converges, 40 % does not. emff scans the offset from "
+                                       "the collision bound inward to the divergence bound outward, bisects every "
+                                       "change of verdict, and predicts the offsets whose final equilibrium is "
+                                       "closed-loop stable."),
+    ("stiffening", "Gyroscopic stiffening", "Not a figure of the paper but its subject: the same attitude error "
+                                            "with RW-3 storing the array's momentum and with RW-3 lumped into the "
+                                            "body (wheel_stores_momentum = false), controller off and on."),
     ("coil", "Coil sizing", "Paper Sec. VI, Eqs. 82-83 and Fig. 12."),
     ("n_craft", "Independent N-craft model", "Not in the paper: emff's second formulation (inertial positions, "
                                              "quaternions, both craft free; docs/n-craft-model.md) against the "
@@ -128,19 +139,20 @@ class Context:
         except ValueError:
             return str(path)
 
-    def run(self, level, offset):
+    def run(self, level, offset, start="radial"):
         for r in self.summary["runs"]:
-            if r.get("cost_level") == level and math.isclose(as_float(r.get("offset_percent")), offset,
-                                                             abs_tol=1e-9):
+            if r.get("cost_level") == level and r.get("start", "radial") == start and \
+                    math.isclose(as_float(r.get("offset_percent")), offset, abs_tol=1e-9):
                 return r
         return None
 
-    def simulation(self, level, offset):
+    def simulation(self, level, offset, start="radial"):
         """(CSV path, runs[] entry or None) of one closed-loop run."""
-        run = self.run(level, offset)
+        run = self.run(level, offset, start)
         if run and run.get("csv"):
             return self.out / run["csv"], run
-        return self.data(f"simulation_{level}_{fmt_sig(offset)}pct.csv"), run
+        suffix = "_attitude" if start == "attitude" else ""
+        return self.data(f"simulation_{level}_{fmt_sig(offset)}pct{suffix}.csv"), run
 
     def worked_example(self):
         if self._example is None:
@@ -291,11 +303,19 @@ def build(ctx, figures):
             doc.table(("cost level", "poles", "slowest Re λ [1/s]", "fastest Re λ [1/s]", "max |λ| [1/s]",
                        "stable"), _closed_loop_summary(ctx))
         elif key == "runs":
-            doc.table(("cost level", "Δr(0)", "nonlinear loop", "diverged at [s]", "first failing DOF",
-                       "peak dipole [A·m²]", "peak torque [N·m]", "time series"), _runs_rows(ctx))
+            doc.p("Attitude error of Figs. 6t-11t: " + attitude_text(s.get("attitude_error")) + ".")
+            doc.table(("cost level", "start", "Δr(0)", "nonlinear loop", "at [s]", "first failing DOF",
+                       "RW-3 h_A end / predicted [N·m·s]", "peak dipole [A·m²]", "peak torque [N·m]", "time series"),
+                      _runs_rows(ctx))
         elif key == "boundary":
-            doc.table(("cost level", "critical offset", "first failing DOF", "bracketed", "details"),
+            doc.p(_bracket_statement(ctx))
+            doc.table(("cost level", "critical offset", "bracket", "how it fails", "RW-3 h at the failure [N·m·s]",
+                       "predicted: final equilibrium unstable from", "all verdict changes", "trials (unresolved)"),
                       _boundary_rows(ctx))
+        elif key == "stiffening":
+            doc.p(_stiffening_statement(ctx))
+            doc.table(("RW-3", "loop", "outcome", "peak |Δα1| [rad]", "peak |Δβ2| [rad]",
+                       "fastest open-loop frequency [rad/s]", "fastest closed-loop pair [1/s]"), _stiffening_rows(ctx))
         elif key == "coil":
             ex = ctx.worked_example()
             doc.p("Worked example (paper Sec. VI): two 1 m coils, " +
@@ -319,18 +339,41 @@ def _runs_rows(ctx):
     runs = ctx.summary["runs"]
     levels = order_levels([r.get("cost_level") for r in runs])
     rows = []
-    for r in sorted(runs, key=lambda r: (levels.index(r.get("cost_level")), as_float(r.get("offset_percent")))):
+    key = (lambda r: (levels.index(r.get("cost_level")), r.get("start", "radial") != "radial",
+                      as_float(r.get("offset_percent"))))
+    for r in sorted(runs, key=key):
         div = as_float(r.get("diverged_at_s"))
-        result = "diverged" if math.isfinite(div) else ("converged" if r.get("converged") else
-                                                         "not converged at horizon")
-        if result != "converged":
+        outcome = r.get("outcome") or ("diverged" if math.isfinite(div) else
+                                       "converged" if r.get("converged") else "not converged")
+        result = outcome.replace("_", " ")
+        if outcome != "converged":
             result = f"**{result}**"
+        h = r.get("rw3_momentum_Nms") or {}
+        final, predicted = h.get("final") or [None], h.get("predicted") or [None]
         csv = r.get("csv")
-        rows.append([str(r.get("cost_level")), fmt_value(as_float(r.get("offset_percent")), "%"), result,
+        rows.append([str(r.get("cost_level")), str(r.get("start", "radial")),
+                     fmt_value(as_float(r.get("offset_percent")), "%"), result,
                      fmt_sig(div) if math.isfinite(div) else "—", dof_label(r.get("first_failing_dof")),
+                     f"{fmt_value(final[0])} / {fmt_value(predicted[0])}",
                      fmt_value(r.get("peak_dipole_Am2")), fmt_value(r.get("peak_torque_Nm")),
                      f"[{pathlib.PurePosixPath(csv).name}]({csv})" if csv else "—"])
     return rows
+
+
+def _bracket_statement(ctx):
+    """Which design, if any, lands in the paper's 35-40 % bracket: said plainly."""
+    inside, outside = [], []
+    for level in ctx.boundary_levels():
+        b = ctx.summary["boundary"].get(level) or {}
+        crit = as_float(b.get("critical_offset_percent"))
+        text = f"“{level}” ({fmt_sig(crit)} %)" if math.isfinite(crit) else f"“{level}” (nothing fails outward)"
+        (inside if math.isfinite(crit) and 35.0 <= crit <= 40.0 else outside).append(text)
+    if inside:
+        lead = f"In the paper's 35-40 % bracket: {', '.join(inside)}."
+    else:
+        lead = "No design lands in the paper's 35-40 % bracket."
+    return lead + (f" Outside it: {', '.join(outside)}." if outside else "") + \
+        " Nothing was tuned toward the paper: Tables 3-4 as printed, SI units."
 
 
 def _boundary_rows(ctx):
@@ -339,12 +382,54 @@ def _boundary_rows(ctx):
         b = ctx.summary["boundary"][level]
         if not isinstance(b, dict):
             b = {}
-        crit = b.get("critical_offset_percent")
-        extra = [f"{k} = {fmt_value(v, unit_of(k))}" for k, v in b.items()
-                 if k not in ("critical_offset_percent", "first_failing_dof", "bracketed", "cost_level")
-                 and (v is None or isinstance(v, (int, float, str, bool)))]
-        rows.append([level, fmt_value(crit, "%"), dof_label(b.get("first_failing_dof")),
-                     fmt_value(b.get("bracketed")), "; ".join(extra) or "—"])
+        crit = as_float(b.get("critical_offset_percent"))
+        bracket = b.get("critical_bracket_percent") or []
+        how = (b.get("failure_outcome") or "—").replace("_", " ")
+        detail = b.get("first_failing_dof") or b.get("unstable_mode_dofs")
+        at = as_float(b.get("diverged_at_s"))
+        if detail:
+            how += f" in {detail}" if b.get("failure_outcome") == "diverged" else f" ({detail})"
+        if math.isfinite(at):
+            how += f" at {fmt_sig(at)} s"
+        h = b.get("failure_rw3_momentum_Nms") or []
+        predicted = as_float((b.get("prediction") or {}).get("first_unstable_outward_percent"))
+        changes = "; ".join(f"{fmt_sig(as_float(t.get('at_percent')))} % ({t.get('below')} → {t.get('above')})"
+                            for t in b.get("transitions", []) or [])
+        rows.append([level, f"{fmt_sig(crit)} %" if math.isfinite(crit) else "none in range",
+                     f"{fmt_sig(bracket[0])} … {fmt_sig(bracket[1])} %" if len(bracket) == 2 else "—", how,
+                     fmt_value(h[0]) if h else "—",
+                     f"{fmt_sig(predicted)} %" if math.isfinite(predicted) else "never in range",
+                     changes or "none", f"{len(b.get('trials', []) or [])} ({b.get('unresolved_trials', 0)})"])
+    return rows
+
+
+def _stiffening_statement(ctx):
+    """What the stiffening figure shows, with the linearizations' numbers."""
+    runs = {(r.get("momentum"), r.get("loop")): r for r in (ctx.summary.get("stiffening") or {}).get("runs", []) or []
+            if isinstance(r, dict)}
+    stored, lumped = runs.get(("stored", "open")) or {}, runs.get(("lumped", "open")) or {}
+    f_stored = as_float(stored.get("fastest_open_loop_frequency_rad_s"))
+    f_lumped = as_float(lumped.get("fastest_open_loop_frequency_rad_s"))
+    if not (math.isfinite(f_stored) and math.isfinite(f_lumped)):
+        return "No stiffening runs in summary.json."
+    return (f"With the controller off, the stored momentum holds the pitch error Δβ2 through the first minute: the "
+            f"only fast motion is the nutation at {fmt_sig(f_stored)} rad/s, the fastest open-loop frequency. "
+            f"Without stored momentum nothing is that fast ({fmt_sig(f_lumped)} rad/s at most, "
+            f"{fmt_sig(f_stored / f_lumped, 3)} times slower) and the craft swings through the error under its "
+            "magnetic stiffness alone. Over hours both drift at orbital rates (the stored momentum keeps its direction "
+            "in inertial space while the nominal frame turns). With the controller on, each design removes the error "
+            "within about a second, its fastest closed-loop poles hiding the difference.")
+
+
+def _stiffening_rows(ctx):
+    rows = []
+    for r in (ctx.summary.get("stiffening") or {}).get("runs", []) or []:
+        pair = r.get("fastest_closed_loop_eigenvalue") or [math.nan, math.nan]
+        rows.append([{"stored": "stores momentum", "lumped": "lumped into the body"}.get(r.get("momentum"), "?"),
+                     {"open": "controller off", "closed": "closed loop"}.get(r.get("loop"), "?"),
+                     str(r.get("outcome", "—")).replace("_", " "), fmt_value(r.get("peak_alpha1_rad")),
+                     fmt_value(r.get("peak_beta2_rad")), fmt_value(r.get("fastest_open_loop_frequency_rad_s")),
+                     f"{fmt_sig(as_float(pair[0]))} ± {fmt_sig(as_float(pair[1]))}i"])
     return rows
 
 

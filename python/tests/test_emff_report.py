@@ -39,7 +39,7 @@ COMPARISONS = [
      "reported", ""),
     ("runs.reasonable_10pct.peak_torque", "Peak wheel torque, 10 % run", "N·m", 0.14, "~140 mN·m", 0.0975, 0.5,
      "pass", "order of magnitude | as in the paper"),
-    ("boundary.reasonable.critical", "Critical offset, reasonable", "%", 37.5, "between 35 % and 40 %", 30.47,
+    ("boundary_reasonable", "Critical offset, reasonable", "%", 37.5, "between 35 % and 40 %", 30.47,
      0.07, "differs", f"see [simulation.md](../../docs/simulation.md); wire data [AMSC]({EXTERNAL_URL})"),
     ("coil.separation_3x", "Separation at 10 mN, 3× wire", "m", 77, "≈ 77 m, read off Fig. 12b", 75.26, 0.05,
      "pass", "**√3** × 43 m"),
@@ -70,33 +70,66 @@ def make_out(root):
     runs = []
     for lev in LEVELS:
         for off in OFFSETS:
-            diverged = lev == "reasonable" and off == 40
-            t = np.linspace(0, 80 if diverged else 36000, 5 if diverged else 9)
-            decay = np.exp(-t / (40 if diverged else 3000))
-            header, row_cols = ["time_s"], [t]
-            for prefix in ("", "lin_"):
-                for i, s in enumerate(STATES):
-                    header.append(f"{prefix}d_{s}")
-                    row_cols.append(0.075 * off * decay if s == "r" else (1e-3 * (i % 4) * decay * np.cos(t / 500)))
-                for i, u in enumerate(INPUTS):
-                    header.append(f"{prefix}u_{u}")
-                    row_cols.append((1.7e4 + 1e5 * decay) if u.startswith("mu") else 0.1 * decay * (i % 3 == 2))
-            # the contract's column order: time, d_*, u_*, lin_d_*, lin_u_*
-            _write_csv(data / f"simulation_{lev}_{off}pct.csv", header, list(zip(*row_cols)))
-            runs.append({"cost_level": lev, "offset_percent": off, "converged": not diverged,
-                         "diverged_at_s": 87.8 if diverged else None,
-                         "first_failing_dof": "alpha3" if diverged else None,
-                         "peak_dipole_Am2": 1.2e5 * off / 10, "peak_torque_Nm": 0.1 * off / 10,
-                         "csv": f"data/simulation_{lev}_{off}pct.csv"})
+            for start in ("radial", "attitude"):
+                diverged = lev == "reasonable" and off == 40
+                unstable = lev == "expensive" and off == 40
+                suffix = "_attitude" if start == "attitude" else ""
+                t = np.linspace(0, 80 if diverged else 36000, 5 if diverged else 9)
+                decay = np.exp(-t / (40 if diverged else 3000))
+                header, row_cols = ["time_s"], [t]
+                for prefix in ("", "lin_"):
+                    for i, s in enumerate(STATES):
+                        header.append(f"{prefix}d_{s}")
+                        row_cols.append(0.075 * off * decay if s == "r" else
+                                        (1e-3 * (i % 4) * decay * np.cos(t / 500)))
+                    for i, u in enumerate(INPUTS):
+                        header.append(f"{prefix}u_{u}")
+                        row_cols.append((1.7e4 + 1e5 * decay) if u.startswith("mu") else 0.1 * decay * (i % 3 == 2))
+                    if not prefix:
+                        header += ["h_A", "h_B"]
+                        row_cols += [-29.9 + 5 * (1 - decay), -29.9 + 5 * (1 - decay)]
+                # the contract's column order: time, d_*, u_*, h_A, h_B, lin_d_*, lin_u_*
+                _write_csv(data / f"simulation_{lev}_{off}pct{suffix}.csv", header, list(zip(*row_cols)))
+                runs.append({"cost_level": lev, "offset_percent": off, "start": start,
+                             "outcome": "diverged" if diverged else "unstable_equilibrium" if unstable else "converged",
+                             "verdict_class": "fail" if diverged or unstable else "pass",
+                             "converged": not (diverged or unstable),
+                             "diverged_at_s": 87.8 if diverged else None,
+                             "first_failing_dof": "alpha3_dot" if diverged else None,
+                             "rw3_momentum_Nms": {"final": [-24.9, -24.9], "predicted": [-24.9, -24.9]},
+                             "peak_dipole_Am2": 1.2e5 * off / 10, "peak_torque_Nm": 0.1 * off / 10,
+                             "csv": f"data/simulation_{lev}_{off}pct{suffix}.csv"})
     boundary = {}
-    for lev, crit in zip(LEVELS, (None, 30.47, 57.97)):
-        trials = [(80.0, "true", None, "")] if crit is None else \
-            [(80.0, "false", 93.4, "alpha3"), (40.0, "false" if crit < 40 else "true", 87.8, "alpha3"),
-             (20.0, "true", None, ""), (crit - 0.2, "true", None, ""), (crit + 0.2, "false", 92.3, "alpha3")]
-        _write_csv(data / f"boundary_{lev}.csv", ["offset_percent", "converged", "diverged_at_s",
-                                                  "first_failing_dof"], trials)
-        boundary[lev] = {"critical_offset_percent": 80.0 if crit is None else crit,
-                         "first_failing_dof": None if crit is None else "alpha3", "bracketed": crit is not None}
+    for lev, crit in zip(LEVELS, (None, 30.47, 36.72)):
+        outcomes = [(-80.0, "diverged"), (-40.0, "converged"), (0.0, "converged"), (20.0, "converged")]
+        if crit is not None:
+            outcomes += [(crit - 0.2, "converged"), (crit + 0.2, "diverged" if lev == "reasonable" else
+                                                    "unstable_equilibrium"), (80.0, "diverged")]
+        else:
+            outcomes += [(80.0, "converged")]
+        _write_csv(data / f"boundary_{lev}.csv", ["offset_percent", "outcome", "verdict_class", "converged"],
+                   [(o, v, "pass" if v == "converged" else "fail", "true" if v == "converged" else "false")
+                    for o, v in outcomes])
+        boundary[lev] = {"critical_offset_percent": crit, "low_percent": -89.5, "high_percent": 89.5,
+                         "critical_bracket_percent": None if crit is None else [crit - 0.2, crit + 0.2],
+                         "failure_outcome": None if crit is None else outcomes[5][1],
+                         "first_failing_dof": "alpha3_dot" if lev == "reasonable" else None,
+                         "unstable_mode_dofs": "alpha1 beta1" if lev == "expensive" else None,
+                         "transitions": [{"at_percent": -60.0, "below": "fail", "above": "pass"}],
+                         "prediction": {"stable_intervals_percent": [[-89.5, 36.8 if lev == "expensive" else 89.5]],
+                                        "first_unstable_outward_percent": 36.8 if lev == "expensive" else None},
+                         "trials": [{} for _ in outcomes], "unresolved_trials": 0}
+    stiffening_runs = []
+    for momentum in ("stored", "lumped"):
+        for loop in ("open", "closed"):
+            t = np.linspace(0, 7200 if loop == "open" else 600, 50)
+            name = f"data/stiffening_{momentum}_{loop}.csv"
+            _write_csv(out / name, ["time_s", "d_alpha1", "d_beta2"],
+                       list(zip(t, 0.01 * np.cos(t / 300), -0.01 * np.exp(-t / 100))))
+            stiffening_runs.append({"momentum": momentum, "loop": loop, "csv": name, "outcome": "converged",
+                                    "peak_alpha1_rad": 0.01, "peak_beta2_rad": 0.01,
+                                    "fastest_open_loop_frequency_rad_s": 4.22 if momentum == "stored" else 0.0607,
+                                    "fastest_closed_loop_eigenvalue": [-5.28, 7.43]})
     d = np.geomspace(1, 200, 7)
     k = 3 / (8 * np.pi) * 4e-7 * np.pi * 16250**2
     cols = {f"force_N_tech{tech}_McRc{m}": k * tech**2 * m**2 / d**4 for tech in (1, 3) for m in (10, 30, 100)}
@@ -120,6 +153,9 @@ def make_out(root):
         "comparisons": comparisons,
         "runs": runs,
         "boundary": boundary,
+        "attitude_error": {"alpha1": 0.01, "beta2": -0.01, "r": 0.0},
+        "stiffening": {"level": "reasonable", "initial_deviation": {"alpha1": 0.01, "beta2": -0.01},
+                       "runs": stiffening_runs},
         "figures_expected": list(STANDARD_FIGURES),
     }
     (out / "summary.json").write_text(json.dumps(summary, ensure_ascii=False, indent=1), encoding="utf-8")
@@ -160,7 +196,7 @@ def test_report_md_has_every_comparison_once_and_every_figure(rendered):
     assert md.startswith("# ")
     assert "0.0.0-test" in md and "0123456789abcdef" * 4 in md and "<embedded paper scenario>" in md
     for section in ("## Trim", "## Open-loop spectrum", "## Controllability", "## LQR designs",
-                    "## Closed-loop runs", "## Stability boundary", "## Coil sizing"):
+                    "## Closed-loop runs", "## Stability boundary", "## Gyroscopic stiffening", "## Coil sizing"):
         assert section in md, section
     for cid, quantity, *_ in COMPARISONS:
         assert md.count(f"`{cid}`") == 1, cid
@@ -168,7 +204,9 @@ def test_report_md_has_every_comparison_once_and_every_figure(rendered):
     for name in STANDARD_FIGURES:
         assert re.search(r"!\[[^\]]*\]\(figures/%s\.png\)" % re.escape(name), md), name
     # rows sit in their sections: the boundary comparison after the boundary heading, before coil sizing
-    assert md.index("## Stability boundary") < md.index("`boundary.reasonable.critical`") < md.index("## Coil sizing")
+    assert md.index("## Stability boundary") < md.index("`boundary_reasonable`") < md.index("## Coil sizing")
+    # which design lands in the paper's bracket is said plainly
+    assert "In the paper's 35-40 % bracket: “expensive” (36.72 %)" in md
     assert md.index("## Other comparisons") < md.index("`misc.unclassified`")
     # a '|' inside a note must not break the table
     assert "order of magnitude \\| as in the paper" in md

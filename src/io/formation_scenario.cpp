@@ -26,10 +26,6 @@ const char* kNameRule = "1 to 32 characters from A-Z a-z 0-9 _ - (they name CSV 
 NumberRule finite() {
   return {"finite", [](double v) { return std::isfinite(v); }};
 }
-NumberRule whole_number(double minimum, double maximum) {
-  return {fmt::format("a whole number in [{:g}, {:g}]", minimum, maximum),
-          [=](double v) { return std::isfinite(v) && v == std::floor(v) && v >= minimum && v <= maximum; }};
-}
 
 std::string node_type_name(const toml::node& n) {
   if (n.is_table()) return "a table";
@@ -139,8 +135,11 @@ void read_simulation(TableReader& t, sim::FormationSimulationOptions& o) {
                   fmt::format("{:g} s is longer than horizon_s = {:g} s", o.output_interval_s, o.horizon_s),
                   "finite, > 0 and <= horizon_s");
   }
-  if (auto v = t.optional_number("relative_tolerance", detail::in_range(1e-14, 1e-2))) o.relative_tolerance = *v;
-  o.method = t.string("method", {"bdf", "adams"}, "bdf") == "bdf" ? sim::Method::kBdf : sim::Method::kAdams;
+  if (auto v = t.optional_number("relative_tolerance", detail::in_range(1e-14, 1e-2))) {
+    o.integrator.relative_tolerance = *v;
+  }
+  o.integrator.method =
+      t.string("method", {"bdf", "adams"}, "bdf") == "bdf" ? sim::Method::kBdf : sim::Method::kAdams;
   sim::FormationAbsoluteTolerances& a = o.absolute_tolerances;
   a.position_m = t.optional_number("absolute_tolerance_position_m", detail::positive());
   a.velocity_m_s = t.optional_number("absolute_tolerance_velocity_m_s", detail::positive());
@@ -150,8 +149,8 @@ void read_simulation(TableReader& t, sim::FormationSimulationOptions& o) {
   if (auto v = t.optional_number("close_approach_m", detail::in_range(0.0, kMinimumInitialSeparation_m))) {
     o.close_approach_m = *v;
   }
-  if (auto v = t.optional_number("max_steps_per_output", whole_number(1, 1e9))) {
-    o.max_steps_per_output = static_cast<long>(*v);
+  if (auto v = t.optional_number("max_steps_per_output", detail::whole_number(1, 1e9))) {
+    o.integrator.max_steps = static_cast<long>(*v);
   }
   t.reject_unknown_keys();
 }

@@ -21,64 +21,21 @@
 #include "emff/model/two_craft_mapping.hpp"
 #include "emff/physics/constants.hpp"
 #include "emff/sim/n_craft_closed_loop.hpp"
+#include "emff/sim/stability_boundary.hpp"
 #include "emff/sizing/coil_sizing.hpp"
 #include "emff/version.hpp"
+#include "reproduction_closed_loop.hpp"
+#include "reproduction_comparisons.hpp"
 
 namespace emff::io {
 namespace {
 
 using Clock = std::chrono::steady_clock;
 using nlohmann::json;
-
-/// One row of the report's "paper vs emff" tables.
-struct Comparison {
-  std::string id, section, quantity, unit, paper_text;
-  std::optional<double> paper;
-  json ours;
-  std::optional<double> tolerance;  ///< relative; pass when |ours − paper| ≤ tolerance·|paper|
-  std::string status;               ///< "pass", "differs" or "reported"
-  std::string note;
-};
-
-json to_json(const Comparison& c) {
-  std::optional<double> difference;
-  if (c.paper && c.ours.is_number() && *c.paper != 0.0)
-    difference = (c.ours.get<double>() - *c.paper) / std::abs(*c.paper);
-  return {{"id", c.id},
-          {"section", c.section},
-          {"quantity", c.quantity},
-          {"unit", c.unit},
-          {"paper", c.paper ? json(*c.paper) : json(nullptr)},
-          {"paper_text", c.paper_text},
-          {"ours", c.ours},
-          {"relative_difference", difference ? json(*difference) : json(nullptr)},
-          {"tolerance", c.tolerance ? json(*c.tolerance) : json(nullptr)},
-          {"status", c.status},
-          {"note", c.note}};
-}
-
-/// A numeric comparison whose status follows from the tolerance.
-Comparison numeric(std::string id, std::string section, std::string quantity, std::string unit, double paper,
-                   std::string paper_text, double ours, double tolerance, std::string note = "") {
-  const bool pass = std::abs(ours - paper) <= tolerance * std::abs(paper);
-  return {std::move(id), std::move(section), std::move(quantity),       std::move(unit), std::move(paper_text), paper,
-          ours,          tolerance,          pass ? "pass" : "differs", std::move(note)};
-}
-
-/// A yes/no or text comparison.
-Comparison claim(std::string id, std::string section, std::string quantity, std::string paper_text, json ours,
-                 bool agrees, std::string note = "") {
-  return {std::move(id),
-          std::move(section),
-          std::move(quantity),
-          "",
-          std::move(paper_text),
-          std::nullopt,
-          std::move(ours),
-          std::nullopt,
-          agrees ? "pass" : "differs",
-          std::move(note)};
-}
+using detail::claim;
+using detail::Comparison;
+using detail::numeric;
+using detail::to_json;
 
 std::string csv_eigenvalues(const linear::ModalAnalysis& modes) {
   std::string out = "re,im,class\n";
@@ -132,23 +89,25 @@ json n_craft_cross_check(const model::TwoCraftParameters& p, double eq73, double
   json out = {
       {"states", chart.size()}, {"eigenvalues", eigenvalues}, {"equilibrium_residual", lin.equilibrium_residual}};
   if (loop) {
-    // The run on both models at the scenario's tolerance and at a tenth of it. The difference must be small (1e-6,
+    // The run on both models at the scenario's tolerance and at a hundredth of it. The difference must be small (1e-6,
     // scaled) and shrink with the tolerance: a model difference δ would not shrink, so δ is at most the difference
-    // at rtol/10.
+    // at rtol/100. (A factor of 10 is not enough: at the 1e-7 level the difference depends on each run's step
+    // sequence, and the seeded perturbation's nutation makes that visible.)
     json runs = json::array();
     double difference[2] = {0.0, 0.0};
     bool ok = true;
     for (int k = 0; k < 2; ++k) {
       sim::SimulationOptions o = options;
-      o.radial_offset_fraction = 0.10;
+      o.initial = sim::InitialDeviation::radial(0.10 * p.radius_m);
       o.linear = false;
-      o.relative_tolerance = options.relative_tolerance * (k == 0 ? 1.0 : 0.1);
+      o.integrator.relative_tolerance = std::max(1e-14, options.integrator.relative_tolerance * (k == 0 ? 1.0 : 0.01));
       const sim::SimulationResult paper_run = sim::simulate_closed_loop(*loop, linearization, o);
       const sim::FormulationComparison run =
-          sim::compare_with_n_craft_model(*loop, paper_run.times_s, paper_run.nonlinear_state, o.relative_tolerance);
-      ok = ok && run.ok && !paper_run.outcome.solver_failed;
+          sim::compare_with_n_craft_model(*loop, paper_run.times_s, paper_run.nonlinear_state,
+                                          o.integrator.relative_tolerance);
+      ok = ok && run.ok && !paper_run.outcome.solver_failed();
       difference[k] = run.max_scaled_difference;
-      runs.push_back({{"relative_tolerance", o.relative_tolerance},
+      runs.push_back({{"relative_tolerance", o.integrator.relative_tolerance},
                       {"ok", run.ok},
                       {"max_scaled_difference", run.max_scaled_difference},
                       {"max_dependent_b_offset_m", run.max_dependent_b_offset_m},
@@ -157,7 +116,7 @@ json n_craft_cross_check(const model::TwoCraftParameters& p, double eq73, double
     }
     comparisons.push_back(claim(
         "n_craft_run10", section,
-        "10 % run (reasonable) on the N-craft model: max scaled difference from the paper model, at rtol and rtol/10",
+        "10 % run (reasonable) on the N-craft model: max scaled difference from the paper model, at rtol and rtol/100",
         "≤ 1e-6 and shrinking with the tolerance", json(fmt::format("{:.2e} → {:.2e}", difference[0], difference[1])),
         ok && difference[1] < 0.5 * difference[0] && difference[1] <= 1e-6,
         fmt::format("Same gain, same initial state; scaled by r0, 1 rad, r0 φ̇0, φ̇0 and the RW-3 rate. B stays at −r_A "
@@ -326,68 +285,15 @@ ReproductionResult reproduce_into(const Scenario& scenario, const ReproductionOp
   // --- Closed-loop runs (Sec. V) ----------------------------------------------------------------------------------
   sim::SimulationOptions base = scenario.simulation;
   if (options.horizon_s) base.horizon_s = *options.horizon_s;
-  json runs = json::array();
+  const detail::ClosedLoopReproduction closed_loop{scenario, model, open_loop.linearization, designs, base, staging,
+                                                   comparisons};
   step("closed-loop runs", [&] {
-    for (const auto& [level, design] : designs) {
-      const sim::ClosedLoop loop(model, design.lqr.K, base.limits);
-      for (double offset : scenario.offsets_percent) {
-        sim::SimulationOptions o = base;
-        o.radial_offset_fraction = offset / 100.0;
-        const sim::SimulationResult r = sim::simulate_closed_loop(loop, open_loop.linearization, o);
-        const std::string name = fmt::format("data/simulation_{}_{:g}pct.csv", level, offset);
-        write_file_atomically(staging / name, simulation_csv(r));
-        json s = simulation_summary_json(r, level);
-        s["csv"] = name;
-        s["offset_percent"] = offset;
-        runs.push_back(s);
-      }
-    }
-    summary["runs"] = runs;
-    auto find = [&](const std::string& level, double offset) -> const json* {
-      for (const auto& r : runs)
-        if (r["cost_level"] == level && r["offset_percent"].get<double>() == offset) return &r;
-      return nullptr;
-    };
-    const std::string paper_level = "reasonable";
-    if (const json* r10 = find(paper_level, 10.0)) {
-      comparisons.push_back(claim("run10_converges", "Closed-loop runs", "10 % (0.75 m) run converges (reasonable)",
-                                  "converges (Fig. 6)", (*r10)["converged"], (*r10)["converged"].get<bool>()));
-      const double peak_mu = (*r10)["peak_dipole_Am2"];
-      comparisons.push_back({"run10_peak_dipole", "Closed-loop runs", "peak |dipole|, 10 % run (reasonable)", "A·m²",
-                             "~1e5 (Sec. V, Fig. 7)", 1e5, peak_mu, std::nullopt,
-                             std::abs(std::log10(peak_mu / 1e5)) < 0.5 ? "pass" : "differs",
-                             "Order of magnitude: pass when within a factor √10 of 1e5."});
-      const double peak_T = (*r10)["peak_torque_Nm"];
-      comparisons.push_back({"run10_peak_torque", "Closed-loop runs", "peak |wheel torque|, 10 % run (reasonable)",
-                             "N·m", "~0.14 (Sec. V: wheels with ~140 mN·m exist)", 0.14, peak_T, std::nullopt,
-                             std::abs(std::log10(peak_T / 0.14)) < 0.5 ? "pass" : "differs",
-                             "Order of magnitude: the paper quotes the capability of existing wheels."});
-    }
-    if (const json* r35 = find(paper_level, 35.0)) {
-      const bool converged = (*r35)["converged"];
-      comparisons.push_back(
-          claim("run35_converges", "Closed-loop runs", "35 % (~2.6 m) run converges (reasonable)", "converges (Fig. 8)",
-                converged ? json("converges")
-                : (*r35)["diverged_at_s"].is_number()
-                    ? json(fmt::format("diverges at {:.4g} s in {}", (*r35)["diverged_at_s"].get<double>(),
-                                       (*r35)["first_failing_dof"].get<std::string>()))
-                    : json("does not converge within the horizon"),
-                converged,
-                "See docs/simulation.md: with Tables 3-4 as printed the boundary of the "
-                "\"reasonable\" design is 30.5 %, failing in α3/β3 as the paper's 40 % run."));
-    }
-    if (const json* r40 = find(paper_level, 40.0)) {
-      const bool converged = (*r40)["converged"];
-      const std::string dof =
-          (*r40)["first_failing_dof"].is_string() ? (*r40)["first_failing_dof"].get<std::string>() : "";
-      comparisons.push_back(claim("run40_diverges", "Closed-loop runs", "40 % run goes unstable (reasonable)",
-                                  "unstable (Fig. 10)", converged ? "converges" : "diverges", !converged));
-      comparisons.push_back(
-          claim("run40_failing_dof", "Closed-loop runs", "first failing DOF, 40 % run", "Δα3 and Δβ3",
-                dof.empty() ? json(nullptr) : json(dof), dof == "alpha3" || dof == "beta3",
-                "A and B fail at the same instant (symmetric initial condition); the root reports one."));
-    }
+    summary["attitude_error"] = initial_deviation_to_json(detail::report_attitude_error());
+    summary["runs"] = detail::reproduce_runs(closed_loop);
   });
+  if (!designs.empty()) {
+    step("gyroscopic stiffening", [&] { summary["stiffening"] = detail::reproduce_stiffening(closed_loop); });
+  }
 
   // --- The independent N-craft model (issue 6) --------------------------------------------------------------------
   if (p.wheel_stores_momentum) {
@@ -401,28 +307,7 @@ ReproductionResult reproduce_into(const Scenario& scenario, const ReproductionOp
 
   // --- Stability boundary ----------------------------------------------------------------------------------------
   step("stability boundary", [&] {
-    json jb = json::object();
-    for (const auto& [level, design] : designs) {
-      const sim::ClosedLoop loop(model, design.lqr.K, base.limits);
-      const sim::BoundaryResult b = sim::find_stability_boundary(loop, open_loop.linearization, base, 0.0, 80.0,
-                                                                 options.boundary_precision_percent);
-      jb[level] = boundary_json(b, level);
-      std::string csv = "offset_percent,converged,diverged_at_s,first_failing_dof\n";
-      for (const auto& t : b.trials) {
-        csv += fmt::format("{:.17g},{},{},{}\n", t.offset_percent, t.converged ? "true" : "false",
-                           t.diverged_at_s ? fmt::format("{:.17g}", *t.diverged_at_s) : "", t.first_failing_dof);
-      }
-      write_file_atomically(staging / "data" / fmt::format("boundary_{}.csv", level), csv);
-      if (level == "reasonable") {
-        comparisons.push_back(
-            {"boundary_reasonable", "Stability boundary", "critical radial offset (reasonable)", "%",
-             "between 35 % (stable) and 40 % (unstable)", 37.5, b.critical_offset_percent, 2.5 / 37.5,
-             b.critical_offset_percent >= 35.0 && b.critical_offset_percent <= 40.0 ? "pass" : "differs",
-             "docs/simulation.md gives the mechanism and the evidence (tolerance, criterion, chart and "
-             "model ruled out; RW-3 authority restores convergence)."});
-      }
-    }
-    summary["boundary"] = jb;
+    summary["boundary"] = detail::reproduce_boundaries(closed_loop, options.boundary_precision_percent);
   });
 
   // --- Coil sizing (Sec. VI) ---------------------------------------------------------------------------------------
@@ -468,11 +353,12 @@ ReproductionResult reproduce_into(const Scenario& scenario, const ReproductionOp
     if (c.status == "differs") ++result.differing;
   }
   summary["comparisons"] = jc;
-  summary["figures_expected"] = {"fig04_open_loop_poles", "fig05_closed_loop_poles",
-                                 "fig06_states_10pct",    "fig07_inputs_10pct",
-                                 "fig08_states_35pct",    "fig09_inputs_35pct",
-                                 "fig10_states_40pct",    "fig11_inputs_40pct",
-                                 "fig12_coil_force",      "boundary"};
+  summary["figures_expected"] = {"fig04_open_loop_poles", "fig05_closed_loop_poles", "fig06_states_10pct",
+                                 "fig07_inputs_10pct",    "fig08_states_35pct",      "fig09_inputs_35pct",
+                                 "fig10_states_40pct",    "fig11_inputs_40pct",      "fig06t_states_10pct",
+                                 "fig07t_inputs_10pct",   "fig08t_states_35pct",     "fig09t_inputs_35pct",
+                                 "fig10t_states_40pct",   "fig11t_inputs_40pct",     "fig12_coil_force",
+                                 "boundary",              "stiffening"};
   write_file_atomically(staging / "scenario.toml", scenario.text);
 
   if (options.render) {

@@ -27,6 +27,9 @@ namespace {
 
 constexpr const char* kEmbeddedName = "<embedded paper scenario>";
 
+/// An RW-3 rate deviation beyond this (about 9500 rpm) is faster than any reaction wheel.
+constexpr double kMaxWheelRateDeviation_rad_s = 1000.0;
+
 model::CraftParameters read_craft(TableReader& t) {
   model::CraftParameters c;
   c.body_mass_kg = t.number("body_mass_kg", detail::positive());
@@ -100,22 +103,71 @@ void read_lqr(TableReader& t, Scenario& scenario) {
   t.reject_unknown_keys();
 }
 
+/// [simulation.initial]: NAME = deviation in SI units, each inside the divergence bounds just read.
+sim::InitialDeviation read_initial(TableReader& t, const sim::DivergenceBounds& bounds, double r0) {
+  sim::InitialDeviation d;
+  std::string names;
+  for (const auto name : sim::initial_deviation_names()) names += (names.empty() ? "" : ", ") + std::string(name);
+  for (const auto& key : t.all_keys()) {
+    const std::optional<int> index = sim::initial_deviation_index(key);
+    if (!index) throw t.error(key, "unknown initial deviation", "one of " + names);
+    const int i = *index;
+    double limit = 0.0;
+    std::string unit(sim::initial_deviation_unit(i));
+    if (i == model::kR) {
+      limit = bounds.radius_fraction * r0;  // inward the collision bound, outward the escape bound
+    } else if (i == linear::kPaperDofs + model::kR) {
+      limit = bounds.rate_per_s * r0;
+    } else if (i < linear::kPaperDofs) {
+      limit = bounds.angle_rad;
+    } else if (i < linear::kPaperStates) {
+      limit = bounds.rate_per_s;
+    } else {
+      limit = kMaxWheelRateDeviation_rad_s;
+    }
+    const detail::NumberRule rule{fmt::format("finite, |value| < {:g} {} (the divergence bound)", limit, unit),
+                                  [limit](double v) { return std::isfinite(v) && std::abs(v) < limit; }};
+    d.values(i) = t.optional_number(key, rule).value();
+  }
+  return d;
+}
+
 void read_simulation(TableReader& t, Scenario& scenario) {
   sim::SimulationOptions& o = scenario.simulation;
   if (auto v = t.optional_number("horizon_s", detail::positive())) o.horizon_s = *v;
   if (auto v = t.optional_number("output_interval_s", detail::positive())) o.output_interval_s = *v;
-  if (auto v = t.optional_number("relative_tolerance", detail::in_range(1e-14, 1e-2))) o.relative_tolerance = *v;
+  if (auto v = t.optional_number("relative_tolerance", detail::in_range(1e-14, 1e-2))) {
+    o.integrator.relative_tolerance = *v;
+  }
+  if (auto v = t.optional_number("max_steps_per_output", detail::whole_number(1, 1e9))) {
+    o.integrator.max_steps = static_cast<long>(*v);
+  }
   if (auto v = t.optional_number("dipole_limit_Am2", detail::positive())) o.limits.dipole_Am2 = *v;
   if (auto v = t.optional_number("torque_limit_Nm", detail::positive())) o.limits.torque_Nm = *v;
   if (auto v = t.optional_number("divergence_radius_fraction", detail::in_range(1e-3, 0.99))) o.bounds.radius_fraction = *v;
   if (auto v = t.optional_number("divergence_angle_rad", detail::in_range(1e-3, 1.5))) o.bounds.angle_rad = *v;
+  if (auto v = t.optional_number("divergence_rate_per_s", detail::in_range(1e-3, 1e3))) o.bounds.rate_per_s = *v;
   if (auto v = t.optional_number("convergence_fraction", detail::in_range(1e-12, 1.0))) o.convergence_fraction = *v;
+  if (auto v = t.optional_number("perturbation_size", detail::in_range(0.0, 1e-3))) o.perturbation.size = *v;
+  if (auto v = t.optional_number("perturbation_seed", detail::whole_number(0, 9007199254740992.0))) {
+    o.perturbation.seed = static_cast<std::uint64_t>(*v);
+  }
   const std::string method = t.string("method", {"bdf", "adams"}, "bdf");
-  o.method = method == "bdf" ? sim::Method::kBdf : sim::Method::kAdams;
+  o.integrator.method = method == "bdf" ? sim::Method::kBdf : sim::Method::kAdams;
   const std::string jacobian = t.string("jacobian", {"exact", "difference-quotient"}, "exact");
-  o.jacobian = jacobian == "exact" ? sim::JacobianSource::kExact : sim::JacobianSource::kDifferenceQuotient;
+  o.integrator.jacobian =
+      jacobian == "exact" ? sim::JacobianSource::kExact : sim::JacobianSource::kDifferenceQuotient;
+  const double r0 = scenario.parameters.radius_m;
+  const double bound_percent = 100.0 * o.bounds.radius_fraction;
   if (t.has("offsets_percent")) {
-    scenario.offsets_percent = t.number_list("offsets_percent", 1, 64, detail::in_range(0.0, 89.0));
+    const detail::NumberRule inside{
+        fmt::format("finite, |value| < {:g} (the divergence bound, 100 × divergence_radius_fraction)", bound_percent),
+        [bound_percent](double v) { return std::isfinite(v) && std::abs(v) < bound_percent; }};
+    scenario.offsets_percent = t.number_list("offsets_percent", 1, 64, inside);
+  }
+  if (auto initial = t.table("initial")) {
+    scenario.initial_deviation = read_initial(*initial, o.bounds, r0);
+    initial->reject_unknown_keys();
   }
   t.reject_unknown_keys();
 }

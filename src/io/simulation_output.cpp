@@ -7,10 +7,28 @@
 
 namespace emff::io {
 
+using nlohmann::json;
+
+namespace {
+
+json optional_number(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
+json optional_text(const std::string& s) { return s.empty() ? json(nullptr) : json(s); }
+json vector_json(const Eigen::VectorXd& v) { return json(std::vector<double>(v.data(), v.data() + v.size())); }
+
+json peak_json(const sim::Peak& p) { return {{"value", p.value}, {"time_s", p.time_s}}; }
+
+json method_name(const sim::IntegratorOptions& o) { return o.method == sim::Method::kBdf ? "bdf" : "adams"; }
+json jacobian_name(const sim::IntegratorOptions& o) {
+  return o.jacobian == sim::JacobianSource::kDifferenceQuotient ? "difference-quotient" : "exact";
+}
+
+}  // namespace
+
 std::string simulation_csv(const sim::SimulationResult& r) {
   std::string out = "time_s";
   for (int i = 0; i < linear::kPaperStates; ++i) out += ",d_" + linear::paper_state_name(i);
   for (int i = 0; i < model::kNumInputs; ++i) out += fmt::format(",u_{}", model::input_name(i));
+  out += ",h_A,h_B";
   const bool linear = r.linear_deviation.cols() == static_cast<Eigen::Index>(r.times_s.size());
   if (linear) {
     for (int i = 0; i < linear::kPaperStates; ++i) out += ",lin_d_" + linear::paper_state_name(i);
@@ -22,6 +40,7 @@ std::string simulation_csv(const sim::SimulationResult& r) {
     out += fmt::format("{:.17g}", r.times_s[j]);
     for (int i = 0; i < linear::kPaperStates; ++i) out += fmt::format(",{:.17g}", r.nonlinear_deviation(i, c));
     for (int i = 0; i < model::kNumInputs; ++i) out += fmt::format(",{:.17g}", r.nonlinear_input(i, c));
+    out += fmt::format(",{:.17g},{:.17g}", r.wheel_momenta_Nms(0, c), r.wheel_momenta_Nms(1, c));
     if (linear) {
       for (int i = 0; i < linear::kPaperStates; ++i) out += fmt::format(",{:.17g}", r.linear_deviation(i, c));
       for (int i = 0; i < model::kNumInputs; ++i) out += fmt::format(",{:.17g}", r.linear_input(i, c));
@@ -31,59 +50,173 @@ std::string simulation_csv(const sim::SimulationResult& r) {
   return out;
 }
 
-nlohmann::json simulation_summary_json(const sim::SimulationResult& r, const std::string& cost_level) {
-  nlohmann::json peaks_dipole = nlohmann::json::object(), peaks_torque = nlohmann::json::object();
-  for (int i = 0; i < 6; ++i) peaks_dipole[model::input_name(i)] = r.peak_input(i);
-  for (int i = 6; i < 12; ++i) peaks_torque[model::input_name(i)] = r.peak_input(i);
-  nlohmann::json final_deviation = nlohmann::json::object();
-  if (!r.times_s.empty()) {
+json initial_deviation_to_json(const sim::InitialDeviation& deviation) {
+  json j = json::object();
+  const auto& names = sim::initial_deviation_names();
+  for (int i = 0; i < sim::kInitialDeviations; ++i) j[std::string(names[static_cast<std::size_t>(i)])] = deviation.values(i);
+  return j;
+}
+
+json equilibrium_to_json(const sim::EquilibriumStability& e) {
+  json eigenvalues = json::array();
+  for (Eigen::Index i = 0; i < e.closed_loop_eigenvalues.size(); ++i) {
+    eigenvalues.push_back({e.closed_loop_eigenvalues(i).real(), e.closed_loop_eigenvalues(i).imag()});
+  }
+  json unstable = json::array();
+  for (const auto& mode : e.unstable_modes) {
+    json dofs = json::array();
+    for (const auto& p : mode.dominant) dofs.push_back({{"dof", p.dof}, {"share", p.share}});
+    unstable.push_back({{"eigenvalue", {mode.eigenvalue.real(), mode.eigenvalue.imag()}},
+                        {"class", linear::to_string(mode.classification)},
+                        {"dofs", dofs}});
+  }
+  return {{"rw3_momentum_Nms", vector_json(e.wheel_momenta_Nms)},
+          {"stable", e.stable},
+          {"max_real_part", e.max_real_part},
+          {"eigenvalues", eigenvalues},
+          {"unstable_modes", unstable}};
+}
+
+json simulation_summary_json(const sim::SimulationResult& r, const std::string& cost_level) {
+  json peaks_dipole = json::object(), peaks_torque = json::object(), inputs = json::object(),
+       deviations = json::object();
+  for (int i = 0; i < model::kNumInputs; ++i) {
+    const sim::Peak& p = r.peaks.input[static_cast<std::size_t>(i)];
+    (i < 6 ? peaks_dipole : peaks_torque)[model::input_name(i)] = p.value;
+    inputs[model::input_name(i)] = peak_json(p);
+  }
+  for (int i = 0; i < linear::kPaperStates; ++i) {
+    deviations[linear::paper_state_name(i)] = peak_json(r.peaks.deviation[static_cast<std::size_t>(i)]);
+  }
+  double peak_dipole = 0.0, peak_torque = 0.0;
+  for (int i = 0; i < 6; ++i) peak_dipole = std::max(peak_dipole, r.peaks.input[static_cast<std::size_t>(i)].value);
+  for (int i = 6; i < 12; ++i) peak_torque = std::max(peak_torque, r.peaks.input[static_cast<std::size_t>(i)].value);
+
+  json final_deviation = json::object();
+  const bool any = !r.times_s.empty();
+  if (any) {
     for (int i = 0; i < linear::kPaperStates; ++i) {
       final_deviation[linear::paper_state_name(i)] = r.nonlinear_deviation(i, r.nonlinear_deviation.cols() - 1);
     }
   }
-  nlohmann::json j = {
+  const sim::AngularMomentumBudget& H = r.angular_momentum;
+  const sim::IntegratorOptions& integrator = r.options.integrator;
+  return {
       {"cost_level", cost_level},
-      {"radial_offset_percent", 100.0 * r.options.radial_offset_fraction},
-      {"horizon_s", r.options.horizon_s},
-      {"converged", r.outcome.converged},
-      {"diverged_at_s", r.outcome.diverged_at_s ? nlohmann::json(*r.outcome.diverged_at_s) : nlohmann::json(nullptr)},
-      {"first_failing_dof", r.outcome.first_failing_dof.empty() ? nlohmann::json(nullptr)
-                                                                : nlohmann::json(r.outcome.first_failing_dof)},
-      {"solver_failed", r.outcome.solver_failed},
+      {"outcome", sim::to_string(r.outcome.verdict)},
+      {"verdict_class", sim::to_string(sim::classify(r.outcome.verdict))},
+      {"converged", r.outcome.converged()},
+      {"diverged_at_s", optional_number(r.outcome.diverged_at_s)},
+      {"first_failing_dof", optional_text(r.outcome.first_failing_dof)},
+      {"solver_failed", r.outcome.solver_failed()},
+      {"solver_flag", optional_text(r.outcome.solver_flag)},
       {"solver_message", r.outcome.solver_message},
-      {"final_scaled_deviation", r.outcome.final_scaled_deviation},
+      {"horizon_s", r.options.horizon_s},
+      {"radial_offset_m", r.options.initial.values(model::kR)},
+      {"initial_deviation", initial_deviation_to_json(r.options.initial)},
+      {"perturbation", {{"size", r.options.perturbation.size},
+                        {"seed", r.options.perturbation.seed},
+                        {"values", initial_deviation_to_json(r.perturbation)}}},
       {"initial_scaled_deviation", r.outcome.initial_scaled_deviation},
-      {"peak_dipole_Am2", r.peak_input.head(6).maxCoeff()},
-      {"peak_torque_Nm", r.peak_input.tail(6).maxCoeff()},
+      {"final_scaled_deviation", r.outcome.final_scaled_deviation},
+      {"final_deviation", final_deviation},
+      {"peak_dipole_Am2", peak_dipole},
+      {"peak_torque_Nm", peak_torque},
       {"peak_dipole_per_coil_Am2", peaks_dipole},
       {"peak_torque_per_wheel_Nm", peaks_torque},
-      {"final_deviation", final_deviation},
+      {"peaks", {{"inputs", inputs},
+                 {"deviations", deviations},
+                 {"rw3_momentum_Nms", {{"A", peak_json(r.peaks.wheel_momentum[0])},
+                                       {"B", peak_json(r.peaks.wheel_momentum[1])}}},
+                 {"dense_samples", r.peaks.samples},
+                 {"taken_over", "the dense output of every internal step"}}},
+      {"rw3_momentum_Nms",
+       {{"initial", any ? vector_json(r.wheel_momenta_Nms.col(0)) : json(nullptr)},
+        {"final", any ? vector_json(r.wheel_momenta_Nms.rightCols<1>()) : json(nullptr)},
+        {"predicted", vector_json(r.predicted_wheel_momenta.each_Nms)},
+        {"predicted_total", r.predicted_wheel_momenta.total_Nms},
+        {"predicted_by_linear_loop", vector_json(r.predicted_wheel_momenta.linear_Nms)}}},
+      {"angular_momentum_Nms", {{"initial", vector_json(H.initial_Nms)},
+                                {"final", vector_json(H.final_Nms)},
+                                {"external_impulse", vector_json(H.external_impulse_Nms)},
+                                {"residual", H.residual_Nms},
+                                {"relative_residual", H.scale_Nms > 0 ? H.residual_Nms / H.scale_Nms : 0.0},
+                                {"scale", H.scale_Nms}}},
+      {"predicted_equilibrium", equilibrium_to_json(r.predicted_equilibrium)},
+      {"final_equilibrium", r.final_equilibrium ? equilibrium_to_json(*r.final_equilibrium) : json(nullptr)},
       {"wall_time_s", r.wall_time_s},
-      {"relative_tolerance", r.options.relative_tolerance},
-      {"method", r.options.method == sim::Method::kBdf ? "bdf" : "adams"},
-      {"jacobian", r.options.jacobian == sim::JacobianSource::kExact ? "exact" : "difference-quotient"},
-      {"stats", integrator_statistics_to_json(r.stats)}};
-  return j;
+      {"relative_tolerance", integrator.relative_tolerance},
+      {"max_steps_per_output", integrator.max_steps},
+      {"method", method_name(integrator)},
+      {"jacobian", jacobian_name(integrator)},
+      {"statistics", integrator_statistics_to_json(r.statistics)}};
 }
 
-nlohmann::json boundary_json(const sim::BoundaryResult& b, const std::string& cost_level) {
-  nlohmann::json trials = nlohmann::json::array();
+json boundary_json(const sim::BoundaryScan& b, const std::string& cost_level, const sim::Perturbation& perturbation) {
+  json trials = json::array();
   for (const auto& t : b.trials) {
     trials.push_back({{"offset_percent", t.offset_percent},
-                      {"converged", t.converged},
-                      {"first_failing_dof", t.first_failing_dof.empty() ? nlohmann::json(nullptr) : nlohmann::json(t.first_failing_dof)},
-                      {"diverged_at_s", t.diverged_at_s ? nlohmann::json(*t.diverged_at_s) : nlohmann::json(nullptr)}});
+                      {"outcome", sim::to_string(t.verdict)},
+                      {"verdict_class", sim::to_string(t.verdict_class())},
+                      {"converged", t.verdict == sim::Verdict::kConverged},
+                      {"first_failing_dof", optional_text(t.first_failing_dof)},
+                      {"diverged_at_s", optional_number(t.diverged_at_s)},
+                      {"unstable_mode_dofs", optional_text(t.unstable_mode_dofs)},
+                      {"final_rw3_momentum_Nms", vector_json(t.final_wheel_momenta_Nms)},
+                      {"solver_message", optional_text(t.solver_message)},
+                      {"steps", t.steps}});
   }
+  json transitions = json::array();
+  for (const auto& t : b.transitions) {
+    transitions.push_back({{"below_percent", t.below_percent},
+                           {"above_percent", t.above_percent},
+                           {"at_percent", t.at_percent()},
+                           {"below", sim::to_string(t.below)},
+                           {"above", sim::to_string(t.above)}});
+  }
+  json intervals = json::array();
+  for (const auto& i : b.prediction.stable) intervals.push_back({i.from_percent, i.to_percent});
+  const sim::BoundaryTrial* failure = b.critical_failure ? &*b.critical_failure : nullptr;
   return {{"cost_level", cost_level},
-          {"critical_offset_percent", b.critical_offset_percent},
-          {"converged_offset_percent", b.converged_offset_percent},
-          {"diverged_offset_percent", b.bracketed ? nlohmann::json(b.diverged_offset_percent) : nlohmann::json(nullptr)},
+          {"low_percent", b.low_percent},
+          {"high_percent", b.high_percent},
+          {"grid_step_percent", b.grid_step_percent},
           {"precision_percent", b.precision_percent},
-          {"bracketed", b.bracketed},
-          {"first_failing_dof", b.first_failing_dof.empty() ? nlohmann::json(nullptr) : nlohmann::json(b.first_failing_dof)},
-          {"diverged_at_s", b.diverged_at_s ? nlohmann::json(*b.diverged_at_s) : nlohmann::json(nullptr)},
+          {"critical_offset_percent", optional_number(b.critical_offset_percent)},
+          {"critical_bracket_percent",
+           b.critical_bracket ? json({b.critical_bracket->below_percent, b.critical_bracket->above_percent})
+                              : json(nullptr)},
+          {"critical_bracket_below", b.critical_bracket ? json(sim::to_string(b.critical_bracket->below)) : json(nullptr)},
+          {"failure_outcome", failure ? json(sim::to_string(failure->verdict)) : json(nullptr)},
+          {"first_failing_dof", failure ? optional_text(failure->first_failing_dof) : json(nullptr)},
+          {"diverged_at_s", failure ? optional_number(failure->diverged_at_s) : json(nullptr)},
+          {"unstable_mode_dofs", failure ? optional_text(failure->unstable_mode_dofs) : json(nullptr)},
+          {"failure_rw3_momentum_Nms", failure ? vector_json(failure->final_wheel_momenta_Nms) : json(nullptr)},
+          {"nothing_fails", b.nothing_fails},
+          {"unresolved_trials", b.unresolved},
+          {"transitions", transitions},
+          {"prediction",
+           {{"stable_intervals_percent", intervals},
+            {"transitions_percent", b.prediction.transitions_percent},
+            {"first_unstable_outward_percent", optional_number(b.prediction.first_unstable_outward_percent)},
+            {"equilibrium_there",
+             b.prediction.at_first_unstable ? equilibrium_to_json(*b.prediction.at_first_unstable) : json(nullptr)}}},
+          {"perturbation", {{"size", perturbation.size}, {"seed", perturbation.seed}}},
           {"trials", trials},
           {"wall_time_s", b.wall_time_s}};
+}
+
+std::string boundary_csv(const sim::BoundaryScan& b) {
+  std::string csv =
+      "offset_percent,outcome,verdict_class,converged,diverged_at_s,first_failing_dof,unstable_mode_dofs,h_A,h_B,"
+      "steps\n";
+  for (const auto& t : b.trials) {
+    csv += fmt::format("{:.17g},{},{},{},{},{},{},{:.17g},{:.17g},{}\n", t.offset_percent, sim::to_string(t.verdict),
+                       sim::to_string(t.verdict_class()), t.verdict == sim::Verdict::kConverged ? "true" : "false",
+                       t.diverged_at_s ? fmt::format("{:.17g}", *t.diverged_at_s) : "", t.first_failing_dof,
+                       t.unstable_mode_dofs, t.final_wheel_momenta_Nms(0), t.final_wheel_momenta_Nms(1), t.steps);
+  }
+  return csv;
 }
 
 }  // namespace emff::io

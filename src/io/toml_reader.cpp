@@ -20,6 +20,11 @@ NumberRule in_range(double minimum, double maximum) {
           [minimum, maximum](double v) { return std::isfinite(v) && v >= minimum && v <= maximum; }};
 }
 
+NumberRule whole_number(double minimum, double maximum) {
+  return {fmt::format("a whole number in [{:g}, {:g}]", minimum, maximum),
+          [=](double v) { return std::isfinite(v) && v == std::floor(v) && v >= minimum && v <= maximum; }};
+}
+
 namespace {
 int line_of(const toml::node& n) { return static_cast<int>(n.source().begin.line); }
 

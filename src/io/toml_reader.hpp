@@ -22,6 +22,7 @@ NumberRule positive();
 NumberRule nonzero();
 NumberRule at_least(double minimum);
 NumberRule in_range(double minimum, double maximum);
+NumberRule whole_number(double minimum, double maximum);
 
 class TableReader {
  public:

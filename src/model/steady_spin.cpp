@@ -1,7 +1,10 @@
 #include "emff/model/steady_spin.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
 
 #include "emff/physics/constants.hpp"
 
@@ -41,6 +44,31 @@ InputVector<double> SteadySpin::input() const {
   InputVector<double> u = InputVector<double>::Zero();
   u(kMuA1) = u(kMuB1) = dipole_Am2;  // Eq. 54 (the printed u0 has one zero too few; B's first coil is μB1,0)
   return u;
+}
+
+StateVector<double> steady_spin_with_wheel_momenta(const TwoCraftParameters& parameters, const SteadySpin& trim,
+                                                   double time_s, const Eigen::Vector2d& wheel_momenta_Nms) {
+  if (!wheel_momenta_Nms.allFinite()) {
+    throw std::invalid_argument("steady_spin_with_wheel_momenta: the RW-3 momenta must be finite");
+  }
+  StateVector<double> x = trim.state(time_s);
+  if (!parameters.wheel_stores_momentum) {
+    if (wheel_momenta_Nms.cwiseAbs().maxCoeff() > 0.0) {
+      throw std::invalid_argument(fmt::format(
+          "steady_spin_with_wheel_momenta: RW-3 stores no momentum in this model (wheel_stores_momentum = false), "
+          "but momenta {} and {} N·m·s were asked for",
+          wheel_momenta_Nms(0), wheel_momenta_Nms(1)));
+    }
+    return x;
+  }
+  const double I3D[2] = {parameters.craft_a.wheel_inertia_kg_m2[2], parameters.craft_b.wheel_inertia_kg_m2[2]};
+  const int wheel[2] = {kDelta3, kEpsilon3};
+  for (int craft = 0; craft < 2; ++craft) {
+    const double rate = wheel_momenta_Nms(craft) / I3D[craft] - trim.spin_rate_rad_s;  // δ̇3 relative to the body
+    x(kNumCoordinates + wheel[craft]) = rate;
+    x(wheel[craft]) = rate * time_s;
+  }
+  return x;
 }
 
 double SteadySpin::wheel_rate_rpm() const { return wheel_rate_rad_s * 60.0 / (2.0 * std::numbers::pi); }

@@ -223,6 +223,31 @@ Vector3<S> TwoCraftModel::total_angular_momentum(const StateVector<S>& x) const 
   return total;
 }
 
+Eigen::Vector2d TwoCraftModel::wheel_momenta_Nms(const StateVector<double>& x) const {
+  const auto inertia = gyrostat_inertias(parameters_);
+  const CoordinateVector<double> q = x.head<kNumCoordinates>();
+  const CoordinateVector<double> qdot = x.tail<kNumCoordinates>();
+  Eigen::Vector2d h;
+  for (int craft = 0; craft < 2; ++craft) {
+    const int first = kCraftSlots[craft].first_angle;
+    const Vector3<double> w = physics::body_rates_from_euler_rates(segment3(q, first), segment3(qdot, first));
+    h(craft) = wheel_momentum(inertia[craft], w, qdot(kCraftSlots[craft].wheel));
+  }
+  return h;
+}
+
+Eigen::Vector3d TwoCraftModel::external_torque_Nm(const StateVector<double>& x, const InputVector<double>& u) const {
+  const double axial = parameters_.wheel_stores_momentum ? 0.0 : 1.0;  // a momentum-storing RW-3 is internal
+  const int first_torque[2] = {kTAm1, kTBm1};
+  Eigen::Vector3d total = Eigen::Vector3d::Zero();
+  for (int craft = 0; craft < 2; ++craft) {
+    const Vector3<double> angles = x.segment<3>(kCraftSlots[craft].first_angle);
+    const Vector3<double> motor(u(first_torque[craft]), u(first_torque[craft] + 1), axial * u(first_torque[craft] + 2));
+    total -= physics::dcm_321(angles) * motor;  // the body receives −T_m (Eqs. 28-30)
+  }
+  return total;
+}
+
 template <class S>
 S TwoCraftModel::total_energy(const StateVector<S>& x, const InputVector<S>& u) const {
   using std::cos;

@@ -1,8 +1,9 @@
 #include "emff/sim/closed_loop_simulation.hpp"
 
+#include <fmt/format.h>
+
 #include <chrono>
 #include <cmath>
-#include <fmt/format.h>
 #include <stdexcept>
 
 #include "emff/linear/physical_scales.hpp"
@@ -13,8 +14,13 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-/// The nine DOFs the divergence bounds watch, in paper order; index 0 is r.
-constexpr int kWatched = linear::kPaperDofs;
+/// Root functions: the nine DOFs (r, then the eight angles), then their nine rates, in paper order.
+constexpr int kWatched = linear::kPaperStates;
+
+/// Signals whose peaks are taken: the 12 inputs, the 18 deviations, the two RW-3 momenta.
+constexpr int kInputSignals = model::kNumInputs;
+constexpr int kDeviationSignals = linear::kPaperStates;
+constexpr int kSignals = kInputSignals + kDeviationSignals + 2;
 
 /// Per-component absolute tolerances: rtol × the state's natural magnitude (r0, 1 rad, r0 φ̇0, φ̇0, wheel rate).
 Eigen::VectorXd absolute_tolerances(const model::SteadySpin& trim, double rtol) {
@@ -32,24 +38,186 @@ double max_scaled(const Eigen::VectorXd& deviation, const Eigen::VectorXd& scale
   return deviation.cwiseQuotient(scale).cwiseAbs().maxCoeff();
 }
 
+/// The bound on each watched state: r0 · radius fraction, the angle bound, then r0 · rate bound and the rate bound.
+Eigen::Matrix<double, kWatched, 1> watched_bounds(const DivergenceBounds& b, double r0) {
+  Eigen::Matrix<double, kWatched, 1> bound;
+  bound.head<linear::kPaperDofs>().setConstant(b.angle_rad);
+  bound.tail<linear::kPaperDofs>().setConstant(b.rate_per_s);
+  bound(model::kR) = b.radius_fraction * r0;
+  bound(linear::kPaperDofs + model::kR) = b.rate_per_s * r0;
+  return bound;
+}
+
+/// Peaks and the external angular impulse from the dense output of every internal step (docs/simulation.md).
+class StepMonitor {
+ public:
+  StepMonitor(const ClosedLoop& loop, double t0, const model::StateVector<double>& x0) : loop_(loop) {
+    last_ = sample(t0, x0);
+    for (int s = 0; s < kSignals; ++s) peak_[s] = {last_.value[s], t0};
+    samples_ = 1;
+  }
+
+  void observe(const DenseStep& step) {
+    // Five samples: the previous step's end and four new ones (Boole's rule needs the five equally spaced).
+    std::array<Sample, 5> at;
+    at[0] = last_;
+    const double a = step.start(), h = step.end() - step.start();
+    for (int j = 1; j <= 4; ++j) {
+      const double t = j == 4 ? step.end() : a + h * j / 4.0;
+      step.state(t, x_);
+      at[static_cast<std::size_t>(j)] = sample(t, x_);
+    }
+    impulse_ += h / 90.0 * (7.0 * at[0].torque + 32.0 * at[1].torque + 12.0 * at[2].torque + 32.0 * at[3].torque +
+                            7.0 * at[4].torque);
+    for (const Sample& s : at) update(s);
+    // A signal whose running peak now sits at an interior sample peaks inside the step: evaluate the vertex of the
+    // parabola through that sample and its neighbours (error ~ the dense output's, not the sample spacing²).
+    std::array<double, kSignals> vertices{};
+    int vertex_count = 0;
+    for (int s = 0; s < kSignals; ++s) {
+      for (int j = 1; j <= 3; ++j) {
+        const double left = at[j - 1].value[s], mid = at[j].value[s], right = at[j + 1].value[s];
+        if (!(mid >= left && mid >= right && peak_[s].time_s == at[j].t)) continue;
+        const double curvature = left - 2.0 * mid + right;
+        if (!(curvature < 0.0)) continue;  // flat (a saturated signal): the sample is the peak
+        const double offset = 0.5 * (left - right) / curvature;  // in (−1/2, 1/2) sample spacings
+        vertices[static_cast<std::size_t>(vertex_count++)] = at[j].t + offset * h / 4.0;
+      }
+    }
+    for (int v = 0; v < vertex_count; ++v) {
+      const double t = std::clamp(vertices[static_cast<std::size_t>(v)], a, step.end());
+      step.state(t, x_);
+      update(sample(t, x_));
+    }
+    last_ = at[4];
+  }
+
+  [[nodiscard]] Peaks peaks() const {
+    Peaks p;
+    for (int i = 0; i < kInputSignals; ++i) p.input[static_cast<std::size_t>(i)] = peak_[i];
+    for (int i = 0; i < kDeviationSignals; ++i) p.deviation[static_cast<std::size_t>(i)] = peak_[kInputSignals + i];
+    p.wheel_momentum = {peak_[kSignals - 2], peak_[kSignals - 1]};
+    p.samples = samples_;
+    return p;
+  }
+  [[nodiscard]] const Eigen::Vector3d& impulse() const { return impulse_; }
+
+ private:
+  struct Sample {
+    double t = 0.0;
+    std::array<double, kSignals> value{};
+    Eigen::Vector3d torque = Eigen::Vector3d::Zero();  ///< external torque (global), for the impulse
+  };
+
+  Sample sample(double t, const Eigen::VectorXd& x_dynamic) {
+    const model::StateVector<double> x = x_dynamic;
+    const model::InputVector<double> u = loop_.input<double>(t, x);
+    const Eigen::Matrix<double, linear::kPaperStates, 1> dx = loop_.deviation<double>(t, x);
+    const Eigen::Vector2d h = loop_.model().wheel_momenta_Nms(x);
+    Sample s;
+    s.t = t;
+    for (int i = 0; i < kInputSignals; ++i) s.value[static_cast<std::size_t>(i)] = std::abs(u(i));
+    for (int i = 0; i < kDeviationSignals; ++i) s.value[static_cast<std::size_t>(kInputSignals + i)] = std::abs(dx(i));
+    s.value[kSignals - 2] = std::abs(h(0));
+    s.value[kSignals - 1] = std::abs(h(1));
+    s.torque = loop_.model().external_torque_Nm(x, u);
+    ++samples_;
+    return s;
+  }
+
+  void update(const Sample& s) {
+    for (int i = 0; i < kSignals; ++i) {
+      if (s.value[static_cast<std::size_t>(i)] > peak_[i].value) peak_[i] = {s.value[static_cast<std::size_t>(i)], s.t};
+    }
+  }
+
+  const ClosedLoop& loop_;
+  Sample last_;
+  std::array<Peak, kSignals> peak_;
+  Eigen::Vector3d impulse_ = Eigen::Vector3d::Zero();
+  Eigen::VectorXd x_ = Eigen::VectorXd(model::kNumStates);
+  long samples_ = 0;
+};
+
+void validate(const SimulationOptions& o) {
+  auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+  if (!positive(o.horizon_s) || !positive(o.output_interval_s)) {
+    throw std::invalid_argument(fmt::format("simulate_closed_loop: horizon_s ({}) and output_interval_s ({}) must be "
+                                            "finite and > 0",
+                                            o.horizon_s, o.output_interval_s));
+  }
+  if (!(std::isfinite(o.initial_output_interval_s) && o.initial_output_interval_s >= 0.0) ||
+      !(std::isfinite(o.initial_output_until_s) && o.initial_output_until_s >= 0.0)) {
+    throw std::invalid_argument("simulate_closed_loop: the initial output grid must be finite and >= 0 (0: off)");
+  }
+  if (!o.initial.values.allFinite()) throw std::invalid_argument("simulate_closed_loop: the initial deviation is not finite");
+  if (!positive(o.bounds.radius_fraction) || !positive(o.bounds.angle_rad) || !positive(o.bounds.rate_per_s)) {
+    throw std::invalid_argument("simulate_closed_loop: the divergence bounds must be finite and > 0");
+  }
+  if (!(o.convergence_fraction > 0.0 && o.convergence_fraction <= 1.0)) {
+    throw std::invalid_argument("simulate_closed_loop: convergence_fraction must lie in (0, 1]");
+  }
+}
+
+/// Refuses a start that already lies on or beyond a divergence bound, naming the state.
+void require_inside_bounds(const InitialDeviation& start, const DivergenceBounds& bounds, double r0) {
+  const Eigen::Matrix<double, kWatched, 1> bound = watched_bounds(bounds, r0);
+  for (int i = 0; i < kWatched; ++i) {
+    if (!(std::abs(start.values(i)) < bound(i))) {
+      throw std::invalid_argument(fmt::format(
+          "simulate_closed_loop: the initial deviation {} = {:g} {} is at or beyond its divergence bound ±{:g} {}; "
+          "start inside the bound or widen it",
+          linear::paper_state_name(i), start.values(i), initial_deviation_unit(i), bound(i), initial_deviation_unit(i)));
+    }
+  }
+}
+
 }  // namespace
 
-SimulationResult simulate_closed_loop(const ClosedLoop& loop, const linear::Linearization& linearization,
-                                      const SimulationOptions& options) {
-  if (!(options.horizon_s > 0) || !(options.output_interval_s > 0) || !(options.relative_tolerance > 0)) {
-    throw std::invalid_argument("simulate_closed_loop: horizon, output interval and tolerance must be > 0");
-  }
-  if (!(std::abs(options.radial_offset_fraction) < options.bounds.radius_fraction)) {
-    throw std::invalid_argument(fmt::format("simulate_closed_loop: the initial radial offset {} of r0 is at or beyond the "
-                                            "divergence bound {} of r0; lower the offset or widen the bound",
-                                            options.radial_offset_fraction, options.bounds.radius_fraction));
-  }
-  SimulationResult result;
-  result.options = options;
-  const model::SteadySpin& trim = loop.trim();
-  const double r0 = trim.radius_m;
+IntegratorOptions closed_loop_integrator_defaults() {
+  IntegratorOptions o;
+  o.method = Method::kBdf;
+  o.nonlinear_solver = NonlinearSolver::kNewton;
+  o.jacobian = JacobianSource::kExact;
+  o.relative_tolerance = 1e-10;
+  o.max_steps = 100'000;
+  return o;
+}
 
-  // Output times: fine over the initial transient, then coarse to the horizon (both grids end exactly on it).
+const char* to_string(Verdict verdict) {
+  switch (verdict) {
+    case Verdict::kConverged: return "converged";
+    case Verdict::kDiverged: return "diverged";
+    case Verdict::kUnstableEquilibrium: return "unstable_equilibrium";
+    case Verdict::kNotSettled: return "not_settled";
+    case Verdict::kStepLimit: return "step_limit";
+    case Verdict::kSolverFailure: return "solver_failure";
+  }
+  return "unknown";
+}
+
+VerdictClass classify(Verdict verdict) {
+  switch (verdict) {
+    case Verdict::kConverged: return VerdictClass::kPass;
+    case Verdict::kDiverged:
+    case Verdict::kUnstableEquilibrium: return VerdictClass::kFail;
+    case Verdict::kNotSettled:
+    case Verdict::kStepLimit:
+    case Verdict::kSolverFailure: return VerdictClass::kUnresolved;
+  }
+  return VerdictClass::kUnresolved;
+}
+
+const char* to_string(VerdictClass verdict_class) {
+  switch (verdict_class) {
+    case VerdictClass::kPass: return "pass";
+    case VerdictClass::kFail: return "fail";
+    case VerdictClass::kUnresolved: return "unresolved";
+  }
+  return "unknown";
+}
+
+std::vector<double> closed_loop_output_times(const SimulationOptions& options) {
   std::vector<double> times;
   const double fine_until = options.initial_output_interval_s > 0
                                 ? std::min(std::max(options.initial_output_until_s, 0.0), options.horizon_s)
@@ -62,9 +230,24 @@ SimulationResult simulate_closed_loop(const ClosedLoop& loop, const linear::Line
   for (long k = 0; k <= coarse; ++k) {
     times.push_back(std::min(fine_until + static_cast<double>(k) * options.output_interval_s, options.horizon_s));
   }
+  return times;
+}
 
-  model::StateVector<double> x0 = trim.state(0.0);
-  x0(model::kR) += options.radial_offset_fraction * r0;
+SimulationResult simulate_closed_loop(const ClosedLoop& loop, const linear::Linearization& linearization,
+                                      const SimulationOptions& options) {
+  validate(options);
+  SimulationResult result;
+  result.options = options;
+  const model::SteadySpin& trim = loop.trim();
+  const model::TwoCraftModel& model = loop.model();
+  const double r0 = trim.radius_m;
+  result.perturbation = seeded_perturbation(trim, options.perturbation);
+  result.initial.values = options.initial.values + result.perturbation.values;
+  require_inside_bounds(result.initial, options.bounds, r0);
+
+  const std::vector<double> times = closed_loop_output_times(options);
+  const model::StateVector<double> x0 = initial_state(trim, result.initial);
+  StepMonitor monitor(loop, times.front(), x0);
 
   OdeSystem system;
   system.size = model::kNumStates;
@@ -74,123 +257,91 @@ SimulationResult simulate_closed_loop(const ClosedLoop& loop, const linear::Line
   system.jacobian = [&loop](double t, Eigen::Ref<const Eigen::VectorXd> x, Eigen::Ref<Eigen::MatrixXd> J) {
     J = loop.jacobian(t, model::StateVector<double>(x));
   };
-  // Divergence bounds as smooth roots g = bound² − Δ²: r (radius fraction of r0) then the eight angles.
-  const DivergenceBounds bounds = options.bounds;
+  // Divergence bounds as smooth roots g = bound² − Δ² on the nine DOFs and their rates.
+  const Eigen::Matrix<double, kWatched, 1> bound = watched_bounds(options.bounds, r0);
   system.root_count = kWatched;
-  system.roots = [&loop, bounds, r0](double t, Eigen::Ref<const Eigen::VectorXd> x, Eigen::Ref<Eigen::VectorXd> g) {
+  system.roots = [&loop, bound](double t, Eigen::Ref<const Eigen::VectorXd> x, Eigen::Ref<Eigen::VectorXd> g) {
     const auto dx = loop.deviation<double>(t, model::StateVector<double>(x));
-    const double radius_bound = bounds.radius_fraction * r0;
-    g(0) = radius_bound * radius_bound - dx(0) * dx(0);
-    for (int i = 1; i < kWatched; ++i) g(i) = bounds.angle_rad * bounds.angle_rad - dx(i) * dx(i);
+    g = bound.cwiseProduct(bound) - dx.cwiseProduct(dx);
   };
+  system.step_observer = [&monitor](const DenseStep& step) { monitor.observe(step); };
 
-  IntegratorOptions integrator;
-  integrator.method = options.method;
-  integrator.jacobian = options.jacobian;
-  integrator.nonlinear_solver = NonlinearSolver::kNewton;
-  integrator.relative_tolerance = options.relative_tolerance;
-  integrator.absolute_tolerance = absolute_tolerances(trim, options.relative_tolerance);
-  integrator.max_steps = options.max_steps;
+  IntegratorOptions integrator = options.integrator;
+  integrator.root_action = RootAction::kStop;
+  if (integrator.absolute_tolerance.size() != model::kNumStates) {
+    integrator.absolute_tolerance = absolute_tolerances(trim, integrator.relative_tolerance);
+  }
 
   const auto start = Clock::now();
   const IntegrationResult run = integrate(system, x0, times, integrator);
   result.wall_time_s = std::chrono::duration<double>(Clock::now() - start).count();
-  result.stats = run.statistics;
+  result.statistics = run.statistics;
   result.times_s = run.times;
   result.nonlinear_state = run.states;
+  result.peaks = monitor.peaks();
 
   const auto k = static_cast<Eigen::Index>(run.times.size());
   result.nonlinear_deviation.resize(linear::kPaperStates, k);
   result.nonlinear_input.resize(model::kNumInputs, k);
+  result.wheel_momenta_Nms.resize(2, k);
   for (Eigen::Index j = 0; j < k; ++j) {
     const model::StateVector<double> x = run.states.col(j);
-    result.nonlinear_deviation.col(j) = loop.deviation(run.times[static_cast<std::size_t>(j)], x);
-    result.nonlinear_input.col(j) = loop.input(run.times[static_cast<std::size_t>(j)], x);
+    const double t = run.times[static_cast<std::size_t>(j)];
+    result.nonlinear_deviation.col(j) = loop.deviation(t, x);
+    result.nonlinear_input.col(j) = loop.input(t, x);
+    result.wheel_momenta_Nms.col(j) = model.wheel_momenta_Nms(x);
   }
-  result.peak_input = k > 0 ? Eigen::VectorXd(result.nonlinear_input.cwiseAbs().rowwise().maxCoeff())
-                            : Eigen::VectorXd::Zero(model::kNumInputs);
 
+  // Angular momentum: what the run started and ended with, and what came from outside (RW-1/2 reactions).
+  const model::StateVector<double> final_state = run.final_state;
+  AngularMomentumBudget& budget = result.angular_momentum;
+  budget.initial_Nms = model.total_angular_momentum<double>(x0);
+  budget.final_Nms = model.total_angular_momentum<double>(final_state);
+  budget.external_impulse_Nms = monitor.impulse();
+  budget.residual_Nms = (budget.final_Nms - budget.initial_Nms - budget.external_impulse_Nms).norm();
+  budget.scale_Nms = 2.0 * model.parameters().craft_a.total_mass_kg() * r0 * r0 * std::abs(trim.spin_rate_rad_s);
+
+  result.predicted_wheel_momenta = predict_final_wheel_momenta(loop, linearization, result.initial);
+  result.predicted_equilibrium = equilibrium_stability(loop, result.predicted_wheel_momenta.each_Nms);
+
+  // The verdict.
   const Eigen::VectorXd scale = linear::physical_scales(trim).state;
-  Eigen::VectorXd initial_deviation = Eigen::VectorXd::Zero(linear::kPaperStates);
-  initial_deviation(0) = options.radial_offset_fraction * r0;
   Outcome& outcome = result.outcome;
-  outcome.initial_scaled_deviation = max_scaled(initial_deviation, scale);
+  outcome.initial_scaled_deviation = max_scaled(result.initial.paper_states(), scale);
+  outcome.final_scaled_deviation = max_scaled(loop.deviation(run.final_time, final_state), scale);
   if (run.status == IntegrationStatus::kRootFound) {
+    outcome.verdict = Verdict::kDiverged;
     const RootEvent& event = run.root_events.front();
     outcome.diverged_at_s = event.time;
     for (int i = 0; i < kWatched; ++i) {
-      if (i < static_cast<int>(event.directions.size()) && event.directions[static_cast<std::size_t>(i)] != 0) {
+      if (event.directions[static_cast<std::size_t>(i)] != 0) {
         outcome.first_failing_dof = linear::paper_state_name(i);
         break;
       }
     }
   } else if (run.status == IntegrationStatus::kFailed) {
-    outcome.solver_failed = true;
+    outcome.verdict = run.flag_name == "CV_TOO_MUCH_WORK" ? Verdict::kStepLimit : Verdict::kSolverFailure;
+    outcome.solver_flag = run.flag_name;
     outcome.solver_message = run.message;
+  } else {
+    result.final_equilibrium = equilibrium_stability(loop, model.wheel_momenta_Nms(final_state));
+    // From the nominal itself (no deviation at all) "converged" means it stayed within convergence_fraction of it.
+    const double reference = outcome.initial_scaled_deviation > 0 ? outcome.initial_scaled_deviation : 1.0;
+    if (!result.final_equilibrium->stable) {
+      outcome.verdict = Verdict::kUnstableEquilibrium;
+    } else if (outcome.final_scaled_deviation <= options.convergence_fraction * reference) {
+      outcome.verdict = Verdict::kConverged;
+    } else {
+      outcome.verdict = Verdict::kNotSettled;
+    }
   }
-  const model::StateVector<double> final_state = run.final_state;
-  outcome.final_scaled_deviation = max_scaled(loop.deviation(run.final_time, final_state), scale);
-  // From the nominal itself (zero offset) "converged" means it stayed within convergence_fraction of it.
-  const double reference = outcome.initial_scaled_deviation > 0 ? outcome.initial_scaled_deviation : 1.0;
-  outcome.converged = run.status == IntegrationStatus::kSuccess &&
-                      outcome.final_scaled_deviation <= options.convergence_fraction * reference;
 
   if (options.linear && k > 0) {
     const Eigen::MatrixXd Acl = linearization.A - linearization.B * loop.gain();
-    result.linear_deviation = initial_response(Acl, initial_deviation, run.times);
+    result.linear_deviation = initial_response(Acl, result.initial.paper_states(), run.times);
     result.linear_input = (-loop.gain() * result.linear_deviation).colwise() + trim.input();
   }
   return result;
-}
-
-BoundaryResult find_stability_boundary(const ClosedLoop& loop, const linear::Linearization& linearization,
-                                       SimulationOptions options, double low_percent, double high_percent,
-                                       double precision_percent) {
-  if (!(precision_percent > 0) || !(low_percent >= 0) || !(high_percent > low_percent)) {
-    throw std::invalid_argument(fmt::format("boundary search needs 0 <= low < high and precision > 0; got low = {}, "
-                                            "high = {}, precision = {}",
-                                            low_percent, high_percent, precision_percent));
-  }
-  options.linear = false;
-  BoundaryResult out;
-  out.precision_percent = precision_percent;
-  const auto start = Clock::now();
-  auto trial = [&](double percent) {
-    options.radial_offset_fraction = percent / 100.0;
-    const SimulationResult r = simulate_closed_loop(loop, linearization, options);
-    if (r.outcome.solver_failed) {
-      throw std::runtime_error(fmt::format("boundary search: the integrator failed at offset {}%: {}", percent,
-                                           r.outcome.solver_message));
-    }
-    out.trials.push_back({percent, r.outcome.converged, r.outcome.first_failing_dof, r.outcome.diverged_at_s});
-    return r.outcome.converged;
-  };
-  double low = low_percent, high = high_percent;
-  if (low > 0 && !trial(low)) {
-    throw std::runtime_error(fmt::format("boundary search: the lower start {}% already fails to converge", low));
-  }
-  if (trial(high)) {
-    out.bracketed = false;
-    out.converged_offset_percent = out.critical_offset_percent = high;
-  } else {
-    out.bracketed = true;
-    while (high - low > precision_percent) {
-      const double mid = 0.5 * (low + high);
-      if (!(mid > low && mid < high)) break;  // the bracket cannot shrink further in double precision
-      (trial(mid) ? low : high) = mid;
-    }
-    out.converged_offset_percent = low;
-    out.diverged_offset_percent = high;
-    out.critical_offset_percent = 0.5 * (low + high);
-    for (const auto& t : out.trials) {
-      if (t.offset_percent == high) {
-        out.first_failing_dof = t.first_failing_dof;
-        out.diverged_at_s = t.diverged_at_s;
-      }
-    }
-  }
-  out.wall_time_s = std::chrono::duration<double>(Clock::now() - start).count();
-  return out;
 }
 
 }  // namespace emff::sim

@@ -111,10 +111,10 @@ void validate(const model::NCraftModel& model, const Eigen::VectorXd& x0, const 
       !(std::isfinite(o.output_interval_s) && o.output_interval_s > 0)) {
     throw std::invalid_argument("simulate_formation: horizon_s and output_interval_s must be finite and > 0");
   }
-  if (!(o.relative_tolerance > 0 && o.relative_tolerance < 1)) {
+  if (!(o.integrator.relative_tolerance > 0 && o.integrator.relative_tolerance < 1)) {
     throw std::invalid_argument("simulate_formation: relative_tolerance must lie in (0, 1)");
   }
-  if (o.max_steps_per_output < 1) throw std::invalid_argument("simulate_formation: max_steps_per_output must be >= 1");
+  if (o.integrator.max_steps < 1) throw std::invalid_argument("simulate_formation: max_steps must be >= 1");
   if (!(std::isfinite(o.close_approach_m) && o.close_approach_m >= 0)) {
     throw std::invalid_argument("simulate_formation: close_approach_m must be finite and >= 0");
   }
@@ -132,6 +132,16 @@ void validate(const model::NCraftModel& model, const Eigen::VectorXd& x0, const 
 
 }  // namespace
 
+IntegratorOptions formation_integrator_defaults() {
+  IntegratorOptions o;
+  o.method = Method::kBdf;
+  o.nonlinear_solver = NonlinearSolver::kDefault;  // Newton for BDF, fixed-point iteration for Adams
+  o.jacobian = JacobianSource::kDifferenceQuotient;
+  o.relative_tolerance = 1e-10;
+  o.max_steps = 500'000;
+  return o;
+}
+
 ResolvedAbsoluteTolerances formation_absolute_tolerances(const model::NCraftModel& model, const Eigen::VectorXd& x0,
                                                          const FormationSimulationOptions& options) {
   const int n = model.craft_count();
@@ -144,7 +154,7 @@ ResolvedAbsoluteTolerances formation_absolute_tolerances(const model::NCraftMode
     body_rate = std::max(body_rate, segment3(x0, i, kBodyRate).norm());
     wheel_rate = std::max(wheel_rate, segment3(x0, i, kWheelRate).norm());
   }
-  const double rtol = options.relative_tolerance, horizon = options.horizon_s;
+  const double rtol = options.integrator.relative_tolerance, horizon = options.horizon_s;
   const FormationAbsoluteTolerances& given = options.absolute_tolerances;
   const double body_rate_scale = std::max(body_rate, 2.0 * std::numbers::pi / horizon);
   ResolvedAbsoluteTolerances a;
@@ -201,20 +211,15 @@ FormationSimulationResult simulate_formation(const model::NCraftModel& model, co
       }
     };
   }
-  IntegratorOptions integrator;
-  integrator.method = options.method;
-  integrator.nonlinear_solver =
-      options.method == Method::kBdf ? NonlinearSolver::kNewton : NonlinearSolver::kFixedPoint;
-  integrator.jacobian = JacobianSource::kDifferenceQuotient;
-  integrator.relative_tolerance = options.relative_tolerance;
+  IntegratorOptions integrator = options.integrator;
   integrator.absolute_tolerance = per_state_tolerances(model.craft_count(), result.absolute_tolerances);
-  integrator.max_steps = options.max_steps_per_output;
+  integrator.root_action = RootAction::kStop;
 
   const auto start = Clock::now();
   const IntegrationResult run =
       integrate(system, x0, formation_output_times(options.horizon_s, options.output_interval_s), integrator);
   result.wall_time_s = std::chrono::duration<double>(Clock::now() - start).count();
-  result.stats = run.statistics;
+  result.statistics = run.statistics;
   result.times_s = run.times;
   result.states = run.states;
   result.final_time_s = run.final_time;

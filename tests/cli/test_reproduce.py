@@ -17,7 +17,8 @@ R0, M, I3A, I3D, SPIN = 7.5, 608.9, 10.0, 0.1, 2 * math.pi / 7200
 
 FIGURES = ["fig04_open_loop_poles", "fig05_closed_loop_poles", "fig06_states_10pct", "fig07_inputs_10pct",
            "fig08_states_35pct", "fig09_inputs_35pct", "fig10_states_40pct", "fig11_inputs_40pct",
-           "fig12_coil_force", "boundary"]
+           "fig06t_states_10pct", "fig07t_inputs_10pct", "fig08t_states_35pct", "fig09t_inputs_35pct",
+           "fig10t_states_40pct", "fig11t_inputs_40pct", "fig12_coil_force", "boundary", "stiffening"]
 
 
 @pytest.fixture(scope="module")
@@ -68,6 +69,27 @@ def test_numbers_beside_the_papers(report):
     assert comparison(s, "coil_43m")["ours"] == pytest.approx(43.0, abs=0.5)      # "43 m"
     assert comparison(s, "coil_77m")["ours"] == pytest.approx(77.0, rel=0.05)     # "approximately 77 m"
     assert s["scenario"]["sha256"] and len(s["scenario"]["sha256"]) == 64
+    # Sec. V for every design, from radial starts and with the attitude error; each with its verdict.
+    starts = {(r["cost_level"], r["offset_percent"], r["start"]) for r in s["runs"]}
+    for level in ("cheap", "reasonable", "expensive"):
+        for offset in (10, 35, 40):
+            assert (level, offset, "radial") in starts and (level, offset, "attitude") in starts
+        assert comparison(s, f"sec5_verdicts_{level}")["status"] in ("pass", "differs")
+        assert comparison(s, f"boundary_{level}")["note"]
+        b = s["boundary"][level]
+        assert "prediction" in b and "transitions" in b and "trials" in b
+    # Conservation of angular momentum: a converged radial run ends with the offset orbit's extra momentum in the
+    # wheels, h = h0 + m ((r0 + Δr)² − r0²) φ̇0 (Eq. 55 at the offset radius).
+    h0 = -(I3A + M * R0**2) * SPIN
+    for r in s["runs"]:
+        if r["start"] == "radial" and r["outcome"] == "converged":
+            expected = h0 + M * ((R0 * (1 + r["offset_percent"] / 100)) ** 2 - R0**2) * SPIN
+            # the seeded perturbation (1e-6 of each state's scale) moves it by ~1e-4 N·m·s
+            assert r["rw3_momentum_Nms"]["final"][0] == pytest.approx(expected, abs=1e-5 * abs(h0)), r["csv"]
+    # The stiffening: the stored momentum's nutation is tens of times faster than anything without it.
+    stiff = {(r["momentum"], r["loop"]): r for r in s["stiffening"]["runs"]}
+    assert stiff[("stored", "open")]["fastest_open_loop_frequency_rad_s"] > \
+        50 * stiff[("lumped", "open")]["fastest_open_loop_frequency_rad_s"]
     # Every differing row carries an explanation.
     for c in s["comparisons"]:
         assert c["status"] in ("pass", "differs", "reported")

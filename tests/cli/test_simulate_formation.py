@@ -129,7 +129,7 @@ def simulate(scenario, out, *extra):
     assert result.returncode == 0, result.stderr
     summary = json.loads(result.stdout)
     stem = summary["formation"]
-    print(f"{pathlib.Path(scenario).name} {' '.join(map(str, extra))}: {elapsed:.1f} s wall, {summary['stats']['steps']} steps")
+    print(f"{pathlib.Path(scenario).name} {' '.join(map(str, extra))}: {elapsed:.1f} s wall, {summary['statistics']['steps']} steps")
     return summary, out / f"{stem}_states.csv", out / f"{stem}_invariants.csv"
 
 
@@ -157,7 +157,7 @@ def test_open_loop_conserves_momentum_and_energy(scenario, tmp_path):
 
     inv = invariants(craft, states)
     rtol = summary["integrator"]["relative_tolerance"]
-    steps = summary["stats"]["steps"]
+    steps = summary["statistics"]["steps"]
     bar = {k: math.sqrt(steps) * rtol * inv["scale"][k] for k in ("P", "H", "E")}
     measured = {k: drift(inv[k]) for k in ("P", "H", "E")}
     print("drift", measured, "bar", bar)
@@ -218,8 +218,8 @@ def test_bad_scenario_is_refused_naming_file_and_key_and_writes_nothing(tmp_path
     assert not out.exists()
 
 
-@pytest.mark.parametrize("option", [["--cost", "cheap"], ["--offset", "10"],
-                                    ["--jacobian", "exact"]])
+@pytest.mark.parametrize("option", [["--cost", "cheap"], ["--offset", "10"], ["--initial", "alpha1=0.1"],
+                                    ["--perturbation", "0"], ["--seed", "3"], ["--jacobian", "exact"]])
 def test_closed_loop_options_are_refused_for_a_formation(tmp_path, option):
     out = tmp_path / "out"
     result = run("simulate", "--scenario", SCENARIOS[0], "--out", out, *option)

@@ -68,7 +68,7 @@ TEST(FormationScenario, ParsesTheValuesAsWritten) {
   EXPECT_EQ(s.craft[0].body_rate_rad_s, Eigen::Vector3d::Zero());  // defaults
   EXPECT_EQ(s.craft[0].wheel_motor_torque_Nm, Eigen::Vector3d::Zero());
   EXPECT_EQ(s.simulation.horizon_s, 100.0);
-  EXPECT_EQ(s.simulation.relative_tolerance, 1e-10);
+  EXPECT_EQ(s.simulation.integrator.relative_tolerance, 1e-10);
   EXPECT_FALSE(s.simulation.absolute_tolerances.position_m.has_value());
 
   const Eigen::VectorXd x = s.initial_state(), u = s.inputs();

@@ -152,3 +152,68 @@ TEST(ScenarioLqr, BadWeightsAreRefused) {
 
 }  // namespace
 }  // namespace emff::io
+
+namespace emff::io {
+namespace {
+
+TEST(ScenarioSimulation, InitialDeviationsPerturbationAndSolverKeysAreRead) {
+  const std::string text = std::string(kValid) + R"(
+[simulation]
+perturbation_size = 1e-7
+perturbation_seed = 42
+divergence_rate_per_s = 2.0
+max_steps_per_output = 5000
+offsets_percent = [-20.0, 10.0]
+[simulation.initial]
+r = -0.5
+alpha1 = 0.02
+beta3_dot = 1e-4
+epsilon3_dot = 3.0
+)";
+  const Scenario s = parse_scenario(text, "test.toml");
+  EXPECT_EQ(s.simulation.perturbation.size, 1e-7);
+  EXPECT_EQ(s.simulation.perturbation.seed, 42u);
+  EXPECT_EQ(s.simulation.bounds.rate_per_s, 2.0);
+  EXPECT_EQ(s.simulation.integrator.max_steps, 5000);
+  EXPECT_EQ(s.offsets_percent, (std::vector<double>{-20.0, 10.0}));
+  ASSERT_TRUE(s.initial_deviation.has_value());
+  sim::InitialDeviation expected;
+  expected.values(model::kR) = -0.5;
+  expected.values(model::kAlpha1) = 0.02;
+  expected.values(linear::kPaperDofs + model::kBeta3) = 1e-4;
+  expected.values(sim::kWheelRateB) = 3.0;
+  EXPECT_EQ(*s.initial_deviation, expected);
+  EXPECT_FALSE(parse_scenario(kValid, "test.toml").initial_deviation.has_value());
+}
+
+TEST(ScenarioSimulation, BadInitialDeviationsAreRefusedWithKeyLineAndRange) {
+  const std::string base = std::string(kValid) + "[simulation]\n[simulation.initial]\n";
+  struct Case {
+    std::string line, key, allowed_part;
+  };
+  const std::vector<Case> cases = {
+      {"gamma = 0.1", "simulation.initial.gamma", "alpha1"},          // unknown name: the allowed names listed
+      {"r = 7.0", "simulation.initial.r", "6.75 m"},                   // beyond 0.9 r0: the collision/escape bound
+      {"r = -7.0", "simulation.initial.r", "6.75 m"},
+      {"alpha2 = 1.2", "simulation.initial.alpha2", "1 rad"},          // beyond the divergence angle
+      {"psi_dot = 5.0", "simulation.initial.psi_dot", "1 rad/s"},      // beyond the divergence rate
+      {"delta3_dot = 5000.0", "simulation.initial.delta3_dot", "1000 rad/s"},
+      {"alpha1 = \"small\"", "simulation.initial.alpha1", "rad"},      // wrong type
+      {"alpha1 = nan", "simulation.initial.alpha1", "finite"},
+  };
+  for (const Case& c : cases) {
+    const ScenarioError e = refusal(base + c.line + "\n");
+    EXPECT_EQ(e.key(), c.key) << c.line;
+    EXPECT_GT(e.line(), 0) << c.line;
+    EXPECT_NE(e.allowed().find(c.allowed_part), std::string::npos) << c.line << ": " << e.allowed();
+  }
+  const ScenarioError seed = refusal(std::string(kValid) + "[simulation]\nperturbation_seed = 1.5\n");
+  EXPECT_EQ(seed.key(), "simulation.perturbation_seed");
+  const ScenarioError size = refusal(std::string(kValid) + "[simulation]\nperturbation_size = 0.1\n");
+  EXPECT_EQ(size.key(), "simulation.perturbation_size");
+  const ScenarioError offset = refusal(std::string(kValid) + "[simulation]\noffsets_percent = [10.0, -95.0]\n");
+  EXPECT_EQ(offset.key(), "simulation.offsets_percent");
+}
+
+}  // namespace
+}  // namespace emff::io

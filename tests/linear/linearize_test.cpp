@@ -13,6 +13,7 @@
 #include "emff/linear/modal_analysis.hpp"
 #include "emff/linear/physical_scales.hpp"
 #include "support/closed_form_linearization.hpp"
+#include "support/closed_form_of_model.hpp"
 #include "support/parameter_sets.hpp"
 
 namespace emff::linear {
@@ -27,19 +28,7 @@ constexpr double kFiniteDifferenceAgreement = 1e-7;
 /// Eigenvalue iteration on an 18×18 with two defective pairs (0 and ±iφ̇0): those split by ~√ε‖A‖.
 constexpr double kEigenvalueAgreementRelativeToRadius = 1e-7;
 
-ClosedFormParameters closed_form_parameters(const model::TwoCraftParameters& p) {
-  ClosedFormParameters c;
-  c.mass_kg = p.craft_a.total_mass_kg();
-  c.radius_m = p.radius_m;
-  c.spin_rate_rad_s = p.spin_rate_rad_s;
-  c.I1A = p.craft_a.body_inertia_kg_m2[0];
-  c.I2A = p.craft_a.body_inertia_kg_m2[1];
-  c.I3A = p.craft_a.body_inertia_kg_m2[2];
-  c.I1D = p.craft_a.wheel_inertia_kg_m2[0];
-  c.I3D = p.craft_a.wheel_inertia_kg_m2[2];
-  c.wheel_stores_momentum = p.wheel_stores_momentum;
-  return c;
-}
+using test_support::closed_form_parameters;
 
 /// Every set of test_support::parameter_sets, with and without momentum storage, plus unequal I1A, I2A.
 std::vector<test_support::NamedParameters> all_cases() {

@@ -71,9 +71,9 @@ TEST(FormationSimulation, AdamsAndBdfAgree) {
   FormationSimulationOptions options;
   options.horizon_s = 600;  // they fall together and would meet near 1150 s
   options.output_interval_s = 60;
-  options.relative_tolerance = 1e-11;
+  options.integrator.relative_tolerance = 1e-11;
   const FormationSimulationResult bdf = simulate_formation(model, x0, u, options);
-  options.method = Method::kAdams;
+  options.integrator.method = Method::kAdams;
   const FormationSimulationResult adams = simulate_formation(model, x0, u, options);
   ASSERT_FALSE(bdf.solver_failed || adams.solver_failed) << bdf.solver_message << adams.solver_message;
   ASSERT_EQ(bdf.times_s.size(), adams.times_s.size());
@@ -145,7 +145,7 @@ TEST(FormationSimulation, CoaxialPairFallsTogetherConservingItsEnergyInClosedFor
   const double final_d = (x_end.segment<3>(16) - x_end.segment<3>(0)).norm();
   const double u0 = 1e-7 * 2 * mu_a * mu_b / (d0 * d0 * d0), u_end = 1e-7 * 2 * mu_a * mu_b / std::pow(final_d, 3);
   const double sensitivity_J = 2 * (u_end - u0) + 3 * u_end;
-  const double bar = static_cast<double>(r.stats.steps) * std::sqrt(32.0) * options.relative_tolerance * sensitivity_J;
+  const double bar = static_cast<double>(r.statistics.steps) * std::sqrt(32.0) * options.integrator.relative_tolerance * sensitivity_J;
   for (Eigen::Index j = 0; j < r.states.cols(); ++j) {
     const Eigen::VectorXd x = r.states.col(j);
     EXPECT_LE(std::abs(closed_form_energy(x) - E0), bar);
@@ -167,7 +167,7 @@ TEST(FormationSimulation, ACollisionIsASolverFailureAtTheClosedFormCollisionTime
   options.close_approach_m = 0.0;
   options.horizon_s = 1000;
   options.output_interval_s = 100;
-  options.max_steps_per_output = 5000;
+  options.integrator.max_steps = 5000;
   FormationSimulationResult r;
   ASSERT_NO_THROW(r = simulate_formation(model, x0, u, options));
   EXPECT_TRUE(r.solver_failed);
@@ -211,7 +211,7 @@ TEST(FormationSimulation, SolverFailureIsReportedWithThePartialRun) {
   FormationSimulationOptions options;
   options.horizon_s = 1000;
   options.output_interval_s = 10;
-  options.max_steps_per_output = 20;  // too few for the wheels' nutation at rtol 1e-10: CV_TOO_MUCH_WORK
+  options.integrator.max_steps = 20;  // too few for the wheels' nutation at rtol 1e-10: CV_TOO_MUCH_WORK
   FormationSimulationResult r;
   ASSERT_NO_THROW(r = simulate_formation(model, x0, u, options));
   EXPECT_TRUE(r.solver_failed);

@@ -17,6 +17,7 @@
 
 #include <cmath>
 #include <complex>
+#include <optional>
 
 namespace emff::test_support {
 
@@ -27,6 +28,10 @@ struct ClosedFormParameters {
   double I1A, I2A, I3A, I1D, I3D;  // kg m^2; the wheel is axisymmetric (I2D = I1D)
   double mu0 = 4e-7 * 3.14159265358979323846;
   bool wheel_stores_momentum = true;  // false: wheel lumped rigidly into the body, h = 0 (§7.2)
+  // The absolute RW-3 momentum h of each craft at the equilibrium, if not the trim's h0 of Eq. 55. Any h is an
+  // equilibrium of the spacecraft (ω ∥ H), and the linearization depends on the wheel only through H3 = J'3 Ω + h
+  // (§6.2), so the same formulas hold there.
+  std::optional<double> wheel_momentum_Nms;
 };
 
 struct ClosedFormSecondOrder {
@@ -62,6 +67,7 @@ inline Eigen::Vector3d closed_form_gyrostat_inertia(const ClosedFormParameters& 
 // = -(I3A + m r0^2) Omega; zero in the no-momentum variant.
 inline double closed_form_nominal_wheel_momentum(const ClosedFormParameters& p) {
   if (!p.wheel_stores_momentum) return 0.0;
+  if (p.wheel_momentum_Nms) return *p.wheel_momentum_Nms;
   return -(p.I3A + p.mass_kg * p.radius_m * p.radius_m) * p.spin_rate_rad_s;
 }
 

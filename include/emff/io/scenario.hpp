@@ -2,6 +2,7 @@
 /// Scenario files (TOML): the physical parameters and, later, designs and runs. Strict: an unknown key, a wrong
 /// type or an out-of-range value is refused with the file, line, key and allowed range (docs/scenarios.md).
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -34,8 +35,10 @@ struct Scenario {
   model::TwoCraftParameters parameters;
   control::LqrWeights lqr;             ///< [lqr]: Tables 3-4 and the cost levels unless the file says otherwise
   std::string default_cost_level = "reasonable";  ///< [lqr] default_cost_level
-  sim::SimulationOptions simulation;   ///< [simulation]: horizon, tolerances, limits, divergence bounds
+  sim::SimulationOptions simulation;   ///< [simulation]: horizon, solver, limits, bounds, perturbation
   std::vector<double> offsets_percent = {10.0, 35.0, 40.0};  ///< [simulation] offsets_percent (the paper's runs)
+  /// [simulation.initial]: the start of `emff simulate` when the command line gives none (default: Δr = 10 % of r0)
+  std::optional<sim::InitialDeviation> initial_deviation;
 };
 
 /// Parses and validates TOML text; `source` names it in error messages.

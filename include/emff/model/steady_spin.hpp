@@ -26,4 +26,11 @@ struct SteadySpin {
 /// Computes the trim for validated parameters (throws std::invalid_argument otherwise).
 SteadySpin steady_spin(const TwoCraftParameters& parameters);
 
+/// The steady spin with other RW-3 momenta: the spacecraft on the nominal trajectory x0(t), each wheel at
+/// h = I3D (φ̇0 + δ̇3) = wheel_momenta_Nms (A, B). Every such state is an equilibrium under u0 (ω ∥ H, so the gyroscopic
+/// torques vanish): the closed loop can end on any of them, because K feeds back no wheel state. Throws
+/// std::invalid_argument for non-finite momenta, or non-zero ones when the wheels store none.
+StateVector<double> steady_spin_with_wheel_momenta(const TwoCraftParameters& parameters, const SteadySpin& trim,
+                                                   double time_s, const Eigen::Vector2d& wheel_momenta_Nms);
+
 }  // namespace emff::model

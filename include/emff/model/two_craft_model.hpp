@@ -91,6 +91,15 @@ class TwoCraftModel {
   template <class S>
   physics::Vector3<S> total_angular_momentum(const StateVector<S>& x) const;
 
+  /// Absolute axial momenta of the two RW-3 wheels, h = I3D (ω3 + δ̇3) (Table 1, Eq. 55), [A, B] in N·m·s; zero when
+  /// the wheel stores no momentum. ḣ = T_m3 exactly (Eq. 31), so a run's final h is ∫ of the RW-3 motor torque.
+  [[nodiscard]] Eigen::Vector2d wheel_momenta_Nms(const StateVector<double>& x) const;
+
+  /// The torque from outside the modelled array, global components (N·m): the reactions −C_GA T_Am − C_GB T_Bm of the
+  /// motors whose wheels are not modelled (RW-1 and RW-2, and RW-3 too when it stores no momentum). So
+  /// dH/dt = external_torque_Nm exactly, for total_angular_momentum H.
+  [[nodiscard]] Eigen::Vector3d external_torque_Nm(const StateVector<double>& x, const InputVector<double>& u) const;
+
   /// Kinetic energy of both craft and wheels plus the dipole interaction energy −μA·B_B (J); conserved with
   /// constant body-fixed dipoles and zero motor torques.
   template <class S>

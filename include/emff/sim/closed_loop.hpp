@@ -21,8 +21,12 @@ struct ActuatorLimits {
 
 /// Deviation bounds: leaving any of them counts as divergence (CVODE root functions watch them).
 struct DivergenceBounds {
-  double radius_fraction = 0.9;   ///< |Δr| / r0 (r → 0 is a collision, the far-field model fails first)
-  double angle_rad = 1.0;         ///< |Δψ|, |Δα_i|, |Δβ_i|, |Δφ| (α2, β2 = ±π/2 is gimbal lock)
+  /// |Δr| / r0: outward the craft escape, inward they collide (r → 0; the far-field model fails first).
+  double radius_fraction = 0.9;
+  double angle_rad = 1.0;  ///< |Δψ|, |Δα_i|, |Δβ_i|, |Δφ| (α2, β2 = ±π/2 is gimbal lock)
+  /// |Δψ̇|, |Δα̇_i|, |Δβ̇_i|, |Δφ̇| in rad/s and |Δṙ| / r0 in 1/s: a runaway whose rates blow up in finite time
+  /// while the angles are still small (the dipole feedback's bilinear yaw torque, docs/simulation.md) crosses this.
+  double rate_per_s = 1.0;
 };
 
 /// Feedback on the paper's 18 states. Angle deviations are plain differences of the (unwrapped) coordinates from

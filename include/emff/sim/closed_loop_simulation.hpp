@@ -1,7 +1,9 @@
 #pragma once
 /// Free responses of the closed loop (Sec. V, Figs. 6-11): the nonlinear plant on CVODE beside the linear model
-/// propagated exactly with the matrix exponential (MATLAB's lsim), from an initial radial offset.
+/// propagated exactly with the matrix exponential (MATLAB's lsim), from any initial deviation, with a verdict that
+/// names the equilibrium the run ends on (docs/simulation.md).
 #include <Eigen/Core>
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -9,76 +11,118 @@
 #include "emff/linear/linearize.hpp"
 #include "emff/sim/closed_loop.hpp"
 #include "emff/sim/cvode_integrator.hpp"
+#include "emff/sim/final_equilibrium.hpp"
+#include "emff/sim/initial_deviation.hpp"
 
 namespace emff::sim {
 
+/// The closed loop's solver settings unless a scenario says otherwise: BDF (the paper's ode15s) with Newton and the
+/// exact AutoDiff Jacobian, rtol 1e-10, at most 100 000 steps between two output times.
+IntegratorOptions closed_loop_integrator_defaults();
+
 struct SimulationOptions {
-  double radial_offset_fraction = 0.10;  ///< Δr(0) / r0 (the paper: 0.10, 0.35, 0.40); other deviations zero
-  double horizon_s = 36000.0;            ///< end time (default 10 h)
-  double output_interval_s = 20.0;       ///< spacing of the output times after the initial transient
+  InitialDeviation initial;  ///< the start, a deviation from the steady spin at t = 0 (default: none)
+  Perturbation perturbation;  ///< added to `initial` so that no subspace stays unexcited (size 0: off)
+  double horizon_s = 36000.0;       ///< end time (default 10 h)
+  double output_interval_s = 20.0;  ///< spacing of the output times after the initial transient
   double initial_output_interval_s = 1.0;  ///< finer spacing over [0, initial_output_until_s] (fast attitude transients)
   double initial_output_until_s = 600.0;
-  double relative_tolerance = 1e-10;     ///< CVODE rtol; absolute tolerances are rtol × each state's scale
-  Method method = Method::kBdf;          ///< kBdf (stiff, the paper's ode15s role) or kAdams
-  JacobianSource jacobian = JacobianSource::kExact;  ///< AutoDiff Jacobian, or CVODE's difference quotients
-  long max_steps = 2'000'000;
-  ActuatorLimits limits;                 ///< saturation (off by default, as in the paper)
-  DivergenceBounds bounds;               ///< leaving them is divergence
-  /// Converged: no divergence, and at the horizon the largest scaled deviation (Δr/r0, angles in rad, rates/φ̇0)
-  /// is below this fraction of its initial value.
+  /// CVODE settings. Absolute tolerances are rtol × each state's natural scale (r0, 1 rad, r0 φ̇0, φ̇0, the wheel
+  /// rate) unless absolute_tolerance has one entry per model state (22); root_action is always kStop.
+  IntegratorOptions integrator = closed_loop_integrator_defaults();
+  ActuatorLimits limits;    ///< saturation (off by default, as in the paper)
+  DivergenceBounds bounds;  ///< leaving them is divergence
+  /// Converged: no divergence, the equilibrium the run ends on is closed-loop stable, and at the horizon the largest
+  /// scaled deviation (Δr/r0, angles in rad, rates/φ̇0) is below this fraction of its initial value.
   double convergence_fraction = 1e-3;
-  bool linear = true;                    ///< also propagate the linear closed loop
+  bool linear = true;  ///< also propagate the linear closed loop
 };
 
 /// What happened to the nonlinear closed loop.
+enum class Verdict {
+  kConverged,            ///< settled on a closed-loop-stable equilibrium
+  kDiverged,             ///< crossed a divergence bound (time and state in Outcome)
+  kUnstableEquilibrium,  ///< reached the horizon near an equilibrium whose closed-loop linearization is unstable
+  kNotSettled,           ///< reached the horizon, equilibrium stable, deviation not yet below the convergence bar
+  kStepLimit,            ///< CVODE needed more than max_steps between two outputs (a runaway or a very slow run)
+  kSolverFailure,        ///< any other CVODE failure
+};
+/// "converged", "diverged", "unstable_equilibrium", "not_settled", "step_limit", "solver_failure".
+const char* to_string(Verdict verdict);
+
+/// Whether a verdict says the loop holds, fails, or cannot tell.
+enum class VerdictClass { kPass, kFail, kUnresolved };
+VerdictClass classify(Verdict verdict);
+const char* to_string(VerdictClass verdict_class);  ///< "pass", "fail", "unresolved"
+
 struct Outcome {
-  bool converged = false;
-  std::optional<double> diverged_at_s;   ///< the root time, if a divergence bound was crossed
-  std::string first_failing_dof;         ///< which bound ("r", "alpha3", ...), empty if none
-  bool solver_failed = false;            ///< CVODE gave up (reported separately from divergence)
+  Verdict verdict = Verdict::kSolverFailure;
+  std::optional<double> diverged_at_s;  ///< the root time, if a divergence bound was crossed
+  std::string first_failing_dof;        ///< the bound crossed ("r", "alpha3", "alpha3_dot", ...), empty if none
+  std::string solver_flag;              ///< CVODE's flag for kStepLimit and kSolverFailure
   std::string solver_message;
-  double final_scaled_deviation = 0.0;   ///< max |scaled Δx| at the last output
+  double final_scaled_deviation = 0.0;  ///< max |scaled Δx| at the end of the run
   double initial_scaled_deviation = 0.0;
+  [[nodiscard]] bool converged() const { return verdict == Verdict::kConverged; }
+  [[nodiscard]] bool solver_failed() const {
+    return verdict == Verdict::kStepLimit || verdict == Verdict::kSolverFailure;
+  }
+};
+
+/// The largest |value| of a signal over the run and when it occurred.
+struct Peak {
+  double value = 0.0;
+  double time_s = 0.0;
+};
+
+/// Peaks over the dense output of every internal step (five samples per step, and the vertex of a parabola through
+/// the three around any sample that beats the running peak), never over the output samples: they do not depend on
+/// the output grid.
+struct Peaks {
+  std::array<Peak, model::kNumInputs> input;              ///< |u_i| as applied (A·m², N·m), per coil and motor
+  std::array<Peak, linear::kPaperStates> deviation;       ///< |Δx_i| (m, rad, m/s, rad/s)
+  std::array<Peak, 2> wheel_momentum;                     ///< |h| of RW-3 on A and on B (N·m·s): its top speed
+  long samples = 0;                                       ///< dense-output evaluations behind these peaks
+};
+
+/// Total angular momentum at the start and at the end of the run, and the impulse of the torques from outside the
+/// modelled array (the RW-1/2 motor reactions): H_end − H_start − impulse is the integration error.
+struct AngularMomentumBudget {
+  Eigen::Vector3d initial_Nms = Eigen::Vector3d::Zero();
+  Eigen::Vector3d final_Nms = Eigen::Vector3d::Zero();
+  Eigen::Vector3d external_impulse_Nms = Eigen::Vector3d::Zero();  ///< ∫ model::external_torque_Nm dt (Boole's rule)
+  double residual_Nms = 0.0;  ///< |H_end − H_start − impulse|
+  double scale_Nms = 0.0;     ///< 2 m r0² |φ̇0|, the nominal orbital momentum
 };
 
 struct SimulationResult {
   SimulationOptions options;
+  InitialDeviation perturbation;  ///< the seeded perturbation that was added
+  InitialDeviation initial;       ///< the start actually used: options.initial + perturbation
   std::vector<double> times_s;            ///< output times reached by the nonlinear run
   Eigen::MatrixXd nonlinear_state;        ///< 22 × k, the full model state x (with the wheels)
   Eigen::MatrixXd nonlinear_deviation;    ///< 18 × k, paper order
   Eigen::MatrixXd nonlinear_input;        ///< 12 × k, the applied u (A·m², N·m), not deviations (as Figs. 7, 9, 11)
+  Eigen::MatrixXd wheel_momenta_Nms;      ///< 2 × k, RW-3 momenta h_A, h_B
   Eigen::MatrixXd linear_deviation;       ///< 18 × k (same times; empty if options.linear is false)
   Eigen::MatrixXd linear_input;           ///< 12 × k, u0 − K Δx_linear
   Outcome outcome;
-  Eigen::VectorXd peak_input;             ///< 12: max |u_i| over the nonlinear run
-  IntegratorStatistics stats;
-  double wall_time_s = 0.0;               ///< nonlinear integration only
+  Peaks peaks;
+  AngularMomentumBudget angular_momentum;
+  WheelMomentumPrediction predicted_wheel_momenta;  ///< where conservation says the wheels end up
+  EquilibriumStability predicted_equilibrium;       ///< the closed loop at those momenta
+  /// The closed loop at the momenta the run ended with; set when the run reached the horizon.
+  std::optional<EquilibriumStability> final_equilibrium;
+  IntegratorStatistics statistics;
+  double wall_time_s = 0.0;  ///< nonlinear integration only
 };
 
-/// Runs the nonlinear closed loop (and the linear one) from x0(0) + [Δr, 0, …].
+/// The output times: a fine grid over the initial transient, then a coarse one, both ending exactly on the horizon.
+std::vector<double> closed_loop_output_times(const SimulationOptions& options);
+
+/// Runs the nonlinear closed loop (and the linear one) from x0(0) + options.initial + the seeded perturbation.
+/// Throws std::invalid_argument for bad options or a start outside the divergence bounds.
 SimulationResult simulate_closed_loop(const ClosedLoop& loop, const linear::Linearization& linearization,
                                       const SimulationOptions& options);
-
-/// Bisection on the initial radial offset for the largest one from which the nonlinear closed loop converges.
-struct BoundaryResult {
-  double critical_offset_percent = 0.0;   ///< midpoint of the final bracket
-  double converged_offset_percent = 0.0;  ///< largest offset seen to converge
-  double diverged_offset_percent = 0.0;   ///< smallest offset seen not to converge
-  double precision_percent = 0.0;
-  std::string first_failing_dof;          ///< of the run at diverged_offset_percent
-  std::optional<double> diverged_at_s;
-  bool bracketed = false;                 ///< false if even the upper start converged (boundary above it)
-  struct Trial {
-    double offset_percent;
-    bool converged;
-    std::string first_failing_dof;
-    std::optional<double> diverged_at_s;
-  };
-  std::vector<Trial> trials;
-  double wall_time_s = 0.0;
-};
-BoundaryResult find_stability_boundary(const ClosedLoop& loop, const linear::Linearization& linearization,
-                                       SimulationOptions options, double low_percent, double high_percent,
-                                       double precision_percent);
 
 }  // namespace emff::sim

@@ -23,15 +23,18 @@ struct FormationAbsoluteTolerances {
   std::optional<double> wheel_rate_rad_s;
 };
 
+/// The formation runs' solver settings: BDF with Newton and CVODE's difference-quotient Jacobian (the N-craft model
+/// has no exact one), rtol 1e-10, at most 500 000 steps between two output times. Adams (method kAdams, with its
+/// default fixed-point iteration) suits free formations better: they are not stiff, and Adams' higher orders take far
+/// fewer steps through the wheels' nutation.
+IntegratorOptions formation_integrator_defaults();
+
 struct FormationSimulationOptions {
-  double horizon_s = 3600.0;          ///< end time
-  double output_interval_s = 10.0;    ///< spacing of the output times; the last one is the horizon itself
-  double relative_tolerance = 1e-10;  ///< CVODE rtol
-  /// BDF with Newton and a difference-quotient Jacobian (the default), or Adams–Moulton with fixed-point iteration:
-  /// free formations are not stiff, and Adams' higher orders take far fewer steps through the wheels' nutation.
-  Method method = Method::kBdf;
+  double horizon_s = 3600.0;        ///< end time
+  double output_interval_s = 10.0;  ///< spacing of the output times; the last one is the horizon itself
+  /// CVODE settings; absolute_tolerance is replaced by the per-kind tolerances below, root_action by kStop.
+  IntegratorOptions integrator = formation_integrator_defaults();
   FormationAbsoluteTolerances absolute_tolerances;
-  long max_steps_per_output = 500'000;  ///< CVODE steps allowed between two output times
   /// The run stops, as a result and not a failure, when two craft come this close (m): the far-field dipole model
   /// does not hold at a few coil radii, and the force diverges at contact. 0 turns the check off. Must be below the
   /// initial separation of every pair.
@@ -91,7 +94,7 @@ struct FormationSimulationResult {
   std::string solver_flag;                      ///< e.g. "CV_TOO_MUCH_WORK"
   std::string solver_message;
   double final_time_s = 0.0;  ///< where CVODE stopped (the horizon on success)
-  IntegratorStatistics stats;
+  IntegratorStatistics statistics;
   double wall_time_s = 0.0;
 };
 

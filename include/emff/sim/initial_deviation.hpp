@@ -1,0 +1,66 @@
+#pragma once
+/// Where a closed-loop run starts: any deviation from the steady spin (Eqs. 39-42) in the paper's 18 states plus
+/// the two RW-3 rates, and the small seeded perturbation that every run adds by default so that no subspace is left
+/// unexcited (a pure radial start keeps ψ, α1, α2, β1, β2 at exactly zero; docs/simulation.md).
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "emff/linear/linearize.hpp"
+#include "emff/model/steady_spin.hpp"
+
+namespace emff::sim {
+
+/// 18 paper states (Eq. 69) and the two RW-3 rates relative to their bodies (Δδ̇3, Δε̇3).
+inline constexpr int kInitialDeviations = linear::kPaperStates + 2;
+inline constexpr int kWheelRateA = linear::kPaperStates;      ///< index of Δδ̇3 (RW-3 of A, rad/s)
+inline constexpr int kWheelRateB = linear::kPaperStates + 1;  ///< index of Δε̇3 (RW-3 of B, rad/s)
+
+/// A deviation from the steady spin at t = 0, in SI units: m, rad, m/s, rad/s.
+struct InitialDeviation {
+  /// Paper order: r φ ψ α1 α2 α3 β1 β2 β3, their rates, then δ̇3 and ε̇3 (initial_deviation_names()).
+  Eigen::Matrix<double, kInitialDeviations, 1> values = Eigen::Matrix<double, kInitialDeviations, 1>::Zero();
+
+  /// Only Δr = offset_m (the paper's runs, Sec. V).
+  static InitialDeviation radial(double offset_m);
+  /// The 18 paper states.
+  [[nodiscard]] Eigen::Matrix<double, linear::kPaperStates, 1> paper_states() const {
+    return values.head<linear::kPaperStates>();
+  }
+  bool operator==(const InitialDeviation&) const = default;
+};
+
+/// "r", "phi", …, "beta3", "r_dot", …, "beta3_dot", "delta3_dot", "epsilon3_dot": the names of --initial NAME=VALUE
+/// and of a scenario's [simulation.initial] table.
+const std::array<std::string_view, kInitialDeviations>& initial_deviation_names();
+/// The index of a name, or nullopt.
+std::optional<int> initial_deviation_index(std::string_view name);
+/// The SI unit of each entry ("m", "rad", "m/s", "rad/s").
+std::string_view initial_deviation_unit(int index);
+
+/// The model state x0(0) + deviation (22 states; the wheel angles start at 0).
+model::StateVector<double> initial_state(const model::SteadySpin& trim, const InitialDeviation& deviation);
+/// The deviation of a model state from x0(t) (the inverse of initial_state at t = 0).
+InitialDeviation deviation_of(const model::SteadySpin& trim, double time_s, const model::StateVector<double>& x);
+
+/// The natural size of each entry: the paper states' physical scales (r0, 1 rad, r0 |φ̇0|, |φ̇0|) and, for the wheel
+/// rates, the larger of |δ̇3,0| and |φ̇0|.
+Eigen::Matrix<double, kInitialDeviations, 1> initial_deviation_scales(const model::SteadySpin& trim);
+
+/// A small random deviation added to every run's start; size 0 switches it off.
+struct Perturbation {
+  /// Fraction of each entry's natural scale: entry i gets size · scale_i · u_i, u_i uniform in [−1, 1]. Its default
+  /// 1e-6 is far below anything physical (7.5 µm, 1 µrad) and far above the integrator's absolute tolerances
+  /// (rtol · scale); docs/simulation.md shows that the verdicts do not change between 1e-9 and 1e-4.
+  double size = 1e-6;
+  std::uint64_t seed = 1;  ///< the same seed gives the same perturbation on every machine
+};
+
+/// The perturbation itself: u_i from std::mt19937_64(seed) (its output is specified bit for bit by the standard),
+/// mapped to [−1, 1) by its top 53 bits. Throws std::invalid_argument for a size outside [0, 1e-3].
+InitialDeviation seeded_perturbation(const model::SteadySpin& trim, const Perturbation& perturbation);
+
+}  // namespace emff::sim

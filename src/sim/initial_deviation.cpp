@@ -1,0 +1,91 @@
+#include "emff/sim/initial_deviation.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <random>
+#include <stdexcept>
+
+#include "emff/linear/physical_scales.hpp"
+
+namespace emff::sim {
+
+namespace {
+
+constexpr std::array<std::string_view, kInitialDeviations> kNames = {
+    "r",         "phi",        "psi",        "alpha1",     "alpha2",     "alpha3",     "beta1",
+    "beta2",     "beta3",      "r_dot",      "phi_dot",    "psi_dot",    "alpha1_dot", "alpha2_dot",
+    "alpha3_dot", "beta1_dot", "beta2_dot",  "beta3_dot",  "delta3_dot", "epsilon3_dot"};
+
+/// Largest accepted perturbation size: beyond it the "perturbation" is an initial condition of its own.
+constexpr double kMaxPerturbationSize = 1e-3;
+
+}  // namespace
+
+InitialDeviation InitialDeviation::radial(double offset_m) {
+  InitialDeviation d;
+  d.values(model::kR) = offset_m;
+  return d;
+}
+
+const std::array<std::string_view, kInitialDeviations>& initial_deviation_names() { return kNames; }
+
+std::optional<int> initial_deviation_index(std::string_view name) {
+  for (int i = 0; i < kInitialDeviations; ++i) {
+    if (kNames[static_cast<std::size_t>(i)] == name) return i;
+  }
+  return std::nullopt;
+}
+
+std::string_view initial_deviation_unit(int index) {
+  if (index == model::kR) return "m";
+  if (index == linear::kPaperDofs + model::kR) return "m/s";
+  return index < linear::kPaperDofs ? "rad" : "rad/s";
+}
+
+model::StateVector<double> initial_state(const model::SteadySpin& trim, const InitialDeviation& deviation) {
+  model::StateVector<double> x = trim.state(0.0);
+  const auto index = linear::paper_state_indices();
+  for (int i = 0; i < linear::kPaperStates; ++i) x(index[i]) += deviation.values(i);
+  x(model::kNumCoordinates + model::kDelta3) += deviation.values(kWheelRateA);
+  x(model::kNumCoordinates + model::kEpsilon3) += deviation.values(kWheelRateB);
+  return x;
+}
+
+InitialDeviation deviation_of(const model::SteadySpin& trim, double time_s, const model::StateVector<double>& x) {
+  const model::StateVector<double> nominal = trim.state(time_s);
+  const auto index = linear::paper_state_indices();
+  InitialDeviation d;
+  for (int i = 0; i < linear::kPaperStates; ++i) d.values(i) = x(index[i]) - nominal(index[i]);
+  d.values(kWheelRateA) = x(model::kNumCoordinates + model::kDelta3) - nominal(model::kNumCoordinates + model::kDelta3);
+  d.values(kWheelRateB) =
+      x(model::kNumCoordinates + model::kEpsilon3) - nominal(model::kNumCoordinates + model::kEpsilon3);
+  return d;
+}
+
+Eigen::Matrix<double, kInitialDeviations, 1> initial_deviation_scales(const model::SteadySpin& trim) {
+  Eigen::Matrix<double, kInitialDeviations, 1> scale;
+  scale.head<linear::kPaperStates>() = linear::physical_scales(trim).state;
+  scale.tail<2>().setConstant(std::max(std::abs(trim.wheel_rate_rad_s), std::abs(trim.spin_rate_rad_s)));
+  return scale;
+}
+
+InitialDeviation seeded_perturbation(const model::SteadySpin& trim, const Perturbation& perturbation) {
+  if (!(perturbation.size >= 0.0 && perturbation.size <= kMaxPerturbationSize)) {
+    throw std::invalid_argument(fmt::format("the perturbation size {} is outside [0, {:g}] (a fraction of each "
+                                            "state's natural scale; 0 switches it off)",
+                                            perturbation.size, kMaxPerturbationSize));
+  }
+  InitialDeviation d;
+  if (perturbation.size == 0.0) return d;
+  std::mt19937_64 engine(perturbation.seed);
+  const auto scale = initial_deviation_scales(trim);
+  for (int i = 0; i < kInitialDeviations; ++i) {
+    // The top 53 bits as a double in [0, 1): portable, unlike std::uniform_real_distribution's algorithm.
+    const double unit = static_cast<double>(engine() >> 11) * 0x1.0p-53;
+    d.values(i) = perturbation.size * scale(i) * (2.0 * unit - 1.0);
+  }
+  return d;
+}
+
+}  // namespace emff::sim
