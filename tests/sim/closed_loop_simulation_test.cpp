@@ -32,48 +32,15 @@ double max_scaled(const Eigen::MatrixXd& deviations, const Eigen::VectorXd& scal
   return (scale.cwiseInverse().asDiagonal() * deviations).cwiseAbs().maxCoeff();
 }
 
-/// log2 of successive ratios: 2 for a remainder of second order in a halved amplitude.
-void expect_second_order(const std::vector<double>& differences) {
-  for (std::size_t i = 1; i < differences.size(); ++i) {
-    EXPECT_NEAR(std::log2(differences[i - 1] / differences[i]), 2.0, 0.1) << "amplitude halved at step " << i;
-  }
-}
-
-TEST(ClosedLoopSimulation, NonlinearMinusLinearShrinksQuadraticallyWithTheOffset) {
-  PaperSystem s;
+/// Nonlinear minus linear (largest scaled difference over 1500 s at rtol 1e-12, no perturbation) from `direction`
+/// scaled by 1e-3, 5e-4 and 2.5e-4: its log2 ratios are 2 for a remainder of second order in the amplitude.
+void expect_second_order_remainder(const PaperSystem& s, const InitialDeviation& direction) {
   const ClosedLoop loop(s.model, s.design("reasonable").lqr.K);
   SimulationOptions o;
   o.horizon_s = 1500.0;
   o.output_interval_s = 5.0;
   o.integrator.relative_tolerance = 1e-12;
-  o.perturbation.size = 0.0;  // the remainder of a pure radial start
-  std::vector<double> differences;
-  // The dipole feedback is large (at 10 % offset the peak dipole is 10 μ0), so the bilinear dipole terms are small
-  // only for offsets well below 1 %: test the asymptotic order there.
-  for (double offset : {1e-3, 5e-4, 2.5e-4}) {
-    o.initial = InitialDeviation::radial(offset * s.r0);
-    const SimulationResult r = simulate_closed_loop(loop, s.lin, o);
-    ASSERT_EQ(r.times_s.back(), o.horizon_s);
-    differences.push_back(max_scaled(r.nonlinear_deviation - r.linear_deviation, s.scale));
-  }
-  expect_second_order(differences);
-}
-
-TEST(ClosedLoopSimulation, NonlinearMinusLinearShrinksQuadraticallyForAGeneralStart) {
-  // Every one of the 20 initial deviations at once, in a fixed random direction of the scaled space (out of plane,
-  // antisymmetric, rates and the RW-3 rates too: a wheel rate enters the spacecraft rows only at second order).
-  PaperSystem s;
-  const ClosedLoop loop(s.model, s.design("reasonable").lqr.K);
-  SimulationOptions o;
-  o.horizon_s = 1500.0;
-  o.output_interval_s = 5.0;
-  o.integrator.relative_tolerance = 1e-12;
-  o.perturbation.size = 0.0;
-  std::mt19937_64 engine(2026);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  InitialDeviation direction;
-  const auto scales = initial_deviation_scales(s.lin.trim);
-  for (int i = 0; i < kInitialDeviations; ++i) direction.values(i) = scales(i) * unit(engine);
+  o.perturbation.size = 0.0;  // the remainder of exactly this start
   std::vector<double> differences;
   for (double amplitude : {1e-3, 5e-4, 2.5e-4}) {
     o.initial.values = amplitude * direction.values;
@@ -81,7 +48,28 @@ TEST(ClosedLoopSimulation, NonlinearMinusLinearShrinksQuadraticallyForAGeneralSt
     ASSERT_EQ(r.times_s.back(), o.horizon_s);
     differences.push_back(max_scaled(r.nonlinear_deviation - r.linear_deviation, s.scale));
   }
-  expect_second_order(differences);
+  for (std::size_t i = 1; i < differences.size(); ++i) {
+    EXPECT_NEAR(std::log2(differences[i - 1] / differences[i]), 2.0, 0.1) << "amplitude halved at step " << i;
+  }
+}
+
+TEST(ClosedLoopSimulation, NonlinearMinusLinearShrinksQuadraticallyWithTheOffset) {
+  // The dipole feedback is large (at 10 % offset the peak dipole is 10 μ0), so the bilinear dipole terms are small
+  // only for offsets well below 1 %: test the asymptotic order there (0.1 %, 0.05 %, 0.025 % of r0).
+  PaperSystem s;
+  expect_second_order_remainder(s, InitialDeviation::radial(s.r0));
+}
+
+TEST(ClosedLoopSimulation, NonlinearMinusLinearShrinksQuadraticallyForAGeneralStart) {
+  // Every one of the 20 initial deviations at once, in a fixed random direction of the scaled space (out of plane,
+  // antisymmetric, rates and the RW-3 rates too: a wheel rate enters the spacecraft rows only at second order).
+  PaperSystem s;
+  std::mt19937_64 engine(2026);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  InitialDeviation direction;
+  const auto scales = initial_deviation_scales(s.lin.trim);
+  for (int i = 0; i < kInitialDeviations; ++i) direction.values(i) = scales(i) * unit(engine);
+  expect_second_order_remainder(s, direction);
 }
 
 TEST(ClosedLoopSimulation, ConvergesAsTheToleranceTightens) {

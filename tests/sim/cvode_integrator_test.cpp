@@ -210,9 +210,8 @@ TEST(CvodeIntegrator, ErrorShrinksAsRelativeToleranceTightens) {
 
 // --- Roots ------------------------------------------------------------------------------------------------------
 
-TEST(CvodeIntegrator, FreeFallStopsAtTheGroundContactTime) {
-  // h(t) = h0 − g t²/2 reaches 0 at √(2 h0 / g), falling (direction −1), with v = −g t there.
-  const double h0 = 10.0, g = 9.81;
+// Free fall [h, v] with the root function g = h: the ground contact.
+OdeSystem free_fall(double g) {
   OdeSystem s;
   s.size = 2;
   s.rhs = [g](double, Ref<const VectorXd> x, Ref<VectorXd> xdot) {
@@ -221,6 +220,13 @@ TEST(CvodeIntegrator, FreeFallStopsAtTheGroundContactTime) {
   };
   s.root_count = 1;
   s.roots = [](double, Ref<const VectorXd> x, Ref<VectorXd> out) { out[0] = x[0]; };
+  return s;
+}
+
+TEST(CvodeIntegrator, FreeFallStopsAtTheGroundContactTime) {
+  // h(t) = h0 − g t²/2 reaches 0 at √(2 h0 / g), falling (direction −1), with v = −g t there.
+  const double h0 = 10.0, g = 9.81;
+  const OdeSystem s = free_fall(g);
   const IntegrationResult r = integrate(s, (VectorXd(2) << h0, 0.0).finished(), {0.0, 1.0, 2.0, 3.0}, tight());
   const double t_contact = std::sqrt(2.0 * h0 / g);
   ASSERT_EQ(r.status, IntegrationStatus::kRootFound) << r.message;
@@ -336,14 +342,7 @@ TEST(CvodeDenseOutput, FindsThePeakThatTheOutputSamplesMiss) {
 
 TEST(CvodeDenseOutput, TheLastStepEndsAtTheRootAndTheObserverMayThrow) {
   const double h0 = 10.0, g = 9.81;
-  OdeSystem s;
-  s.size = 2;
-  s.rhs = [g](double, Ref<const VectorXd> x, Ref<VectorXd> xdot) {
-    xdot[0] = x[1];
-    xdot[1] = -g;
-  };
-  s.root_count = 1;
-  s.roots = [](double, Ref<const VectorXd> x, Ref<VectorXd> out) { out[0] = x[0]; };
+  const OdeSystem s = free_fall(g);
   ObservedSteps seen;
   const IntegrationResult r = integrate(observed(s, seen), (VectorXd(2) << h0, 0.0).finished(), {0.0, 3.0}, tight());
   ASSERT_EQ(r.status, IntegrationStatus::kRootFound) << r.message;

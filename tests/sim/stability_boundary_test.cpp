@@ -14,6 +14,15 @@ namespace {
 
 using test_support::PaperDesign;
 
+BoundaryScanOptions range(double low, double high, double step, double precision = 0.5) {
+  BoundaryScanOptions scan;
+  scan.low_percent = low;
+  scan.high_percent = high;
+  scan.grid_step_percent = step;
+  scan.precision_percent = precision;
+  return scan;
+}
+
 /// Each transition is bracketed to the precision by two trials that carry exactly the classes it names.
 void expect_consistent(const BoundaryScan& scan) {
   for (const BoundaryTransition& t : scan.transitions) {
@@ -46,11 +55,7 @@ TEST(StabilityBoundary, FindsTheEquilibriumBoundaryThatTheSymmetricRunsHide) {
   const ClosedLoop loop(p.model, p.gain);
   SimulationOptions o;
   o.perturbation.size = 0.0;
-  BoundaryScanOptions scan;
-  scan.low_percent = 0.0;
-  scan.high_percent = 60.0;
-  scan.grid_step_percent = 5.0;
-  scan.precision_percent = 0.25;
+  const BoundaryScanOptions scan = range(0.0, 60.0, 5.0, 0.25);
   const BoundaryScan b = scan_stability_boundary(loop, p.lin, o, scan);
   expect_consistent(b);
   ASSERT_TRUE(b.prediction.first_unstable_outward_percent.has_value());
@@ -89,10 +94,7 @@ TEST(StabilityBoundary, FindsEveryTransitionNotOnlyTheFirst) {
   // none of it.
   const PaperDesign p("reasonable");
   const ClosedLoop loop(p.model, p.gain);
-  BoundaryScanOptions scan;
-  scan.low_percent = -40.0;
-  scan.high_percent = 5.0;
-  scan.grid_step_percent = 2.5;
+  const BoundaryScanOptions scan = range(-40.0, 5.0, 2.5);
   const BoundaryScan b = scan_stability_boundary(loop, p.lin, SimulationOptions{}, scan);
   expect_consistent(b);
   ASSERT_GE(b.transitions.size(), 2u);
@@ -110,10 +112,7 @@ TEST(StabilityBoundary, FindsEveryTransitionNotOnlyTheFirst) {
 TEST(StabilityBoundary, SaysSoWhenNothingFails) {
   const PaperDesign p("cheap");
   const ClosedLoop loop(p.model, p.gain);
-  BoundaryScanOptions scan;
-  scan.low_percent = 0.0;
-  scan.high_percent = 60.0;
-  scan.grid_step_percent = 20.0;
+  const BoundaryScanOptions scan = range(0.0, 60.0, 20.0);
   const BoundaryScan b = scan_stability_boundary(loop, p.lin, SimulationOptions{}, scan);
   EXPECT_TRUE(b.nothing_fails);
   EXPECT_FALSE(b.critical_offset_percent.has_value());  // never the upper end of the range posing as a boundary
@@ -127,11 +126,7 @@ TEST(StabilityBoundary, UnresolvedTrialsAreBracketedAndDoNotEndTheSearch) {
   const ClosedLoop loop(p.model, p.gain);
   SimulationOptions o;
   o.integrator.max_steps = 200;  // enough for the small offsets (measured: up to ~14 %), not for the larger ones
-  BoundaryScanOptions scan;
-  scan.low_percent = 0.0;
-  scan.high_percent = 40.0;
-  scan.grid_step_percent = 10.0;
-  scan.precision_percent = 2.0;
+  const BoundaryScanOptions scan = range(0.0, 40.0, 10.0, 2.0);
   const BoundaryScan b = scan_stability_boundary(loop, p.lin, o, scan);
   EXPECT_GT(b.unresolved, 0);
   EXPECT_LT(b.unresolved, static_cast<int>(b.trials.size()));
