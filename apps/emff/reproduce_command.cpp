@@ -1,6 +1,9 @@
 // `emff reproduce`: the whole paper in one command, written as a report folder (docs/reproduce.md).
 #include <fmt/format.h>
 
+#include <cmath>
+#include <stdexcept>
+
 #include "commands.hpp"
 #include "emff/io/paper_reproduction.hpp"
 
@@ -24,6 +27,9 @@ void register_reproduce(CLI::App& app) {
   cmd->add_flag("--quiet", o->quiet, "No progress messages on stderr");
   cmd->add_flag("--no-render", o->no_render, "Write the data and summary.json only (no figures or report)");
   cmd->callback([o] {
+    // CLI11 2.1's PositiveNumber check lets NaN through: refuse it before any work is done.
+    if (!std::isfinite(o->horizon_s)) throw std::invalid_argument("--horizon must be a finite number");
+    if (!std::isfinite(o->precision)) throw std::invalid_argument("--precision must be a finite number");
     const io::Scenario scenario = load_scenario_option(o->scenario);
     io::ReproductionOptions options;
     options.out = o->out;

@@ -32,7 +32,7 @@ struct RunOptions {
   std::string scenario, cost, out = "out/simulate", method, jacobian;
   std::vector<std::string> initial;  // NAME=VALUE
   double offset_percent = 0, horizon_s = -1, rtol = -1, perturbation = 0;
-  std::uint64_t seed = 0;
+  std::string seed;
   double precision_percent = 0.5, low_percent = 0, high_percent = 0, step_percent = 2.5;
   bool json = false;
   // Which options the user gave (CLI11 2.1 has no std::optional options).
@@ -51,8 +51,9 @@ struct Prepared {
   sim::SimulationOptions options;
 };
 
-/// A finite number, the whole text: "1e-3" yes, "nan", "inf", "3x" and "" no.
+/// A finite number, the whole text: "1e-3" and "+0.5" yes, "nan", "inf", "3x" and "" no.
 std::optional<double> parse_finite(std::string_view text) {
+  if (text.size() > 1 && text.front() == '+' && text[1] != '-') text.remove_prefix(1);  // from_chars takes no '+'
   double value = 0.0;
   const char* end = text.data() + text.size();
   const auto [ptr, ec] = std::from_chars(text.data(), end, value);
@@ -64,6 +65,26 @@ void require_finite(double value, const char* option) {
   if (!std::isfinite(value)) throw std::invalid_argument(fmt::format("{} must be a finite number", option));
 }
 
+/// The perturbation seed: a whole number in [0, 2^53] (the scenario's perturbation_seed range), digits only.
+std::uint64_t parse_seed(const std::string& text) {
+  constexpr std::uint64_t kMax = 9007199254740992ull;  // 2^53
+  std::uint64_t value = 0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
+  if (text.empty() || text.front() == '-' || ec != std::errc() || ptr != end || value > kMax) {
+    throw std::invalid_argument(fmt::format("--seed {}: expected a whole number in [0, 2^53 = {}]", text, kMax));
+  }
+  return value;
+}
+
+/// CLI11 2.1's PositiveNumber and Range checks let NaN through: refuse every non-finite number option here.
+void require_finite_options(const RunOptions& o) {
+  require_finite(o.horizon_s, "--horizon");
+  require_finite(o.rtol, "--rtol");
+  require_finite(o.precision_percent, "--precision");
+  require_finite(o.step_percent, "--step");
+}
+
 /// --initial NAME=VALUE (repeatable) and --offset P, as one initial deviation; nullopt when neither was given.
 std::optional<sim::InitialDeviation> command_line_initial(const RunOptions& o, double r0) {
   if (o.initial.empty() && !RunOptions::given(o.offset_given)) return std::nullopt;
@@ -71,8 +92,7 @@ std::optional<sim::InitialDeviation> command_line_initial(const RunOptions& o, d
   std::vector<int> seen;
   for (const std::string& item : o.initial) {
     const auto eq = item.find('=');
-    std::string names;
-    for (const auto n : sim::initial_deviation_names()) names += (names.empty() ? "" : ", ") + std::string(n);
+    const std::string names = sim::initial_deviation_name_list();
     if (eq == std::string::npos) {
       throw std::invalid_argument(fmt::format("--initial {}: expected NAME=VALUE with NAME one of {}", item, names));
     }
@@ -101,6 +121,7 @@ std::optional<sim::InitialDeviation> command_line_initial(const RunOptions& o, d
 }
 
 Prepared prepare(const RunOptions& o) {
+  require_finite_options(o);
   io::Scenario scenario = load_scenario_option(o.scenario);
   const std::string level = o.cost.empty() ? scenario.default_cost_level : o.cost;
   model::TwoCraftModel model(scenario.parameters);
@@ -117,7 +138,7 @@ Prepared prepare(const RunOptions& o) {
     require_finite(o.perturbation, "--perturbation");
     options.perturbation.size = o.perturbation;
   }
-  if (RunOptions::given(o.seed_given)) options.perturbation.seed = o.seed;
+  if (RunOptions::given(o.seed_given)) options.perturbation.seed = parse_seed(o.seed);
   return {std::move(scenario), level, model, std::move(lin), std::move(design), options};
 }
 
@@ -141,7 +162,9 @@ void add_common(CLI::App* cmd, RunOptions& o) {
                       "Size of the seeded perturbation added to every state, as a fraction of its natural scale; "
                       "0 switches it off (default: [simulation] perturbation_size, 1e-6)")
           ->check(CLI::Range(0.0, 1e-3));
-  o.seed_given = cmd->add_option("--seed", o.seed, "Seed of the perturbation (default: [simulation] perturbation_seed, 1)");
+  o.seed_given = cmd->add_option("--seed", o.seed,
+                                 "Seed of the perturbation, a whole number in [0, 2^53] (default: [simulation] "
+                                 "perturbation_seed, 1)");
   cmd->add_flag("--json", o.json, "Print the summary as one JSON object on stdout");
 }
 
@@ -192,6 +215,7 @@ void refuse_closed_loop_options(const RunOptions& o) {
 
 void simulate_formation_scenario(const RunOptions& o) {
   refuse_closed_loop_options(o);
+  require_finite_options(o);
   io::FormationScenario scenario = io::load_formation_scenario(o.scenario);
   if (o.horizon_s > 0) scenario.simulation.horizon_s = o.horizon_s;
   if (o.rtol > 0) scenario.simulation.integrator.relative_tolerance = o.rtol;
@@ -331,8 +355,8 @@ void register_simulate(CLI::App& app) {
     if (r.wheel_momenta_Nms.cols() > 0) {
       fmt::print("  RW-3 momenta h_A, h_B: {:.6g}, {:.6g} N·m·s at the start, {:.6g}, {:.6g} at the end; conservation "
                  "predicts {:.6g}, {:.6g}\n",
-                 r.wheel_momenta_Nms(0, 0), r.wheel_momenta_Nms(1, 0), r.wheel_momenta_Nms.rightCols<1>()(0),
-                 r.wheel_momenta_Nms.rightCols<1>()(1), r.predicted_wheel_momenta.each_Nms(0),
+                 r.wheel_momenta_Nms(0, 0), r.wheel_momenta_Nms(1, 0), r.final_wheel_momenta_Nms(0),
+                 r.final_wheel_momenta_Nms(1), r.predicted_wheel_momenta.each_Nms(0),
                  r.predicted_wheel_momenta.each_Nms(1));
     }
     fmt::print("  angular momentum: start ({:.6g}, {:.6g}, {:.6g}), end ({:.6g}, {:.6g}, {:.6g}) N·m·s, RW-1/2 impulse "
@@ -343,11 +367,8 @@ void register_simulate(CLI::App& app) {
                r.angular_momentum.scale_Nms);
     fmt::print("  predicted final equilibrium: closed loop {} (max Re λ {:.3e} 1/s)\n",
                r.predicted_equilibrium.stable ? "stable" : "UNSTABLE", r.predicted_equilibrium.max_real_part);
-    double peak_dipole = 0, peak_torque = 0;
-    for (int i = 0; i < 6; ++i) peak_dipole = std::max(peak_dipole, r.peaks.input[static_cast<std::size_t>(i)].value);
-    for (int i = 6; i < 12; ++i) peak_torque = std::max(peak_torque, r.peaks.input[static_cast<std::size_t>(i)].value);
-    fmt::print("  peak |dipole| {:.4e} A·m², peak |wheel torque| {:.4e} N·m (over every internal step)\n", peak_dipole,
-               peak_torque);
+    fmt::print("  peak |dipole| {:.4e} A·m², peak |wheel torque| {:.4e} N·m (over every internal step)\n",
+               r.peaks.max_dipole_Am2(), r.peaks.max_torque_Nm());
     fmt::print("  CVODE: {} steps, {} RHS, {} Jacobians, {} error-test failures, wall {:.4f} s\n", r.statistics.steps,
                r.statistics.rhs_evaluations, r.statistics.jacobian_evaluations, r.statistics.error_test_failures,
                r.wall_time_s);
@@ -424,6 +445,10 @@ void register_boundary(CLI::App& app) {
                  "{:.3f} %, fails at {:.3f} %: {})\n",
                  *b.critical_offset_percent, sim::to_string(b.critical_bracket->below), b.critical_bracket->below_percent,
                  b.critical_bracket->above_percent, describe(*b.critical_failure));
+    } else if (b.fails_at_low_end) {
+      fmt::print("  critical offset: at or below the lowest offset scanned, {:.3f} %, which already fails: {}; scan "
+                 "from 0 (--low 0) to bracket it\n",
+                 b.low_percent, describe(*b.critical_failure));
     } else {
       fmt::print("  critical offset: none — no outward offset up to {:.3f} % fails{}\n", b.high_percent,
                  b.nothing_fails ? " (nothing fails anywhere in the range)" : "");

@@ -427,7 +427,8 @@ def _stiffening_rows(ctx):
         pair = r.get("fastest_closed_loop_eigenvalue") or [math.nan, math.nan]
         rows.append([{"stored": "stores momentum", "lumped": "lumped into the body"}.get(r.get("momentum"), "?"),
                      {"open": "controller off", "closed": "closed loop"}.get(r.get("loop"), "?"),
-                     str(r.get("outcome", "—")).replace("_", " "), fmt_value(r.get("peak_alpha1_rad")),
+                     str(r.get("outcome") or "— (controller off)").replace("_", " "),
+                     fmt_value(r.get("peak_alpha1_rad")),
                      fmt_value(r.get("peak_beta2_rad")), fmt_value(r.get("fastest_open_loop_frequency_rad_s")),
                      f"{fmt_sig(as_float(pair[0]))} ± {fmt_sig(as_float(pair[1]))}i"])
     return rows

@@ -154,14 +154,7 @@ json reproduce_boundaries(const ClosedLoopReproduction& r, double precision_perc
                                     f.unstable_mode_dofs.empty() ? f.solver_message : f.unstable_mode_dofs);
     }
     const auto& predicted = b.prediction.first_unstable_outward_percent;
-    std::string modes;
-    if (b.prediction.at_first_unstable) {
-      for (const auto& m : b.prediction.at_first_unstable->unstable_modes) {
-        for (const auto& share : m.dominant) {
-          if (modes.find(share.dof) == std::string::npos) modes += (modes.empty() ? "" : ", ") + share.dof;
-        }
-      }
-    }
+    const std::string modes = b.prediction.at_first_unstable ? sim::unstable_dofs(*b.prediction.at_first_unstable) : "";
     mechanism += predicted
                      ? fmt::format(" The final RW-3 momentum (conservation) makes the equilibrium closed-loop unstable "
                                    "from {:.3g} % on, in {} (the out-of-plane stiffening is lost).",
@@ -219,7 +212,8 @@ json reproduce_stiffening(const ClosedLoopReproduction& r) {
       out["runs"].push_back({{"momentum", label},
                              {"loop", loop_kind},
                              {"csv", name},
-                             {"outcome", sim::to_string(run.outcome.verdict)},
+                             // With K = 0 the loop is the unstable open loop: a verdict would say nothing.
+                             {"outcome", feedback ? json(sim::to_string(run.outcome.verdict)) : json(nullptr)},
                              {"horizon_s", o.horizon_s},
                              {"peak_alpha1_rad", run.peaks.deviation[model::kAlpha1].value},
                              {"peak_beta2_rad", run.peaks.deviation[model::kBeta2].value},

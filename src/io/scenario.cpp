@@ -27,9 +27,6 @@ namespace {
 
 constexpr const char* kEmbeddedName = "<embedded paper scenario>";
 
-/// An RW-3 rate deviation beyond this (about 9500 rpm) is faster than any reaction wheel.
-constexpr double kMaxWheelRateDeviation_rad_s = 1000.0;
-
 model::CraftParameters read_craft(TableReader& t) {
   model::CraftParameters c;
   c.body_mass_kg = t.number("body_mass_kg", detail::positive());
@@ -106,27 +103,16 @@ void read_lqr(TableReader& t, Scenario& scenario) {
 /// [simulation.initial]: NAME = deviation in SI units, each inside the divergence bounds just read.
 sim::InitialDeviation read_initial(TableReader& t, const sim::DivergenceBounds& bounds, double r0) {
   sim::InitialDeviation d;
-  std::string names;
-  for (const auto name : sim::initial_deviation_names()) names += (names.empty() ? "" : ", ") + std::string(name);
+  const auto limit = sim::initial_deviation_bounds(bounds, r0);
   for (const auto& key : t.all_keys()) {
     const std::optional<int> index = sim::initial_deviation_index(key);
-    if (!index) throw t.error(key, "unknown initial deviation", "one of " + names);
+    if (!index) throw t.error(key, "unknown initial deviation", "one of " + sim::initial_deviation_name_list());
     const int i = *index;
-    double limit = 0.0;
-    std::string unit(sim::initial_deviation_unit(i));
-    if (i == model::kR) {
-      limit = bounds.radius_fraction * r0;  // inward the collision bound, outward the escape bound
-    } else if (i == linear::kPaperDofs + model::kR) {
-      limit = bounds.rate_per_s * r0;
-    } else if (i < linear::kPaperDofs) {
-      limit = bounds.angle_rad;
-    } else if (i < linear::kPaperStates) {
-      limit = bounds.rate_per_s;
-    } else {
-      limit = kMaxWheelRateDeviation_rad_s;
-    }
-    const detail::NumberRule rule{fmt::format("finite, |value| < {:g} {} (the divergence bound)", limit, unit),
-                                  [limit](double v) { return std::isfinite(v) && std::abs(v) < limit; }};
+    const double bound = limit(i);
+    const detail::NumberRule rule{
+        fmt::format("finite, |value| < {:g} {} ({})", bound, sim::initial_deviation_unit(i),
+                    i < sim::kWheelRateA ? "the divergence bound" : "faster than any reaction wheel beyond"),
+        [bound](double v) { return std::isfinite(v) && std::abs(v) < bound; }};
     d.values(i) = t.optional_number(key, rule).value();
   }
   return d;

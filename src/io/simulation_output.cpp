@@ -88,17 +88,9 @@ json simulation_summary_json(const sim::SimulationResult& r, const std::string& 
   for (int i = 0; i < linear::kPaperStates; ++i) {
     deviations[linear::paper_state_name(i)] = peak_json(r.peaks.deviation[static_cast<std::size_t>(i)]);
   }
-  double peak_dipole = 0.0, peak_torque = 0.0;
-  for (int i = 0; i < 6; ++i) peak_dipole = std::max(peak_dipole, r.peaks.input[static_cast<std::size_t>(i)].value);
-  for (int i = 6; i < 12; ++i) peak_torque = std::max(peak_torque, r.peaks.input[static_cast<std::size_t>(i)].value);
-
   json final_deviation = json::object();
+  for (int i = 0; i < linear::kPaperStates; ++i) final_deviation[linear::paper_state_name(i)] = r.final_deviation(i);
   const bool any = !r.times_s.empty();
-  if (any) {
-    for (int i = 0; i < linear::kPaperStates; ++i) {
-      final_deviation[linear::paper_state_name(i)] = r.nonlinear_deviation(i, r.nonlinear_deviation.cols() - 1);
-    }
-  }
   const sim::AngularMomentumBudget& H = r.angular_momentum;
   const sim::IntegratorOptions& integrator = r.options.integrator;
   return {
@@ -119,9 +111,10 @@ json simulation_summary_json(const sim::SimulationResult& r, const std::string& 
                         {"values", initial_deviation_to_json(r.perturbation)}}},
       {"initial_scaled_deviation", r.outcome.initial_scaled_deviation},
       {"final_scaled_deviation", r.outcome.final_scaled_deviation},
+      {"final_time_s", r.final_time_s},
       {"final_deviation", final_deviation},
-      {"peak_dipole_Am2", peak_dipole},
-      {"peak_torque_Nm", peak_torque},
+      {"peak_dipole_Am2", r.peaks.max_dipole_Am2()},
+      {"peak_torque_Nm", r.peaks.max_torque_Nm()},
       {"peak_dipole_per_coil_Am2", peaks_dipole},
       {"peak_torque_per_wheel_Nm", peaks_torque},
       {"peaks", {{"inputs", inputs},
@@ -132,7 +125,7 @@ json simulation_summary_json(const sim::SimulationResult& r, const std::string& 
                  {"taken_over", "the dense output of every internal step"}}},
       {"rw3_momentum_Nms",
        {{"initial", any ? vector_json(r.wheel_momenta_Nms.col(0)) : json(nullptr)},
-        {"final", any ? vector_json(r.wheel_momenta_Nms.rightCols<1>()) : json(nullptr)},
+        {"final", vector_json(r.final_wheel_momenta_Nms)},
         {"predicted", vector_json(r.predicted_wheel_momenta.each_Nms)},
         {"predicted_total", r.predicted_wheel_momenta.total_Nms},
         {"predicted_by_linear_loop", vector_json(r.predicted_wheel_momenta.linear_Nms)}}},
@@ -192,6 +185,7 @@ json boundary_json(const sim::BoundaryScan& b, const std::string& cost_level, co
           {"diverged_at_s", failure ? optional_number(failure->diverged_at_s) : json(nullptr)},
           {"unstable_mode_dofs", failure ? optional_text(failure->unstable_mode_dofs) : json(nullptr)},
           {"failure_rw3_momentum_Nms", failure ? vector_json(failure->final_wheel_momenta_Nms) : json(nullptr)},
+          {"fails_at_low_end", b.fails_at_low_end},
           {"nothing_fails", b.nothing_fails},
           {"unresolved_trials", b.unresolved},
           {"transitions", transitions},

@@ -38,14 +38,9 @@ double max_scaled(const Eigen::VectorXd& deviation, const Eigen::VectorXd& scale
   return deviation.cwiseQuotient(scale).cwiseAbs().maxCoeff();
 }
 
-/// The bound on each watched state: r0 · radius fraction, the angle bound, then r0 · rate bound and the rate bound.
+/// The bound on each watched state (the nine DOFs and their rates).
 Eigen::Matrix<double, kWatched, 1> watched_bounds(const DivergenceBounds& b, double r0) {
-  Eigen::Matrix<double, kWatched, 1> bound;
-  bound.head<linear::kPaperDofs>().setConstant(b.angle_rad);
-  bound.tail<linear::kPaperDofs>().setConstant(b.rate_per_s);
-  bound(model::kR) = b.radius_fraction * r0;
-  bound(linear::kPaperDofs + model::kR) = b.rate_per_s * r0;
-  return bound;
+  return initial_deviation_bounds(b, r0).head<kWatched>();
 }
 
 /// Peaks and the external angular impulse from the dense output of every internal step (docs/simulation.md).
@@ -70,24 +65,26 @@ class StepMonitor {
     impulse_ += h / 90.0 * (7.0 * at[0].torque + 32.0 * at[1].torque + 12.0 * at[2].torque + 32.0 * at[3].torque +
                             7.0 * at[4].torque);
     for (const Sample& s : at) update(s);
-    // A signal whose running peak now sits at an interior sample peaks inside the step: evaluate the vertex of the
-    // parabola through that sample and its neighbours (error ~ the dense output's, not the sample spacing²).
-    std::array<double, kSignals> vertices{};
+    // A signal whose running peak now sits on one of this step's samples: evaluate the vertex of the parabola through
+    // that sample and its neighbours (at an end of the step, the three nearest samples), if the vertex lies in the
+    // step. The error is then the dense output's, not the sample spacing². A peak in the previous step was refined
+    // there; one in the next step will be.
+    std::array<double, kSignals * 5> vertices{};
     int vertex_count = 0;
     for (int s = 0; s < kSignals; ++s) {
-      for (int j = 1; j <= 3; ++j) {
-        const double left = at[j - 1].value[s], mid = at[j].value[s], right = at[j + 1].value[s];
-        if (!(mid >= left && mid >= right && peak_[s].time_s == at[j].t)) continue;
+      for (int j = 0; j <= 4; ++j) {
+        if (peak_[s].time_s != at[static_cast<std::size_t>(j)].t) continue;
+        const int c = std::clamp(j, 1, 3);  // the middle of the three samples used
+        const double left = at[c - 1].value[s], mid = at[c].value[s], right = at[c + 1].value[s];
         const double curvature = left - 2.0 * mid + right;
-        if (!(curvature < 0.0)) continue;  // flat (a saturated signal): the sample is the peak
-        const double offset = 0.5 * (left - right) / curvature;  // in (−1/2, 1/2) sample spacings
-        vertices[static_cast<std::size_t>(vertex_count++)] = at[j].t + offset * h / 4.0;
+        if (!(curvature < 0.0)) continue;  // no maximum there (or flat: a saturated signal; the sample is the peak)
+        const double vertex = at[c].t + 0.5 * (left - right) / curvature * h / 4.0;
+        if (vertex > a && vertex < step.end()) vertices[static_cast<std::size_t>(vertex_count++)] = vertex;
       }
     }
     for (int v = 0; v < vertex_count; ++v) {
-      const double t = std::clamp(vertices[static_cast<std::size_t>(v)], a, step.end());
-      step.state(t, x_);
-      update(sample(t, x_));
+      step.state(vertices[static_cast<std::size_t>(v)], x_);
+      update(sample(vertices[static_cast<std::size_t>(v)], x_));
     }
     last_ = at[4];
   }
@@ -159,20 +156,33 @@ void validate(const SimulationOptions& o) {
   }
 }
 
-/// Refuses a start that already lies on or beyond a divergence bound, naming the state.
+/// Refuses a start that already lies on or beyond a divergence bound (or a wheel rate beyond any wheel's), naming it.
 void require_inside_bounds(const InitialDeviation& start, const DivergenceBounds& bounds, double r0) {
-  const Eigen::Matrix<double, kWatched, 1> bound = watched_bounds(bounds, r0);
-  for (int i = 0; i < kWatched; ++i) {
+  const auto bound = initial_deviation_bounds(bounds, r0);
+  for (int i = 0; i < kInitialDeviations; ++i) {
     if (!(std::abs(start.values(i)) < bound(i))) {
       throw std::invalid_argument(fmt::format(
-          "simulate_closed_loop: the initial deviation {} = {:g} {} is at or beyond its divergence bound ±{:g} {}; "
-          "start inside the bound or widen it",
-          linear::paper_state_name(i), start.values(i), initial_deviation_unit(i), bound(i), initial_deviation_unit(i)));
+          "simulate_closed_loop: the initial deviation {} = {:g} {} is at or beyond its bound ±{:g} {}; start inside "
+          "the bound or widen it",
+          initial_deviation_names()[static_cast<std::size_t>(i)], start.values(i), initial_deviation_unit(i), bound(i),
+          initial_deviation_unit(i)));
     }
   }
 }
 
 }  // namespace
+
+double Peaks::max_dipole_Am2() const {
+  double peak = 0.0;
+  for (int i = 0; i < 6; ++i) peak = std::max(peak, input[static_cast<std::size_t>(i)].value);
+  return peak;
+}
+
+double Peaks::max_torque_Nm() const {
+  double peak = 0.0;
+  for (int i = 6; i < model::kNumInputs; ++i) peak = std::max(peak, input[static_cast<std::size_t>(i)].value);
+  return peak;
+}
 
 IntegratorOptions closed_loop_integrator_defaults() {
   IntegratorOptions o;
@@ -294,6 +304,10 @@ SimulationResult simulate_closed_loop(const ClosedLoop& loop, const linear::Line
 
   // Angular momentum: what the run started and ended with, and what came from outside (RW-1/2 reactions).
   const model::StateVector<double> final_state = run.final_state;
+  result.final_time_s = run.final_time;
+  result.final_state = final_state;
+  result.final_wheel_momenta_Nms = model.wheel_momenta_Nms(final_state);
+  result.final_deviation = loop.deviation(run.final_time, final_state);
   AngularMomentumBudget& budget = result.angular_momentum;
   budget.initial_Nms = model.total_angular_momentum<double>(x0);
   budget.final_Nms = model.total_angular_momentum<double>(final_state);
@@ -308,7 +322,7 @@ SimulationResult simulate_closed_loop(const ClosedLoop& loop, const linear::Line
   const Eigen::VectorXd scale = linear::physical_scales(trim).state;
   Outcome& outcome = result.outcome;
   outcome.initial_scaled_deviation = max_scaled(result.initial.paper_states(), scale);
-  outcome.final_scaled_deviation = max_scaled(loop.deviation(run.final_time, final_state), scale);
+  outcome.final_scaled_deviation = max_scaled(result.final_deviation, scale);
   if (run.status == IntegrationStatus::kRootFound) {
     outcome.verdict = Verdict::kDiverged;
     const RootEvent& event = run.root_events.front();
@@ -324,7 +338,7 @@ SimulationResult simulate_closed_loop(const ClosedLoop& loop, const linear::Line
     outcome.solver_flag = run.flag_name;
     outcome.solver_message = run.message;
   } else {
-    result.final_equilibrium = equilibrium_stability(loop, model.wheel_momenta_Nms(final_state));
+    result.final_equilibrium = equilibrium_stability(loop, result.final_wheel_momenta_Nms);
     // From the nominal itself (no deviation at all) "converged" means it stayed within convergence_fraction of it.
     const double reference = outcome.initial_scaled_deviation > 0 ? outcome.initial_scaled_deviation : 1.0;
     if (!result.final_equilibrium->stable) {

@@ -14,6 +14,7 @@
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <exception>
@@ -386,9 +387,12 @@ class CvodeDenseStep final : public DenseStep {
   [[nodiscard]] double start() const override { return start_; }
   [[nodiscard]] double end() const override { return end_; }
   void state(double t, Eigen::Ref<Eigen::VectorXd> x) const override {
-    if (!(t >= start_ && t <= end_)) {
+    // CVODE's own slack (CVodeGetDky's tfuzz): start + (end − start)·j/n may round a few ulps past the end.
+    const double fuzz = 100.0 * std::numeric_limits<double>::epsilon() * (std::abs(end_) + std::abs(end_ - start_));
+    if (!(t >= start_ - fuzz && t <= end_ + fuzz)) {
       throw std::invalid_argument(fmt::format("DenseStep::state: t = {} lies outside the step [{}, {}]", t, start_, end_));
     }
+    t = std::clamp(t, start_, end_);
     if (x.size() != n_) throw std::invalid_argument(fmt::format("DenseStep::state: x has size {}, not {}", x.size(), n_));
     if (CVodeGetDky(memory_, t, 0, work_) != CV_SUCCESS) {
       throw std::logic_error(fmt::format("DenseStep::state: CVodeGetDky refused t = {} in [{}, {}]", t, start_, end_));

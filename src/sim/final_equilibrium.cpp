@@ -15,7 +15,8 @@ namespace emff::sim {
 namespace {
 
 /// Re λ below −this × the spectral radius counts as strictly stable: far above the rounding of an 18×18
-/// eigenvalue problem (~1e-15), far below the designs' slowest poles (~1e-1 of the radius at Table 2).
+/// eigenvalue problem (~1e-15), far below the designs' slowest poles (−6.4e-3 1/s against a radius of 9.1 1/s for the
+/// reasonable design at Table 2: 7e-4 of it).
 constexpr double kStabilityTolerance = 1e-9;
 
 std::vector<std::string> paper_dof_names() {
@@ -29,6 +30,18 @@ bool strictly_stable(linear::ModeClass c) {
 }
 
 }  // namespace
+
+std::string unstable_dofs(const EquilibriumStability& e) {
+  std::vector<std::string> names;
+  for (const auto& mode : e.unstable_modes) {
+    for (const auto& p : mode.dominant) {
+      if (std::find(names.begin(), names.end(), p.dof) == names.end()) names.push_back(p.dof);
+    }
+  }
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : " ") + n;
+  return out;
+}
 
 EquilibriumStability equilibrium_stability(const ClosedLoop& loop, const Eigen::Vector2d& wheel_momenta_Nms) {
   const model::TwoCraftModel& model = loop.model();
@@ -127,14 +140,18 @@ StableOffsetPrediction predict_stable_offsets(const ClosedLoop& loop, const line
     }
   }
   if (stable.back()) out.stable.push_back({interval_start, grid.back()});
-  // The smallest outward offset that is not stable: 0 itself, or the first transition above 0 into instability.
-  if (!equilibrium(std::max(0.0, low_percent)).stable && low_percent <= 0.0) {
-    out.first_unstable_outward_percent = 0.0;
-  } else {
-    for (const auto& interval : out.stable) {
-      if (interval.to_percent > 0.0 && interval.to_percent < high_percent) {
-        out.first_unstable_outward_percent = interval.to_percent;
-        break;
+  // The smallest outward offset that is not stable: the start of the outward range itself, or the end of the stable
+  // interval that holds it.
+  const double from = std::max(0.0, low_percent);
+  if (from <= high_percent) {
+    if (!equilibrium(from).stable) {
+      out.first_unstable_outward_percent = from;
+    } else {
+      for (const auto& interval : out.stable) {
+        if (interval.from_percent <= from && from <= interval.to_percent) {
+          if (interval.to_percent < high_percent) out.first_unstable_outward_percent = interval.to_percent;
+          break;
+        }
       }
     }
   }

@@ -30,6 +30,22 @@ InitialDeviation InitialDeviation::radial(double offset_m) {
 
 const std::array<std::string_view, kInitialDeviations>& initial_deviation_names() { return kNames; }
 
+std::string initial_deviation_name_list() {
+  std::string out;
+  for (const auto name : kNames) out += (out.empty() ? "" : ", ") + std::string(name);
+  return out;
+}
+
+Eigen::Matrix<double, kInitialDeviations, 1> initial_deviation_bounds(const DivergenceBounds& bounds, double r0) {
+  Eigen::Matrix<double, kInitialDeviations, 1> bound;
+  bound.head<linear::kPaperDofs>().setConstant(bounds.angle_rad);
+  bound.segment<linear::kPaperDofs>(linear::kPaperDofs).setConstant(bounds.rate_per_s);
+  bound(model::kR) = bounds.radius_fraction * r0;
+  bound(linear::kPaperDofs + model::kR) = bounds.rate_per_s * r0;
+  bound.tail<2>().setConstant(kMaxWheelRateDeviation_rad_s);
+  return bound;
+}
+
 std::optional<int> initial_deviation_index(std::string_view name) {
   for (int i = 0; i < kInitialDeviations; ++i) {
     if (kNames[static_cast<std::size_t>(i)] == name) return i;

@@ -10,23 +10,6 @@
 
 namespace emff::sim {
 
-namespace {
-
-/// The trial's dominant unstable DOFs: the union over the unstable modes of their DOFs, each once, in order.
-std::string unstable_dofs(const EquilibriumStability& e) {
-  std::vector<std::string> names;
-  for (const auto& mode : e.unstable_modes) {
-    for (const auto& p : mode.dominant) {
-      if (std::find(names.begin(), names.end(), p.dof) == names.end()) names.push_back(p.dof);
-    }
-  }
-  std::string out;
-  for (const auto& n : names) out += (out.empty() ? "" : " ") + n;
-  return out;
-}
-
-}  // namespace
-
 BoundaryScan scan_stability_boundary(const ClosedLoop& loop, const linear::Linearization& linearization,
                                      const SimulationOptions& options, const BoundaryScanOptions& scan) {
   const double edge = 100.0 * options.bounds.radius_fraction - 0.5;
@@ -68,17 +51,17 @@ BoundaryScan scan_stability_boundary(const ClosedLoop& loop, const linear::Linea
     t.first_failing_dof = r.outcome.first_failing_dof;
     t.diverged_at_s = r.outcome.diverged_at_s;
     if (r.final_equilibrium && !r.final_equilibrium->stable) t.unstable_mode_dofs = unstable_dofs(*r.final_equilibrium);
-    t.final_wheel_momenta_Nms = r.wheel_momenta_Nms.cols() > 0 ? Eigen::Vector2d(r.wheel_momenta_Nms.rightCols<1>())
-                                                               : Eigen::Vector2d::Zero();
+    t.final_wheel_momenta_Nms = r.final_wheel_momenta_Nms;
     t.solver_message = r.outcome.solver_message;
     t.steps = r.statistics.steps;
     return trials.emplace(percent, t).first->second;
   };
 
-  // The grid: both ends and every multiple of the step in between, 0 included when in range.
+  // The grid: both ends and every multiple k · step in between (integer k: no drift, 0 exactly when in range).
   std::vector<double> grid = {low};
-  for (double p = std::ceil(low / scan.grid_step_percent) * scan.grid_step_percent; p < high;
-       p += scan.grid_step_percent) {
+  for (auto k = static_cast<long>(std::ceil(low / scan.grid_step_percent));; ++k) {
+    const double p = static_cast<double>(k) * scan.grid_step_percent;
+    if (!(p < high)) break;
     if (p > low) grid.push_back(p);
   }
   grid.push_back(high);
@@ -115,19 +98,26 @@ BoundaryScan scan_stability_boundary(const ClosedLoop& loop, const linear::Linea
   out.nothing_fails = std::none_of(out.trials.begin(), out.trials.end(),
                                    [](const BoundaryTrial& t) { return t.verdict_class() == VerdictClass::kFail; });
 
-  // The critical offset: the first failing trial at or above 0, bracketed by the trial just below it.
+  // The critical offset: the first failing trial at or above 0, bracketed by the trial just below it, which must be
+  // at or above 0 too (and so not failing); a failure at 0 itself is a critical offset of 0.
   for (std::size_t i = 0; i < out.trials.size(); ++i) {
     const BoundaryTrial& t = out.trials[i];
     if (t.offset_percent < 0.0 || t.verdict_class() != VerdictClass::kFail) continue;
-    BoundaryTransition bracket{t.offset_percent, t.offset_percent, VerdictClass::kFail, VerdictClass::kFail};
-    if (i > 0) {
-      const BoundaryTrial& below = out.trials[i - 1];
-      bracket.below_percent = below.offset_percent;
-      bracket.below = below.verdict_class();
-    }
-    out.critical_bracket = bracket;
-    out.critical_offset_percent = t.offset_percent <= 0.0 ? 0.0 : bracket.at_percent();
     out.critical_failure = t;
+    const bool below_outward = i > 0 && out.trials[i - 1].offset_percent >= 0.0;
+    if (t.offset_percent == 0.0) {
+      out.critical_offset_percent = 0.0;
+      out.critical_bracket = BoundaryTransition{i > 0 ? out.trials[i - 1].offset_percent : 0.0, 0.0,
+                                                i > 0 ? out.trials[i - 1].verdict_class() : VerdictClass::kFail,
+                                                VerdictClass::kFail};
+    } else if (below_outward) {
+      out.critical_bracket =
+          BoundaryTransition{out.trials[i - 1].offset_percent, t.offset_percent, out.trials[i - 1].verdict_class(),
+                             VerdictClass::kFail};
+      out.critical_offset_percent = out.critical_bracket->at_percent();
+    } else {
+      out.fails_at_low_end = true;  // the range starts above 0 and the loop already fails there
+    }
     break;
   }
 

@@ -70,14 +70,22 @@ def test_numbers_beside_the_papers(report):
     assert comparison(s, "coil_77m")["ours"] == pytest.approx(77.0, rel=0.05)     # "approximately 77 m"
     assert s["scenario"]["sha256"] and len(s["scenario"]["sha256"]) == 64
     # Sec. V for every design, from radial starts and with the attitude error; each with its verdict.
-    starts = {(r["cost_level"], r["offset_percent"], r["start"]) for r in s["runs"]}
+    runs = {(r["cost_level"], r["offset_percent"], r["start"]): r for r in s["runs"]}
     for level in ("cheap", "reasonable", "expensive"):
         for offset in (10, 35, 40):
-            assert (level, offset, "radial") in starts and (level, offset, "attitude") in starts
-        assert comparison(s, f"sec5_verdicts_{level}")["status"] in ("pass", "differs")
-        assert comparison(s, f"boundary_{level}")["note"]
+            assert (level, offset, "radial") in runs and (level, offset, "attitude") in runs
+        # The paper's Sec. V: 10 % and 35 % converge, 40 % does not; the row passes exactly when the runs say so.
+        paper_like = [runs[(level, o, "radial")]["verdict_class"] for o in (10, 35, 40)] == ["pass", "pass", "fail"]
+        assert comparison(s, f"sec5_verdicts_{level}")["status"] == ("pass" if paper_like else "differs")
+        # The boundary row passes exactly when the scan's critical offset lies in the paper's 35-40 % bracket.
         b = s["boundary"][level]
-        assert "prediction" in b and "transitions" in b and "trials" in b
+        critical = b["critical_offset_percent"]
+        in_bracket = critical is not None and 35 <= critical <= 40
+        assert comparison(s, f"boundary_{level}")["status"] == ("pass" if in_bracket else "differs")
+        assert comparison(s, f"boundary_{level}")["ours"] == critical
+        if critical is not None:
+            lo, hi = b["critical_bracket_percent"]
+            assert lo < critical < hi and hi - lo <= 0.5
     # Conservation of angular momentum: a converged radial run ends with the offset orbit's extra momentum in the
     # wheels, h = h0 + m ((r0 + Δr)² − r0²) φ̇0 (Eq. 55 at the offset radius).
     h0 = -(I3A + M * R0**2) * SPIN

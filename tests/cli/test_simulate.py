@@ -90,6 +90,12 @@ def test_general_initial_state_and_inward_offset(tmp_path):
     assert abs(data[0]["d_alpha1"] - 0.01) < 1e-5
 
 
+def test_an_explicit_plus_sign_is_a_number(tmp_path):
+    result = run("simulate", "--initial", "alpha1=+0.01", "--horizon", "60", "--out", tmp_path, "--json")
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout)["initial_deviation"]["alpha1"] == 0.01
+
+
 def test_scenario_initial_table_is_the_default_start(tmp_path):
     scenario = tmp_path / "s.toml"
     paper = open(os.path.join(os.environ["EMFF_SOURCE_DIR"], "scenarios", "paper.toml")).read()
@@ -102,7 +108,9 @@ def test_scenario_initial_table_is_the_default_start(tmp_path):
 def test_bad_initial_options_are_bad_input(tmp_path):
     for args in (["--initial", "gamma=1"], ["--initial", "alpha1"], ["--initial", "alpha1=nan"],
                  ["--initial", "alpha1=0.1", "--initial", "alpha1=0.2"], ["--initial", "r=0.1", "--offset", "3"],
-                 ["--offset", "nan"], ["--offset", "-95"], ["--initial", "alpha2=2"], ["--perturbation", "0.5"]):
+                 ["--offset", "nan"], ["--offset", "-95"], ["--initial", "alpha2=2"], ["--perturbation", "0.5"],
+                 ["--perturbation", "nan"], ["--initial", "delta3_dot=1e9"], ["--seed", "-1"], ["--seed", "1.5"],
+                 ["--seed", "99999999999999999999"], ["--horizon", "nan"], ["--rtol", "nan"]):
         result = run("simulate", *args, "--out", tmp_path / "x")
         assert result.returncode == 2, (args, result.stderr)
         assert result.stderr.strip(), args

@@ -205,8 +205,16 @@ TEST(ClosedLoopSimulation, PureRadialStartStaysInItsSymmetricSubspaceAndThePertu
   const control::SteadySpinLqr design = s.design("reasonable");
   const int out_of_plane[] = {model::kPsi, model::kAlpha1, model::kAlpha2, model::kBeta1, model::kBeta2};
   const int in_plane_inputs[] = {model::kMuA1, model::kMuA2, model::kMuB1, model::kMuB2, model::kTAm3, model::kTBm3};
-  for (int input : in_plane_inputs) {
+  const int out_of_plane_inputs[] = {model::kMuA3, model::kMuB3, model::kTAm1, model::kTAm2, model::kTBm1, model::kTBm2};
+  const int in_plane[] = {model::kR, model::kPhi, model::kAlpha3, model::kBeta3};
+  for (int input : in_plane_inputs) {  // in-plane actuators ignore the out-of-plane states
     for (int dof : out_of_plane) {
+      EXPECT_EQ(design.lqr.K(input, dof), 0.0);
+      EXPECT_EQ(design.lqr.K(input, linear::kPaperDofs + dof), 0.0);
+    }
+  }
+  for (int input : out_of_plane_inputs) {  // and out-of-plane actuators the in-plane states
+    for (int dof : in_plane) {
       EXPECT_EQ(design.lqr.K(input, dof), 0.0);
       EXPECT_EQ(design.lqr.K(input, linear::kPaperDofs + dof), 0.0);
     }
@@ -332,6 +340,64 @@ TEST(ClosedLoopSimulation, PeaksDoNotDependOnTheOutputGridAndCatchWhatSamplesMis
     EXPECT_NEAR(coarse.peaks.deviation[static_cast<std::size_t>(i)].value,
                 fine.peaks.deviation[static_cast<std::size_t>(i)].value,
                 1e-9 * fine.peaks.deviation[static_cast<std::size_t>(i)].value + 1e-300);
+  }
+}
+
+TEST(ClosedLoopSimulation, PeaksMatchABruteForceSearchOfTheDenseOutput) {
+  // The same integration again with an observer of its own that samples every internal step 400 times: its maxima
+  // are the peaks to (h/400)² of the curvature. The run's peaks (five samples and a parabola per step) must agree to
+  // 1e-8 of each peak, from above and below, for every coil, motor and deviation, for peaks inside a step and at its
+  // ends alike. Tolerances are given explicitly so that both integrations take exactly the same steps.
+  PaperSystem s;
+  for (const std::string level : {"cheap", "reasonable", "expensive"}) {
+    const ClosedLoop loop(s.model, s.design(level).lqr.K);
+    SimulationOptions o;
+    o.initial = InitialDeviation::radial(0.10 * s.r0);
+    o.initial.values(model::kAlpha1) = 0.01;
+    o.initial.values(model::kBeta2) = -0.01;
+    o.perturbation.size = 0.0;
+    o.horizon_s = 300.0;
+    o.linear = false;
+    o.integrator.absolute_tolerance = Eigen::VectorXd::Constant(model::kNumStates, 1e-12);
+    const SimulationResult r = simulate_closed_loop(loop, s.lin, o);
+    ASSERT_EQ(r.outcome.verdict, Verdict::kNotSettled) << level;  // 300 s: not settled yet, and no divergence
+
+    std::array<double, model::kNumInputs + linear::kPaperStates> brute{};
+    OdeSystem system;
+    system.size = model::kNumStates;
+    system.rhs = [&loop](double t, Eigen::Ref<const Eigen::VectorXd> x, Eigen::Ref<Eigen::VectorXd> xdot) {
+      xdot = loop.state_derivative<double>(t, model::StateVector<double>(x));
+    };
+    system.jacobian = [&loop](double t, Eigen::Ref<const Eigen::VectorXd> x, Eigen::Ref<Eigen::MatrixXd> J) {
+      J = loop.jacobian(t, model::StateVector<double>(x));
+    };
+    system.step_observer = [&](const DenseStep& step) {
+      Eigen::VectorXd x(model::kNumStates);
+      for (int k = 0; k <= 400; ++k) {
+        const double t = k == 400 ? step.end() : step.start() + (step.end() - step.start()) * k / 400.0;
+        step.state(t, x);
+        const model::StateVector<double> xs = x;
+        const model::InputVector<double> u = loop.input<double>(t, xs);
+        const auto dx = loop.deviation<double>(t, xs);
+        for (int i = 0; i < model::kNumInputs; ++i) brute[i] = std::max(brute[i], std::abs(u(i)));
+        for (int i = 0; i < linear::kPaperStates; ++i) {
+          brute[model::kNumInputs + i] = std::max(brute[model::kNumInputs + i], std::abs(dx(i)));
+        }
+      }
+    };
+    IntegratorOptions integrator = o.integrator;
+    const IntegrationResult run =
+        integrate(system, initial_state(s.lin.trim, o.initial), closed_loop_output_times(o), integrator);
+    ASSERT_TRUE(run.ok()) << run.message;
+    ASSERT_EQ(run.statistics.steps, r.statistics.steps) << level;  // the same steps
+    for (int i = 0; i < model::kNumInputs; ++i) {
+      const double peak = r.peaks.input[static_cast<std::size_t>(i)].value;
+      EXPECT_NEAR(peak, brute[i], 1e-8 * peak + 1e-300) << level << " " << model::input_name(i);
+    }
+    for (int i = 0; i < linear::kPaperStates; ++i) {
+      const double peak = r.peaks.deviation[static_cast<std::size_t>(i)].value;
+      EXPECT_NEAR(peak, brute[model::kNumInputs + i], 1e-8 * peak + 1e-300) << level << " " << linear::paper_state_name(i);
+    }
   }
 }
 

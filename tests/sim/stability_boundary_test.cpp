@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "support/paper_design.hpp"
 
@@ -141,6 +143,38 @@ TEST(StabilityBoundary, UnresolvedTrialsAreBracketedAndDoNotEndTheSearch) {
     if (t.verdict == Verdict::kStepLimit) {
       EXPECT_FALSE(t.solver_message.empty());
     }
+  }
+}
+
+TEST(StabilityBoundary, ARangeThatStartsAboveZeroAndFailsThereHasNoCriticalOffset) {
+  // The loop fails at 40 % and at 50 %: with nothing scanned below 40 %, the critical offset is at or below 40 %,
+  // not "40 %". The prediction, too, starts at the range's lower end.
+  const PaperDesign p("expensive");
+  const ClosedLoop loop(p.model, p.gain);
+  SimulationOptions o;
+  o.perturbation.size = 0.0;
+  const BoundaryScan b = scan_stability_boundary(loop, p.lin, o, range(40.0, 50.0, 10.0, 5.0));
+  EXPECT_FALSE(b.critical_offset_percent.has_value());
+  EXPECT_TRUE(b.fails_at_low_end);
+  ASSERT_TRUE(b.critical_failure.has_value());
+  EXPECT_EQ(b.critical_failure->offset_percent, 40.0);
+  ASSERT_TRUE(b.prediction.first_unstable_outward_percent.has_value());
+  EXPECT_EQ(*b.prediction.first_unstable_outward_percent, 40.0);
+}
+
+TEST(StabilityBoundary, GridPointsAreWholeMultiplesOfTheStep) {
+  // 0.3 is not exact in binary: accumulating it would put the "zero" trial at −4.8e-13, an inward offset.
+  const PaperDesign p("cheap");
+  const ClosedLoop loop(p.model, p.gain);
+  SimulationOptions o;
+  o.horizon_s = 600.0;
+  const BoundaryScan b = scan_stability_boundary(loop, p.lin, o, range(-1.0, 1.0, 0.3, 1.0));
+  std::vector<double> offsets;
+  for (const auto& t : b.trials) offsets.push_back(t.offset_percent);
+  EXPECT_NE(std::find(offsets.begin(), offsets.end(), 0.0), offsets.end());
+  for (double x : offsets) {
+    if (x == -1.0 || x == 1.0) continue;
+    EXPECT_EQ(x, std::round(x / 0.3) * 0.3) << x;
   }
 }
 

@@ -83,6 +83,8 @@ struct Peaks {
   std::array<Peak, linear::kPaperStates> deviation;       ///< |Δx_i| (m, rad, m/s, rad/s)
   std::array<Peak, 2> wheel_momentum;                     ///< |h| of RW-3 on A and on B (N·m·s): its top speed
   long samples = 0;                                       ///< dense-output evaluations behind these peaks
+  [[nodiscard]] double max_dipole_Am2() const;            ///< the largest of the six coils' peaks
+  [[nodiscard]] double max_torque_Nm() const;             ///< the largest of the six motors' peaks
 };
 
 /// Total angular momentum at the start and at the end of the run, and the impulse of the torques from outside the
@@ -104,6 +106,13 @@ struct SimulationResult {
   Eigen::MatrixXd nonlinear_deviation;    ///< 18 × k, paper order
   Eigen::MatrixXd nonlinear_input;        ///< 12 × k, the applied u (A·m², N·m), not deviations (as Figs. 7, 9, 11)
   Eigen::MatrixXd wheel_momenta_Nms;      ///< 2 × k, RW-3 momenta h_A, h_B
+  /// Where the run ended (the horizon, the divergence root, or where CVODE stopped) and the state there: a diverged
+  /// run's "final" values are those at the root, not at the last output time.
+  double final_time_s = 0.0;
+  model::StateVector<double> final_state = model::StateVector<double>::Zero();
+  Eigen::Matrix<double, linear::kPaperStates, 1> final_deviation =
+      Eigen::Matrix<double, linear::kPaperStates, 1>::Zero();  ///< Δx there, paper order
+  Eigen::Vector2d final_wheel_momenta_Nms = Eigen::Vector2d::Zero();
   Eigen::MatrixXd linear_deviation;       ///< 18 × k (same times; empty if options.linear is false)
   Eigen::MatrixXd linear_input;           ///< 12 × k, u0 − K Δx_linear
   Outcome outcome;

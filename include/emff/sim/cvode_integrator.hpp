@@ -47,7 +47,8 @@ class DenseStep {
   virtual ~DenseStep() = default;
   [[nodiscard]] virtual double start() const = 0;  ///< step start [time unit]
   [[nodiscard]] virtual double end() const = 0;    ///< step end [time unit] (a root time if the step ends at a root)
-  /// x(t), size n, for start() ≤ t ≤ end() [state units]; std::invalid_argument outside the step.
+  /// x(t), size n, for start() ≤ t ≤ end() [state units] (a few ulps beyond either end are clamped, as CVODE's own
+  /// interpolation allows); std::invalid_argument farther outside the step.
   virtual void state(double t, Eigen::Ref<Eigen::VectorXd> x) const = 0;
 };
 

@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <complex>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "emff/linear/modal_analysis.hpp"
@@ -27,6 +28,9 @@ struct EquilibriumStability {
   bool stable = false;
   std::vector<linear::Mode> unstable_modes;  ///< the modes that are not strictly stable, with their dominant DOFs
 };
+
+/// The dominant DOFs of the modes that are not strictly stable, each once, in order (e.g. "alpha1 beta1 alpha2").
+std::string unstable_dofs(const EquilibriumStability& equilibrium);
 
 /// Linearizes the loop's plant at steady_spin_with_wheel_momenta(h) (exact AutoDiff Jacobians) and analyzes
 /// A(h) − B K. Throws std::invalid_argument as steady_spin_with_wheel_momenta does.
@@ -55,7 +59,8 @@ struct StableOffsetPrediction {
   };
   std::vector<Interval> stable;           ///< in increasing order
   std::vector<double> transitions_percent;  ///< where stability changes (bisection midpoints)
-  /// The smallest outward offset whose predicted equilibrium is not stable, if any in range.
+  /// The smallest offset at or above max(0, low) whose predicted equilibrium is not stable, if any in range (low
+  /// itself when the range starts there unstable).
   std::optional<double> first_unstable_outward_percent;
   std::optional<EquilibriumStability> at_first_unstable;  ///< the equilibrium there (h, eigenvalues, modes)
 };

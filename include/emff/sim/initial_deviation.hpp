@@ -11,6 +11,7 @@
 
 #include "emff/linear/linearize.hpp"
 #include "emff/model/steady_spin.hpp"
+#include "emff/sim/closed_loop.hpp"
 
 namespace emff::sim {
 
@@ -36,10 +37,21 @@ struct InitialDeviation {
 /// "r", "phi", …, "beta3", "r_dot", …, "beta3_dot", "delta3_dot", "epsilon3_dot": the names of --initial NAME=VALUE
 /// and of a scenario's [simulation.initial] table.
 const std::array<std::string_view, kInitialDeviations>& initial_deviation_names();
+/// The same names as one comma-separated list, for error messages.
+std::string initial_deviation_name_list();
 /// The index of a name, or nullopt.
 std::optional<int> initial_deviation_index(std::string_view name);
 /// The SI unit of each entry ("m", "rad", "m/s", "rad/s").
 std::string_view initial_deviation_unit(int index);
+
+/// An RW-3 rate deviation beyond this (about 9500 rpm) is faster than any reaction wheel.
+inline constexpr double kMaxWheelRateDeviation_rad_s = 1000.0;
+
+/// The largest |value| each entry may start with (exclusive): the divergence bounds (r: radius_fraction · r0, the
+/// collision bound inward and the escape bound outward; angles: angle_rad; ṙ: rate_per_s · r0; angle rates:
+/// rate_per_s), and kMaxWheelRateDeviation_rad_s for the wheel rates. One rule for the library, the CLI and the
+/// scenario reader.
+Eigen::Matrix<double, kInitialDeviations, 1> initial_deviation_bounds(const DivergenceBounds& bounds, double r0);
 
 /// The model state x0(0) + deviation (22 states; the wheel angles start at 0).
 model::StateVector<double> initial_state(const model::SteadySpin& trim, const InitialDeviation& deviation);
@@ -54,7 +66,8 @@ Eigen::Matrix<double, kInitialDeviations, 1> initial_deviation_scales(const mode
 struct Perturbation {
   /// Fraction of each entry's natural scale: entry i gets size · scale_i · u_i, u_i uniform in [−1, 1]. Its default
   /// 1e-6 is far below anything physical (7.5 µm, 1 µrad) and far above the integrator's absolute tolerances
-  /// (rtol · scale); docs/simulation.md shows that the verdicts do not change between 1e-9 and 1e-4.
+  /// (rtol · scale); docs/simulation.md shows that the verdicts are the same from 1e-9 to 1e-5 (and with none), and
+  /// that 1e-4 starts to move a transition.
   double size = 1e-6;
   std::uint64_t seed = 1;  ///< the same seed gives the same perturbation on every machine
 };

@@ -46,10 +46,12 @@ struct BoundaryScan {
   std::vector<BoundaryTrial> trials;           ///< every run, sorted by offset
   std::vector<BoundaryTransition> transitions;  ///< in increasing offset
   /// The smallest outward offset from which the loop fails: the middle of the bracket between the last trial at or
-  /// above 0 that does not fail and the first that fails. Unset when nothing fails outward in range.
+  /// above 0 that does not fail and the first that fails (0 if the trial at 0 fails). Unset when nothing fails
+  /// outward in range, and when the range starts above 0 with a failing trial (then fails_at_low_end).
   std::optional<double> critical_offset_percent;
   std::optional<BoundaryTransition> critical_bracket;
-  std::optional<BoundaryTrial> critical_failure;  ///< the failing trial at the top of that bracket
+  std::optional<BoundaryTrial> critical_failure;  ///< the first failing trial at or above 0
+  bool fails_at_low_end = false;  ///< low > 0 and the loop already fails there: the critical offset is at or below it
   bool nothing_fails = false;                      ///< no trial in the whole range failed
   int unresolved = 0;                              ///< trials that could not be decided
   StableOffsetPrediction prediction;               ///< the final-equilibrium prediction over the same range
