@@ -227,6 +227,18 @@ const char* to_string(VerdictClass verdict_class) {
   return "unknown";
 }
 
+OdeSystem closed_loop_system(const ClosedLoop& loop) {
+  OdeSystem system;
+  system.size = model::kNumStates;
+  system.rhs = [&loop](double t, Eigen::Ref<const Eigen::VectorXd> x, Eigen::Ref<Eigen::VectorXd> xdot) {
+    xdot = loop.state_derivative<double>(t, model::StateVector<double>(x));
+  };
+  system.jacobian = [&loop](double t, Eigen::Ref<const Eigen::VectorXd> x, Eigen::Ref<Eigen::MatrixXd> J) {
+    J = loop.jacobian(t, model::StateVector<double>(x));
+  };
+  return system;
+}
+
 std::vector<double> closed_loop_output_times(const SimulationOptions& options) {
   std::vector<double> times;
   const double fine_until = options.initial_output_interval_s > 0
@@ -259,14 +271,7 @@ SimulationResult simulate_closed_loop(const ClosedLoop& loop, const linear::Line
   const model::StateVector<double> x0 = initial_state(trim, result.initial);
   StepMonitor monitor(loop, times.front(), x0);
 
-  OdeSystem system;
-  system.size = model::kNumStates;
-  system.rhs = [&loop](double t, Eigen::Ref<const Eigen::VectorXd> x, Eigen::Ref<Eigen::VectorXd> xdot) {
-    xdot = loop.state_derivative<double>(t, model::StateVector<double>(x));
-  };
-  system.jacobian = [&loop](double t, Eigen::Ref<const Eigen::VectorXd> x, Eigen::Ref<Eigen::MatrixXd> J) {
-    J = loop.jacobian(t, model::StateVector<double>(x));
-  };
+  OdeSystem system = closed_loop_system(loop);
   // Divergence bounds as smooth roots g = bound² − Δ² on the nine DOFs and their rates.
   const Eigen::Matrix<double, kWatched, 1> bound = watched_bounds(options.bounds, r0);
   system.root_count = kWatched;

@@ -363,14 +363,7 @@ TEST(ClosedLoopSimulation, PeaksMatchABruteForceSearchOfTheDenseOutput) {
     ASSERT_EQ(r.outcome.verdict, Verdict::kNotSettled) << level;  // 300 s: not settled yet, and no divergence
 
     std::array<double, model::kNumInputs + linear::kPaperStates> brute{};
-    OdeSystem system;
-    system.size = model::kNumStates;
-    system.rhs = [&loop](double t, Eigen::Ref<const Eigen::VectorXd> x, Eigen::Ref<Eigen::VectorXd> xdot) {
-      xdot = loop.state_derivative<double>(t, model::StateVector<double>(x));
-    };
-    system.jacobian = [&loop](double t, Eigen::Ref<const Eigen::VectorXd> x, Eigen::Ref<Eigen::MatrixXd> J) {
-      J = loop.jacobian(t, model::StateVector<double>(x));
-    };
+    OdeSystem system = closed_loop_system(loop);
     system.step_observer = [&](const DenseStep& step) {
       Eigen::VectorXd x(model::kNumStates);
       for (int k = 0; k <= 400; ++k) {

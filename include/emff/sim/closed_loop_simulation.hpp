@@ -126,6 +126,10 @@ struct SimulationResult {
   double wall_time_s = 0.0;  ///< nonlinear integration only
 };
 
+/// The closed loop as an ODE for the integrator: ẋ = ClosedLoop::state_derivative with its exact AutoDiff Jacobian
+/// (no root functions, no observer). The loop must outlive the system.
+OdeSystem closed_loop_system(const ClosedLoop& loop);
+
 /// The output times: a fine grid over the initial transient, then a coarse one, both ending exactly on the horizon.
 std::vector<double> closed_loop_output_times(const SimulationOptions& options);
 
