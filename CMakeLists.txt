@@ -22,6 +22,7 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 of scenario files in reports
+find_path(VALIJSON_INCLUDE_DIR valijson/validator.hpp REQUIRED)  # JSON Schema validation (libvalijson-dev)
 
 # Debian's interpreter carries python3-numpy/scipy/matplotlib; the python3 first on PATH may not.
 find_program(EMFF_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
@@ -43,6 +44,7 @@ set_target_properties(emff PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked in
 target_include_directories(emff PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>)
+target_include_directories(emff SYSTEM PRIVATE ${VALIJSON_INCLUDE_DIR})
 target_link_libraries(emff
   PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json
   PRIVATE emff_warnings SLICOT::SLICOT tomlplusplus::tomlplusplus OpenSSL::Crypto
@@ -53,6 +55,12 @@ configure_file(cmake/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/emff/ver
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/paper.toml)
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/paper.toml EMFF_PAPER_SCENARIO_TEXT)
 configure_file(cmake/embedded_scenario.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/emff/io/embedded_scenario.hpp @ONLY)
+# summary.json's JSON Schema is shared with the renderer: embed it too, so emff validates what it writes (valijson).
+set(EMFF_SUMMARY_SCHEMA ${CMAKE_CURRENT_SOURCE_DIR}/python/emff_report/summary.schema.json)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${EMFF_SUMMARY_SCHEMA})
+file(READ ${EMFF_SUMMARY_SCHEMA} EMFF_SUMMARY_SCHEMA_TEXT)
+configure_file(cmake/summary_schema.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/emff/reproduction/summary_schema.hpp
+               @ONLY)
 
 add_subdirectory(apps/emff)
 

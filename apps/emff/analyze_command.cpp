@@ -14,7 +14,7 @@ namespace emff::cli {
 namespace {
 
 struct AnalyzeOptions {
-  std::string scenario;
+  ScenarioOption scenario;
   bool json = false;
 };
 
@@ -77,7 +77,7 @@ void print_text(const io::Scenario& scenario, const linear::OpenLoopAnalysis& a)
 void register_analyze(CLI::App& app) {
   auto options = std::make_shared<AnalyzeOptions>();
   CLI::App* cmd = app.add_subcommand("analyze", "Trim, open-loop eigenvalues and controllability (paper Sec. III-IV.B)");
-  cmd->add_option("--scenario", options->scenario, "Scenario TOML file (default: the paper's, embedded)");
+  add_scenario_option(cmd, options->scenario);
   cmd->add_flag("--json", options->json, "Print one JSON object on stdout instead of the text report");
   cmd->callback([options] {
     const io::Scenario scenario = load_scenario_option(options->scenario);

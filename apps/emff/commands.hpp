@@ -1,18 +1,44 @@
 #pragma once
 // Subcommands of the emff command line. Each registers itself on the app; the library does the work.
 #include <CLI/CLI.hpp>
+#include <stdexcept>
 #include <string>
 
 #include "emff/io/scenario.hpp"
 
 namespace emff::cli {
 
-/// Exit codes: 0 success, 1 internal error, 2 bad input (scenario, options), 3 numerical failure.
+/// Exit codes (README): 0 success, 1 internal error, 2 bad input (scenario, options), 3 numerical failure, 4 I/O or
+/// environment, 5 partial result, 130 interrupted.
+inline constexpr int kExitInternalError = 1;
 inline constexpr int kExitBadInput = 2;
 inline constexpr int kExitNumericalFailure = 3;
+inline constexpr int kExitEnvironment = 4;
+inline constexpr int kExitPartial = 5;
+inline constexpr int kExitInterrupted = 130;
 
-/// Loads --scenario FILE, or the embedded paper scenario when the option is empty.
-io::Scenario load_scenario_option(const std::string& path);
+/// A command finished with some of its work failed (emff reproduce: the report is complete but for marked steps).
+class PartialResult : public std::runtime_error {
+ public:
+  explicit PartialResult(const std::string& what) : std::runtime_error(what) {}
+};
+
+/// The solver could not finish a run the command was asked for (its outputs up to there are written): exit 3.
+class NumericalFailure : public std::runtime_error {
+ public:
+  explicit NumericalFailure(const std::string& what) : std::runtime_error(what) {}
+};
+
+/// --scenario FILE: where it goes, and whether it was given (an empty path given is refused, never the default).
+struct ScenarioOption {
+  std::string path;
+  CLI::Option* option = nullptr;
+  [[nodiscard]] bool given() const { return option != nullptr && option->count() > 0; }
+};
+void add_scenario_option(CLI::App* cmd, ScenarioOption& scenario);
+
+/// Loads --scenario FILE when it was given (an empty path is refused), else the embedded paper scenario.
+io::Scenario load_scenario_option(const ScenarioOption& scenario);
 
 void register_analyze(CLI::App& app);
 void register_design(CLI::App& app);

@@ -14,7 +14,7 @@ namespace emff::cli {
 namespace {
 
 struct DesignOptions {
-  std::string scenario;
+  ScenarioOption scenario;
   std::string cost;
   bool json = false;
 };
@@ -45,7 +45,7 @@ void print_text(const io::Scenario& scenario, const control::SteadySpinLqr& d) {
 void register_design(CLI::App& app) {
   auto options = std::make_shared<DesignOptions>();
   CLI::App* cmd = app.add_subcommand("design", "LQR design at a cost level (paper Sec. IV.C-D, Tables 3-4)");
-  cmd->add_option("--scenario", options->scenario, "Scenario TOML file (default: the paper's, embedded)");
+  add_scenario_option(cmd, options->scenario);
   cmd->add_option("--cost", options->cost, "Cost level: cheap, reasonable, expensive, or one the scenario defines "
                                            "(default: the scenario's default_cost_level)");
   cmd->add_flag("--json", options->json, "Print one JSON object on stdout instead of the text report");

@@ -5,48 +5,73 @@
 #include <stdexcept>
 
 #include "commands.hpp"
-#include "emff/io/paper_reproduction.hpp"
+#include "emff/reproduction/reproduce.hpp"
 
 namespace emff::cli {
 
 void register_reproduce(CLI::App& app) {
   struct Options {
-    std::string scenario, out = "out/paper";
-    double horizon_s = -1, precision = 0.5;
+    ScenarioOption scenario;
+    std::string out = "out/paper";
+    double horizon_s = 0, precision = 0.5, max_wall_time_s = 0;
+    long max_steps = 0;
     bool quiet = false, no_render = false;
+    CLI::Option *horizon = nullptr, *max_steps_option = nullptr, *max_wall_time = nullptr;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("reproduce", "Run the whole paper and write a report folder (report.md/.html, "
                                                   "figures, CSV data, summary.json)");
-  cmd->add_option("--scenario", o->scenario, "Scenario TOML file (default: the paper's, embedded)");
-  cmd->add_option("--out", o->out, "Report folder (default out/paper); replaced only when the new one is complete");
-  cmd->add_option("--horizon", o->horizon_s, "Closed-loop horizon in s (default: [simulation] horizon_s)")
-      ->check(CLI::PositiveNumber);
+  add_scenario_option(cmd, o->scenario);
+  cmd->add_option("--out", o->out,
+                  "Report folder (default out/paper); replaced only when the new one is complete, and only if emff "
+                  "made it (or it is empty or absent)");
+  o->horizon = cmd->add_option("--horizon", o->horizon_s, "Closed-loop horizon in s (default: [simulation] horizon_s)")
+                   ->check(CLI::Range(1e-3, 1e8));  // the scenario's range for horizon_s
   cmd->add_option("--precision", o->precision, "Boundary search precision in percent of r0 (default 0.5)")
-      ->check(CLI::PositiveNumber);
-  cmd->add_flag("--quiet", o->quiet, "No progress messages on stderr");
+      ->check(CLI::Range(1e-6, 50.0));
+  o->max_steps_option = cmd->add_option("--max-steps", o->max_steps,
+                                        "CVODE steps allowed between two output times of every run (default: "
+                                        "[simulation] max_steps_per_output, 100000)")
+                            ->check(CLI::Range(1L, 1'000'000'000L));
+  o->max_wall_time = cmd->add_option("--max-wall-time", o->max_wall_time_s,
+                                     "Wall-clock seconds each run may take; a run that takes longer is unresolved "
+                                     "(default: [simulation] max_wall_time_s, unlimited)")
+                         ->check(CLI::Range(0.0, 1e6));
+  cmd->add_flag("--quiet", o->quiet, "No progress messages");
   cmd->add_flag("--no-render", o->no_render, "Write the data and summary.json only (no figures or report)");
   cmd->callback([o] {
-    // CLI11 2.1's PositiveNumber check lets NaN through: refuse it before any work is done.
-    if (!std::isfinite(o->horizon_s)) throw std::invalid_argument("--horizon must be a finite number");
-    if (!std::isfinite(o->precision)) throw std::invalid_argument("--precision must be a finite number");
+    // CLI11 2.1's range checks let NaN through: refuse it before any work is done.
+    for (const auto& [value, name] : {std::pair{o->horizon_s, "--horizon"}, std::pair{o->precision, "--precision"},
+                                      std::pair{o->max_wall_time_s, "--max-wall-time"}}) {
+      if (!std::isfinite(value)) throw std::invalid_argument(fmt::format("{} must be a finite number", name));
+    }
     const io::Scenario scenario = load_scenario_option(o->scenario);
-    io::ReproductionOptions options;
+    reproduction::ReproductionOptions options;
     options.out = o->out;
-    if (o->horizon_s > 0) options.horizon_s = o->horizon_s;
+    if (o->horizon->count() > 0) options.horizon_s = o->horizon_s;
+    if (o->max_steps_option->count() > 0) options.max_steps_per_output = o->max_steps;
+    if (o->max_wall_time->count() > 0) options.max_wall_time_s = o->max_wall_time_s;
     options.boundary_precision_percent = o->precision;
-    options.render = !o->no_render;
-    options.python = EMFF_PYTHON_EXECUTABLE;
-    options.python_path = EMFF_PYTHON_PACKAGE_DIR;
-    if (!o->quiet) options.progress = [](const std::string& step) { fmt::print(stderr, "emff reproduce: {} ...\n", step); };
-    const io::ReproductionResult r = io::reproduce_paper(scenario, options);
-    fmt::print("emff reproduce: {} comparisons with the paper: {} pass, {} differ (explained in the report), {} reported\n",
-               r.comparisons, r.passed, r.differing, r.comparisons - r.passed - r.differing);
-    if (options.render) {
+    if (!o->no_render) options.renderer = reproduction::find_renderer(EMFF_PYTHON_EXECUTABLE);
+    options.quiet = o->quiet;
+    options.progress = [](const std::string& step) { fmt::print(stderr, "emff reproduce: {} ...\n", step); };
+    const reproduction::ReproductionResult r = reproduction::reproduce_paper(scenario, options);
+    const int independent_not_computed = r.independent - r.independent_passed - r.independent_differing;
+    fmt::print("emff reproduce: {} independent comparisons with the paper: {} pass, {} differ{} (explained in the "
+               "report); {} rows in all, with the inputs, identities and emff's own bars\n",
+               r.independent, r.independent_passed, r.independent_differing,
+               independent_not_computed > 0 ? fmt::format(", {} not computed", independent_not_computed) : "",
+               r.comparisons);
+    if (options.renderer) {
       fmt::print("report: {}/report.md and {}/report.html ({:.1f} s)\n", r.out.string(), r.out.string(), r.wall_time_s);
     } else {
       fmt::print("data: {}/summary.json and {}/data/ ({:.1f} s; no figures or report with --no-render)\n",
                  r.out.string(), r.out.string(), r.wall_time_s);
+    }
+    if (r.failures > 0) {
+      throw PartialResult(fmt::format("{} part(s) of the report could not be computed ({} rows not computed); each "
+                                      "is marked, with its cause, in {}/summary.json (\"failures\") and the report",
+                                      r.failures, r.not_computed, r.out.string()));
     }
   });
 }

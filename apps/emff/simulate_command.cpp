@@ -16,6 +16,7 @@
 #include "commands.hpp"
 #include "emff/control/steady_spin_lqr.hpp"
 #include "emff/io/atomic_file.hpp"
+#include "emff/io/output_manifest.hpp"
 #include "emff/io/formation_output.hpp"
 #include "emff/io/formation_scenario.hpp"
 #include "emff/io/simulation_output.hpp"
@@ -29,7 +30,8 @@ namespace emff::cli {
 namespace {
 
 struct RunOptions {
-  std::string scenario, cost, out = "out/simulate", method, jacobian;
+  ScenarioOption scenario;
+  std::string cost, out = "out/simulate", method, jacobian;
   std::vector<std::string> initial;  // NAME=VALUE
   double offset_percent = 0, horizon_s = -1, rtol = -1, perturbation = 0;
   std::string seed;
@@ -143,10 +145,10 @@ Prepared prepare(const RunOptions& o) {
 }
 
 void add_common(CLI::App* cmd, RunOptions& o) {
-  cmd->add_option("--scenario", o.scenario, "Scenario TOML file (default: the paper's, embedded)");
+  add_scenario_option(cmd, o.scenario);
   cmd->add_option("--cost", o.cost, "Cost level (default: the scenario's default_cost_level)");
   cmd->add_option("--horizon", o.horizon_s, "Simulated time in s (default: [simulation] horizon_s, 36000)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1e-3, 1e8));  // the scenario's range for horizon_s
   cmd->add_option("--rtol", o.rtol, "CVODE relative tolerance (default: [simulation] relative_tolerance, 1e-10)")
       ->check(CLI::Range(1e-14, 1e-2));
   cmd->add_option("--method", o.method, "bdf (stiff) or adams (non-stiff) (default: [simulation] method, bdf)")
@@ -182,15 +184,14 @@ std::string run_stem(const std::string& level, const sim::InitialDeviation& d, d
   return "simulation_" + level + tag;
 }
 
-/// True when --scenario names a readable file with a [formation] table. An unreadable file is left to the paper
-/// reader, which refuses it with the usual message.
+/// True when --scenario names a readable scenario file with a [formation] table. A file that cannot be read (or is not
+/// a regular file of sensible size) is left to the paper reader, which refuses it with the usual message.
 bool names_formation_scenario(const std::string& path) {
-  if (path.empty()) return false;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return false;
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  return io::is_formation_scenario_text(buffer.str());
+  try {
+    return io::is_formation_scenario_text(io::read_scenario_text(path));
+  } catch (const io::ScenarioError&) {
+    return false;
+  }
 }
 
 /// Options of the paper's closed loop that mean nothing for an open-loop formation run are refused, not ignored.
@@ -209,14 +210,14 @@ void refuse_closed_loop_options(const RunOptions& o) {
     throw std::invalid_argument(fmt::format(
         "{}: a formation scenario runs open loop with constant inputs; {} apply only to the paper's closed loop "
         "(allowed with a formation: --horizon, --rtol, --method, --out, --json)",
-        o.scenario, given));
+        o.scenario.path, given));
   }
 }
 
 void simulate_formation_scenario(const RunOptions& o) {
   refuse_closed_loop_options(o);
   require_finite_options(o);
-  io::FormationScenario scenario = io::load_formation_scenario(o.scenario);
+  io::FormationScenario scenario = io::load_formation_scenario(o.scenario.path);
   if (o.horizon_s > 0) scenario.simulation.horizon_s = o.horizon_s;
   if (o.rtol > 0) scenario.simulation.integrator.relative_tolerance = o.rtol;
   if (o.method == "adams") scenario.simulation.integrator.method = sim::Method::kAdams;
@@ -232,8 +233,13 @@ void simulate_formation_scenario(const RunOptions& o) {
   nlohmann::json summary = io::formation_summary_json(scenario, r);
   summary["files"] = {
       {"states_csv", states.string()}, {"invariants_csv", invariants.string()}, {"summary", summary_path.string()}};
-  io::write_file_atomically(states, io::formation_states_csv(scenario, r));
-  io::write_file_atomically(invariants, io::formation_invariants_csv(scenario, r));
+  // The CSVs first, the summary with their manifest last: a run interrupted between them is detectable.
+  const std::string states_text = io::formation_states_csv(scenario, r);
+  const std::string invariants_text = io::formation_invariants_csv(scenario, r);
+  summary["manifest"] = {{"states_csv", io::manifest_entry(states.filename().string(), states_text)},
+                         {"invariants_csv", io::manifest_entry(invariants.filename().string(), invariants_text)}};
+  io::write_file_atomically(states, states_text);
+  io::write_file_atomically(invariants, invariants_text);
   io::write_file_atomically(summary_path, summary.dump(2) + "\n");
   if (o.json) {
     std::cout << summary.dump(2) << "\n";
@@ -264,7 +270,7 @@ void simulate_formation_scenario(const RunOptions& o) {
     fmt::print("  wrote {}, {} and {}\n", states.string(), invariants.string(), summary_path.string());
   }
   if (r.solver_failed) {
-    throw std::runtime_error(fmt::format("{}: integrator failed at t = {:.6g} s ({}): {}", scenario.source,
+    throw NumericalFailure(fmt::format("{}: integrator failed at t = {:.6g} s ({}): {}", scenario.source,
                                          r.final_time_s, r.solver_flag, r.solver_message));
   }
 }
@@ -295,6 +301,8 @@ std::string verdict_line(const sim::SimulationResult& r) {
                          o.final_scaled_deviation);
     case sim::Verdict::kStepLimit:
       return fmt::format("unresolved: the integrator hit its step limit ({})", o.solver_message);
+    case sim::Verdict::kTimeLimit:
+      return fmt::format("unresolved: the run hit its wall-time limit ({})", o.solver_message);
     case sim::Verdict::kSolverFailure:
       return fmt::format("integrator failed: {}", o.solver_message);
   }
@@ -315,7 +323,7 @@ void register_simulate(CLI::App& app) {
                                     "scenario's [simulation.initial]); shortcut for --initial r=P/100*r0");
   cmd->add_option("--out", o->out, "Directory for the CSV time series and JSON summary (default out/simulate)");
   cmd->callback([o] {
-    if (names_formation_scenario(o->scenario)) {
+    if (o->scenario.given() && names_formation_scenario(o->scenario.path)) {
       simulate_formation_scenario(*o);
       return;
     }
@@ -332,11 +340,14 @@ void register_simulate(CLI::App& app) {
     const std::filesystem::path csv = std::filesystem::path(o->out) / (stem + ".csv");
     const std::filesystem::path json = std::filesystem::path(o->out) / (stem + "_summary.json");
     summary["files"] = {{"csv", csv.string()}, {"summary", json.string()}};
-    io::write_file_atomically(csv, io::simulation_csv(r));
+    // The CSV first, the summary with its manifest last: a run interrupted between them is detectable.
+    const std::string csv_text = io::simulation_csv(r);
+    summary["manifest"] = {{"csv", io::manifest_entry(csv.filename().string(), csv_text)}};
+    io::write_file_atomically(csv, csv_text);
     io::write_file_atomically(json, summary.dump(2) + "\n");
     if (o->json) {
       std::cout << summary.dump(2) << "\n";
-      if (r.outcome.solver_failed()) throw std::runtime_error(r.outcome.solver_message);
+      if (r.outcome.solver_failed()) throw NumericalFailure(r.outcome.solver_message);
       return;
     }
     std::string start;
@@ -373,7 +384,7 @@ void register_simulate(CLI::App& app) {
                r.statistics.rhs_evaluations, r.statistics.jacobian_evaluations, r.statistics.error_test_failures,
                r.wall_time_s);
     fmt::print("  wrote {} and {}\n", csv.string(), json.string());
-    if (r.outcome.solver_failed()) throw std::runtime_error(r.outcome.solver_message);
+    if (r.outcome.solver_failed()) throw NumericalFailure(r.outcome.solver_message);
   });
 }
 

@@ -1,8 +1,9 @@
 """emff_report: figures (PNG + SVG) and a Markdown/HTML report from the data folder `emff reproduce` writes.
 
-Usage: PYTHONPATH=python /usr/bin/python3 -m emff_report OUT [--level LEVEL]
-Exit codes: 0 success; 2 bad input (a missing file, malformed JSON or CSV, an unknown figure name), named.
-Only numpy and matplotlib (Debian's python3-numpy and python3-matplotlib) are used.
+Usage: PYTHONPATH=python /usr/bin/python3 -m emff_report OUT [--quiet]
+Exit codes: 0 success; 2 bad input (a missing file, malformed JSON or CSV, a summary.json that does not follow
+summary.schema.json), named. Uses Debian's python3-numpy, python3-matplotlib and python3-jsonschema.
+What to draw comes from summary.json alone: its figures[] list, and the section of every comparison.
 """
 from .inputs import InputError
 from .report import render
@@ -19,12 +20,10 @@ def main(argv=None):
         description="Render emff's data folder (written by `emff reproduce`) into OUT/figures/*.png|svg, "
                     "OUT/report.md and OUT/report.html.")
     parser.add_argument("out", metavar="OUT", help="data folder, e.g. out/paper")
-    parser.add_argument("--level", default=None,
-                        help="cost level whose runs are Figs. 6-11 (default: summary's default_cost_level, "
-                             "else 'reasonable')")
+    parser.add_argument("--quiet", action="store_true", help="print nothing but errors")
     args = parser.parse_args(argv)
     try:
-        render(args.out, level=args.level)
+        render(args.out, log=(lambda *_: None) if args.quiet else print)
     except InputError as e:
         print(f"emff_report: error: {e}", file=sys.stderr)
         return 2

@@ -6,7 +6,6 @@ no date in the SVG metadata).
 """
 import io
 import math
-import re
 
 import matplotlib
 
@@ -55,22 +54,27 @@ POLE_CLASS_STYLE = {
 NONLINEAR_COLOR = "#1f77b4"
 LINEAR_COLOR = "#ff7f0e"
 
-# Mathtext label and unit of each state deviation and actuator signal (paper notation).
-_GREEK = {"phi": r"\phi", "psi": r"\psi", "alpha": r"\alpha", "beta": r"\beta", "r": "r"}
+# Paper notation of every name emff writes: the 18 states (and the two RW-3 rates) and the 12 inputs.
+_SYMBOL = {"r": ("r", "r"), "phi": (r"\phi", "φ"), "psi": (r"\psi", "ψ"), "alpha1": (r"\alpha_1", "α1"),
+           "alpha2": (r"\alpha_2", "α2"), "alpha3": (r"\alpha_3", "α3"), "beta1": (r"\beta_1", "β1"),
+           "beta2": (r"\beta_2", "β2"), "beta3": (r"\beta_3", "β3"), "delta3": (r"\delta_3", "δ3"),
+           "epsilon3": (r"\varepsilon_3", "ε3")}
+
+
+def _split(name):
+    """('alpha3', True) for 'alpha3_dot'; the base must be a known symbol."""
+    base, dot = (name[:-4], True) if name.endswith("_dot") else (name, False)
+    return base, dot
 
 
 def state_label(name):
     """Paper notation for a state deviation, e.g. alpha3_dot -> $\\Delta\\dot{\\alpha}_3$, and its unit."""
-    base, dot = (name[:-4], True) if name.endswith("_dot") else (name, False)
-    m = re.fullmatch(r"([a-z]+?)(\d?)", base)
-    sym, idx = (m.group(1), m.group(2)) if m else (base, "")
-    tex = _GREEK.get(sym, sym)
+    base, dot = _split(name)
+    tex, _ = _SYMBOL.get(base, (base, base))
     if dot:
-        tex = r"\dot{%s}" % tex
-    if idx:
-        tex += "_%s" % idx
-    linear = sym == "r"
-    unit = ("m/s" if dot else "m") if linear else ("rad/s" if dot else "rad")
+        head, _, index = tex.partition("_")
+        tex = r"\dot{%s}" % head + (f"_{index}" if index else "")
+    unit = ("m/s" if dot else "m") if base == "r" else ("rad/s" if dot else "rad")
     return r"$\Delta %s$" % tex, unit
 
 
@@ -84,14 +88,14 @@ def input_label(name):
 
 
 def dof_label(name):
-    """Plain-text label of a DOF name for titles, e.g. alpha3 -> Δα3."""
+    """Plain-text label of a state name for titles, e.g. alpha3 -> Δα3, alpha3_dot -> Δα̇3."""
     if not name:
         return "—"
-    table = {"phi": "φ", "psi": "ψ", "alpha": "α", "beta": "β", "r": "r", "delta": "δ", "epsilon": "ε"}
-    m = re.fullmatch(r"([a-z]+?)(\d?)(_dot)?", name)
-    if not m or m.group(1) not in table:
+    base, dot = _split(name)
+    if base not in _SYMBOL:
         return name
-    return "Δ" + table[m.group(1)] + ("\u0307" if m.group(3) else "") + m.group(2)
+    text = _SYMBOL[base][1]
+    return "Δ" + (text[0] + "\u0307" + text[1:] if dot else text)
 
 
 def attitude_text(deviation):
@@ -320,9 +324,10 @@ def _sci_formatter():
     return f
 
 
-def fig_response(ctx, kind, offset, level, start="radial"):
-    """States (9 DOF deviations) or inputs (12 actuator signals): nonlinear solid, linear dashed."""
-    path, run = ctx.simulation(level, offset, start)
+def fig_response(ctx, spec):
+    """States (9 DOF deviations) or inputs (12 actuator signals) of one run: nonlinear solid, linear dashed."""
+    kind, offset, level, start = spec["signals"], spec["offset_percent"], spec["cost_level"], spec["start"]
+    path, run = ctx.out / spec["csv"], ctx.run(level, offset, start)
     names = STATE_NAMES[:9] if kind == "states" else INPUT_NAMES
     prefix = "d_" if kind == "states" else "u_"
     cols = [prefix + n for n in names]
@@ -374,9 +379,7 @@ def fig_response(ctx, kind, offset, level, start="radial"):
     fig.legend(handles=handles, loc="upper right", ncol=len(handles), bbox_to_anchor=(0.99, 0.94))
     what = "state response: deviations from the nominal spin" if kind == "states" else \
         "actuator response: applied dipoles and wheel-motor torques (actual values)"
-    fig_no = {("states", 10): 6, ("inputs", 10): 7, ("states", 35): 8, ("inputs", 35): 9,
-              ("states", 40): 10, ("inputs", 40): 11}.get((kind, int(offset)))
-    head = f"Fig. {fig_no}{'t' if start == 'attitude' else ''} — " if fig_no else ""
+    head = f"Fig. {spec['number']} — " if spec.get("number") else ""
     start_text = f"{fmt_sig(offset)} % initial Δr"
     if start == "attitude":
         start_text += " and " + attitude_text(ctx.summary.get("attitude_error"))
@@ -406,26 +409,15 @@ def fig_response(ctx, kind, offset, level, start="radial"):
 # Coil sizing (Fig. 12) and stability boundary
 # ----------------------------------------------------------------------------------------------------------
 
-_FORCE_COL = re.compile(r"force_N_tech([0-9]+(?:\.[0-9]+)?)_McRc([0-9]+(?:\.[0-9]+)?(?:[eE][+-]?[0-9]+)?)")
-
-
-def force_columns(data, path):
-    """{tech factor: [(McRc, column name), ...]} from the force CSV's header."""
-    groups = {}
-    for col in data:
-        m = _FORCE_COL.fullmatch(col)
-        if m:
-            groups.setdefault(float(m.group(1)), []).append((float(m.group(2)), col))
-    if not groups:
-        raise InputError(f"{path}: no force_N_tech<factor>_McRc<value> columns")
-    return {k: sorted(v) for k, v in sorted(groups.items())}
-
-
 def fig_coil_force(ctx):
     path = ctx.data("coil_force_vs_separation.csv")
-    data = read_csv(path, required=("separation_m",))
+    curves = ctx.summary["sizing"]["curves"]
+    data = read_csv(path, required=["separation_m"] + [c["column"] for c in curves])
     ex = ctx.worked_example()
-    groups = force_columns(data, path)
+    groups = {}
+    for c in curves:
+        groups.setdefault(float(c["technology_factor"]), []).append((float(c["McRc_kg_m"]), c["column"]))
+    groups = {k: sorted(v) for k, v in sorted(groups.items())}
     d = data["separation_m"]
     all_mcrc = sorted({m for v in groups.values() for m, _ in v})
     cmap = matplotlib.colormaps["viridis"]
@@ -476,6 +468,7 @@ VERDICT_STYLE = {
     "unstable_equilibrium": {"color": "#9467bd", "marker": "D", "label": "settled on an unstable equilibrium"},
     "not_settled": {"color": "#7f7f7f", "marker": "s", "label": "unresolved: not settled"},
     "step_limit": {"color": "#7f7f7f", "marker": "^", "label": "unresolved: step limit"},
+    "time_limit": {"color": "#7f7f7f", "marker": "<", "label": "unresolved: wall-time limit"},
     "solver_failure": {"color": "#000000", "marker": "v", "label": "unresolved: solver failure"},
 }
 
@@ -587,54 +580,36 @@ def fig_stiffening(ctx):
 # Registry
 # ----------------------------------------------------------------------------------------------------------
 
-_RESPONSE = re.compile(r"fig(\d\d)(t?)_(states|inputs)_(-?\d+(?:\.\d+)?)pct(?:_([A-Za-z0-9-]+))?")
+def figure_inputs(ctx, spec):
+    """The files a figure reads, so that every missing one can be named before anything is drawn."""
+    kind = spec["kind"]
+    if kind == "open_loop_poles":
+        return [ctx.data("open_loop_eigenvalues.csv")]
+    if kind == "closed_loop_poles":
+        return [ctx.data("closed_loop_eigenvalues.csv"), ctx.data("open_loop_eigenvalues.csv")]
+    if kind == "response":
+        return [ctx.out / spec["csv"]]
+    if kind == "coil_force":
+        return [ctx.data("coil_force_vs_separation.csv"), ctx.data("coil_worked_example.json")]
+    if kind == "boundary":
+        return [ctx.data(f"boundary_{lev}.csv") for lev in ctx.boundary_levels()]
+    if kind == "stiffening":
+        return [ctx.out / r["csv"] for r in ctx.summary["stiffening"]["runs"]]
+    raise InputError(f"figure {spec['name']}: unknown kind {kind!r}")
 
 
-def figure_spec(name, default_level):
-    """(section, draw function, caption, inputs) for a figure name, or None if the name is unknown.
+_DRAW = {"open_loop_poles": lambda ctx, spec: fig_open_loop(ctx),
+         "closed_loop_poles": lambda ctx, spec: fig_closed_loop(ctx),
+         "response": fig_response,
+         "coil_force": lambda ctx, spec: fig_coil_force(ctx),
+         "boundary": lambda ctx, spec: fig_boundary(ctx),
+         "stiffening": lambda ctx, spec: fig_stiffening(ctx)}
 
-    `inputs(ctx)` lists the files the figure reads, so that all missing files can be named before drawing.
 
-    Besides the contract's names, `figNN_states_<offset>pct_<level>` draws another cost level's run.
-    """
-    fixed = {
-        "fig04_open_loop_poles": ("open_loop", fig_open_loop,
-                                  "Fig. 4 — open-loop eigenvalues (pole map) with their classes.",
-                                  lambda ctx: [ctx.data("open_loop_eigenvalues.csv")]),
-        "fig05_closed_loop_poles": ("lqr", fig_closed_loop,
-                                    "Fig. 5 — closed-loop eigenvalues of the cheap, reasonable and expensive "
-                                    "designs; open loop in grey.",
-                                    lambda ctx: [ctx.data("closed_loop_eigenvalues.csv"),
-                                                 ctx.data("open_loop_eigenvalues.csv")]),
-        "fig12_coil_force": ("coil", fig_coil_force,
-                             "Fig. 12 — axial force vs separation for today's wire (a) and 3× better wire (b); "
-                             "the worked example is circled.",
-                             lambda ctx: [ctx.data("coil_force_vs_separation.csv"),
-                                          ctx.data("coil_worked_example.json")]),
-        "boundary": ("boundary", fig_boundary,
-                     "Stability boundary — every trial of each design's scan by verdict, the transitions (dotted), "
-                     "the critical offset, and the offsets whose final equilibrium is predicted stable (green band).",
-                     lambda ctx: [ctx.data(f"boundary_{lev}.csv") for lev in ctx.boundary_levels()]),
-        "stiffening": ("stiffening", fig_stiffening,
-                       "Gyroscopic stiffening — the attitude-error start with and without the RW-3 wheels' stored "
-                       "momentum, controller off and on.",
-                       lambda ctx: [ctx.out / r["csv"] for r in (ctx.summary.get("stiffening") or {}).get("runs", [])
-                                    if isinstance(r, dict) and r.get("csv")]),
-    }
-    if name in fixed:
-        return fixed[name]
-    m = _RESPONSE.fullmatch(name)
-    if not m:
-        return None
-    start = "attitude" if m.group(2) else "radial"
-    kind, offset = m.group(3), float(m.group(4))
-    level = m.group(5) or default_level
-    what = "state response (nonlinear solid, linear dashed)" if kind == "states" else \
-        "actuator response (nonlinear solid, linear dashed)"
-    with_error = " with the attitude error" if start == "attitude" else ""
-    caption = f"Fig. {int(m.group(1))}{m.group(2)} — {fmt_sig(offset)} % initial Δr{with_error}, “{level}” design: {what}."
-    return ("runs", lambda ctx: fig_response(ctx, kind, offset, level, start), caption,
-            lambda ctx: [ctx.simulation(level, offset, start)[0]])
+def figure_draw(spec):
+    """The function drawing one summary.json figures[] entry: draw(ctx) -> Figure."""
+    draw = _DRAW[spec["kind"]]
+    return lambda ctx: draw(ctx, spec)
 
 
 def render_figure(draw, ctx):

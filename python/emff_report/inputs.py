@@ -4,6 +4,7 @@ Every problem with the input (a missing file, malformed JSON, a missing column) 
 line turns it into exit code 2, the same code emff itself uses for bad input.
 """
 import csv
+import functools
 import json
 import math
 import pathlib
@@ -99,23 +100,26 @@ def order_levels(levels):
     return known + sorted(c for c in levels if c not in COST_ORDER)
 
 
+SCHEMA_PATH = pathlib.Path(__file__).with_name("summary.schema.json")
+
+
+@functools.lru_cache(maxsize=1)
+def _validator():
+    import jsonschema  # Debian's python3-jsonschema
+
+    schema = json.loads(SCHEMA_PATH.read_text(encoding="utf-8"))
+    jsonschema.Draft7Validator.check_schema(schema)
+    return jsonschema.Draft7Validator(schema)
+
+
 def check_summary(summary, path):
-    """The keys of summary.json the renderer relies on, with their types; InputError names what is wrong."""
-    if not isinstance(summary, dict):
-        raise InputError(f"{path}: the top level must be a JSON object")
-    expect = {"emff_version": str, "scenario": dict, "steps": list, "trim": dict, "comparisons": list,
-              "runs": list, "boundary": dict, "figures_expected": list}
-    for key, typ in expect.items():
-        if key not in summary:
-            raise InputError(f"{path}: missing key '{key}'")
-        if not isinstance(summary[key], typ):
-            raise InputError(f"{path}: '{key}' must be a JSON {typ.__name__.replace('dict', 'object')}")
-    for i, c in enumerate(summary["comparisons"]):
-        if not isinstance(c, dict) or "id" not in c or "quantity" not in c:
-            raise InputError(f"{path}: comparisons[{i}] needs at least 'id' and 'quantity'")
-    for i, r in enumerate(summary["runs"]):
-        if not isinstance(r, dict) or "cost_level" not in r or "offset_percent" not in r:
-            raise InputError(f"{path}: runs[{i}] needs at least 'cost_level' and 'offset_percent'")
-    for i, n in enumerate(summary["figures_expected"]):
-        if not isinstance(n, str):
-            raise InputError(f"{path}: figures_expected[{i}] must be a string")
+    """summary.json against summary.schema.json (the contract with `emff reproduce`); InputError names every place
+    that does not conform, by its JSON path."""
+    errors = sorted(_validator().iter_errors(summary), key=lambda e: list(e.absolute_path))
+    if errors:
+        lines = []
+        for e in errors[:20]:
+            where = "/".join(str(p) for p in e.absolute_path) or "(top level)"
+            lines.append(f"  {where}: {e.message}")
+        more = f"\n  … and {len(errors) - 20} more" if len(errors) > 20 else ""
+        raise InputError(f"{path}: does not follow {SCHEMA_PATH.name}:\n" + "\n".join(lines) + more)

@@ -5,23 +5,16 @@ be built, so a bad input leaves OUT as it was.
 """
 import math
 import pathlib
-import re
 
 import numpy as np
 
 from . import atomic
 from .document import Doc, slug, to_html, to_markdown
-from .figures import attitude_text, dof_label, figure_spec, fmt_sig, render_figure, run_status
+from .figures import attitude_text, dof_label, figure_draw, figure_inputs, fmt_sig, render_figure
 from .inputs import InputError, as_float, check_summary, load_json, order_levels, read_csv
 
-STANDARD_FIGURES = (
-    "fig04_open_loop_poles", "fig05_closed_loop_poles",
-    "fig06_states_10pct", "fig07_inputs_10pct", "fig08_states_35pct", "fig09_inputs_35pct",
-    "fig10_states_40pct", "fig11_inputs_40pct",
-    "fig06t_states_10pct", "fig07t_inputs_10pct", "fig08t_states_35pct", "fig09t_inputs_35pct",
-    "fig10t_states_40pct", "fig11t_inputs_40pct", "fig12_coil_force", "boundary", "stiffening",
-)
-
+# The report's sections, keyed by summary.schema.json's section enum (every comparison, figure and step names its
+# sections there; nothing is inferred from an id or a caption).
 SECTIONS = (
     ("parameters", "Parameters", "The paper's inputs (Tables 2-4, the offsets of Sec. V) beside the scenario's."),
     ("trim", "Trim", "Paper Sec. III: the steady-spin nominal trajectory (Eqs. 39-40, 54)."),
@@ -46,54 +39,22 @@ SECTIONS = (
                                              "quaternions, both craft free; docs/n-craft-model.md) against the "
                                              "paper's closed forms and the paper model's own runs."),
 )
-OTHER = ("other", "Other comparisons", "Comparisons that match none of the sections above.")
+TITLES = {key: title for key, title, _ in SECTIONS}
 
-# Section of a comparison: its `section` field if it names one, else an id prefix, else keywords in the id, then
-# in the quantity. Order matters ("peak dipole" is a run result, "dipole" alone is the trim).
-# A word here ends at anything but a letter or digit (so "_" and "." separate words, unlike regex \b).
-_E = r"(?![a-z0-9])"
-_S = r"(?<![a-z0-9])"
-_PREFIX = (
-    ("open_loop", r"(open[_-]?loop|openloop|spectrum|eig|ol)" + _E),
-    ("controllability", r"(controllab[a-z]*|ctrb)" + _E),
-    ("lqr", r"(lqr|design|closed[_-]?loop[_-]?eig[a-z]*)" + _E),
-    ("runs", r"(runs?|sim[a-z]*)" + _E),
-    ("boundary", r"(stability[_-]?)?boundary" + _E),
-    ("coil", r"(coil[a-z]*|sizing|fig[_-]?12[a-z]?)" + _E),
-    ("trim", r"(trim|nominal)" + _E),
+# What each kind of comparison is worth: only independent ones are counted in the headline.
+KIND_TEXT = {
+    "independent": "independent",
+    "input": "input echo",
+    "identity": "identity",
+    "own_bar": "own bar",
+}
+KIND_MEANING = (
+    "*Kinds:* **independent**: emff computes the value by a route of its own and the paper states it; "
+    "**input echo**: the scenario's input beside the paper's (it can only differ if the scenario does); "
+    "**identity**: the paper's closed form evaluated by the same formula emff uses; "
+    "**own bar**: emff's own acceptance threshold (a residual), not a number of the paper. "
+    "Only independent comparisons are counted above."
 )
-_KEYWORDS = (
-    ("boundary", r"boundary|critical|bisect"),
-    ("coil", r"coil|hts|mcrc|m_?c ?r_?c|fig\.? ?12|separation|wire|sizing"),
-    ("controllability", r"controllab|rank|pbh|stabilizab"),
-    ("runs", _S + r"run|simul|\d+ ?(pct|%)|peak|converge|diverge|actuator|"
-             r"fig\.? ?(0?6|0?7|0?8|0?9|10|11)" + _E),
-    ("lqr", r"lqr|design|riccati|gain|closed[ _-]?loop|cost|penalt|cheap|reasonable|expensive|"
-            r"fig\.? ?0?5" + _E),
-    ("open_loop", r"open[ _-]?loop|eigen|lambda|spectrum|unstable|" + _S + r"(poles?|modes?)" + _E + "|"
-                  r"fig\.? ?0?4" + _E),
-    ("trim", r"trim|nominal|dipole|wheel|rpm|radius|spin|centripetal"),
-)
-
-
-def classify(comparison):
-    """Section key of one comparisons[] entry (see _PREFIX and _KEYWORDS); 'other' when nothing matches."""
-    keys = {k for k, _, _ in SECTIONS}
-    sec = str(comparison.get("section") or "").strip().lower().replace(" ", "_").replace("-", "_")
-    if sec in keys:
-        return sec
-    for k, title, _ in SECTIONS:
-        if sec and sec == title.lower().replace(" ", "_").replace("-", "_"):
-            return k
-    cid = str(comparison.get("id", "")).lower()
-    for key, pat in _PREFIX:
-        if re.match(pat, cid):
-            return key
-    for text in (cid, str(comparison.get("quantity", "")).lower()):
-        for key, pat in _KEYWORDS:
-            if re.search(pat, text):
-                return key
-    return "other"
 
 
 _UNIT_SUFFIX = (("_Am2", "A·m²"), ("_rad_s", "rad/s"), ("_rpm", "rpm"), ("_Nm", "N·m"), ("_kg_m", "kg·m"),
@@ -122,37 +83,24 @@ def fmt_value(v, unit=""):
 
 
 class Context:
-    """The data folder, its summary and the cost level whose runs are Figs. 6-11."""
+    """The data folder and its summary (already checked against summary.schema.json)."""
 
-    def __init__(self, out, summary, level):
+    def __init__(self, out, summary):
         self.out = pathlib.Path(out)
         self.summary = summary
-        self.level = level
+        self.level = summary.get("default_cost_level") or "reasonable"
         self._example = None
 
     def data(self, name):
         return self.out / "data" / name
 
-    def rel(self, path):
-        try:
-            return pathlib.Path(path).relative_to(self.out).as_posix()
-        except ValueError:
-            return str(path)
-
     def run(self, level, offset, start="radial"):
-        for r in self.summary["runs"]:
-            if r.get("cost_level") == level and r.get("start", "radial") == start and \
-                    math.isclose(as_float(r.get("offset_percent")), offset, abs_tol=1e-9):
+        """The runs[] entry of one closed-loop run, or None."""
+        for r in self.summary.get("runs", []):
+            if r["cost_level"] == level and r["start"] == start and \
+                    math.isclose(as_float(r["offset_percent"]), offset, abs_tol=1e-9):
                 return r
         return None
-
-    def simulation(self, level, offset, start="radial"):
-        """(CSV path, runs[] entry or None) of one closed-loop run."""
-        run = self.run(level, offset, start)
-        if run and run.get("csv"):
-            return self.out / run["csv"], run
-        suffix = "_attitude" if start == "attitude" else ""
-        return self.data(f"simulation_{level}_{fmt_sig(offset)}pct{suffix}.csv"), run
 
     def worked_example(self):
         if self._example is None:
@@ -172,28 +120,26 @@ class Context:
 # Tables
 # ---------------------------------------------------------------------------------------------------------
 
-COMPARISON_HEADER = ("quantity", "paper", "emff", "rel. difference", "status", "note")
+COMPARISON_HEADER = ("quantity", "kind", "paper", "emff", "rel. difference", "status", "note")
 
 
 def comparison_row(c):
-    unit = str(c.get("unit") or "")
-    quantity = f"{c.get('quantity', '')} (`{c.get('id', '')}`)"
-    paper_text = str(c.get("paper_text") or "").strip()
-    paper = paper_text or fmt_value(c.get("paper"), unit)
+    """One table row of a comparisons[] entry, and its CSS class (its status)."""
+    unit = c["unit"]
+    quantity = f"{c['quantity']} (`{c['id']}`)"
+    paper = c["paper_text"].strip() or fmt_value(c["paper"], unit)
+    if c["provenance"]:
+        paper += f" [{c['provenance']}]"
     ours = c.get("ours")
     emff = fmt_value(ours, unit) if not isinstance(ours, str) else ours
-    rd = c.get("relative_difference")
-    if isinstance(rd, (int, float)) and not isinstance(rd, bool) and math.isfinite(rd):
-        rel = f"{'+' if rd > 0 else ''}{fmt_sig(100 * rd, 3)} %"
-    else:
-        rel = "—"
-    tol = c.get("tolerance")
-    if isinstance(tol, (int, float)) and not isinstance(tol, bool) and math.isfinite(tol):
-        rel += f" (tol. {fmt_sig(100 * tol, 3)} %)"
-    status = str(c.get("status") or "")
-    status_cell = f"**{status}**" if status == "differs" else status
-    note = str(c.get("note") or "")
-    return [quantity, paper, emff, rel, status_cell, note], status
+    rd = c["relative_difference"]
+    rel = f"{'+' if rd > 0 else ''}{fmt_sig(100 * rd, 3)} %" if rd is not None and math.isfinite(rd) else "—"
+    tol = c["tolerance"]
+    if tol is not None and math.isfinite(tol):
+        rel += f" (tol. {fmt_sig(100 * tol, 3)} %)" if c["rule"] == "relative" else f" (within ×{fmt_sig(tol, 3)})"
+    status = c["status"]
+    status_cell = f"**{status}**" if status in ("differs", "not computed") else status
+    return [quantity, KIND_TEXT[c["kind"]], paper, emff, rel, status_cell, c["note"]], status.replace(" ", "-")
 
 
 def add_comparisons(doc, comps):
@@ -234,8 +180,89 @@ def _closed_loop_summary(ctx):
 # The document
 # ---------------------------------------------------------------------------------------------------------
 
+def _headline(doc, summary):
+    """The counts (independent comparisons only), the differences, and a partial report said first."""
+    counts = summary["counts"]
+    n, passed, differ = counts["independent"], counts["independent_pass"], counts["independent_differ"]
+    others = counts["comparisons"] - n
+    text = (f"**{n} independent comparisons with the paper: {passed} pass, {differ} differ"
+            + (f", {n - passed - differ} not computed" if n - passed - differ else "") + ".** "
+            + f"A further {others} rows echo inputs, evaluate the paper's own closed forms by emff's formulas, or "
+              "show emff's own acceptance bar; they are listed in their sections, marked by kind, and not counted.")
+    doc.p(text)
+    differs = [c for c in summary["comparisons"] if c["kind"] == "independent" and c["status"] == "differs"]
+    if differs:
+        doc.p("Differences from the paper: " + "; ".join(
+            f"{c['quantity']} ([{TITLES[c['section']]}](#{slug(TITLES[c['section']])}))" for c in differs) +
+            ". Each is explained in its row's note.")
+
+
+def _failures(doc, summary):
+    """The failed parts of a partial report: step, design, start, offset and cause."""
+    if not summary["partial"]:
+        return
+    doc.h(2, "Failed steps")
+    doc.p(f"**This report is partial: {len(summary['failures'])} part(s) failed.** Everything else is complete; "
+          "the sections they belong to say so where they stand.")
+    rows = []
+    for f in summary["failures"]:
+        offset = f["offset_percent"]
+        rows.append([f"`{f['step']}`", f["cost_level"] or "—", f["start"] or "—",
+                     f"{fmt_sig(offset)} %" if offset is not None else "—", f["cause"]])
+    doc.table(("step", "cost level", "start", "offset", "cause"), rows, ["differs"] * len(rows))
+
+
+def _section_failures(summary):
+    """{section key: [failure, ...]}: each failure under every section its step feeds."""
+    sections_of = {st["name"]: st["sections"] for st in summary["steps"]}
+    out = {}
+    for f in summary["failures"]:
+        for key in sections_of.get(f["step"], []):
+            out.setdefault(key, []).append(f)
+    return out
+
+
+def _section_body(doc, ctx, key):
+    """The tables of one section, from the parts of summary.json its step wrote (absent when the step failed)."""
+    s = ctx.summary
+    if key == "trim" and "trim" in s:
+        rows = [[f"`{k}`", fmt_value(v, unit_of(k))] for k, v in s["trim"].items()]
+        spin = as_float(s["trim"].get("spin_rate_rad_s"))
+        if math.isfinite(spin) and spin > 0:
+            rows.append(["array period 2π/φ̇0", f"{fmt_sig(2 * math.pi / spin / 3600)} h"])
+        doc.table(("trim value", "emff"), rows)
+    elif key == "open_loop" and "open_loop" in s:
+        n, cnt, worst = _eig_counts(ctx)
+        doc.p(f"{n} open-loop eigenvalues: " + ", ".join(f"{v} {k}" for k, v in cnt.items()) +
+              f"; largest real part {fmt_sig(worst)} 1/s.")
+    elif key == "lqr" and "designs" in s:
+        doc.table(("cost level", "poles", "slowest Re λ [1/s]", "fastest Re λ [1/s]", "max |λ| [1/s]",
+                   "stable"), _closed_loop_summary(ctx))
+    elif key == "runs" and "runs" in s:
+        doc.p("Attitude error of Figs. 6t-11t: " + attitude_text(s.get("attitude_error")) + ".")
+        doc.table(("cost level", "start", "Δr(0)", "nonlinear loop", "at [s]", "first failing DOF",
+                   "RW-3 h_A end / predicted [N·m·s]", "peak dipole [A·m²]", "peak torque [N·m]", "time series"),
+                  _runs_rows(ctx))
+    elif key == "boundary" and s.get("boundary"):
+        doc.p(_bracket_statement(ctx))
+        doc.table(("cost level", "critical offset", "bracket", "how it fails", "RW-3 h at the failure [N·m·s]",
+                   "predicted: final equilibrium unstable from", "all verdict changes", "trials (unresolved)"),
+                  _boundary_rows(ctx))
+    elif key == "stiffening" and "stiffening" in s:
+        doc.p(_stiffening_statement(ctx))
+        doc.table(("RW-3", "loop", "outcome", "peak |Δα1| [rad]", "peak |Δβ2| [rad]",
+                   "fastest open-loop frequency [rad/s]", "fastest closed-loop pair [1/s]"), _stiffening_rows(ctx))
+    elif key == "coil" and "sizing" in s:
+        ex = ctx.worked_example()
+        doc.p("Worked example (paper Sec. VI): two 1 m coils, " +
+              f"{fmt_sig(as_float(ex.get('McRc_kg_m')))} kg·m coil design, "
+              f"{fmt_sig(as_float(ex.get('force_N')) * 1e3)} mN axial force: separation "
+              f"{fmt_sig(as_float(ex.get('separation_today_m')))} m with today's wire (paper: 43 m), "
+              f"{fmt_sig(as_float(ex.get('separation_3x_m')))} m with 3× better wire (paper: ≈ 77 m).")
+
+
 def build(ctx, figures):
-    """The report as a Doc. `figures`: {name: (section, caption, png bytes)} in display order."""
+    """The report as a Doc. `figures`: [(spec, png bytes)] in summary.json's order."""
     s = ctx.summary
     doc = Doc()
     title = "emff reproduction report: Electromagnetic Formation Flight with Reaction-Wheel Gyroscopic Stiffening"
@@ -243,95 +270,42 @@ def build(ctx, figures):
     scen = s["scenario"]
     doc.bullets([
         f"emff version: `{s['emff_version']}`",
-        f"scenario: `{scen.get('source', '—')}`",
-        f"scenario sha256: `{scen.get('sha256', '—')}`",
+        f"scenario: `{scen['source']}`",
+        f"scenario sha256: `{scen['sha256']}`",
         f"figures 6-11 show the “{ctx.level}” LQR design (the paper's)",
     ])
-    comps = s["comparisons"]
-    by_section = {}
-    for c in comps:
-        by_section.setdefault(classify(c), []).append(c)
-    counts = {}
-    for c in comps:
-        st = str(c.get("status") or "unspecified")
-        counts[st] = counts.get(st, 0) + 1
-    if comps:
-        verb = {"differs": "differ"}
-        parts = [f"{counts[k]} {k if counts[k] == 1 else verb.get(k, k)}" for k in ("pass", "differs", "reported")
-                 if k in counts]
-        parts += [f"{v} {k}" for k, v in counts.items() if k not in ("pass", "differs", "reported")]
-        doc.p(f"**{len(comps)} comparisons with the paper:** " + ", ".join(parts) + ".")
-        differs = [c for c in comps if c.get("status") == "differs"]
-        if differs:
-            titles = dict((k, t) for k, t, _ in SECTIONS + (OTHER,))
-            doc.p("Differences from the paper: " + "; ".join(
-                f"{c.get('quantity')} ([{titles[classify(c)]}](#{slug(titles[classify(c)])}))"
-                for c in differs) + ". Each is explained in its row's note.")
+    _headline(doc, s)
+    _failures(doc, s)
 
     doc.h(2, "Steps")
     rows, total = [], 0.0
     for st in s["steps"]:
-        w = as_float(st.get("wall_time_s")) if isinstance(st, dict) else math.nan
+        w = as_float(st["wall_time_s"])
         total += w if math.isfinite(w) else 0.0
-        rows.append([f"`{st.get('name', '?')}`" if isinstance(st, dict) else str(st),
-                     fmt_sig(w) if math.isfinite(w) else "—"])
-    rows.append(["**total**", f"**{fmt_sig(total)}**"])
-    doc.table(("step", "wall time [s]"), rows)
+        rows.append([f"`{st['name']}`", "ok" if st["ok"] else "**failed**", fmt_sig(w) if math.isfinite(w) else "—"])
+    rows.append(["**total**", "", f"**{fmt_sig(total)}**"])
+    doc.table(("step", "result", "wall time [s]"), rows)
 
-    figs_by_section = {}
-    for name, (sec, caption, png) in figures.items():
-        figs_by_section.setdefault(sec, []).append((name, caption, png))
-
-    def add_figures(key):
-        for name, caption, png in figs_by_section.get(key, []):
-            doc.figure(name, f"figures/{name}.png", f"figures/{name}.svg", caption, png)
-
+    by_section, figs_by_section = {}, {}
+    for c in s["comparisons"]:
+        by_section.setdefault(c["section"], []).append(c)
+    for spec, png in figures:
+        figs_by_section.setdefault(spec["section"], []).append((spec, png))
+    failed = _section_failures(s)
     for key, heading, blurb in SECTIONS:
         doc.h(2, heading)
         doc.p(blurb)
-        if key == "trim":
-            rows = [[f"`{k}`", fmt_value(v, unit_of(k))] for k, v in s["trim"].items()]
-            spin = as_float(s["trim"].get("spin_rate_rad_s"))
-            if math.isfinite(spin) and spin > 0:
-                rows.append(["array period 2π/φ̇0", f"{fmt_sig(2 * math.pi / spin / 3600)} h"])
-            doc.table(("trim value", "emff"), rows)
-        elif key == "open_loop":
-            n, cnt, worst = _eig_counts(ctx)
-            doc.p(f"{n} open-loop eigenvalues: " + ", ".join(f"{v} {k}" for k, v in cnt.items()) +
-                  f"; largest real part {fmt_sig(worst)} 1/s.")
-        elif key == "lqr":
-            doc.table(("cost level", "poles", "slowest Re λ [1/s]", "fastest Re λ [1/s]", "max |λ| [1/s]",
-                       "stable"), _closed_loop_summary(ctx))
-        elif key == "runs":
-            doc.p("Attitude error of Figs. 6t-11t: " + attitude_text(s.get("attitude_error")) + ".")
-            doc.table(("cost level", "start", "Δr(0)", "nonlinear loop", "at [s]", "first failing DOF",
-                       "RW-3 h_A end / predicted [N·m·s]", "peak dipole [A·m²]", "peak torque [N·m]", "time series"),
-                      _runs_rows(ctx))
-        elif key == "boundary":
-            doc.p(_bracket_statement(ctx))
-            doc.table(("cost level", "critical offset", "bracket", "how it fails", "RW-3 h at the failure [N·m·s]",
-                       "predicted: final equilibrium unstable from", "all verdict changes", "trials (unresolved)"),
-                      _boundary_rows(ctx))
-        elif key == "stiffening":
-            doc.p(_stiffening_statement(ctx))
-            doc.table(("RW-3", "loop", "outcome", "peak |Δα1| [rad]", "peak |Δβ2| [rad]",
-                       "fastest open-loop frequency [rad/s]", "fastest closed-loop pair [1/s]"), _stiffening_rows(ctx))
-        elif key == "coil":
-            ex = ctx.worked_example()
-            doc.p("Worked example (paper Sec. VI): two 1 m coils, " +
-                  f"{fmt_sig(as_float(ex.get('McRc_kg_m')))} kg·m coil design, "
-                  f"{fmt_sig(as_float(ex.get('force_N')) * 1e3)} mN axial force: separation "
-                  f"{fmt_sig(as_float(ex.get('separation_today_m')))} m with today's wire (paper: 43 m), "
-                  f"{fmt_sig(as_float(ex.get('separation_3x_m')))} m with 3× better wire (paper: ≈ 77 m).")
+        for f in failed.get(key, []):
+            where = ", ".join(x for x in (f["cost_level"] and f"“{f['cost_level']}”", f["start"],
+                                          f["offset_percent"] is not None and f"{fmt_sig(f['offset_percent'])} %")
+                              if x)
+            doc.p(f"**Failed{' (' + where + ')' if where else ''}:** {f['cause']}")
+        _section_body(doc, ctx, key)
         doc.h(3, f"{heading}: comparisons with the paper")
         add_comparisons(doc, by_section.get(key, []))
-        add_figures(key)
-    if by_section.get("other") or figs_by_section.get("other"):
-        key, heading, blurb = OTHER
-        doc.h(2, heading)
-        doc.p(blurb)
-        add_comparisons(doc, by_section.get("other", []))
-        add_figures("other")
+        for spec, png in figs_by_section.get(key, []):
+            doc.figure(spec["name"], f"figures/{spec['name']}.png", f"figures/{spec['name']}.svg", spec["caption"], png)
+    doc.p(KIND_MEANING)
     return doc, title
 
 
@@ -438,13 +412,20 @@ def _stiffening_rows(ctx):
 # Entry point
 # ---------------------------------------------------------------------------------------------------------
 
-def figure_names(summary):
-    names = list(STANDARD_FIGURES)
-    names += [n for n in summary["figures_expected"] if n not in names]
-    return names
+def _needed_inputs(ctx):
+    """Every file the figures and tables will read, for the steps that wrote their part of summary.json."""
+    s = ctx.summary
+    needed = [p for spec in s["figures"] for p in figure_inputs(ctx, spec)]
+    if "open_loop" in s:
+        needed.append(ctx.data("open_loop_eigenvalues.csv"))
+    if "designs" in s:
+        needed.append(ctx.data("closed_loop_eigenvalues.csv"))
+    if "sizing" in s:
+        needed.append(ctx.data("coil_worked_example.json"))
+    return needed
 
 
-def render(out, level=None, log=print):
+def render(out, log=print):
     """Render figures and reports into `out`; returns the list of files written. Raises InputError."""
     out = pathlib.Path(out)
     if not out.is_dir():
@@ -452,34 +433,23 @@ def render(out, level=None, log=print):
     spath = out / "summary.json"
     summary = load_json(spath)
     check_summary(summary, spath)
-    level = level or summary.get("default_cost_level") or "reasonable"
-    ctx = Context(out, summary, level)
-
-    specs = {}
-    for name in figure_names(summary):
-        spec = figure_spec(name, level)
-        if spec is None:
-            raise InputError(f"{spath}: figures_expected names '{name}', which this renderer does not draw")
-        specs[name] = spec
+    ctx = Context(out, summary)
 
     # Every file the figures and tables read, checked up front so that all missing ones are named at once.
-    needed = [p for _, _, _, inputs in specs.values() for p in inputs(ctx)]
-    needed += [ctx.data(n) for n in ("open_loop_eigenvalues.csv", "closed_loop_eigenvalues.csv",
-                                     "coil_worked_example.json")]
-    missing = [str(p) for p in dict.fromkeys(needed) if not pathlib.Path(p).is_file()]
+    missing = [str(p) for p in dict.fromkeys(_needed_inputs(ctx)) if not pathlib.Path(p).is_file()]
     if missing:
         raise InputError("missing input file(s):\n  " + "\n  ".join(missing))
 
-    figures, files, errors = {}, {}, []
-    for name, (sec, draw, caption, _inputs) in specs.items():
+    figures, files, errors = [], {}, []
+    for spec in summary["figures"]:
         try:
-            png, svg = render_figure(draw, ctx)
+            png, svg = render_figure(figure_draw(spec), ctx)
         except InputError as e:
-            errors.append(f"{name}: {e}")
+            errors.append(f"{spec['name']}: {e}")
             continue
-        figures[name] = (sec, caption, png)
-        files[out / "figures" / f"{name}.png"] = png
-        files[out / "figures" / f"{name}.svg"] = svg
+        figures.append((spec, png))
+        files[out / "figures" / f"{spec['name']}.png"] = png
+        files[out / "figures" / f"{spec['name']}.svg"] = svg
     if errors:
         raise InputError("\n".join(errors))
     doc, title = build(ctx, figures)

@@ -18,7 +18,6 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "python"))
 
 from emff_report.document import inline_html  # noqa: E402
-from emff_report.report import STANDARD_FIGURES, classify  # noqa: E402
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 STATES = ["r", "phi", "psi", "alpha1", "alpha2", "alpha3", "beta1", "beta2", "beta3"]
@@ -29,22 +28,49 @@ LEVELS = ("cheap", "reasonable", "expensive")
 OFFSETS = (10, 35, 40)
 EXTERNAL_URL = "http://www.amsuper.com"
 
+# (id, section, kind, quantity, unit, paper, paper_text, provenance, ours, rule, tolerance, status, note)
 COMPARISONS = [
-    ("trim.dipole", "Nominal dipole", "A·m²", None, "not stated", 17130.02, None, "reported", "Eq. 54"),
-    ("open_loop.unstable_pole", "Unstable eigenvalue λ15", "1/s", 8.73e-4, "Eq. 73", 8.7317e-4, 1e-3, "pass",
-     "closed form"),
-    ("controllability.rank", "Controllability rank", "", 18, "18 = n (Eq. 76)", 18, 0, "pass",
-     "see [derivation](../../docs/derivation.md)"),
-    ("lqr.reasonable.stable", "Reasonable design stable", "", None, "all in the LHP (Fig. 5)", "yes", None,
-     "reported", ""),
-    ("runs.reasonable_10pct.peak_torque", "Peak wheel torque, 10 % run", "N·m", 0.14, "~140 mN·m", 0.0975, 0.5,
-     "pass", "order of magnitude | as in the paper"),
-    ("boundary_reasonable", "Critical offset, reasonable", "%", 37.5, "between 35 % and 40 %", 30.47,
-     0.07, "differs", f"see [simulation.md](../../docs/simulation.md); wire data [AMSC]({EXTERNAL_URL})"),
-    ("coil.separation_3x", "Separation at 10 mN, 3× wire", "m", 77, "≈ 77 m, read off Fig. 12b", 75.26, 0.05,
-     "pass", "**√3** × 43 m"),
-    ("misc.unclassified", "Something without a section", "", None, "", "n/a", None, "reported", "*other*"),
+    ("table2_r0", "parameters", "input", "Nominal array radius", "m", 7.5, "7.5 m", "Table 2", 7.5, "relative",
+     1e-12, "pass", "An input."),
+    ("eq49_dipole", "trim", "identity", "Nominal dipole", "A·m²", 17130.02, "Eq. 49", "Eq. 49", 17130.02,
+     "relative", 1e-12, "pass", "same formula"),
+    ("eq73_unstable", "open_loop", "independent", "Unstable eigenvalue λ15", "1/s", 8.73e-4, "Eq. 73", "Eq. 73",
+     8.7317e-4, "relative", 1e-3, "pass", "closed form"),
+    ("eq76_rank", "controllability", "independent", "Controllability rank", "", 18, "18 = n", "Eq. 76", 18,
+     "relative", 0, "pass", "see [derivation](../../docs/derivation.md)"),
+    ("riccati_residual_reasonable", "lqr", "own_bar", "Riccati residual", "", None, "≤ 1e-10 (emff's bar)",
+     "not in the paper", 1e-15, "claim", None, "pass", ""),
+    ("run10_peak_torque", "runs", "independent", "Peak wheel torque, 10 % run", "N·m", 0.14, "~140 mN·m", "Fig. 7",
+     0.0975, "order_of_magnitude", 10, "pass", "order of magnitude | as in the paper"),
+    ("boundary_reasonable", "boundary", "independent", "Critical offset, reasonable", "%", 37.5,
+     "between 35 % and 40 %", "Sec. V", 30.47, "relative", 0.07, "differs",
+     f"see [simulation.md](../../docs/simulation.md); wire data [AMSC]({EXTERNAL_URL})"),
+    ("boundary_cheap", "boundary", "independent", "Critical offset, cheap", "%", 37.5, "between 35 % and 40 %",
+     "Sec. V", None, "relative", 0.07, "not computed", "the scan was not computed"),
+    ("sep_3x", "coil", "independent", "Separation at 10 mN, 3× wire", "m", 77, "≈ 77 m, read off Fig. 12b",
+     "Fig. 12b", 75.26, "relative", 0.05, "pass", "**√3** × 43 m"),
 ]
+INDEPENDENT = [c for c in COMPARISONS if c[2] == "independent"]
+
+FIGURES = [
+    {"name": "fig04_open_loop_poles", "section": "open_loop", "kind": "open_loop_poles", "caption": "Fig. 4"},
+    {"name": "fig05_closed_loop_poles", "section": "lqr", "kind": "closed_loop_poles", "caption": "Fig. 5"},
+]
+for _start, _t in (("radial", ""), ("attitude", "t")):
+    for _i, _off in enumerate(OFFSETS):
+        for _signals in ("states", "inputs"):
+            _n = 6 + 2 * _i + (_signals == "inputs")
+            FIGURES.append({"name": f"fig{_n:02d}{_t}_{_signals}_{_off}pct", "section": "runs", "kind": "response",
+                            "signals": _signals, "cost_level": "reasonable", "offset_percent": _off,
+                            "start": _start, "number": f"{_n}{_t}",
+                            "csv": f"data/simulation_reasonable_{_off}pct{'_attitude' if _t else ''}.csv",
+                            "caption": f"Fig. {_n}{_t} — run"})
+FIGURES += [
+    {"name": "fig12_coil_force", "section": "coil", "kind": "coil_force", "caption": "Fig. 12"},
+    {"name": "boundary", "section": "boundary", "kind": "boundary", "caption": "Stability boundary"},
+    {"name": "stiffening", "section": "stiffening", "kind": "stiffening", "caption": "Gyroscopic stiffening"},
+]
+FIGURE_NAMES = [f["name"] for f in FIGURES]
 
 
 def _write_csv(path, header, rows):
@@ -115,10 +141,12 @@ def make_out(root):
                          "failure_outcome": None if crit is None else outcomes[5][1],
                          "first_failing_dof": "alpha3_dot" if lev == "reasonable" else None,
                          "unstable_mode_dofs": "alpha1 beta1" if lev == "expensive" else None,
+                         "fails_at_low_end": False, "nothing_fails": crit is None,
                          "transitions": [{"at_percent": -60.0, "below": "fail", "above": "pass"}],
                          "prediction": {"stable_intervals_percent": [[-89.5, 36.8 if lev == "expensive" else 89.5]],
                                         "first_unstable_outward_percent": 36.8 if lev == "expensive" else None},
-                         "trials": [{} for _ in outcomes], "unresolved_trials": 0}
+                         "trials": [{"offset_percent": o, "outcome": v} for o, v in outcomes],
+                         "unresolved_trials": 0}
     stiffening_runs = []
     for momentum in ("stored", "lumped"):
         for loop in ("open", "closed"):
@@ -138,25 +166,40 @@ def make_out(root):
     (data / "coil_worked_example.json").write_text(json.dumps(
         {"force_N": 0.01, "McRc_kg_m": 30, "separation_today_m": (k * 900 / 0.01) ** 0.25,
          "separation_3x_m": (9 * k * 900 / 0.01) ** 0.25}))
-    comparisons = [dict(zip(("id", "quantity", "unit", "paper", "paper_text", "ours", "tolerance", "status",
-                             "note"), c)) for c in COMPARISONS]
+    comparisons = [dict(zip(("id", "section", "kind", "quantity", "unit", "paper", "paper_text", "provenance",
+                             "ours", "rule", "tolerance", "status", "note"), c)) for c in COMPARISONS]
     for c in comparisons:
         p, o = c["paper"], c["ours"]
         c["relative_difference"] = (o - p) / p if isinstance(o, (int, float)) and p else None
     summary = {
         "emff_version": "0.0.0-test",
         "scenario": {"source": "<embedded paper scenario>", "sha256": "0123456789abcdef" * 4},
-        "steps": [{"name": "analyze", "wall_time_s": 0.012}, {"name": "simulate", "wall_time_s": 2.5},
-                  {"name": "boundary", "wall_time_s": None}],
+        "default_cost_level": "reasonable",
+        "steps": [{"name": "trim, open-loop spectrum and controllability", "sections": ["trim", "open_loop"],
+                   "ok": True, "wall_time_s": 0.012},
+                  {"name": "closed-loop runs", "sections": ["runs"], "ok": True, "wall_time_s": 2.5},
+                  {"name": "stability boundary", "sections": ["boundary"], "ok": True, "wall_time_s": None}],
         "trim": {"dipole_Am2": 17130.02, "wheel_rate_rad_s": -298.98, "wheel_rate_rpm": -2855.06,
                  "radius_m": 7.5, "spin_rate_rad_s": 8.726646e-4},
+        "open_loop": {},
+        "designs": {lev: {} for lev in LEVELS},
         "comparisons": comparisons,
+        "counts": {"comparisons": len(COMPARISONS), "independent": len(INDEPENDENT),
+                   "independent_pass": sum(c[11] == "pass" for c in INDEPENDENT),
+                   "independent_differ": sum(c[11] == "differs" for c in INDEPENDENT),
+                   "not_computed": sum(c[11] == "not computed" for c in COMPARISONS)},
+        "failures": [],
+        "partial": False,
+        "figures": FIGURES,
         "runs": runs,
         "boundary": boundary,
         "attitude_error": {"alpha1": 0.01, "beta2": -0.01, "r": 0.0},
         "stiffening": {"level": "reasonable", "initial_deviation": {"alpha1": 0.01, "beta2": -0.01},
                        "runs": stiffening_runs},
-        "figures_expected": list(STANDARD_FIGURES),
+        "sizing": {"force_N": 0.01, "McRc_kg_m": 30, "separation_today_m": 43.0, "separation_3x_m": 75.0,
+                   "technology_A_m_per_kg": 16250.0,
+                   "curves": [{"technology_factor": tech, "McRc_kg_m": m, "column": f"force_N_tech{tech}_McRc{m}"}
+                              for tech in (1, 3) for m in (10, 30, 100)]},
     }
     (out / "summary.json").write_text(json.dumps(summary, ensure_ascii=False, indent=1), encoding="utf-8")
     return out
@@ -177,7 +220,7 @@ def rendered(tmp_path_factory):
 
 
 def test_every_expected_figure_exists_as_png_and_svg(rendered):
-    for name in STANDARD_FIGURES:
+    for name in FIGURE_NAMES:
         png = rendered / "figures" / f"{name}.png"
         svg = rendered / "figures" / f"{name}.svg"
         assert png.read_bytes()[:8] == PNG_SIGNATURE, png
@@ -195,21 +238,38 @@ def test_report_md_has_every_comparison_once_and_every_figure(rendered):
     md = (rendered / "report.md").read_text(encoding="utf-8")
     assert md.startswith("# ")
     assert "0.0.0-test" in md and "0123456789abcdef" * 4 in md and "<embedded paper scenario>" in md
-    for section in ("## Trim", "## Open-loop spectrum", "## Controllability", "## LQR designs",
+    for section in ("## Parameters", "## Trim", "## Open-loop spectrum", "## Controllability", "## LQR designs",
                     "## Closed-loop runs", "## Stability boundary", "## Gyroscopic stiffening", "## Coil sizing"):
         assert section in md, section
-    for cid, quantity, *_ in COMPARISONS:
+    for cid, _section, _kind, quantity, *_ in COMPARISONS:
         assert md.count(f"`{cid}`") == 1, cid
         assert quantity in md, quantity
-    for name in STANDARD_FIGURES:
+    for name in FIGURE_NAMES:
         assert re.search(r"!\[[^\]]*\]\(figures/%s\.png\)" % re.escape(name), md), name
-    # rows sit in their sections: the boundary comparison after the boundary heading, before coil sizing
+    # rows sit in the section summary.json names: the boundary comparison after its heading, before coil sizing
     assert md.index("## Stability boundary") < md.index("`boundary_reasonable`") < md.index("## Coil sizing")
+    assert md.index("## Parameters") < md.index("`table2_r0`") < md.index("## Trim")
     # which design lands in the paper's bracket is said plainly
     assert "In the paper's 35-40 % bracket: “expensive” (36.72 %)" in md
-    assert md.index("## Other comparisons") < md.index("`misc.unclassified`")
     # a '|' inside a note must not break the table
     assert "order of magnitude \\| as in the paper" in md
+    assert "Failed steps" not in md and "partial" not in md.lower().split("## steps")[0]
+
+
+def test_headline_counts_only_independent_comparisons(rendered):
+    md = (rendered / "report.md").read_text(encoding="utf-8")
+    n_pass = sum(c[11] == "pass" for c in INDEPENDENT)
+    n_differ = sum(c[11] == "differs" for c in INDEPENDENT)
+    head = md.split("## Steps")[0]
+    assert f"**{len(INDEPENDENT)} independent comparisons with the paper: {n_pass} pass, {n_differ} differ, 1 not " \
+           f"computed.**" in head
+    assert f"A further {len(COMPARISONS) - len(INDEPENDENT)} rows" in head
+    # every row shows its kind
+    rows = {line.split("`")[1]: line for line in md.splitlines() if line.startswith("| ") and "`" in line}
+    assert "| input echo |" in rows["table2_r0"]
+    assert "| identity |" in rows["eq49_dipole"]
+    assert "| own bar |" in rows["riccati_residual_reasonable"]
+    assert "| independent |" in rows["eq73_unstable"]
 
 
 def test_report_html_is_self_contained(rendered):
@@ -224,7 +284,7 @@ def test_report_html_is_self_contained(rendered):
         assert before.rfind("<") < before.rfind(">"), f"http reference inside a tag: {m.group(0)}"
     assert EXTERNAL_URL in page  # shown as text
     srcs = re.findall(r'<img [^>]*src="([^"]+)"', page)
-    assert len(srcs) == len(STANDARD_FIGURES)
+    assert len(srcs) == len(FIGURE_NAMES)
     for src in srcs:
         assert src.startswith("data:image/png;base64,")
         assert base64.b64decode(src.split(",", 1)[1])[:8] == PNG_SIGNATURE
@@ -277,15 +337,45 @@ def test_malformed_summary_exits_2(tmp_path):
     assert proc.returncode == 2 and "comparisons" in proc.stderr
 
 
-def test_classify_sections():
-    assert classify({"id": "trim.dipole", "quantity": "x"}) == "trim"
-    assert classify({"id": "runs.reasonable_10pct.peak_dipole", "quantity": "Peak dipole"}) == "runs"
-    assert classify({"id": "peak_dipole_10pct", "quantity": "Peak dipole"}) == "runs"
-    assert classify({"id": "nominal_dipole", "quantity": "Nominal dipole"}) == "trim"
-    assert classify({"id": "x1", "quantity": "Critical offset"}) == "boundary"
-    assert classify({"id": "fig12b_separation", "quantity": "Separation"}) == "coil"
-    assert classify({"id": "x2", "quantity": "q", "section": "Open-loop spectrum"}) == "open_loop"
-    assert classify({"id": "x3", "quantity": "q"}) == "other"
+def test_partial_report_marks_failed_steps(tmp_path):
+    out = make_out(tmp_path)
+    summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+    summary["partial"] = True
+    summary["failures"] = [{"step": "stability boundary", "cost_level": "cheap", "offset_percent": 51.5,
+                            "start": None, "cause": "CVODE: CV_TOO_MUCH_WORK at t = 1234 s"}]
+    summary["steps"][2]["ok"] = False
+    (out / "summary.json").write_text(json.dumps(summary), encoding="utf-8")
+    proc = run_module(out, "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout == ""
+    md = (out / "report.md").read_text(encoding="utf-8")
+    head = md.split("## Steps")[0]
+    assert "## Failed steps" in head and "**This report is partial: 1 part(s) failed.**" in head
+    assert "| `stability boundary` | cheap | — | 51.5 % | CVODE: CV_TOO_MUCH_WORK at t = 1234 s |" in head
+    boundary = md.split("## Stability boundary")[1].split("## Gyroscopic stiffening")[0]
+    assert "**Failed (“cheap”, 51.5 %):** CVODE: CV_TOO_MUCH_WORK" in boundary
+    assert "| `stability boundary` | **failed** |" in md
+
+
+@pytest.mark.parametrize("change, where", [
+    (lambda s: s["figures"].append({"name": "fig99", "section": "runs", "kind": "hologram", "caption": ""}),
+     f"figures/{len(FIGURES)}/kind"),
+    (lambda s: s["comparisons"][0].update(kind="guess"), "comparisons/0/kind"),
+    (lambda s: s["comparisons"][0].update(section="Open-loop spectrum"), "comparisons/0/section"),
+    (lambda s: s["figures"][2].pop("csv"), "figures/2"),
+    (lambda s: s["runs"][0].update(csv="../../etc/passwd"), "runs/0/csv"),
+    (lambda s: s.pop("counts"), "(top level)"),
+])
+def test_summary_that_breaks_the_schema_exits_2_naming_the_place(tmp_path, change, where):
+    """No fallback guesses what a field meant: a summary.json that does not follow summary.schema.json is refused."""
+    out = make_out(tmp_path)
+    summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+    change(summary)
+    (out / "summary.json").write_text(json.dumps(summary), encoding="utf-8")
+    proc = run_module(out)
+    assert proc.returncode == 2, proc.stderr
+    assert "summary.schema.json" in proc.stderr and f"  {where}:" in proc.stderr, proc.stderr
+    assert not (out / "report.md").exists()
 
 
 def test_inline_markdown_to_html():

@@ -21,11 +21,23 @@ namespace {
 
 constexpr std::size_t kMaxCraft = 64;  // the dense Newton matrix is (16N)²; beyond this the run is impractical
 constexpr double kQuaternionNormTolerance = 1e-6;
-const char* kNameRule = "1 to 32 characters from A-Z a-z 0-9 _ - (they name CSV columns and files)";
+using detail::is_valid_name;
+using detail::kNameRule;
 
 NumberRule finite() {
   return {"finite", [](double v) { return std::isfinite(v); }};
 }
+
+// Physical ranges, checked at load (docs/scenarios.md): generous around any formation, tight enough that the forces
+// (∝ μ²/d⁴), momenta and tolerances derived from them stay finite doubles.
+constexpr double kMinMass_kg = 0.1, kMaxMass_kg = 1e5;
+constexpr double kMinInertia_kg_m2 = 1e-4, kMaxInertia_kg_m2 = 1e8, kMaxWheelInertia_kg_m2 = 1e4;
+constexpr double kMaxPosition_m = 1e6, kMaxVelocity_m_s = 1e3;      // 1000 km from the origin; 1 km/s relative
+constexpr double kMaxBodyRate_rad_s = 10.0, kMaxWheelRate_rad_s = 1e4;  // ~1.6 rev/s body; ~95,000 rpm wheel
+constexpr double kMaxDipole_Am2 = 1e12, kMaxTorque_Nm = 1e6, kMaxEulerAngle_rad = 1e3;
+
+/// |value| <= limit.
+NumberRule symmetric(double limit) { return detail::in_range(-limit, limit); }
 
 std::string node_type_name(const toml::node& n) {
   if (n.is_table()) return "a table";
@@ -37,14 +49,6 @@ std::string node_type_name(const toml::node& n) {
   return "a date/time";
 }
 
-bool is_valid_name(const std::string& s) {
-  if (s.empty() || s.size() > 32) return false;
-  for (char c : s) {
-    const bool ok = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '-';
-    if (!ok) return false;
-  }
-  return true;
-}
 
 /// An optional name-like string. TableReader only reads strings from a fixed set, so the value is checked here and
 /// then passed through TableReader::string with itself as the only choice, which marks the key as read.
@@ -68,8 +72,8 @@ std::string name_from_source(const std::string& source) {
 
 Eigen::Vector3d vector3(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
 
-Eigen::Vector3d optional_vector3(TableReader& t, const std::string& key) {
-  return t.has(key) ? vector3(t.triple(key, finite())) : Eigen::Vector3d::Zero();
+Eigen::Vector3d optional_vector3(TableReader& t, const std::string& key, const detail::NumberRule& rule) {
+  return t.has(key) ? vector3(t.triple(key, rule)) : Eigen::Vector3d::Zero();
 }
 
 Eigen::Vector4d read_attitude(TableReader& t) {
@@ -89,7 +93,7 @@ Eigen::Vector4d read_attitude(TableReader& t) {
     }
     return q / q.norm();  // exactly unit: the file's rounding is not a physical initial condition
   }
-  const auto a = t.triple(euler_key, finite());
+  const auto a = t.triple(euler_key, detail::in_range(-kMaxEulerAngle_rad, kMaxEulerAngle_rad));
   const Eigen::Matrix3d body_to_inertial = physics::dcm_321<double>(vector3(a));
   const Eigen::Quaterniond q(body_to_inertial);
   const Eigen::Vector4d wxyz(q.w(), q.x(), q.y(), q.z());
@@ -112,24 +116,24 @@ FormationCraft read_craft(const toml::table& table, std::size_t index, const std
   FormationCraft c;
   c.name = optional_name(t, table, "name").value_or(fmt::format("sc{}", index + 1));
   model::FreeCraftParameters& p = c.parameters;
-  p.mass_kg = t.number("mass_kg", detail::positive());
-  p.inertia_kg_m2 = t.triple("inertia_kg_m2", detail::positive());
+  p.mass_kg = t.number("mass_kg", detail::in_range(kMinMass_kg, kMaxMass_kg));
+  p.inertia_kg_m2 = t.triple("inertia_kg_m2", detail::in_range(kMinInertia_kg_m2, kMaxInertia_kg_m2));
   check_triangle_inequality(t, p.inertia_kg_m2);
-  p.wheel_axial_inertia_kg_m2 = t.triple("wheel_axial_inertia_kg_m2", detail::at_least(0.0));
-  c.position_m = vector3(t.triple("position_m", finite()));
-  c.velocity_m_s = vector3(t.triple("velocity_m_s", finite()));
+  p.wheel_axial_inertia_kg_m2 = t.triple("wheel_axial_inertia_kg_m2", detail::in_range(0.0, kMaxWheelInertia_kg_m2));
+  c.position_m = vector3(t.triple("position_m", symmetric(kMaxPosition_m)));
+  c.velocity_m_s = vector3(t.triple("velocity_m_s", symmetric(kMaxVelocity_m_s)));
   c.attitude_quaternion_wxyz = read_attitude(t);
-  c.body_rate_rad_s = optional_vector3(t, "body_rate_rad_s");
-  c.wheel_rate_rad_s = optional_vector3(t, "wheel_rate_rad_s");
-  c.dipole_Am2 = vector3(t.triple("dipole_Am2", finite()));
-  c.wheel_motor_torque_Nm = optional_vector3(t, "wheel_motor_torque_Nm");
+  c.body_rate_rad_s = optional_vector3(t, "body_rate_rad_s", symmetric(kMaxBodyRate_rad_s));
+  c.wheel_rate_rad_s = optional_vector3(t, "wheel_rate_rad_s", symmetric(kMaxWheelRate_rad_s));
+  c.dipole_Am2 = vector3(t.triple("dipole_Am2", symmetric(kMaxDipole_Am2)));
+  c.wheel_motor_torque_Nm = optional_vector3(t, "wheel_motor_torque_Nm", symmetric(kMaxTorque_Nm));
   t.reject_unknown_keys();
   return c;
 }
 
 void read_simulation(TableReader& t, sim::FormationSimulationOptions& o) {
-  o.horizon_s = t.number("horizon_s", detail::positive());
-  o.output_interval_s = t.number("output_interval_s", detail::positive());
+  o.horizon_s = t.number("horizon_s", detail::in_range(1e-3, 1e8));
+  o.output_interval_s = t.number("output_interval_s", detail::in_range(1e-3, 1e8));
   if (o.output_interval_s > o.horizon_s) {
     throw t.error("output_interval_s",
                   fmt::format("{:g} s is longer than horizon_s = {:g} s", o.output_interval_s, o.horizon_s),
@@ -141,11 +145,11 @@ void read_simulation(TableReader& t, sim::FormationSimulationOptions& o) {
   o.integrator.method =
       t.string("method", {"bdf", "adams"}, "bdf") == "bdf" ? sim::Method::kBdf : sim::Method::kAdams;
   sim::FormationAbsoluteTolerances& a = o.absolute_tolerances;
-  a.position_m = t.optional_number("absolute_tolerance_position_m", detail::positive());
-  a.velocity_m_s = t.optional_number("absolute_tolerance_velocity_m_s", detail::positive());
-  a.quaternion = t.optional_number("absolute_tolerance_quaternion", detail::positive());
-  a.body_rate_rad_s = t.optional_number("absolute_tolerance_body_rate_rad_s", detail::positive());
-  a.wheel_rate_rad_s = t.optional_number("absolute_tolerance_wheel_rate_rad_s", detail::positive());
+  a.position_m = t.optional_number("absolute_tolerance_position_m", detail::in_range(1e-15, 1e6));
+  a.velocity_m_s = t.optional_number("absolute_tolerance_velocity_m_s", detail::in_range(1e-15, 1e6));
+  a.quaternion = t.optional_number("absolute_tolerance_quaternion", detail::in_range(1e-15, 1e6));
+  a.body_rate_rad_s = t.optional_number("absolute_tolerance_body_rate_rad_s", detail::in_range(1e-15, 1e6));
+  a.wheel_rate_rad_s = t.optional_number("absolute_tolerance_wheel_rate_rad_s", detail::in_range(1e-15, 1e6));
   if (auto v = t.optional_number("close_approach_m", detail::in_range(0.0, kMinimumInitialSeparation_m))) {
     o.close_approach_m = *v;
   }
@@ -247,8 +251,7 @@ FormationScenario parse_formation_scenario(std::string_view text, const std::str
   try {
     document = toml::parse(text, source);
   } catch (const toml::parse_error& e) {
-    throw ScenarioError(source, static_cast<int>(e.source().begin.line), "(syntax)", std::string(e.description()),
-                        "valid TOML (https://toml.io)");
+    throw detail::syntax_error(e, source);
   }
   FormationScenario scenario;
   scenario.source = source;
@@ -276,11 +279,7 @@ FormationScenario parse_formation_scenario(std::string_view text, const std::str
 }
 
 FormationScenario load_formation_scenario(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ScenarioError(path.string(), 0, "(file)", "cannot open the scenario file", "a readable TOML file");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  return parse_formation_scenario(buffer.str(), path.string());
+  return parse_formation_scenario(detail::read_scenario_file(path), path.string());
 }
 
 }  // namespace emff::io

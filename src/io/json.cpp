@@ -73,6 +73,15 @@ nlohmann::json open_loop_to_json(const linear::OpenLoopAnalysis& a) {
   return j;
 }
 
+namespace {
+
+std::vector<double> diagonal_to_json(const Eigen::MatrixXd& m) {
+  const Eigen::VectorXd diagonal = m.diagonal();
+  return {diagonal.data(), diagonal.data() + diagonal.size()};
+}
+
+}  // namespace
+
 nlohmann::json lqr_design_to_json(const control::SteadySpinLqr& d) {
   std::vector<std::complex<double>> closed_loop(
       d.lqr.closed_loop_eigenvalues.data(),
@@ -82,8 +91,9 @@ nlohmann::json lqr_design_to_json(const control::SteadySpinLqr& d) {
   return {{"cost_level", d.cost_level},
           {"K", matrix_to_json(d.lqr.K)},
           {"P", matrix_to_json(d.lqr.P)},
-          {"Q_diagonal", std::vector<double>(d.Q.diagonal().data(), d.Q.diagonal().data() + d.Q.rows())},
-          {"R_diagonal", std::vector<double>(d.R.diagonal().data(), d.R.diagonal().data() + d.R.rows())},
+          // A matrix's diagonal is strided in memory: copy it into a vector before reading it as contiguous.
+          {"Q_diagonal", diagonal_to_json(d.Q)},
+          {"R_diagonal", diagonal_to_json(d.R)},
           {"closed_loop_eigenvalues", eigenvalues_to_json(closed_loop)},
           {"slowest_closed_loop_real_part", slowest},
           {"closed_loop_stable", slowest < 0},

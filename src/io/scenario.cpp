@@ -15,9 +15,34 @@ namespace emff::io {
 
 using detail::TableReader;
 
+namespace {
+
+/// Control characters from a hostile file (newlines, terminal escapes) shown as \n, \x1b, ...: an error message is
+/// one line and never drives the user's terminal.
+std::string printable(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\t') {
+      out += "\\t";
+    } else if (byte < 0x20 || byte == 0x7f) {
+      out += fmt::format("\\x{:02x}", byte);
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
 ScenarioError::ScenarioError(std::string source, int line, std::string key, std::string problem, std::string allowed)
-    : std::runtime_error(fmt::format("{}{}: {}: {} (allowed: {})", source, line > 0 ? fmt::format(":{}", line) : "",
-                                     key, problem, allowed)),
+    : std::runtime_error(fmt::format("{}{}: {}: {} (allowed: {})", printable(source),
+                                     line > 0 ? fmt::format(":{}", line) : "", printable(key), printable(problem),
+                                     allowed)),
       source_(std::move(source)),
       key_(std::move(key)),
       allowed_(std::move(allowed)),
@@ -27,12 +52,25 @@ namespace {
 
 constexpr const char* kEmbeddedName = "<embedded paper scenario>";
 
+// Physical ranges of every number, checked at load (docs/scenarios.md gives the same table and the reasons). They are
+// generous around anything a formation could be, and tight enough that every derived quantity (the trim dipole of
+// Eq. 49, the wheel rate of Eq. 56, the scales of the Riccati solve) stays a finite, representable double.
+constexpr double kMinRadius_m = 0.1, kMaxRadius_m = 1e4;  // a coil's size to where the far-field force is negligible
+constexpr double kMinSpinPeriod_s = 60.0, kMaxSpinPeriod_s = 1e8;  // a minute to three years per revolution
+constexpr double kMinBodyMass_kg = 0.1, kMaxBodyMass_kg = 1e5;     // a small cubesat to a space-station module
+constexpr double kMinBodyInertia_kg_m2 = 1e-4, kMaxBodyInertia_kg_m2 = 1e8;
+constexpr double kMinWheelMass_kg = 1e-3, kMaxWheelMass_kg = 1e3;
+constexpr double kMinWheelInertia_kg_m2 = 1e-7, kMaxWheelInertia_kg_m2 = 1e4;
+constexpr double kMaxStateWeight = 1e15, kMinInputWeight = 1e-30, kMaxInputWeight = 1e15;  // Q, R entries
+
 model::CraftParameters read_craft(TableReader& t) {
   model::CraftParameters c;
-  c.body_mass_kg = t.number("body_mass_kg", detail::positive());
-  c.body_inertia_kg_m2 = t.triple("body_inertia_kg_m2", detail::positive());
-  c.wheel_mass_kg = t.number("wheel_mass_kg", detail::positive());
-  c.wheel_inertia_kg_m2 = t.triple("wheel_inertia_kg_m2", detail::positive());
+  c.body_mass_kg = t.number("body_mass_kg", detail::in_range(kMinBodyMass_kg, kMaxBodyMass_kg));
+  c.body_inertia_kg_m2 =
+      t.triple("body_inertia_kg_m2", detail::in_range(kMinBodyInertia_kg_m2, kMaxBodyInertia_kg_m2));
+  c.wheel_mass_kg = t.number("wheel_mass_kg", detail::in_range(kMinWheelMass_kg, kMaxWheelMass_kg));
+  c.wheel_inertia_kg_m2 =
+      t.triple("wheel_inertia_kg_m2", detail::in_range(kMinWheelInertia_kg_m2, kMaxWheelInertia_kg_m2));
   t.reject_unknown_keys();
   return c;
 }
@@ -71,7 +109,8 @@ Eigen::MatrixXd read_weight(TableReader& t, const std::string& name, std::size_t
     return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(size)).asDiagonal();
   }
   if (t.has(matrix_key)) {
-    const auto rows = t.matrix(matrix_key, size, size, detail::NumberRule{"finite", [](double v) { return std::isfinite(v); }});
+    const double largest = name == "state_weight" ? kMaxStateWeight : kMaxInputWeight;
+    const auto rows = t.matrix(matrix_key, size, size, detail::in_range(-largest, largest));
     Eigen::MatrixXd m(size, size);
     for (std::size_t i = 0; i < size; ++i)
       for (std::size_t j = 0; j < size; ++j) m(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = rows[i][j];
@@ -85,12 +124,15 @@ Eigen::MatrixXd read_weight(TableReader& t, const std::string& name, std::size_t
 
 void read_lqr(TableReader& t, Scenario& scenario) {
   control::LqrWeights& w = scenario.lqr;
-  w.state_weight = read_weight(t, "state_weight", 18, detail::at_least(0.0), w.state_weight);
-  w.input_weight = read_weight(t, "input_weight", 12, detail::positive(), w.input_weight);
+  w.state_weight = read_weight(t, "state_weight", 18, detail::in_range(0.0, kMaxStateWeight), w.state_weight);
+  w.input_weight = read_weight(t, "input_weight", 12, detail::in_range(kMinInputWeight, kMaxInputWeight), w.input_weight);
   if (auto levels = t.table("cost_levels")) {
     w.cost_levels.clear();
     for (const auto& name : levels->all_keys()) {
-      w.cost_levels[name] = levels->optional_number(name, detail::positive()).value();
+      if (!detail::is_valid_name(name)) {
+        throw levels->error(name, fmt::format("\"{}\" is not a valid cost level name", name), detail::kNameRule);
+      }
+      w.cost_levels[name] = levels->optional_number(name, detail::in_range(1e-10, 1e10)).value();
     }
     if (w.cost_levels.empty()) throw t.error("cost_levels", "no cost level defined", "name = factor on R, factor > 0");
   }
@@ -120,16 +162,17 @@ sim::InitialDeviation read_initial(TableReader& t, const sim::DivergenceBounds& 
 
 void read_simulation(TableReader& t, Scenario& scenario) {
   sim::SimulationOptions& o = scenario.simulation;
-  if (auto v = t.optional_number("horizon_s", detail::positive())) o.horizon_s = *v;
-  if (auto v = t.optional_number("output_interval_s", detail::positive())) o.output_interval_s = *v;
+  if (auto v = t.optional_number("horizon_s", detail::in_range(1e-3, 1e8))) o.horizon_s = *v;
+  if (auto v = t.optional_number("output_interval_s", detail::in_range(1e-3, 1e8))) o.output_interval_s = *v;
   if (auto v = t.optional_number("relative_tolerance", detail::in_range(1e-14, 1e-2))) {
     o.integrator.relative_tolerance = *v;
   }
   if (auto v = t.optional_number("max_steps_per_output", detail::whole_number(1, 1e9))) {
     o.integrator.max_steps = static_cast<long>(*v);
   }
-  if (auto v = t.optional_number("dipole_limit_Am2", detail::positive())) o.limits.dipole_Am2 = *v;
-  if (auto v = t.optional_number("torque_limit_Nm", detail::positive())) o.limits.torque_Nm = *v;
+  if (auto v = t.optional_number("max_wall_time_s", detail::in_range(0.0, 1e6))) o.integrator.max_wall_time_s = *v;
+  if (auto v = t.optional_number("dipole_limit_Am2", detail::in_range(1e-3, 1e12))) o.limits.dipole_Am2 = *v;
+  if (auto v = t.optional_number("torque_limit_Nm", detail::in_range(1e-9, 1e6))) o.limits.torque_Nm = *v;
   if (auto v = t.optional_number("divergence_radius_fraction", detail::in_range(1e-3, 0.99))) o.bounds.radius_fraction = *v;
   if (auto v = t.optional_number("divergence_angle_rad", detail::in_range(1e-3, 1.5))) o.bounds.angle_rad = *v;
   if (auto v = t.optional_number("divergence_rate_per_s", detail::in_range(1e-3, 1e3))) o.bounds.rate_per_s = *v;
@@ -165,8 +208,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source) {
   try {
     document = toml::parse(text, source);
   } catch (const toml::parse_error& e) {
-    throw ScenarioError(source, static_cast<int>(e.source().begin.line), "(syntax)",
-                        std::string(e.description()), "valid TOML (https://toml.io)");
+    throw detail::syntax_error(e, source);
   }
   Scenario scenario;
   scenario.source = source;
@@ -176,13 +218,19 @@ Scenario parse_scenario(std::string_view text, const std::string& source) {
 
   auto array = root.table("array");
   if (!array) throw root.error("array", "required table [array] is missing", "a table with radius_m and a spin");
-  p.radius_m = array->number("radius_m", detail::positive());
-  const auto rate = array->optional_number("spin_rate_rad_s", detail::nonzero());
-  const auto period = array->optional_number("spin_period_s", detail::positive());
+  p.radius_m = array->number("radius_m", detail::in_range(kMinRadius_m, kMaxRadius_m));
+  const double fastest = 2.0 * std::numbers::pi / kMinSpinPeriod_s, slowest = 2.0 * std::numbers::pi / kMaxSpinPeriod_s;
+  const detail::NumberRule rate_rule{
+      fmt::format("{:.3g} <= |value| <= {:.3g} (one revolution in {:g} s to {:g} s; the sign is the sense)", slowest,
+                  fastest, kMaxSpinPeriod_s, kMinSpinPeriod_s),
+      [=](double v) { return std::isfinite(v) && std::abs(v) >= slowest && std::abs(v) <= fastest; }};
+  const auto rate = array->optional_number("spin_rate_rad_s", rate_rule);
+  const auto period = array->optional_number("spin_period_s", detail::in_range(kMinSpinPeriod_s, kMaxSpinPeriod_s));
   if (rate.has_value() == period.has_value()) {
     throw array->error(rate ? "spin_period_s" : "spin_rate_rad_s",
                        "give exactly one of spin_rate_rad_s and spin_period_s",
-                       "spin_rate_rad_s finite and != 0 (sign = sense) or spin_period_s > 0 (counterclockwise)");
+                       fmt::format("spin_rate_rad_s ({}) or spin_period_s in [{:g}, {:g}] (counterclockwise)",
+                                   rate_rule.allowed, kMinSpinPeriod_s, kMaxSpinPeriod_s));
   }
   p.spin_rate_rad_s = rate ? *rate : 2.0 * std::numbers::pi / *period;
   array->reject_unknown_keys();
@@ -208,12 +256,10 @@ Scenario parse_scenario(std::string_view text, const std::string& source) {
 }
 
 Scenario load_scenario(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ScenarioError(path.string(), 0, "(file)", "cannot open the scenario file", "a readable TOML file");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  return parse_scenario(buffer.str(), path.string());
+  return parse_scenario(detail::read_scenario_file(path), path.string());
 }
+
+std::string read_scenario_text(const std::filesystem::path& path) { return detail::read_scenario_file(path); }
 
 std::string_view paper_scenario_text() { return detail::kPaperScenarioToml; }
 

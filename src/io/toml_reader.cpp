@@ -1,6 +1,12 @@
 #include "toml_reader.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <fmt/format.h>
 #include <limits>
 
@@ -23,6 +29,59 @@ NumberRule in_range(double minimum, double maximum) {
 NumberRule whole_number(double minimum, double maximum) {
   return {fmt::format("a whole number in [{:g}, {:g}]", minimum, maximum),
           [=](double v) { return std::isfinite(v) && v == std::floor(v) && v >= minimum && v <= maximum; }};
+}
+
+bool is_valid_name(const std::string& s) {
+  if (s.empty() || s.size() > 32) return false;
+  for (char c : s) {
+    const bool ok = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '-';
+    if (!ok) return false;
+  }
+  return true;
+}
+
+ScenarioError syntax_error(const toml::parse_error& error, const std::string& source) {
+  std::string description(error.description());
+  if (description.size() > 200) description = description.substr(0, 200) + "…";
+  return ScenarioError(source, static_cast<int>(error.source().begin.line), "(syntax)", description,
+                       "valid TOML (https://toml.io)");
+}
+
+std::string read_scenario_file(const std::filesystem::path& path) {
+  const std::string source = path.string();
+  const std::string allowed = fmt::format("a readable regular TOML file of at most {} bytes", kMaxScenarioBytes);
+  if (source.empty()) throw ScenarioError("''", 0, "(file)", "an empty path names no file", allowed);
+  // Open first, then ask the open file what it is: no window between the check and the read.
+  const int fd = ::open(source.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+  if (fd < 0) throw ScenarioError(source, 0, "(file)", fmt::format("cannot open: {}", std::strerror(errno)), allowed);
+  struct FileCloser {
+    int fd;
+    ~FileCloser() { ::close(fd); }
+  } closer{fd};
+  struct stat info {};
+  if (::fstat(fd, &info) != 0) {
+    throw ScenarioError(source, 0, "(file)", fmt::format("cannot stat: {}", std::strerror(errno)), allowed);
+  }
+  if (!S_ISREG(info.st_mode)) {
+    const char* kind = S_ISDIR(info.st_mode) ? "a directory" : S_ISCHR(info.st_mode) || S_ISBLK(info.st_mode) ? "a device"
+                       : S_ISFIFO(info.st_mode)                                                            ? "a FIFO"
+                                                                                                          : "not a regular file";
+    throw ScenarioError(source, 0, "(file)", fmt::format("is {}", kind), allowed);
+  }
+  if (info.st_size > kMaxScenarioBytes) {
+    throw ScenarioError(source, 0, "(file)", fmt::format("is {} bytes long", info.st_size), allowed);
+  }
+  std::string text(static_cast<std::size_t>(info.st_size), '\0');
+  std::size_t got = 0;
+  while (got < text.size()) {
+    const ssize_t n = ::read(fd, text.data() + got, text.size() - got);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw ScenarioError(source, 0, "(file)", fmt::format("cannot read: {}", std::strerror(errno)), allowed);
+    if (n == 0) break;  // shrank while being read: take what is there
+    got += static_cast<std::size_t>(n);
+  }
+  text.resize(got);
+  return text;
 }
 
 namespace {

@@ -2,6 +2,7 @@
 // Strict reading of one TOML table: every key read is recorded, every value checked against a stated rule, and
 // whatever was not read is an unknown key. Errors carry file, line, dotted key and the allowed range.
 #include <array>
+#include <filesystem>
 #include <functional>
 #include <optional>
 #include <set>
@@ -23,6 +24,22 @@ NumberRule nonzero();
 NumberRule at_least(double minimum);
 NumberRule in_range(double minimum, double maximum);
 NumberRule whole_number(double minimum, double maximum);
+
+/// Names from a scenario (cost levels, formations, spacecraft) become parts of file names and CSV headers: 1 to 32
+/// characters from A-Z a-z 0-9 _ -, nothing else (no '/', '.', ',', newline, space).
+bool is_valid_name(const std::string& name);
+inline constexpr const char* kNameRule = "1 to 32 characters from A-Z a-z 0-9 _ - (they name CSV columns and files)";
+
+/// A TOML syntax error as a ScenarioError at its line; the parser's description is cut to 200 characters, so that a
+/// hostile file is never echoed back whole.
+ScenarioError syntax_error(const toml::parse_error& error, const std::string& source);
+
+/// The largest scenario file read (the paper's is 3 kB; a scenario is hand-written text).
+inline constexpr long kMaxScenarioBytes = 1 << 20;
+
+/// A scenario file's text: refused (ScenarioError naming the path) unless it is a regular file of at most
+/// kMaxScenarioBytes (a directory, a device such as /dev/zero, a FIFO, a larger file: refused before reading).
+std::string read_scenario_file(const std::filesystem::path& path);
 
 class TableReader {
  public:

@@ -2,12 +2,14 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
 
 #include "emff/linear/physical_scales.hpp"
 #include "emff/sim/linear_response.hpp"
+#include "emff/sim/output_grid.hpp"
 
 namespace emff::sim {
 namespace {
@@ -201,6 +203,7 @@ const char* to_string(Verdict verdict) {
     case Verdict::kUnstableEquilibrium: return "unstable_equilibrium";
     case Verdict::kNotSettled: return "not_settled";
     case Verdict::kStepLimit: return "step_limit";
+    case Verdict::kTimeLimit: return "time_limit";
     case Verdict::kSolverFailure: return "solver_failure";
   }
   return "unknown";
@@ -213,6 +216,7 @@ VerdictClass classify(Verdict verdict) {
     case Verdict::kUnstableEquilibrium: return VerdictClass::kFail;
     case Verdict::kNotSettled:
     case Verdict::kStepLimit:
+    case Verdict::kTimeLimit:
     case Verdict::kSolverFailure: return VerdictClass::kUnresolved;
   }
   return VerdictClass::kUnresolved;
@@ -240,18 +244,28 @@ OdeSystem closed_loop_system(const ClosedLoop& loop) {
 }
 
 std::vector<double> closed_loop_output_times(const SimulationOptions& options) {
-  std::vector<double> times;
+  validate(options);
   const double fine_until = options.initial_output_interval_s > 0
                                 ? std::min(std::max(options.initial_output_until_s, 0.0), options.horizon_s)
                                 : 0.0;
-  if (options.initial_output_interval_s > 0 && fine_until > 0) {
-    const auto fine = static_cast<long>(std::ceil(fine_until / options.initial_output_interval_s - 1e-9));
-    for (long k = 0; k < fine; ++k) times.push_back(static_cast<double>(k) * options.initial_output_interval_s);
+  // Count in floating point first: a tiny interval or a huge horizon must be refused, not overflow a long.
+  const double fine = fine_until > 0 ? std::ceil(fine_until / options.initial_output_interval_s - 1e-9) : 0.0;
+  const double coarse = std::ceil((options.horizon_s - fine_until) / options.output_interval_s - 1e-9);
+  require_output_count(fine + coarse + 1,
+                       fmt::format("horizon_s {:g} s, output_interval_s {:g} s, initial_output_interval_s {:g} s until "
+                                   "{:g} s",
+                                   options.horizon_s, options.output_interval_s, options.initial_output_interval_s,
+                                   options.initial_output_until_s));
+  std::vector<double> times;
+  times.reserve(static_cast<std::size_t>(fine + coarse + 1));
+  for (long k = 0; k < static_cast<long>(fine); ++k) {
+    times.push_back(static_cast<double>(k) * options.initial_output_interval_s);
   }
-  const auto coarse = static_cast<long>(std::ceil((options.horizon_s - fine_until) / options.output_interval_s - 1e-9));
-  for (long k = 0; k <= coarse; ++k) {
+  for (long k = 0; k <= static_cast<long>(coarse); ++k) {
     times.push_back(std::min(fine_until + static_cast<double>(k) * options.output_interval_s, options.horizon_s));
   }
+  // Two grid points closer than rounding (the fine grid's last and the coarse grid's first) would not be increasing.
+  times.erase(std::unique(times.begin(), times.end(), [](double a, double b) { return !(b > a); }), times.end());
   return times;
 }
 
@@ -339,9 +353,22 @@ SimulationResult simulate_closed_loop(const ClosedLoop& loop, const linear::Line
       }
     }
   } else if (run.status == IntegrationStatus::kFailed) {
-    outcome.verdict = run.flag_name == "CV_TOO_MUCH_WORK" ? Verdict::kStepLimit : Verdict::kSolverFailure;
+    outcome.verdict = run.flag_name == "CV_TOO_MUCH_WORK"  ? Verdict::kStepLimit
+                      : run.flag_name == "WALL_TIME_LIMIT" ? Verdict::kTimeLimit
+                                                           : Verdict::kSolverFailure;
     outcome.solver_flag = run.flag_name;
-    outcome.solver_message = run.message;
+    // The integrator's advice names its own fields; say instead which scenario key or option sets them.
+    if (outcome.verdict == Verdict::kStepLimit) {
+      outcome.solver_message = fmt::format(
+          "{} More than {} solver steps between two outputs: if the run is merely long, raise [simulation] "
+          "max_steps_per_output (or --max-steps); a step size that collapses means the solution blows up there.",
+          run.diagnosis, options.integrator.max_steps);
+    } else if (outcome.verdict == Verdict::kTimeLimit) {
+      outcome.solver_message = fmt::format(
+          "{} If the run is merely long, raise [simulation] max_wall_time_s (or --max-wall-time).", run.diagnosis);
+    } else {
+      outcome.solver_message = run.message;
+    }
   } else {
     result.final_equilibrium = equilibrium_stability(loop, result.final_wheel_momenta_Nms);
     // From the nominal itself (no deviation at all) "converged" means it stayed within convergence_fraction of it.

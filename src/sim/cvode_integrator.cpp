@@ -4,6 +4,8 @@
 
 #include "emff/sim/cvode_integrator.hpp"
 
+#include "emff/sim/cancellation.hpp"
+
 #include <cvode/cvode.h>
 #include <fmt/format.h>
 #include <nvector/nvector_serial.h>
@@ -15,6 +17,7 @@
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <exception>
@@ -288,6 +291,10 @@ void validate(const OdeSystem& system, const IntegratorOptions& options) {
   }
   if (options.max_steps <= 0)
     invalid(fmt::format("IntegratorOptions::max_steps must be > 0 (got {})", options.max_steps));
+  if (!std::isfinite(options.max_wall_time_s) || options.max_wall_time_s < 0.0) {
+    invalid(fmt::format("IntegratorOptions::max_wall_time_s must be finite and >= 0 (0 = unlimited; got {})",
+                        options.max_wall_time_s));
+  }
   const int order_limit = options.method == Method::kBdf ? 5 : 12;
   if (options.max_order < 0 || options.max_order > order_limit) {
     invalid(fmt::format("IntegratorOptions::max_order must be 0 (method maximum) or 1..{} for {} (got {})", order_limit,
@@ -561,6 +568,7 @@ struct CvodeIntegrator::Impl {
     // every step, and each output time is read off the dense output of the step that covers it, as CV_NORMAL does.
     const Eigen::Map<const Eigen::VectorXd> dense(N_VGetArrayPointer(work.get()), system.size);
     const double t_stop = times.back();
+    const auto started = std::chrono::steady_clock::now();
     double t_observed = times.front();  // the observer has seen [t0, t_observed]
     long steps_at_last_output = 0;      // max_steps counts the steps between two output times, as CVODE's mxstep
     Eigen::Index k = 1;                 // next output time
@@ -568,11 +576,12 @@ struct CvodeIntegrator::Impl {
       result.status = IntegrationStatus::kFailed;
       result.flag = flag;
       result.flag_name = return_flag_name(flag);
-      result.message = fmt::format(
+      result.diagnosis = fmt::format(
           "{}: CVODE failed with {} ({}) at t = {} while integrating from t = {} toward the output time t = {}. "
-          "CVODE says: {} {}{}",
+          "CVODE says: {}{}",
           kWho, result.flag_name, flag, t_return, times.front(), times[static_cast<std::size_t>(k)],
-          cvode_text.empty() ? "(no message)" : cvode_text, advice(flag, options), nonfinite_note(callbacks));
+          cvode_text.empty() ? "(no message)" : cvode_text, nonfinite_note(callbacks));
+      result.message = result.diagnosis + " " + advice(flag, options);
     };
     while (k < k_total && result.status == IntegrationStatus::kSuccess) {
       callbacks.last_error.clear();
@@ -586,6 +595,9 @@ struct CvodeIntegrator::Impl {
         break;
       }
       t_reached = t_return;
+      if (cancellation_requested()) {  // a signal asked to stop (SIGINT, SIGTERM): abandon the run
+        throw Cancelled(fmt::format("at t = {} of an integration toward t = {}", t_return, t_stop));
+      }
       if (system.step_observer && t_return > t_observed) {
         system.step_observer(CvodeDenseStep(mem, work.get(), system.size, t_observed, t_return));
         t_observed = t_return;
@@ -610,6 +622,7 @@ struct CvodeIntegrator::Impl {
               "{}: CVODE returned a non-finite state (component {}) at the output time t = {}; the right-hand side "
               "or the tolerances let the solution overflow. Check the model for blow-up before this time.{}",
               kWho, i, t_out, nonfinite_note(callbacks));
+          result.diagnosis = result.message;
           break;
         }
         result.times.push_back(t_out);
@@ -627,6 +640,16 @@ struct CvodeIntegrator::Impl {
       if (k < k_total && steps - steps_at_last_output >= options.max_steps) {
         fail(CV_TOO_MUCH_WORK, t_return,
              fmt::format("[CVODE CVode] At t = {}, mxstep steps taken before reaching tout.", t_return));
+      } else if (k < k_total && options.max_wall_time_s > 0.0 &&
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() >
+                     options.max_wall_time_s) {
+        result.status = IntegrationStatus::kFailed;
+        result.flag_name = "WALL_TIME_LIMIT";
+        result.diagnosis = fmt::format(
+            "{}: stopped at t = {} after the wall-time limit of {:g} s, while integrating toward the output time "
+            "t = {}; {} steps so far.",
+            kWho, t_return, options.max_wall_time_s, times[static_cast<std::size_t>(k)], steps);
+        result.message = result.diagnosis + " Raise IntegratorOptions::max_wall_time_s if the run is merely long.";
       }
     }
 

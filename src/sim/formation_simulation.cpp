@@ -1,5 +1,7 @@
 #include "emff/sim/formation_simulation.hpp"
 
+#include "emff/sim/output_grid.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -167,6 +169,11 @@ ResolvedAbsoluteTolerances formation_absolute_tolerances(const model::NCraftMode
 }
 
 std::vector<double> formation_output_times(double horizon_s, double output_interval_s) {
+  if (!(std::isfinite(horizon_s) && horizon_s > 0 && std::isfinite(output_interval_s) && output_interval_s > 0)) {
+    throw std::invalid_argument("formation_output_times: horizon_s and output_interval_s must be finite and > 0");
+  }
+  require_output_count(std::ceil(horizon_s / output_interval_s) + 1,
+                       fmt::format("horizon_s {:g} s, output_interval_s {:g} s", horizon_s, output_interval_s));
   std::vector<double> times;
   // The tolerance keeps a horizon that is a multiple of the interval from producing a sliver of a last step.
   for (long k = 0;; ++k) {

@@ -12,6 +12,7 @@ import subprocess
 import pytest
 
 EXE = os.environ.get("EMFF_EXE", "emff")
+ROOT = pathlib.Path(os.environ.get("EMFF_SOURCE_DIR", pathlib.Path(__file__).resolve().parents[2]))
 MU0 = 4e-7 * math.pi
 R0, M, I3A, I3D, SPIN = 7.5, 608.9, 10.0, 0.1, 2 * math.pi / 7200
 
@@ -100,9 +101,46 @@ def test_numbers_beside_the_papers(report):
         50 * stiff[("lumped", "open")]["fastest_open_loop_frequency_rad_s"]
     # Every differing row carries an explanation.
     for c in s["comparisons"]:
-        assert c["status"] in ("pass", "differs", "reported")
+        assert c["status"] in ("pass", "differs", "not computed")
         if c["status"] == "differs":
             assert c["note"], c["id"]
+
+
+def test_summary_follows_its_schema(report):
+    """The contract with the renderer, checked here by a second validator (python3-jsonschema; emff uses valijson)."""
+    import jsonschema
+
+    schema = json.loads((ROOT / "python" / "emff_report" / "summary.schema.json").read_text())
+    jsonschema.Draft7Validator.check_schema(schema)
+    s = json.loads((report / "summary.json").read_text())
+    jsonschema.Draft7Validator(schema).validate(s)
+    assert [f["name"] for f in s["figures"]] == FIGURES
+    assert s["partial"] is False and s["failures"] == []
+    assert all(step["ok"] for step in s["steps"])
+
+
+def test_only_independent_comparisons_are_counted(report):
+    """Issue 11's audit: 12 rows echo inputs, 3 evaluate emff's own formulas (Eqs. 49, 56 and the coil law's
+    arithmetic) and 3 are emff's own Riccati residual bar; none of them is counted in the headline."""
+    s = json.loads((report / "summary.json").read_text())
+    kinds = {}
+    for c in s["comparisons"]:
+        kinds.setdefault(c["kind"], []).append(c["id"])
+    assert len(kinds["input"]) == 12 and all(c in kinds["input"] for c in ("table2_r0", "table2_spin", "offset_35pct_m"))
+    assert sorted(kinds["identity"]) == ["coil_1e5", "eq49_dipole", "eq56_wheel_rate"]
+    assert sorted(kinds["own_bar"]) == [f"riccati_residual_{lvl}" for lvl in ("cheap", "expensive", "reasonable")]
+    independent = [c for c in s["comparisons"] if c["kind"] == "independent"]
+    counts = s["counts"]
+    assert counts["comparisons"] == len(s["comparisons"])
+    assert counts["independent"] == len(independent)
+    assert counts["independent_pass"] == sum(c["status"] == "pass" for c in independent)
+    assert counts["independent_differ"] == sum(c["status"] == "differs" for c in independent)
+    md = (report / "report.md").read_text()
+    head = md.split("## Steps")[0]
+    assert (f"**{counts['independent']} independent comparisons with the paper: {counts['independent_pass']} pass, "
+            f"{counts['independent_differ']} differ.**") in head
+    for c in s["comparisons"]:
+        assert c["provenance"], c["id"]  # every paper value names where in the paper it comes from
 
 
 def test_report_lists_every_comparison_and_figure(report):

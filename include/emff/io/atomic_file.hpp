@@ -6,7 +6,8 @@
 
 namespace emff::io {
 
-/// Creates the parent directories if needed; throws std::runtime_error naming the path on any failure.
+/// Creates the parent directories if needed; throws io::OutputError naming the path on any failure (a full disk, a
+/// folder that cannot be written).
 void write_file_atomically(const std::filesystem::path& path, std::string_view content);
 
 }  // namespace emff::io

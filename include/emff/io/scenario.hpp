@@ -43,8 +43,11 @@ struct Scenario {
 
 /// Parses and validates TOML text; `source` names it in error messages.
 Scenario parse_scenario(std::string_view text, const std::string& source);
-/// Reads a file and parses it; a missing or unreadable file is a ScenarioError too.
+/// Reads a file and parses it; a missing or unreadable file, one that is not a regular file (a directory, a device)
+/// or one larger than 1 MiB is a ScenarioError too, before anything is parsed.
 Scenario load_scenario(const std::filesystem::path& path);
+/// The text of a scenario file under the same rules, without parsing it.
+std::string read_scenario_text(const std::filesystem::path& path);
 /// The paper's scenario (scenarios/paper.toml, embedded at build time).
 Scenario paper_scenario();
 /// The embedded text of scenarios/paper.toml.

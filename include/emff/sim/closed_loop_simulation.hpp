@@ -13,6 +13,7 @@
 #include "emff/sim/cvode_integrator.hpp"
 #include "emff/sim/final_equilibrium.hpp"
 #include "emff/sim/initial_deviation.hpp"
+#include "emff/sim/output_grid.hpp"
 
 namespace emff::sim {
 
@@ -45,9 +46,10 @@ enum class Verdict {
   kUnstableEquilibrium,  ///< reached the horizon near an equilibrium whose closed-loop linearization is unstable
   kNotSettled,           ///< reached the horizon, equilibrium stable, deviation not yet below the convergence bar
   kStepLimit,            ///< CVODE needed more than max_steps between two outputs (a runaway or a very slow run)
+  kTimeLimit,            ///< the run took longer than integrator.max_wall_time_s
   kSolverFailure,        ///< any other CVODE failure
 };
-/// "converged", "diverged", "unstable_equilibrium", "not_settled", "step_limit", "solver_failure".
+/// "converged", "diverged", "unstable_equilibrium", "not_settled", "step_limit", "time_limit", "solver_failure".
 const char* to_string(Verdict verdict);
 
 /// Whether a verdict says the loop holds, fails, or cannot tell.
@@ -65,7 +67,7 @@ struct Outcome {
   double initial_scaled_deviation = 0.0;
   [[nodiscard]] bool converged() const { return verdict == Verdict::kConverged; }
   [[nodiscard]] bool solver_failed() const {
-    return verdict == Verdict::kStepLimit || verdict == Verdict::kSolverFailure;
+    return verdict == Verdict::kStepLimit || verdict == Verdict::kTimeLimit || verdict == Verdict::kSolverFailure;
   }
 };
 
@@ -131,6 +133,7 @@ struct SimulationResult {
 OdeSystem closed_loop_system(const ClosedLoop& loop);
 
 /// The output times: a fine grid over the initial transient, then a coarse one, both ending exactly on the horizon.
+/// Throws std::invalid_argument for bad options and for more than sim::kMaxOutputTimes points, naming the limit.
 std::vector<double> closed_loop_output_times(const SimulationOptions& options);
 
 /// Runs the nonlinear closed loop (and the linear one) from x0(0) + options.initial + the seeded perturbation.

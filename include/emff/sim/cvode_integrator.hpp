@@ -102,6 +102,9 @@ struct IntegratorOptions {
   Eigen::VectorXd absolute_tolerance = Eigen::VectorXd::Constant(1, 1e-9);
   /// Most internal steps CVODE may take between two consecutive output times (CVodeSetMaxNumSteps), > 0.
   long max_steps = 10000;
+  /// Most wall-clock time one integrate() call may take [s]; 0 = unlimited. Running out ends the run as a failure
+  /// with flag_name "WALL_TIME_LIMIT" and the trajectory so far kept.
+  double max_wall_time_s = 0.0;
   int max_order = 0;          ///< highest order used (BDF ≤ 5, Adams ≤ 12); 0 = the method's maximum
   double initial_step = 0.0;  ///< first step size > 0 [time unit]; 0 = CVODE's estimate
   double max_step = 0.0;      ///< largest |step| > 0 [time unit]; 0 = unbounded
@@ -156,6 +159,9 @@ struct IntegrationResult {
   int flag = 0;
   std::string flag_name;              ///< CVodeGetReturnFlagName(flag), e.g. "CV_TOO_MUCH_WORK"
   std::string message;                ///< empty on success; on failure what failed, where, CVODE's text and what to try
+  /// The same without what to try in terms of IntegratorOptions: what failed, where and CVODE's text. A caller that
+  /// sets those options from its own inputs (a scenario key, a CLI flag) adds advice in its users' terms.
+  std::string diagnosis;
   std::vector<std::string> warnings;  ///< CVODE warnings (e.g. "t + h = t"), at most a few dozen, in order
   IntegratorStatistics statistics;    ///< counters, also filled on failure
 

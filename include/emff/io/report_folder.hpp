@@ -1,0 +1,40 @@
+#pragma once
+/// A folder that emff writes as a whole (the report of `emff reproduce`): built in a hidden staging sibling and
+/// swapped in only when complete, by one atomic exchange, so that there is never a moment without a report. emff only
+/// ever replaces a folder it made itself: each carries a marker file, and anything else at the target is refused.
+#include <filesystem>
+#include <string>
+
+namespace emff::io {
+
+/// The marker's file name inside every folder emff made (and inside its staging folders).
+inline constexpr const char* kReportMarker = ".emff-report";
+
+/// The rules for a target: absent, an empty directory, or a directory holding the marker. Throws
+/// std::invalid_argument (bad input) naming the path and what is there otherwise: a regular file, a symbolic link, a
+/// directory emff did not make (the working directory, a folder with a user's files).
+void require_replaceable_folder(const std::filesystem::path& target);
+
+class ReportFolder {
+ public:
+  /// Checks the target (require_replaceable_folder), removes stale staging and old folders beside it that emff made
+  /// in processes that no longer run, and creates a fresh staging folder with the marker. Throws OutputError when the
+  /// parent cannot be written.
+  explicit ReportFolder(std::filesystem::path target);
+  ~ReportFolder();  ///< removes the staging folder unless committed (an exception, an interruption)
+  ReportFolder(const ReportFolder&) = delete;
+  ReportFolder& operator=(const ReportFolder&) = delete;
+
+  [[nodiscard]] const std::filesystem::path& staging() const { return staging_; }
+  [[nodiscard]] const std::filesystem::path& target() const { return target_; }
+
+  /// Puts the staging folder in place of the target in one step (renameat2 RENAME_EXCHANGE when the target exists,
+  /// rename otherwise), then removes the previous report. The target is checked again first. Throws OutputError.
+  void commit();
+
+ private:
+  std::filesystem::path target_, staging_;
+  bool committed_ = false;
+};
+
+}  // namespace emff::io

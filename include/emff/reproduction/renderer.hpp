@@ -1,0 +1,23 @@
+#pragma once
+/// The report renderer, python/emff_report, found at run time next to the executable and started without a shell.
+#include <filesystem>
+#include <string>
+
+namespace emff::reproduction {
+
+struct Renderer {
+  std::filesystem::path python;       ///< the interpreter (Debian's /usr/bin/python3, with numpy and matplotlib)
+  std::filesystem::path package_dir;  ///< the folder that holds emff_report/
+};
+
+/// emff_report in <dir of the running executable>/../share/emff/python, the same place in the build tree
+/// (build/<preset>/share/...) and in an installed prefix (<prefix>/share/...). Throws io::OutputError naming where it
+/// looked when it is not there, or when the interpreter is not executable.
+Renderer find_renderer(const std::filesystem::path& python);
+
+/// Runs `python -m emff_report FOLDER --quiet` with PYTHONPATH = package_dir, from an argv array (posix_spawn):
+/// no shell ever sees the folder's name. Throws io::OutputError when it cannot start or exits non-zero (with its
+/// exit status), and sim::Cancelled after passing SIGTERM on when the user interrupts the wait.
+void render(const Renderer& renderer, const std::filesystem::path& folder);
+
+}  // namespace emff::reproduction

@@ -1,0 +1,140 @@
+#pragma once
+/// The paper, section by section: each step of `emff reproduce` is a function that returns a typed result (the
+/// numbers, and the rows it compares with the paper). The report folder is written from these results
+/// (report_data.hpp); nothing here touches a file. A step that cannot do part of its work records a StepFailure
+/// naming the cost level and offset, and completes the rest.
+#include <Eigen/Core>
+#include <complex>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "emff/control/steady_spin_lqr.hpp"
+#include "emff/io/scenario.hpp"
+#include "emff/linear/open_loop.hpp"
+#include "emff/reproduction/comparison.hpp"
+#include "emff/sim/closed_loop_simulation.hpp"
+#include "emff/sim/stability_boundary.hpp"
+
+namespace emff::reproduction {
+
+/// What every step reads: the scenario, its model, and the report's simulation options.
+struct Context {
+  const io::Scenario& scenario;
+  model::TwoCraftModel model;
+  sim::SimulationOptions base;  ///< the scenario's [simulation] with the report's overrides (horizon, caps)
+  double boundary_precision_percent = 0.5;
+};
+
+/// Part of a step that could not be done, and why.
+struct StepFailure {
+  std::string step;        ///< the step's name, e.g. "stability boundary"
+  std::string cost_level;  ///< empty when not about one design
+  std::optional<double> offset_percent;
+  std::string start;  ///< "radial" or "attitude" for a run; empty otherwise
+  std::string cause;  ///< the exception's message
+};
+
+/// The cost level whose runs the paper's own figures resemble ("reasonable" when the scenario has it).
+std::string paper_level(const io::Scenario& scenario);
+
+// --- Parameters (Tables 2-4, the offsets of Sec. V) ----------------------------------------------------------------
+struct ParametersStep {
+  std::vector<Comparison> comparisons;
+};
+ParametersStep parameters_step(const Context& context);
+
+// --- Trim, open-loop spectrum, controllability (Sec. III.B-IV.B) ---------------------------------------------------
+struct SpectrumStep {
+  linear::OpenLoopAnalysis open_loop;
+  double eq73 = 0.0, eq74 = 0.0;  ///< the closed forms, also compared with the N-craft model's spectrum
+  std::vector<Comparison> comparisons;
+};
+SpectrumStep spectrum_step(const Context& context);
+
+// --- LQR designs (Sec. IV.C-D) ----------------------------------------------------------------------------------------
+struct DesignsStep {
+  std::map<std::string, control::SteadySpinLqr> designs;
+  std::vector<StepFailure> failures;
+  std::vector<Comparison> comparisons;
+};
+DesignsStep designs_step(const Context& context, const linear::Linearization& linearization);
+
+// --- Closed-loop runs (Sec. V, Figs. 6-11 and 6t-11t) -------------------------------------------------------------
+/// The attitude error of the report's second series of Figs. 6-11 and of the stiffening comparison: a 0.01 rad roll
+/// of A about the line of centres and a −0.01 rad pitch of B out of the orbital plane, so that the out-of-plane
+/// attitudes (and with them the stiffening) are excited and the start is no longer symmetric in A and B.
+sim::InitialDeviation report_attitude_error();
+
+struct RunRecord {
+  std::string cost_level;
+  double offset_percent = 0.0;
+  std::string start;  ///< "radial" or "attitude"
+  sim::SimulationResult result;
+};
+struct RunsStep {
+  std::vector<RunRecord> runs;
+  std::vector<StepFailure> failures;
+  std::vector<Comparison> comparisons;
+  [[nodiscard]] const RunRecord* find(const std::string& level, double offset, const std::string& start) const;
+};
+RunsStep runs_step(const Context& context, const linear::Linearization& linearization,
+                   const std::map<std::string, control::SteadySpinLqr>& designs);
+
+// --- Gyroscopic stiffening (not a figure of the paper; its subject) ------------------------------------------------
+struct StiffeningRun {
+  std::string momentum;  ///< "stored" (RW-3 stores momentum) or "lumped" (RW-3 part of the body)
+  std::string loop;      ///< "open" (K = 0, u = u0) or "closed"
+  sim::SimulationResult result;
+  double fastest_open_loop_frequency_rad_s = 0.0;     ///< largest |Im λ| of the model's open-loop linearization
+  std::complex<double> fastest_closed_loop_eigenvalue;  ///< of its design, largest |Im λ|
+};
+struct StiffeningStep {
+  std::string cost_level;
+  sim::InitialDeviation initial;
+  std::vector<StiffeningRun> runs;
+  std::vector<StepFailure> failures;  ///< runs the solver could not finish (kept in runs too)
+};
+StiffeningStep stiffening_step(const Context& context, const linear::Linearization& linearization,
+                               const control::SteadySpinLqr& design);
+
+// --- The independent N-craft model (docs/n-craft-model.md) ---------------------------------------------------------
+struct NCraftStep {
+  int states = 0;
+  Eigen::VectorXcd eigenvalues;  ///< of the rotating-frame linearization, physically scaled
+  double equilibrium_residual = 0.0;
+  struct Run {
+    double relative_tolerance = 0.0;
+    bool ok = false;
+    double max_scaled_difference = 0.0, max_dependent_b_offset_m = 0.0, wall_time_s = 0.0;
+    long steps = 0;
+  };
+  std::vector<Run> runs;  ///< the 10 % run at rtol and rtol/100 (when the paper's level exists)
+  std::vector<Comparison> comparisons;
+  std::vector<StepFailure> failures;  ///< the 10 % run when the solver could not finish it
+};
+NCraftStep n_craft_step(const Context& context, const SpectrumStep& spectrum, const control::SteadySpinLqr* design);
+
+// --- Stability boundary (Sec. V) -----------------------------------------------------------------------------------
+struct BoundaryStep {
+  std::map<std::string, sim::BoundaryScan> scans;
+  std::vector<StepFailure> failures;
+  std::vector<Comparison> comparisons;
+};
+BoundaryStep boundary_step(const Context& context, const linear::Linearization& linearization,
+                           const std::map<std::string, control::SteadySpinLqr>& designs);
+
+// --- Coil sizing (Sec. VI) -----------------------------------------------------------------------------------------
+struct SizingStep {
+  std::vector<double> mass_radius_kg_m;  ///< coil designs M_c R_c of the curves
+  std::vector<double> technology_factors;  ///< today's wire (1) and 3× better wire
+  std::vector<double> separations_m;
+  Eigen::MatrixXd force_N;  ///< separations × (factors · designs), column (f, m) at f · designs + m
+  double technology_A_m_per_kg = 0.0;
+  double example_force_N = 0.0, example_mass_radius_kg_m = 0.0, separation_today_m = 0.0, separation_3x_m = 0.0;
+  std::vector<Comparison> comparisons;
+};
+SizingStep sizing_step();
+
+}  // namespace emff::reproduction

@@ -1,0 +1,277 @@
+// The closed-loop steps of `emff reproduce` (paper Sec. V): every design's runs from radial offsets and with an
+// attitude error, the tilt with and without stored momentum, and the boundary scans beside their predictions.
+#include <fmt/format.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+
+#include "emff/reproduction/reference_values.hpp"
+#include "emff/reproduction/steps.hpp"
+#include "emff/sim/cancellation.hpp"
+
+namespace emff::reproduction {
+
+namespace {
+
+/// "converged", "diverged at 89.2 s in alpha3_dot", "settled on an unstable equilibrium", ...
+std::string verdict_text(const sim::Outcome& o) {
+  switch (o.verdict) {
+    case sim::Verdict::kDiverged: return fmt::format("diverged at {:.4g} s in {}", *o.diverged_at_s, o.first_failing_dof);
+    case sim::Verdict::kUnstableEquilibrium: return "settled on an unstable equilibrium";
+    default: return sim::to_string(o.verdict);
+  }
+}
+
+/// "step_limit: CVODE ... (raise [simulation] max_steps_per_output ...)": the verdict and the solver's message.
+std::string solver_cause(const sim::Outcome& o) {
+  return fmt::format("{}: {}", sim::to_string(o.verdict), o.solver_message);
+}
+
+bool is_yaw(const std::string& dof) { return dof.rfind("alpha3", 0) == 0 || dof.rfind("beta3", 0) == 0; }
+
+}  // namespace
+
+sim::InitialDeviation report_attitude_error() {
+  sim::InitialDeviation d;
+  d.values(model::kAlpha1) = 0.01;
+  d.values(model::kBeta2) = -0.01;
+  return d;
+}
+
+const RunRecord* RunsStep::find(const std::string& level, double offset, const std::string& start) const {
+  for (const RunRecord& r : runs) {
+    if (r.cost_level == level && r.offset_percent == offset && r.start == start) return &r;
+  }
+  return nullptr;
+}
+
+RunsStep runs_step(const Context& context, const linear::Linearization& linearization,
+                   const std::map<std::string, control::SteadySpinLqr>& designs) {
+  RunsStep step;
+  const double r0 = context.scenario.parameters.radius_m;
+  const sim::InitialDeviation attitude = report_attitude_error();
+  for (const auto& [level, design] : designs) {
+    const sim::ClosedLoop loop(context.model, design.lqr.K, context.base.limits);
+    for (double offset : context.scenario.offsets_percent) {
+      for (const std::string start : {"radial", "attitude"}) {
+        sim::SimulationOptions o = context.base;
+        o.initial = sim::InitialDeviation::radial(offset / 100.0 * r0);
+        if (start == "attitude") o.initial.values += attitude.values;
+        try {
+          step.runs.push_back({level, offset, start, sim::simulate_closed_loop(loop, linearization, o)});
+          // A run the solver could not finish is kept (its series up to there are shown) and marked as a failure.
+          if (const sim::Outcome& out = step.runs.back().result.outcome; out.solver_failed()) {
+            step.failures.push_back({"closed-loop runs", level, offset, start, solver_cause(out)});
+          }
+        } catch (const sim::Cancelled&) {
+          throw;
+        } catch (const std::exception& e) {  // this run only: the others still tell their story
+          step.failures.push_back({"closed-loop runs", level, offset, start, e.what()});
+        }
+      }
+    }
+  }
+
+  // The paper's claims of Sec. V, for its own design and for every level (the paper does not say which it used).
+  // A run the solver could not finish (or that threw) decides nothing: its rows are "not computed", naming why.
+  const std::string level = paper_level(context.scenario);
+  auto unfinished = [&](const std::string& name, double offset) -> std::optional<std::string> {
+    const RunRecord* r = step.find(name, offset, "radial");
+    if (!r) return fmt::format("the {:g} % run of \"{}\" failed (see the failed steps)", offset, name);
+    if (r->result.outcome.solver_failed()) {
+      return fmt::format("the {:g} % run of \"{}\" could not be finished: {}", offset, name,
+                         sim::to_string(r->result.outcome.verdict));
+    }
+    return std::nullopt;
+  };
+  if (designs.count(level)) {
+    if (const auto why = unfinished(level, 10.0)) {
+      for (const char* id : {"run10_converges", "run10_peak_dipole", "run10_peak_torque"}) {
+        step.comparisons.push_back(not_computed(reference(id, level), *why));
+      }
+    } else {
+      const sim::SimulationResult& r = step.find(level, 10.0, "radial")->result;
+      step.comparisons.push_back(
+          compare_claim(reference("run10_converges", level), verdict_text(r.outcome), r.outcome.converged()));
+      step.comparisons.push_back(compare(reference("run10_peak_dipole", level), r.peaks.max_dipole_Am2()));
+      step.comparisons.push_back(compare(reference("run10_peak_torque", level), r.peaks.max_torque_Nm()));
+    }
+  }
+  const bool has35 = std::count(context.scenario.offsets_percent.begin(), context.scenario.offsets_percent.end(), 35.0);
+  const bool has40 = std::count(context.scenario.offsets_percent.begin(), context.scenario.offsets_percent.end(), 40.0);
+  if (designs.count(level) && has35) {
+    if (const auto why = unfinished(level, 35.0)) {
+      step.comparisons.push_back(not_computed(reference("run35_converges", level), *why));
+    } else {
+      const sim::Outcome& o = step.find(level, 35.0, "radial")->result.outcome;
+      step.comparisons.push_back(compare_claim(reference("run35_converges", level), verdict_text(o), o.converged()));
+    }
+  }
+  if (designs.count(level) && has40) {
+    if (const auto why = unfinished(level, 40.0)) {
+      step.comparisons.push_back(not_computed(reference("run40_diverges", level), *why));
+      step.comparisons.push_back(not_computed(reference("run40_failing_dof", level), *why));
+    } else {
+      const sim::Outcome& o = step.find(level, 40.0, "radial")->result.outcome;
+      step.comparisons.push_back(compare_claim(reference("run40_diverges", level), verdict_text(o),
+                                               sim::classify(o.verdict) == sim::VerdictClass::kFail));
+      step.comparisons.push_back(compare_claim(reference("run40_failing_dof", level),
+                                               o.first_failing_dof.empty() ? nlohmann::json(nullptr)
+                                                                           : nlohmann::json(o.first_failing_dof),
+                                               is_yaw(o.first_failing_dof)));
+    }
+  }
+  if (!has35 || !has40 || !std::count(context.scenario.offsets_percent.begin(), context.scenario.offsets_percent.end(), 10.0)) {
+    return step;  // the Sec. V verdict rows need the paper's three offsets
+  }
+  for (const auto& [name, design] : designs) {
+    std::optional<std::string> why;
+    for (double offset : {10.0, 35.0, 40.0}) {
+      if (!why) why = unfinished(name, offset);
+    }
+    if (why) {
+      step.comparisons.push_back(not_computed(reference("sec5_verdicts_{level}", name), *why));
+      continue;
+    }
+    const sim::Outcome& a = step.find(name, 10.0, "radial")->result.outcome;
+    const sim::Outcome& b = step.find(name, 35.0, "radial")->result.outcome;
+    const sim::Outcome& c = step.find(name, 40.0, "radial")->result.outcome;
+    using sim::VerdictClass;
+    const bool agrees = sim::classify(a.verdict) == VerdictClass::kPass &&
+                        sim::classify(b.verdict) == VerdictClass::kPass &&
+                        sim::classify(c.verdict) == VerdictClass::kFail;
+    step.comparisons.push_back(compare_claim(
+        reference("sec5_verdicts_{level}", name),
+        fmt::format("{} / {} / {}", verdict_text(a), verdict_text(b), verdict_text(c)), agrees));
+  }
+  return step;
+}
+
+StiffeningStep stiffening_step(const Context& context, const linear::Linearization& linearization,
+                               const control::SteadySpinLqr& design) {
+  // The tilt on the scenario's model and on the same model with the other wheel_stores_momentum, each with its own
+  // design at the same level, with the controller off (K = 0, u = u0) and on.
+  StiffeningStep step;
+  step.cost_level = design.cost_level;
+  step.initial = report_attitude_error();
+  model::TwoCraftParameters other_parameters = context.scenario.parameters;
+  other_parameters.wheel_stores_momentum = !other_parameters.wheel_stores_momentum;
+  const model::TwoCraftModel other(other_parameters);
+  const linear::Linearization other_lin = linear::linearize_about_steady_spin(other, 0.0);
+  const control::SteadySpinLqr other_design =
+      control::design_steady_spin_lqr(other_lin, context.scenario.lqr, design.cost_level);
+  struct Variant {
+    const model::TwoCraftModel* model;
+    const linear::Linearization* lin;
+    const control::SteadySpinLqr* design;
+  };
+  for (const Variant& v : {Variant{&context.model, &linearization, &design}, Variant{&other, &other_lin, &other_design}}) {
+    const std::string momentum = v.model->parameters().wheel_stores_momentum ? "stored" : "lumped";
+    const double fastest_open =
+        Eigen::EigenSolver<Eigen::MatrixXd>(v.lin->A, false).eigenvalues().imag().cwiseAbs().maxCoeff();
+    const Eigen::VectorXcd& closed = v.design->lqr.closed_loop_eigenvalues;
+    Eigen::Index fastest = 0;
+    closed.imag().cwiseAbs().maxCoeff(&fastest);
+    for (const std::string loop_kind : {"open", "closed"}) {
+      const bool feedback = loop_kind == "closed";
+      const sim::ClosedLoop loop(*v.model, feedback ? sim::ClosedLoop::Gain(v.design->lqr.K) : sim::ClosedLoop::Gain::Zero(),
+                                 context.base.limits);
+      sim::SimulationOptions o = context.base;
+      o.initial = step.initial;
+      o.horizon_s = feedback ? 600.0 : 7200.0;  // open loop: before the radial divergence (e-folding 1146 s) shows
+      o.initial_output_interval_s = 0.05;       // 30 samples per nutation period
+      o.initial_output_until_s = 60.0;
+      o.output_interval_s = feedback ? 5.0 : 20.0;
+      step.runs.push_back({momentum, loop_kind, sim::simulate_closed_loop(loop, *v.lin, o), fastest_open,
+                           std::complex<double>(closed(fastest).real(), std::abs(closed(fastest).imag()))});
+      if (const sim::Outcome& out = step.runs.back().result.outcome; out.solver_failed()) {
+        step.failures.push_back({"gyroscopic stiffening", design.cost_level, 0.0, "attitude",
+                                 fmt::format("{} momentum, controller {}: {}", momentum, feedback ? "on" : "off",
+                                             solver_cause(out))});
+      }
+    }
+  }
+  return step;
+}
+
+BoundaryStep boundary_step(const Context& context, const linear::Linearization& linearization,
+                           const std::map<std::string, control::SteadySpinLqr>& designs) {
+  BoundaryStep step;
+  for (const auto& [level, design] : designs) {
+    const sim::ClosedLoop loop(context.model, design.lqr.K, context.base.limits);
+    sim::BoundaryScanOptions scan;
+    scan.precision_percent = context.boundary_precision_percent;
+    try {
+      const sim::BoundaryScan& b =
+          step.scans.emplace(level, sim::scan_stability_boundary(loop, linearization, context.base, scan)).first->second;
+      // Trials the solver could not finish: one failure per design, at the first such offset, naming them all.
+      std::vector<const sim::BoundaryTrial*> unfinished;
+      for (const sim::BoundaryTrial& t : b.trials) {
+        const bool solver_stopped = t.verdict == sim::Verdict::kStepLimit || t.verdict == sim::Verdict::kTimeLimit ||
+                                    t.verdict == sim::Verdict::kSolverFailure;
+        if (solver_stopped) unfinished.push_back(&t);
+      }
+      if (!unfinished.empty()) {
+        std::string offsets;
+        for (std::size_t i = 0; i < unfinished.size() && i < 8; ++i) {
+          offsets += fmt::format("{}{:.4g} %", i ? ", " : "", unfinished[i]->offset_percent);
+        }
+        if (unfinished.size() > 8) offsets += ", …";
+        step.failures.push_back(
+            {"stability boundary", level, unfinished.front()->offset_percent, "radial",
+             fmt::format("{} of {} trials could not be finished ({}); their verdicts are unresolved. The first: {}: {}",
+                         unfinished.size(), b.trials.size(), offsets, sim::to_string(unfinished.front()->verdict),
+                         unfinished.front()->solver_message)});
+      }
+      const bool in_bracket =
+          b.critical_offset_percent && *b.critical_offset_percent >= 35.0 && *b.critical_offset_percent <= 40.0;
+      std::string mechanism;
+      if (!b.critical_offset_percent) {
+        mechanism = b.fails_at_low_end ? fmt::format("The loop already fails at the lowest offset scanned, {:g} %.",
+                                                     b.low_percent)
+                                       : fmt::format("Nothing fails outward up to {:g} %.", b.high_percent);
+      } else {
+        const sim::BoundaryTrial& f = *b.critical_failure;
+        mechanism = f.verdict == sim::Verdict::kDiverged
+                        ? fmt::format("From {:.3g} % the loop diverges (at {:.4g} s, first in {}).", f.offset_percent,
+                                      *f.diverged_at_s, f.first_failing_dof)
+                        : fmt::format("From {:.3g} % the loop {} ({}).", f.offset_percent, sim::to_string(f.verdict),
+                                      f.unstable_mode_dofs.empty() ? f.solver_message : f.unstable_mode_dofs);
+      }
+      const auto& predicted = b.prediction.first_unstable_outward_percent;
+      const std::string modes =
+          b.prediction.at_first_unstable ? sim::unstable_dofs(*b.prediction.at_first_unstable) : std::string();
+      mechanism += predicted ? fmt::format(" The final RW-3 momentum (conservation) makes the equilibrium closed-loop "
+                                           "unstable from {:.3g} % on, in {} (the out-of-plane stiffening is lost).",
+                                           *predicted, modes)
+                             : " The final equilibrium stays closed-loop stable over the whole range, so any failure "
+                               "is a transient.";
+      // An unfinished trial between 0 and the first failure (or the end of the scan) could have been the failure.
+      const double decided_up_to = b.critical_bracket ? b.critical_bracket->above_percent : b.high_percent;
+      const bool undecided = std::any_of(unfinished.begin(), unfinished.end(), [&](const sim::BoundaryTrial* t) {
+        return t->offset_percent >= 0.0 && t->offset_percent <= decided_up_to;
+      });
+      if (undecided) {
+        step.comparisons.push_back(not_computed(
+            reference("boundary_{level}", level),
+            fmt::format("trials the solver could not finish lie between 0 and {:.4g} %, so the critical offset is "
+                        "not known (see the failed steps)",
+                        decided_up_to)));
+      } else {
+        Comparison c = compare(reference("boundary_{level}", level), b.critical_offset_percent.value_or(NAN));
+        c.status = in_bracket ? "pass" : "differs";
+        c.note = mechanism;
+        step.comparisons.push_back(c);
+      }
+    } catch (const sim::Cancelled&) {
+      throw;
+    } catch (const std::exception& e) {
+      step.failures.push_back({"stability boundary", level, std::nullopt, "", e.what()});
+      step.comparisons.push_back(not_computed(reference("boundary_{level}", level), e.what()));
+    }
+  }
+  return step;
+}
+
+}  // namespace emff::reproduction

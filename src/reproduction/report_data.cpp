@@ -1,0 +1,232 @@
+#include "emff/reproduction/report_data.hpp"
+
+#include <fmt/format.h>
+
+#include "emff/io/atomic_file.hpp"
+#include "emff/io/json.hpp"
+#include "emff/io/simulation_output.hpp"
+
+namespace emff::reproduction {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string run_csv_name(const RunRecord& r) {
+  return fmt::format("data/simulation_{}_{:g}pct{}.csv", r.cost_level, r.offset_percent,
+                     r.start == "attitude" ? "_attitude" : "");
+}
+
+}  // namespace
+
+json write_spectrum(const fs::path& folder, const SpectrumStep& step) {
+  std::string csv = "re,im,class\n";
+  for (const auto& m : step.open_loop.modes.modes) {
+    csv += fmt::format("{:.17g},{:.17g},{}\n", m.eigenvalue.real(), m.eigenvalue.imag(),
+                       linear::to_string(m.classification));
+  }
+  io::write_file_atomically(folder / "data" / "open_loop_eigenvalues.csv", csv);
+  const json ol = io::open_loop_to_json(step.open_loop);
+  return {{"trim", ol["nominal"]},
+          {"open_loop", {{"eigenvalues", ol["eigenvalues"]}, {"modes", ol["modes"]}}},
+          {"controllability", ol["controllability"]}};
+}
+
+json write_designs(const fs::path& folder, const DesignsStep& step) {
+  std::string csv = "cost_level,re,im\n";
+  json designs = json::object();
+  for (const auto& [level, d] : step.designs) {
+    for (Eigen::Index i = 0; i < d.lqr.closed_loop_eigenvalues.size(); ++i) {
+      csv += fmt::format("{},{:.17g},{:.17g}\n", level, d.lqr.closed_loop_eigenvalues(i).real(),
+                         d.lqr.closed_loop_eigenvalues(i).imag());
+    }
+    json dj = io::lqr_design_to_json(d);
+    dj.erase("P");
+    designs[level] = dj;
+  }
+  io::write_file_atomically(folder / "data" / "closed_loop_eigenvalues.csv", csv);
+  return designs;
+}
+
+json write_runs(const fs::path& folder, const RunsStep& step, double radius_m) {
+  json runs = json::array();
+  for (const RunRecord& r : step.runs) {
+    const std::string name = run_csv_name(r);
+    io::write_file_atomically(folder / name, io::simulation_csv(r.result));
+    json s = io::simulation_summary_json(r.result, r.cost_level);
+    s["csv"] = name;
+    s["offset_percent"] = r.offset_percent;
+    s["radial_offset_percent"] = 100.0 * r.result.options.initial.values(model::kR) / radius_m;
+    s["start"] = r.start;
+    runs.push_back(s);
+  }
+  return runs;
+}
+
+json write_stiffening(const fs::path& folder, const StiffeningStep& step) {
+  json runs = json::array();
+  for (const StiffeningRun& r : step.runs) {
+    const std::string name = fmt::format("data/stiffening_{}_{}.csv", r.momentum, r.loop);
+    io::write_file_atomically(folder / name, io::simulation_csv(r.result));
+    runs.push_back({{"momentum", r.momentum},
+                    {"loop", r.loop},
+                    {"csv", name},
+                    // With K = 0 the loop is the unstable open loop: a verdict would say nothing.
+                    {"outcome", r.loop == "closed" ? json(sim::to_string(r.result.outcome.verdict)) : json(nullptr)},
+                    {"horizon_s", r.result.options.horizon_s},
+                    {"peak_alpha1_rad", r.result.peaks.deviation[model::kAlpha1].value},
+                    {"peak_beta2_rad", r.result.peaks.deviation[model::kBeta2].value},
+                    {"fastest_open_loop_frequency_rad_s", r.fastest_open_loop_frequency_rad_s},
+                    {"fastest_closed_loop_eigenvalue",
+                     {r.fastest_closed_loop_eigenvalue.real(), r.fastest_closed_loop_eigenvalue.imag()}}});
+  }
+  return {{"level", step.cost_level}, {"initial_deviation", io::initial_deviation_to_json(step.initial)}, {"runs", runs}};
+}
+
+json n_craft_json(const NCraftStep& step) {
+  json eigenvalues = json::array();
+  for (const auto& e : step.eigenvalues) eigenvalues.push_back({e.real(), e.imag()});
+  json runs = json::array();
+  for (const auto& r : step.runs) {
+    runs.push_back({{"relative_tolerance", r.relative_tolerance},
+                    {"ok", r.ok},
+                    {"max_scaled_difference", r.max_scaled_difference},
+                    {"max_dependent_b_offset_m", r.max_dependent_b_offset_m},
+                    {"wall_time_s", r.wall_time_s},
+                    {"steps", r.steps}});
+  }
+  return {{"states", step.states},
+          {"eigenvalues", eigenvalues},
+          {"equilibrium_residual", step.equilibrium_residual},
+          {"run10", runs}};
+}
+
+json write_boundary(const fs::path& folder, const BoundaryStep& step, const sim::Perturbation& perturbation) {
+  json boundary = json::object();
+  for (const auto& [level, scan] : step.scans) {
+    boundary[level] = io::boundary_json(scan, level, perturbation);
+    io::write_file_atomically(folder / "data" / fmt::format("boundary_{}.csv", level), io::boundary_csv(scan));
+  }
+  return boundary;
+}
+
+json write_sizing(const fs::path& folder, const SizingStep& step) {
+  std::string csv = "separation_m";
+  for (double factor : step.technology_factors) {
+    for (double mr : step.mass_radius_kg_m) csv += fmt::format(",force_N_tech{:g}_McRc{:g}", factor, mr);
+  }
+  csv += "\n";
+  for (std::size_t i = 0; i < step.separations_m.size(); ++i) {
+    csv += fmt::format("{:.10g}", step.separations_m[i]);
+    for (Eigen::Index j = 0; j < step.force_N.cols(); ++j) {
+      csv += fmt::format(",{:.10g}", step.force_N(static_cast<Eigen::Index>(i), j));
+    }
+    csv += "\n";
+  }
+  io::write_file_atomically(folder / "data" / "coil_force_vs_separation.csv", csv);
+  const json example = {{"force_N", step.example_force_N},
+                        {"McRc_kg_m", step.example_mass_radius_kg_m},
+                        {"separation_today_m", step.separation_today_m},
+                        {"separation_3x_m", step.separation_3x_m},
+                        {"technology_A_m_per_kg", step.technology_A_m_per_kg}};
+  io::write_file_atomically(folder / "data" / "coil_worked_example.json", example.dump(2) + "\n");
+  json curves = json::array();
+  for (double factor : step.technology_factors) {
+    for (double mr : step.mass_radius_kg_m) {
+      curves.push_back({{"technology_factor", factor},
+                        {"McRc_kg_m", mr},
+                        {"column", fmt::format("force_N_tech{:g}_McRc{:g}", factor, mr)}});
+    }
+  }
+  json out = example;
+  out["curves"] = curves;
+  return out;
+}
+
+json failure_json(const StepFailure& f) {
+  return {{"step", f.step},
+          {"cost_level", f.cost_level.empty() ? json(nullptr) : json(f.cost_level)},
+          {"offset_percent", f.offset_percent ? json(*f.offset_percent) : json(nullptr)},
+          {"start", f.start.empty() ? json(nullptr) : json(f.start)},
+          {"cause", f.cause}};
+}
+
+json figure_specs(const RunsStep* runs, const std::string& paper_level, bool boundary, bool stiffening, bool designs,
+                  bool sizing) {
+  json figures = json::array();
+  figures.push_back({{"name", "fig04_open_loop_poles"},
+                     {"section", "open_loop"},
+                     {"kind", "open_loop_poles"},
+                     {"caption", "Fig. 4 — open-loop eigenvalues (pole map) with their classes."}});
+  if (designs) {
+    figures.push_back({{"name", "fig05_closed_loop_poles"},
+                       {"section", "lqr"},
+                       {"kind", "closed_loop_poles"},
+                       {"caption", "Fig. 5 — closed-loop eigenvalues of every design; open loop in grey."}});
+  }
+  if (runs) {
+    // Figs. 6-11: states and inputs of the paper's level for the first three offsets; then the same with the
+    // attitude error (6t-11t). Any further offsets get figures of their own without a paper number.
+    std::vector<double> offsets;
+    for (const RunRecord& r : runs->runs) {
+      if (r.cost_level == paper_level && r.start == "radial" &&
+          std::find(offsets.begin(), offsets.end(), r.offset_percent) == offsets.end()) {
+        offsets.push_back(r.offset_percent);
+      }
+    }
+    for (const std::string start : {"radial", "attitude"}) {
+      for (std::size_t i = 0; i < offsets.size(); ++i) {
+        const RunRecord* r = runs->find(paper_level, offsets[i], start);
+        if (!r) continue;
+        for (const std::string signals : {"states", "inputs"}) {
+          const int number = static_cast<int>(6 + 2 * i + (signals == "inputs" ? 1 : 0));
+          const std::string suffix = start == "attitude" ? "t" : "";
+          const std::string name = i < 3 ? fmt::format("fig{:02d}{}_{}_{:g}pct", number, suffix, signals, offsets[i])
+                                         : fmt::format("run_{}_{:g}pct_{}_{}", paper_level, offsets[i], start, signals);
+          const std::string what = signals == "states" ? "state response" : "actuator response";
+          const std::string label = i < 3 ? fmt::format("Fig. {}{} — ", number, suffix) : std::string();
+          figures.push_back({{"name", name},
+                             {"section", "runs"},
+                             {"kind", "response"},
+                             {"signals", signals},
+                             {"cost_level", paper_level},
+                             {"offset_percent", offsets[i]},
+                             {"start", start},
+                             {"csv", run_csv_name(*r)},
+                             {"number", i < 3 ? json(fmt::format("{}{}", number, suffix)) : json(nullptr)},
+                             {"caption", fmt::format("{}{:g} % initial Δr{}, “{}” design: {} (nonlinear solid, "
+                                                     "linear dashed).",
+                                                     label, offsets[i],
+                                                     start == "attitude" ? " with the attitude error" : "",
+                                                     paper_level, what)}});
+        }
+      }
+    }
+  }
+  if (sizing) {
+    figures.push_back({{"name", "fig12_coil_force"},
+                       {"section", "coil"},
+                       {"kind", "coil_force"},
+                       {"caption", "Fig. 12 — axial force vs separation for today's wire (a) and 3× better wire (b); "
+                                   "the worked example is circled."}});
+  }
+  if (boundary) {
+    figures.push_back({{"name", "boundary"},
+                       {"section", "boundary"},
+                       {"kind", "boundary"},
+                       {"caption", "Stability boundary — every trial of each design's scan by verdict, the transitions "
+                                   "(dotted), the critical offset, and the offsets whose final equilibrium is "
+                                   "predicted stable (green band)."}});
+  }
+  if (stiffening) {
+    figures.push_back({{"name", "stiffening"},
+                       {"section", "stiffening"},
+                       {"kind", "stiffening"},
+                       {"caption", "Gyroscopic stiffening — the attitude-error start with and without the RW-3 "
+                                   "wheels' stored momentum, controller off and on."}});
+  }
+  return figures;
+}
+
+}  // namespace emff::reproduction
