@@ -17,6 +17,7 @@
 #include "emff/reproduction/steps.hpp"
 #include "emff/reproduction/summary_contract.hpp"
 #include "emff/sim/cancellation.hpp"
+#include "emff/sim/closed_loop_simulation.hpp"
 #include "emff/version.hpp"
 
 namespace emff::reproduction {
@@ -50,14 +51,17 @@ std::vector<Comparison> rows_not_computed(std::initializer_list<Section> section
 
 ReproductionResult reproduce_paper(const io::Scenario& scenario, const ReproductionOptions& options) {
   const auto start = Clock::now();
-  io::ReportFolder folder(options.out);  // refuses a --out emff may not replace, before any work
-  const std::filesystem::path& staging = folder.staging();
-
   Context context{scenario, model::TwoCraftModel(scenario.parameters), scenario.simulation,
                   options.boundary_precision_percent};
   if (options.horizon_s) context.base.horizon_s = *options.horizon_s;
   if (options.max_steps_per_output) context.base.integrator.max_steps = *options.max_steps_per_output;
   if (options.max_wall_time_s) context.base.integrator.max_wall_time_s = *options.max_wall_time_s;
+
+  // Options that can only be refused (an output grid beyond its bound) are refused now, as bad input, not as a
+  // failure of every run later.
+  (void)sim::closed_loop_output_times(context.base);
+  io::ReportFolder folder(options.out);  // refuses a --out emff may not replace, before any work
+  const std::filesystem::path& staging = folder.staging();
 
   json summary;
   summary["emff_version"] = kVersion;

@@ -39,3 +39,19 @@ def test_unknown_level_is_bad_input():
     result = run("design", "--cost", "free")
     assert result.returncode == 2
     assert "cheap" in result.stderr and "expensive" in result.stderr
+
+
+@pytest.mark.parametrize("level", ["cheap", "reasonable", "expensive"])
+def test_json_weights_are_the_diagonals_of_table3_and_table4(level):
+    """Issue 11: Q_diagonal and R_diagonal used to be the first column (a strided diagonal read as contiguous).
+    The expected values are the paper's Tables 3 and 4 as scenarios/paper.toml writes them, times the level's
+    factor on R."""
+    import pathlib
+    import tomllib
+
+    root = pathlib.Path(os.environ.get("EMFF_SOURCE_DIR", pathlib.Path(__file__).resolve().parents[2]))
+    lqr = tomllib.loads((root / "scenarios" / "paper.toml").read_text())["lqr"]
+    out = json.loads(run("design", "--cost", level, "--json").stdout)
+    assert out["Q_diagonal"] == lqr["state_weights"]
+    factor = lqr["cost_levels"][level]
+    assert out["R_diagonal"] == pytest.approx([w * factor for w in lqr["input_weights"]], rel=1e-15)

@@ -1,7 +1,7 @@
 """`emff reproduce` end to end (issue 5): the report folder, its numbers beside the paper's, atomic replacement.
 
 The paper's values are written here from the paper (Eqs. 49, 56, 73, 74, 76, Sec. V, Sec. VI), not from emff.
-The closed-loop horizon is shortened for CI; the 10 % run still converges well within it.
+The run is the paper's default (10 h horizon), so that README's counts can be checked against it.
 """
 import json
 import math
@@ -25,7 +25,7 @@ FIGURES = ["fig04_open_loop_poles", "fig05_closed_loop_poles", "fig06_states_10p
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
     out = tmp_path_factory.mktemp("reproduce") / "paper"
-    result = subprocess.run([EXE, "reproduce", "--out", str(out), "--horizon", "7200", "--quiet"],
+    result = subprocess.run([EXE, "reproduce", "--out", str(out), "--quiet"],
                             capture_output=True, text=True, timeout=900)
     assert result.returncode == 0, result.stderr
     assert result.stderr == ""  # --quiet
@@ -141,6 +141,26 @@ def test_only_independent_comparisons_are_counted(report):
             f"{counts['independent_differ']} differ.**") in head
     for c in s["comparisons"]:
         assert c["provenance"], c["id"]  # every paper value names where in the paper it comes from
+
+
+def test_readme_counts_are_the_reports(report):
+    """README states the headline counts; they must be what `emff reproduce` finds on the paper's scenario."""
+    import re
+
+    s = json.loads((report / "summary.json").read_text())
+    counts = s["counts"]
+    readme = (ROOT / "README.md").read_text()
+    m = re.search(r"(\d+) independent comparisons with the paper: (\d+) pass, (\d+) differ", readme)
+    assert m, "README states the independent counts"
+    assert tuple(map(int, m.groups())) == (counts["independent"], counts["independent_pass"],
+                                           counts["independent_differ"])
+    kinds = {k: sum(c["kind"] == k for c in s["comparisons"]) for k in ("input", "identity", "own_bar")}
+    m = re.search(r"lists (\d+) more rows,\s+marked by kind and not counted: (\d+) echo the scenario's inputs, (\d+) "
+                  r"evaluate the paper's closed forms by the same\s+formulas emff uses, and (\d+) show emff's own",
+                  readme)
+    assert m, "README states the other kinds"
+    assert tuple(map(int, m.groups())) == (counts["comparisons"] - counts["independent"], kinds["input"],
+                                           kinds["identity"], kinds["own_bar"])
 
 
 def test_report_lists_every_comparison_and_figure(report):

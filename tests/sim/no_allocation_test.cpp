@@ -1,8 +1,18 @@
-// "No allocation in right-hand-side evaluations" (DEVELOPERS.md): count every operator new while the model and
-// the closed loop are evaluated, in double and in AutoDiff.
+// "No allocation in right-hand-side evaluations" (DEVELOPERS.md), in double and in AutoDiff.
+//
+// Eigen allocates with malloc (Eigen::internal::aligned_malloc), not operator new, so counting operator new alone
+// cannot fail (issue 11). Two independent checks:
+//  - every build: malloc, calloc, realloc and the aligned allocators are interposed (glibc forwards to its
+//    __libc_* entry points) and counted, with operator new on top; a control case proves the counter sees an Eigen
+//    allocation. Under AddressSanitizer, which owns malloc, the interposition is left out.
+//  - builds with EIGEN_RUNTIME_NO_MALLOC (the debug-asan preset): Eigen's own guard is switched off around the
+//    evaluation, so any heap allocation by Eigen asserts; a death test proves the guard fires.
 #include <gtest/gtest.h>
 
+#include <Eigen/Core>
 #include <atomic>
+#include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <new>
 
@@ -13,7 +23,48 @@ namespace {
 std::atomic<long> g_allocations{0};
 }  // namespace
 
-// Replacing the global allocation functions is the standard way to observe every heap allocation.
+#if defined(__SANITIZE_ADDRESS__)
+#define EMFF_COUNTS_MALLOC 0
+#else
+#define EMFF_COUNTS_MALLOC 1
+extern "C" {
+void* __libc_malloc(std::size_t size);
+void* __libc_calloc(std::size_t count, std::size_t size);
+void* __libc_realloc(void* p, std::size_t size);
+void* __libc_memalign(std::size_t alignment, std::size_t size);
+void __libc_free(void* p);
+
+void* malloc(std::size_t size) {
+  ++g_allocations;
+  return __libc_malloc(size);
+}
+void* calloc(std::size_t count, std::size_t size) {
+  ++g_allocations;
+  return __libc_calloc(count, size);
+}
+void* realloc(void* p, std::size_t size) {
+  ++g_allocations;
+  return __libc_realloc(p, size);
+}
+void* memalign(std::size_t alignment, std::size_t size) {
+  ++g_allocations;
+  return __libc_memalign(alignment, size);
+}
+void* aligned_alloc(std::size_t alignment, std::size_t size) {
+  ++g_allocations;
+  return __libc_memalign(alignment, size);
+}
+int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
+  ++g_allocations;
+  *out = __libc_memalign(alignment, size);
+  return *out ? 0 : ENOMEM;
+}
+void free(void* p) { __libc_free(p); }
+}
+#endif
+
+// operator new is counted too (libstdc++'s forwards to malloc, which would count it already; a replacement that
+// did not would still be seen here).
 void* operator new(std::size_t size) {
   ++g_allocations;
   if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
@@ -25,23 +76,62 @@ void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 namespace emff::sim {
 namespace {
 
-TEST(NoAllocation, ModelAndClosedLoopRightHandSides) {
-  const test_support::PaperDesign paper;
+/// Evaluates the model's and the closed loop's right-hand sides and the exact Jacobian once; returns the number of
+/// allocations counted while doing so (with Eigen's runtime guard armed where it exists).
+long allocations_in_rhs_and_jacobian(const test_support::PaperDesign& paper, bool* finite) {
   const model::TwoCraftModel& model = paper.model;
   const ClosedLoop loop(model, paper.gain);
   model::StateVector<double> x = loop.trim().state(100.0);
   x(model::kR) *= 1.1;
   const model::InputVector<double> u = loop.trim().input();
-
+  model::StateVector<double> sink;
   const long before = g_allocations.load();
-  model::StateVector<double> sink = model.state_derivative(x, u);
+#ifdef EIGEN_RUNTIME_NO_MALLOC
+  Eigen::internal::set_is_malloc_allowed(false);
+#endif
+  sink = model.state_derivative(x, u);
   sink += loop.state_derivative(100.0, x);
   const auto J = loop.jacobian(100.0, x);
+#ifdef EIGEN_RUNTIME_NO_MALLOC
+  Eigen::internal::set_is_malloc_allowed(true);
+#endif
   const long after = g_allocations.load();
-  EXPECT_EQ(after - before, 0) << "heap allocations during right-hand side and Jacobian evaluation";
-  EXPECT_TRUE(sink.allFinite());
-  EXPECT_TRUE(J.allFinite());
+  *finite = sink.allFinite() && J.allFinite();
+  return after - before;
 }
+
+TEST(NoAllocation, ModelAndClosedLoopRightHandSides) {
+  const test_support::PaperDesign paper;
+  bool finite = false;
+  EXPECT_EQ(allocations_in_rhs_and_jacobian(paper, &finite), 0)
+      << "heap allocations (malloc family or operator new) during right-hand side and Jacobian evaluation";
+  EXPECT_TRUE(finite);
+}
+
+// The control: the counter does see what Eigen allocates (a run-time-sized vector), so the test above can fail.
+TEST(NoAllocation, TheCounterSeesEigenHeapAllocations) {
+  if (!EMFF_COUNTS_MALLOC) GTEST_SKIP() << "AddressSanitizer owns malloc; EIGEN_RUNTIME_NO_MALLOC checks instead";
+  const long before = g_allocations.load();
+  Eigen::VectorXd v = Eigen::VectorXd::Constant(64, 1.0);
+  const long after = g_allocations.load();
+  EXPECT_GE(after - before, 1) << "an Eigen::VectorXd of 64 doubles was not counted";
+  EXPECT_EQ(v.sum(), 64.0);
+}
+
+#ifdef EIGEN_RUNTIME_NO_MALLOC
+// The guard's control: with malloc forbidden, an Eigen heap allocation aborts.
+TEST(NoAllocationDeathTest, EigensGuardFiresOnAHeapAllocation) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_DEATH(
+      {
+        Eigen::internal::set_is_malloc_allowed(false);
+        Eigen::VectorXd v(64);
+        v.setOnes();
+        std::printf("%g\n", v.sum());
+      },
+      "heap allocation is forbidden");
+}
+#endif
 
 }  // namespace
 }  // namespace emff::sim

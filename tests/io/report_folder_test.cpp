@@ -1,0 +1,102 @@
+// The report folder (issue 11, defect 2): emff replaces only what it made, in one atomic exchange.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+
+#include "emff/io/report_folder.hpp"
+
+namespace emff::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+class ReportFolderTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    root_ = fs::temp_directory_path() / ("emff_report_folder_test_" + std::to_string(::getpid()) + "_" +
+                                         ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(root_);
+    fs::create_directories(root_);
+  }
+  void TearDown() override { fs::remove_all(root_); }
+  static void write(const fs::path& p, const std::string& text) {
+    fs::create_directories(p.parent_path());
+    std::ofstream(p) << text;
+  }
+  static std::string read(const fs::path& p) {
+    std::ifstream f(p);
+    return {std::istreambuf_iterator<char>(f), {}};
+  }
+  fs::path root_;
+};
+
+TEST_F(ReportFolderTest, ANewFolderAppearsOnlyOnCommitWithTheMarker) {
+  const fs::path target = root_ / "paper";
+  {
+    ReportFolder folder(target);
+    write(folder.staging() / "summary.json", "{}");
+    EXPECT_FALSE(fs::exists(target)) << "nothing at the target before commit";
+    folder.commit();
+  }
+  EXPECT_EQ(read(target / "summary.json"), "{}");
+  EXPECT_TRUE(fs::is_regular_file(target / kReportMarker));
+  EXPECT_EQ(std::distance(fs::directory_iterator(root_), fs::directory_iterator()), 1) << "no staging left";
+}
+
+TEST_F(ReportFolderTest, AnAbandonedRunLeavesTheOldReportAndNoStaging) {
+  const fs::path target = root_ / "paper";
+  {
+    ReportFolder first(target);
+    write(first.staging() / "summary.json", "old");
+    first.commit();
+  }
+  {
+    ReportFolder second(target);  // an exception or Ctrl-C before commit
+    write(second.staging() / "summary.json", "new");
+  }
+  EXPECT_EQ(read(target / "summary.json"), "old");
+  EXPECT_EQ(std::distance(fs::directory_iterator(root_), fs::directory_iterator()), 1);
+}
+
+TEST_F(ReportFolderTest, ACommitReplacesTheOldReportWhole) {
+  const fs::path target = root_ / "paper";
+  {
+    ReportFolder first(target);
+    write(first.staging() / "data" / "old_only.csv", "x");
+    first.commit();
+  }
+  ReportFolder second(target);
+  write(second.staging() / "summary.json", "new");
+  second.commit();
+  EXPECT_EQ(read(target / "summary.json"), "new");
+  EXPECT_FALSE(fs::exists(target / "data" / "old_only.csv"));
+}
+
+TEST_F(ReportFolderTest, WhatEmffDidNotMakeIsRefusedAndKept) {
+  write(root_ / "user" / "thesis.tex", "mine");
+  write(root_ / "file.txt", "mine");
+  fs::create_directory_symlink(root_ / "user", root_ / "link");
+  for (const char* name : {"user", "file.txt", "link"}) {
+    EXPECT_THROW(ReportFolder folder(root_ / name), std::invalid_argument) << name;
+  }
+  EXPECT_EQ(read(root_ / "user" / "thesis.tex"), "mine");
+  EXPECT_EQ(read(root_ / "file.txt"), "mine");
+  EXPECT_THROW(ReportFolder folder(root_ / "."), std::invalid_argument);
+  EXPECT_THROW(ReportFolder folder(root_ / ".."), std::invalid_argument);
+  EXPECT_EQ(std::distance(fs::directory_iterator(root_), fs::directory_iterator()), 3);
+}
+
+TEST_F(ReportFolderTest, AFolderThatTurnsForeignBeforeCommitIsNotReplaced) {
+  const fs::path target = root_ / "paper";
+  ReportFolder folder(target);
+  write(target / "thesis.tex", "written by the user while emff ran");
+  EXPECT_THROW(folder.commit(), std::invalid_argument);
+  EXPECT_EQ(read(target / "thesis.tex"), "written by the user while emff ran");
+}
+
+}  // namespace
+}  // namespace emff::io
