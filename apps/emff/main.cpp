@@ -72,6 +72,8 @@ int main(int argc, char** argv) {
   install_signal_handlers();
   try {
     app.parse(argc, argv);
+    // A signal that arrived after the command's last check (during its printing): the run still counts as stopped.
+    emff::sim::throw_if_cancelled("after the command's work");
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
     return code == 0 ? 0 : kExitBadInput;
@@ -99,7 +101,7 @@ int main(int argc, char** argv) {
     return report("numerical failure", e, kExitNumericalFailure);
   } catch (const emff::control::CareSolutionError& e) {
     return report("numerical failure", e, kExitNumericalFailure);
-  } catch (const std::logic_error& e) {  // not an equilibrium, a chart singularity: the numerics went somewhere bad
+  } catch (const std::domain_error& e) {  // not an equilibrium, a chart singularity: the numerics went somewhere bad
     return report("numerical failure", e, kExitNumericalFailure);
   } catch (const std::exception& e) {
     return report("internal error (please report it with the command line)", e, kExitInternalError);

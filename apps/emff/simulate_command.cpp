@@ -22,6 +22,7 @@
 #include "emff/io/simulation_output.hpp"
 #include "emff/linear/linearize.hpp"
 #include "emff/model/two_craft_model.hpp"
+#include "emff/sim/cancellation.hpp"
 #include "emff/sim/closed_loop_simulation.hpp"
 #include "emff/sim/formation_simulation.hpp"
 #include "emff/sim/stability_boundary.hpp"
@@ -36,10 +37,12 @@ struct RunOptions {
   double offset_percent = 0, horizon_s = -1, rtol = -1, perturbation = 0;
   std::string seed;
   double precision_percent = 0.5, low_percent = 0, high_percent = 0, step_percent = 2.5;
+  long max_steps = 0;
+  double max_wall_time_s = 0;
   bool json = false;
   // Which options the user gave (CLI11 2.1 has no std::optional options).
   CLI::Option *offset_given = nullptr, *perturbation_given = nullptr, *seed_given = nullptr, *low_given = nullptr,
-              *high_given = nullptr;
+              *high_given = nullptr, *max_steps_given = nullptr, *max_wall_time_given = nullptr;
   [[nodiscard]] static bool given(const CLI::Option* option) { return option != nullptr && option->count() > 0; }
 };
 
@@ -85,6 +88,13 @@ void require_finite_options(const RunOptions& o) {
   require_finite(o.rtol, "--rtol");
   require_finite(o.precision_percent, "--precision");
   require_finite(o.step_percent, "--step");
+  require_finite(o.max_wall_time_s, "--max-wall-time");
+}
+
+/// --max-steps and --max-wall-time over the scenario's max_steps_per_output and max_wall_time_s.
+void apply_caps(const RunOptions& o, sim::IntegratorOptions& integrator) {
+  if (RunOptions::given(o.max_steps_given)) integrator.max_steps = o.max_steps;
+  if (RunOptions::given(o.max_wall_time_given)) integrator.max_wall_time_s = o.max_wall_time_s;
 }
 
 /// --initial NAME=VALUE (repeatable) and --offset P, as one initial deviation; nullopt when neither was given.
@@ -136,6 +146,7 @@ Prepared prepare(const RunOptions& o) {
   if (o.method == "bdf") options.integrator.method = sim::Method::kBdf;
   if (o.jacobian == "difference-quotient") options.integrator.jacobian = sim::JacobianSource::kDifferenceQuotient;
   if (o.jacobian == "exact") options.integrator.jacobian = sim::JacobianSource::kExact;
+  apply_caps(o, options.integrator);
   if (RunOptions::given(o.perturbation_given)) {
     require_finite(o.perturbation, "--perturbation");
     options.perturbation.size = o.perturbation;
@@ -167,6 +178,14 @@ void add_common(CLI::App* cmd, RunOptions& o) {
   o.seed_given = cmd->add_option("--seed", o.seed,
                                  "Seed of the perturbation, a whole number in [0, 2^53] (default: [simulation] "
                                  "perturbation_seed, 1)");
+  o.max_steps_given = cmd->add_option("--max-steps", o.max_steps,
+                                      "CVODE steps allowed between two output times (default: [simulation] "
+                                      "max_steps_per_output)")
+                          ->check(CLI::Range(1L, 1'000'000'000L));
+  o.max_wall_time_given = cmd->add_option("--max-wall-time", o.max_wall_time_s,
+                                          "Wall-clock seconds a run may take (default: [simulation] "
+                                          "max_wall_time_s, unlimited)")
+                              ->check(CLI::Range(0.0, 1e6));
   cmd->add_flag("--json", o.json, "Print the summary as one JSON object on stdout");
 }
 
@@ -209,7 +228,7 @@ void refuse_closed_loop_options(const RunOptions& o) {
   if (!given.empty()) {
     throw std::invalid_argument(fmt::format(
         "{}: a formation scenario runs open loop with constant inputs; {} apply only to the paper's closed loop "
-        "(allowed with a formation: --horizon, --rtol, --method, --out, --json)",
+        "(allowed with a formation: --horizon, --rtol, --method, --max-steps, --max-wall-time, --out, --json)",
         o.scenario.path, given));
   }
 }
@@ -222,6 +241,7 @@ void simulate_formation_scenario(const RunOptions& o) {
   if (o.rtol > 0) scenario.simulation.integrator.relative_tolerance = o.rtol;
   if (o.method == "adams") scenario.simulation.integrator.method = sim::Method::kAdams;
   if (o.method == "bdf") scenario.simulation.integrator.method = sim::Method::kBdf;
+  apply_caps(o, scenario.simulation.integrator);
   const model::NCraftModel model = scenario.model();
   const sim::FormationSimulationResult r =
       sim::simulate_formation(model, scenario.initial_state(), scenario.inputs(), scenario.simulation);
@@ -238,6 +258,7 @@ void simulate_formation_scenario(const RunOptions& o) {
   const std::string invariants_text = io::formation_invariants_csv(scenario, r);
   summary["manifest"] = {{"states_csv", io::manifest_entry(states.filename().string(), states_text)},
                          {"invariants_csv", io::manifest_entry(invariants.filename().string(), invariants_text)}};
+  sim::throw_if_cancelled("before the outputs were written");  // a signal after the run: nothing is written
   io::write_file_atomically(states, states_text);
   io::write_file_atomically(invariants, invariants_text);
   io::write_file_atomically(summary_path, summary.dump(2) + "\n");
@@ -343,6 +364,7 @@ void register_simulate(CLI::App& app) {
     // The CSV first, the summary with its manifest last: a run interrupted between them is detectable.
     const std::string csv_text = io::simulation_csv(r);
     summary["manifest"] = {{"csv", io::manifest_entry(csv.filename().string(), csv_text)}};
+    sim::throw_if_cancelled("before the outputs were written");  // a signal after the run: nothing is written
     io::write_file_atomically(csv, csv_text);
     io::write_file_atomically(json, summary.dump(2) + "\n");
     if (o->json) {

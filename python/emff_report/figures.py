@@ -247,9 +247,10 @@ def fig_open_loop(ctx):
 
 
 def fig_closed_loop(ctx):
-    cl = read_csv(ctx.data("closed_loop_eigenvalues.csv"), required=("cost_level", "re", "im"))
+    cl = read_csv(ctx.data("closed_loop_eigenvalues.csv"), required=("cost_level", "re", "im"),
+                    text=("cost_level",))
     ol = read_csv(ctx.data("open_loop_eigenvalues.csv"), required=("re", "im"))
-    lev = cl["cost_level"] if isinstance(cl["cost_level"], list) else [str(v) for v in cl["cost_level"]]
+    lev = cl["cost_level"]
     fig = Figure(figsize=(10.5, 6.2))
     ax = fig.add_axes([0.09, 0.1, 0.6, 0.78])
     thresh, top = _symlog_threshold(np.r_[cl["re"], cl["im"], ol["re"], ol["im"]])
@@ -484,9 +485,9 @@ def fig_boundary(ctx):
     lo_all, hi_all = -90.0, 90.0
     for ax, level in zip(axes, levels):
         b = ctx.summary["boundary"].get(level, {}) or {}
-        data = read_csv(ctx.data(f"boundary_{level}.csv"), required=("offset_percent", "outcome"))
+        data = read_csv(ctx.data(f"boundary_{level}.csv"), required=("offset_percent", "outcome"), text=("outcome",))
         x = data["offset_percent"]
-        outcome = data["outcome"] if isinstance(data["outcome"], list) else [str(v) for v in data["outcome"]]
+        outcome = data["outcome"]
         lo_all, hi_all = as_float(b.get("low_percent")), as_float(b.get("high_percent"))
         ax.axvspan(35, 40, color="0.88", zorder=0, label=None if "paper" in seen else "paper: 35 % converges, 40 % not")
         seen.add("paper")

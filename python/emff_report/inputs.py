@@ -58,10 +58,11 @@ def _column(values):
         return [v.strip() for v in values]
 
 
-def read_csv(path, required=()):
+def read_csv(path, required=(), text=()):
     """A CSV file with a header row, as {column name: column} (see _column), in file order.
 
-    `required` lists columns that must be present; their absence raises InputError naming the file.
+    `required` lists columns that must be present; their absence raises InputError naming the file. Columns in
+    `text` are names (a cost level "1", "yes" or "nan" is a name, not a number): lists of stripped strings.
     """
     path = require(path)
     try:
@@ -80,7 +81,8 @@ def read_csv(path, required=()):
     missing = [c for c in required if c not in header]
     if missing:
         raise InputError(f"{path}: missing column(s) {', '.join(missing)}")
-    return {h: _column([r[j] for r in body]) for j, h in enumerate(header)}
+    return {h: [r[j].strip() for r in body] if h in text else _column([r[j] for r in body])
+            for j, h in enumerate(header)}
 
 
 def as_float(x):

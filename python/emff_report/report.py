@@ -164,8 +164,9 @@ def _eig_counts(ctx):
 
 
 def _closed_loop_summary(ctx):
-    data = read_csv(ctx.data("closed_loop_eigenvalues.csv"), required=("cost_level", "re", "im"))
-    lev = data["cost_level"] if isinstance(data["cost_level"], list) else [str(v) for v in data["cost_level"]]
+    data = read_csv(ctx.data("closed_loop_eigenvalues.csv"), required=("cost_level", "re", "im"),
+                    text=("cost_level",))
+    lev = data["cost_level"]
     rows = []
     for level in order_levels(lev):
         sel = np.array([v == level for v in lev])

@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <stdio.h>  // renameat2 (glibc 2.28+, _GNU_SOURCE)
 #include <unistd.h>
 
@@ -21,23 +22,34 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr std::string_view kStagingTag = ".tmp-", kOldTag = ".old-";
+constexpr std::string_view kStagingTag = ".tmp-";
 
 bool has_marker(const fs::path& folder) {
   std::error_code ec;
   return fs::is_regular_file(fs::symlink_status(folder / kReportMarker, ec));
 }
 
-/// The pid in a sibling's name ".<name>.tmp-<pid>" or ".<name>.old-<pid>", or -1.
+bool all_digits(const std::string& s, std::size_t max_size) {
+  return !s.empty() && s.size() <= max_size && s.find_first_not_of("0123456789") == std::string::npos;
+}
+
+/// The pid in a sibling's name ".<name>.tmp-<pid>" or ".<name>.tmp-<pid>-<k>" (the k-th try of that process), or -1.
 long sibling_pid(const std::string& sibling, const std::string& name) {
-  for (std::string_view tag : {kStagingTag, kOldTag}) {
-    const std::string prefix = "." + name + std::string(tag);
-    if (sibling.rfind(prefix, 0) != 0) continue;
-    const std::string digits = sibling.substr(prefix.size());
-    if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos || digits.size() > 9) return -1;
-    return std::stol(digits);
-  }
-  return -1;
+  const std::string prefix = "." + name + std::string(kStagingTag);
+  if (sibling.rfind(prefix, 0) != 0) return -1;
+  const std::string rest = sibling.substr(prefix.size());
+  const std::size_t dash = rest.find('-');
+  const std::string pid = rest.substr(0, dash);
+  if (!all_digits(pid, 9)) return -1;
+  if (dash != std::string::npos && !all_digits(rest.substr(dash + 1), 3)) return -1;
+  return std::stol(pid);
+}
+
+/// The identity of what is at `path`, without following a symbolic link; {0, 0} when nothing is there.
+FolderIdentity identity_of(const fs::path& path) {
+  struct stat st {};
+  if (::lstat(path.c_str(), &st) != 0) return {};
+  return {static_cast<unsigned long long>(st.st_dev), static_cast<unsigned long long>(st.st_ino)};
 }
 
 bool process_is_running(long pid) { return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM; }
@@ -89,10 +101,21 @@ ReportFolder::ReportFolder(fs::path target) : target_(std::move(target)) {
   fs::create_directories(parent, ec);
   if (ec) throw OutputError(fmt::format("cannot create {}: {}", parent.string(), ec.message()));
   remove_stale_siblings(target_);
-  staging_ = parent / fmt::format(".{}{}{}", target_.filename().string(), kStagingTag, static_cast<long>(::getpid()));
-  fs::remove_all(staging_, ec);  // this pid's own leftover, if any
-  fs::create_directories(staging_, ec);
-  if (ec) throw OutputError(fmt::format("cannot create the staging folder {}: {}", staging_.string(), ec.message()));
+  // A new folder of our own: mkdir fails on anything already there (a folder, a file, a symbolic link), which is
+  // then left alone and the next name tried. Nothing is removed or followed here.
+  const std::string base = fmt::format(".{}{}{}", target_.filename().string(), kStagingTag, static_cast<long>(::getpid()));
+  for (int attempt = 0; attempt < 100 && staging_.empty(); ++attempt) {
+    const fs::path candidate = parent / (attempt == 0 ? base : fmt::format("{}-{}", base, attempt));
+    if (::mkdir(candidate.c_str(), 0777) == 0) {
+      staging_ = candidate;
+    } else if (errno != EEXIST) {
+      throw OutputError(fmt::format("cannot create the staging folder {}: {}", candidate.string(), std::strerror(errno)));
+    }
+  }
+  if (staging_.empty()) {
+    throw OutputError(fmt::format("cannot create a staging folder beside {}: 100 names like {} are taken",
+                                  target_.string(), base));
+  }
   write_file_atomically(staging_ / kReportMarker, "emff report folder: emff replaces this folder as a whole\n");
 }
 
@@ -103,22 +126,38 @@ ReportFolder::~ReportFolder() {
 }
 
 void ReportFolder::commit() {
+  // The identity is taken before the check, so that whatever the check passed and the exchange swaps out must both
+  // be this one folder.
+  const FolderIdentity checked = identity_of(target_);
   require_replaceable_folder(target_);  // nothing else moved in meanwhile
-  std::error_code ec;
-  if (!fs::exists(fs::symlink_status(target_, ec))) {
-    if (::rename(staging_.c_str(), target_.c_str()) != 0) {
+  if (!checked.exists()) {
+    // RENAME_NOREPLACE: if something appeared at the target since the check, it is not replaced.
+    if (::renameat2(AT_FDCWD, staging_.c_str(), AT_FDCWD, target_.c_str(), RENAME_NOREPLACE) != 0) {
       throw OutputError(fmt::format("cannot move {} to {}: {}", staging_.string(), target_.string(), std::strerror(errno)));
     }
     committed_ = true;
     return;
   }
-  // One atomic step: the new report takes the target's name, the previous one the staging name.
-  if (::renameat2(AT_FDCWD, staging_.c_str(), AT_FDCWD, target_.c_str(), RENAME_EXCHANGE) != 0) {
-    throw OutputError(fmt::format("cannot exchange {} with {}: {} (the file system must support RENAME_EXCHANGE)",
-                                  staging_.string(), target_.string(), std::strerror(errno)));
-  }
+  exchange_checked(staging_, target_, checked);
   committed_ = true;
-  fs::remove_all(staging_, ec);  // now the previous report; if it cannot be removed, the next run removes it
+  std::error_code ignored;
+  fs::remove_all(staging_, ignored);  // now the previous report; if it cannot be removed, the next run removes it
+}
+
+void exchange_checked(const fs::path& staging, const fs::path& target, FolderIdentity checked) {
+  // One atomic step: the new report takes the target's name, the previous one the staging name.
+  if (::renameat2(AT_FDCWD, staging.c_str(), AT_FDCWD, target.c_str(), RENAME_EXCHANGE) != 0) {
+    throw OutputError(fmt::format("cannot exchange {} with {}: {} (the file system must support RENAME_EXCHANGE)",
+                                  staging.string(), target.string(), std::strerror(errno)));
+  }
+  // What was swapped out must be the folder that was checked. If another process put something else there between
+  // the check and the exchange, it is swapped back, untouched, and the report is refused.
+  if (identity_of(staging) == checked) return;
+  const bool restored = ::renameat2(AT_FDCWD, staging.c_str(), AT_FDCWD, target.c_str(), RENAME_EXCHANGE) == 0;
+  throw OutputError(fmt::format("--out {} was replaced by something else while the report was written; {}", target.string(),
+                                restored ? "it was put back untouched and no report was written"
+                                         : fmt::format("it could not be put back ({}) and is now at {}",
+                                                       std::strerror(errno), staging.string())));
 }
 
 }  // namespace emff::io

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Eigenvalues>
+#include <cctype>
 #include <cmath>
 #include <set>
 #include <fstream>
@@ -61,6 +63,9 @@ constexpr double kMinBodyMass_kg = 0.1, kMaxBodyMass_kg = 1e5;     // a small cu
 constexpr double kMinBodyInertia_kg_m2 = 1e-4, kMaxBodyInertia_kg_m2 = 1e8;
 constexpr double kMinWheelMass_kg = 1e-3, kMaxWheelMass_kg = 1e3;
 constexpr double kMinWheelInertia_kg_m2 = 1e-7, kMaxWheelInertia_kg_m2 = 1e4;
+constexpr std::size_t kMaxCostLevels = 16, kMaxOffsets = 16;  // emff reproduce runs levels × offsets × 2 starts
+constexpr const char* kCostLevelNameRule =
+    "1 to 32 characters from A-Z a-z 0-9 _ -, starting with a letter (they name CSV cells and files)";
 constexpr double kMaxStateWeight = 1e15, kMinInputWeight = 1e-30, kMaxInputWeight = 1e15;  // Q, R entries
 
 model::CraftParameters read_craft(TableReader& t) {
@@ -117,6 +122,24 @@ Eigen::MatrixXd read_weight(TableReader& t, const std::string& name, std::size_t
     if ((m - m.transpose()).cwiseAbs().maxCoeff() > 1e-12 * m.cwiseAbs().maxCoeff()) {
       throw t.error(matrix_key, "the weight matrix is not symmetric", "a symmetric matrix");
     }
+    // The diagonal obeys the range of the diagonal key, and the whole matrix the sign LQR needs: Q positive
+    // semidefinite, R positive definite (relative to its largest entry, so that the test is scale-free).
+    for (std::size_t i = 0; i < size; ++i) {
+      const double d = m(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(i));
+      if (!rule.accepts(d)) {
+        throw t.error(matrix_key, fmt::format("diagonal entry [{}][{}] = {:g} is out of range", i, i, d),
+                      fmt::format("diagonal entries {}", rule.allowed));
+      }
+    }
+    const double largest_entry = m.cwiseAbs().maxCoeff();
+    const double smallest_eigenvalue = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(m).eigenvalues().minCoeff();
+    const bool definite = name == "input_weight";
+    if (definite ? !(smallest_eigenvalue > 1e-12 * largest_entry) : !(smallest_eigenvalue >= -1e-12 * largest_entry)) {
+      throw t.error(matrix_key,
+                    fmt::format("the weight matrix is not positive {}definite (smallest eigenvalue {:.3g})",
+                                definite ? "" : "semi", smallest_eigenvalue),
+                    definite ? "a symmetric positive definite matrix" : "a symmetric positive semidefinite matrix");
+    }
     return m;
   }
   return default_value;
@@ -128,9 +151,18 @@ void read_lqr(TableReader& t, Scenario& scenario) {
   w.input_weight = read_weight(t, "input_weight", 12, detail::in_range(kMinInputWeight, kMaxInputWeight), w.input_weight);
   if (auto levels = t.table("cost_levels")) {
     w.cost_levels.clear();
-    for (const auto& name : levels->all_keys()) {
-      if (!detail::is_valid_name(name)) {
-        throw levels->error(name, fmt::format("\"{}\" is not a valid cost level name", name), detail::kNameRule);
+    const std::vector<std::string> keys = levels->all_keys();
+    if (keys.size() > kMaxCostLevels) {
+      throw t.error("cost_levels", fmt::format("{} cost levels", keys.size()),
+                    fmt::format("at most {} (each is a design, its runs and a boundary scan in emff reproduce)",
+                                kMaxCostLevels));
+    }
+    for (const auto& name : keys) {
+      // A level's name is also a CSV cell and part of file names: it starts with a letter, so that no reader takes
+      // "1" or "nan" for a number.
+      const bool starts_with_letter = !name.empty() && std::isalpha(static_cast<unsigned char>(name.front()));
+      if (!detail::is_valid_name(name) || !starts_with_letter) {
+        throw levels->error(name, fmt::format("\"{}\" is not a valid cost level name", name), kCostLevelNameRule);
       }
       w.cost_levels[name] = levels->optional_number(name, detail::in_range(1e-10, 1e10)).value();
     }
@@ -192,7 +224,16 @@ void read_simulation(TableReader& t, Scenario& scenario) {
     const detail::NumberRule inside{
         fmt::format("finite, |value| < {:g} (the divergence bound, 100 × divergence_radius_fraction)", bound_percent),
         [bound_percent](double v) { return std::isfinite(v) && std::abs(v) < bound_percent; }};
-    scenario.offsets_percent = t.number_list("offsets_percent", 1, 64, inside);
+    scenario.offsets_percent = t.number_list("offsets_percent", 1, kMaxOffsets, inside);
+    // Each offset names the report's files and figures with 6 significant digits: two that print alike would
+    // overwrite each other's runs.
+    std::set<std::string> printed;
+    for (double offset : scenario.offsets_percent) {
+      if (!printed.insert(fmt::format("{:g}", offset)).second) {
+        throw t.error("offsets_percent", fmt::format("{:g} is given twice (to 6 significant digits)", offset),
+                      "distinct offsets (they name the report's files)");
+      }
+    }
   }
   if (auto initial = t.table("initial")) {
     scenario.initial_deviation = read_initial(*initial, o.bounds, r0);

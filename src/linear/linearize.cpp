@@ -99,9 +99,9 @@ void require_relative_equilibrium(const model::TwoCraftModel& model, const model
   const double acceleration_bar = relative_bar * rate_scale * rate_scale * (1.0 + std::abs(x(model::kR)));
   const double worst = xdot.tail<kNumCoordinates>().cwiseAbs().maxCoeff();
   if (!(worst <= acceleration_bar)) {
-    throw std::logic_error(fmt::format("not a relative equilibrium: largest generalized acceleration {:.3e} exceeds "
-                                       "{:.3e}; linearizing here would be meaningless",
-                                       worst, acceleration_bar));
+    throw std::domain_error(fmt::format("not a relative equilibrium: largest generalized acceleration {:.3e} exceeds "
+                                        "{:.3e}; linearizing here would be meaningless",
+                                        worst, acceleration_bar));
   }
 }
 

@@ -56,7 +56,7 @@ RotatingFrameLinearization linearize_in_rotating_frame(const model::RotatingFram
   const Eigen::VectorXd scale = std::abs(chart.spin_rate_rad_s()) * chart.natural_scales(chart.nominal_reach_m());
   out.equilibrium_residual = residual.cwiseAbs().cwiseQuotient(scale).maxCoeff();
   if (!(out.equilibrium_residual <= relative_bar)) {
-    throw std::logic_error(fmt::format(
+    throw std::domain_error(fmt::format(
         "linearize_in_rotating_frame: the nominal is not a relative equilibrium (scaled residual {:.3g} > {:.3g})",
         out.equilibrium_residual, relative_bar));
   }

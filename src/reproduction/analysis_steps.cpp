@@ -143,7 +143,6 @@ NCraftStep n_craft_step(const Context& context, const SpectrumStep& spectrum, co
   // difference at rtol/100. (A factor of 10 is not enough: at the 1e-7 level the difference depends on each run's
   // step sequence, and the seeded perturbation's nutation makes that visible.)
   const sim::ClosedLoop loop(context.model, design->lqr.K, context.base.limits);
-  bool ok = true;
   for (double factor : {1.0, 0.01}) {
     sim::SimulationOptions o = context.base;
     o.initial = sim::InitialDeviation::radial(0.10 * p.radius_m);
@@ -159,15 +158,22 @@ NCraftStep n_craft_step(const Context& context, const SpectrumStep& spectrum, co
     }
     const sim::FormulationComparison run = sim::compare_with_n_craft_model(loop, paper_run.times_s,
                                                                            paper_run.nonlinear_state,
-                                                                           o.integrator.relative_tolerance);
-    ok = ok && run.ok && !paper_run.outcome.solver_failed();
+                                                                           o.integrator.relative_tolerance,
+                                                                           o.integrator.max_wall_time_s);
     step.runs.push_back({o.integrator.relative_tolerance, run.ok, run.max_scaled_difference,
                          run.max_dependent_b_offset_m, run.wall_time_s, run.statistics.steps});
+    if (!run.ok) {  // the free model's run could not be finished (a step or wall-time cap): it decides nothing
+      const std::string cause = fmt::format("the N-craft model's 10 % run at rtol {:g} could not be finished: {}",
+                                            o.integrator.relative_tolerance, run.message);
+      step.failures.push_back({"independent N-craft model", design->cost_level, 10.0, "radial", cause});
+      step.comparisons.push_back(not_computed(reference("n_craft_run10", design->cost_level), cause));
+      return step;
+    }
   }
   const double before = step.runs[0].max_scaled_difference, after = step.runs[1].max_scaled_difference;
   step.comparisons.push_back(compare_claim(
       reference("n_craft_run10", design->cost_level), fmt::format("{:.2e} → {:.2e}", before, after),
-      ok && after < 0.5 * before && after <= 1e-6,
+      after < 0.5 * before && after <= 1e-6,
       fmt::format("Same gain, same initial state; scaled by r0, 1 rad, r0 φ̇0, φ̇0 and the RW-3 rate. B stays at −r_A to "
                   "{:.1e} m in the free model.",
                   step.runs[0].max_dependent_b_offset_m)));

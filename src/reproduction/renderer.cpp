@@ -40,22 +40,21 @@ Renderer find_renderer(const fs::path& python) {
 }
 
 void render(const Renderer& renderer, const fs::path& folder) {
+  // Isolated mode (-I: no PYTHON* variables, no user site-packages, not the working directory on sys.path), so that
+  // only Debian's packages and the renderer's own are imported, whatever the folder or the environment holds. The
+  // package folder is put on sys.path by the bootstrap below, from argv, never pasted into code.
   // --quiet: the renderer would name the staging folder; emff names the report where it ends up.
-  std::vector<std::string> args = {renderer.python.string(), "-m", "emff_report", folder.string(), "--quiet"};
+  static constexpr const char* kBootstrap =
+      "import runpy, sys; sys.path.insert(0, sys.argv.pop(1)); "
+      "runpy.run_module('emff_report', run_name='__main__', alter_sys=True)";
+  std::vector<std::string> args = {renderer.python.string(), "-I", "-c", kBootstrap, renderer.package_dir.string(),
+                                   folder.string(), "--quiet"};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
-  // The environment as it is, with PYTHONPATH replaced: only the renderer's own package is imported.
-  std::vector<std::string> env_storage = {"PYTHONPATH=" + renderer.package_dir.string()};
-  for (char** e = environ; e && *e; ++e) {
-    if (std::strncmp(*e, "PYTHONPATH=", 11) != 0) env_storage.emplace_back(*e);
-  }
-  std::vector<char*> envp;
-  for (auto& e : env_storage) envp.push_back(e.data());
-  envp.push_back(nullptr);
 
   pid_t child = 0;
-  if (const int error = ::posix_spawn(&child, argv[0], nullptr, nullptr, argv.data(), envp.data()); error != 0) {
+  if (const int error = ::posix_spawn(&child, argv[0], nullptr, nullptr, argv.data(), environ); error != 0) {
     throw io::OutputError(fmt::format("cannot start the report renderer {}: {}", args[0], std::strerror(error)));
   }
   int status = 0;

@@ -152,13 +152,15 @@ json failure_json(const StepFailure& f) {
           {"cause", f.cause}};
 }
 
-json figure_specs(const RunsStep* runs, const std::string& paper_level, bool boundary, bool stiffening, bool designs,
-                  bool sizing) {
+json figure_specs(const RunsStep* runs, const std::string& paper_level, bool spectrum, bool boundary, bool stiffening,
+                  bool designs, bool sizing) {
   json figures = json::array();
-  figures.push_back({{"name", "fig04_open_loop_poles"},
-                     {"section", "open_loop"},
-                     {"kind", "open_loop_poles"},
-                     {"caption", "Fig. 4 — open-loop eigenvalues (pole map) with their classes."}});
+  if (spectrum) {
+    figures.push_back({{"name", "fig04_open_loop_poles"},
+                       {"section", "open_loop"},
+                       {"kind", "open_loop_poles"},
+                       {"caption", "Fig. 4 — open-loop eigenvalues (pole map) with their classes."}});
+  }
   if (designs) {
     figures.push_back({{"name", "fig05_closed_loop_poles"},
                        {"section", "lqr"},

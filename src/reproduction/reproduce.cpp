@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <chrono>
 #include <initializer_list>
+#include <map>
 #include <new>
+#include <stdexcept>
 
 #include "emff/io/atomic_file.hpp"
 #include "emff/io/digest.hpp"
@@ -27,24 +29,60 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using nlohmann::json;
 
-/// The rows a failed step would have written, "not computed" with its cause: every reference value of its sections
-/// (one per cost level for per-level rows) that no earlier part of the step wrote. The counts stay honest.
-std::vector<Comparison> rows_not_computed(std::initializer_list<Section> sections, const io::Scenario& scenario,
-                                          const std::vector<Comparison>& written, const std::string& cause) {
-  std::vector<Comparison> rows;
-  auto add_row = [&](const ReferenceValue& ref) {
-    const bool present = std::any_of(written.begin(), written.end(), [&](const Comparison& c) { return c.id == ref.id; });
-    if (!present) rows.push_back(not_computed(ref, cause));
-  };
+/// The most output rows the closed-loop runs of one report may hold together (about 2 GB of CSV).
+constexpr std::size_t kMaxReportRows = 2'000'000;
+
+bool has_offset(const io::Scenario& scenario, double percent) {
+  return std::count(scenario.offsets_percent.begin(), scenario.offsets_percent.end(), percent) > 0;
+}
+
+/// Every row a complete reproduction of this scenario writes: the table's rows, one per cost level for per-level
+/// ids, less those the scenario does not ask for (the 35 % and 40 % verdicts without those offsets, the N-craft
+/// cross-check when RW-3 stores no momentum). A row missing at the end is reported "not computed", never dropped.
+std::vector<ReferenceValue> expected_rows(const io::Scenario& scenario) {
+  const bool sec5_offsets = has_offset(scenario, 10.0) && has_offset(scenario, 35.0) && has_offset(scenario, 40.0);
+  std::vector<ReferenceValue> rows;
   for (const ReferenceValue& ref : reference_values()) {
-    if (std::find(sections.begin(), sections.end(), ref.section) == sections.end()) continue;
-    if (ref.id.find("{level}") == std::string::npos) {
-      add_row(reference(ref.id, paper_level(scenario)));
-    } else {
-      for (const auto& [level, factor] : scenario.lqr.cost_levels) add_row(reference(ref.id, level));
+    if (ref.section == Section::kNCraft && !scenario.parameters.wheel_stores_momentum) continue;
+    if (ref.id == "run35_converges" && !has_offset(scenario, 35.0)) continue;
+    if (ref.id.rfind("run40_", 0) == 0 && !has_offset(scenario, 40.0)) continue;
+    if (ref.id == "sec5_verdicts_{level}" && !sec5_offsets) continue;
+    const bool per_level = ref.id.find("{level}") != std::string::npos;
+    if (!per_level) {
+      rows.push_back(reference(ref.id, paper_level(scenario)));
+      continue;
     }
+    for (const auto& [level, factor] : scenario.lqr.cost_levels) rows.push_back(reference(ref.id, level));
   }
   return rows;
+}
+
+bool written(const std::vector<Comparison>& rows, const std::string& id) {
+  return std::any_of(rows.begin(), rows.end(), [&](const Comparison& c) { return c.id == id; });
+}
+
+/// The rows of `sections` a failed or skipped step would have written, "not computed" with its cause: every
+/// expected row of those sections that no earlier part of the step wrote. The counts stay honest.
+std::vector<Comparison> rows_not_computed(std::initializer_list<Section> sections, const io::Scenario& scenario,
+                                          const std::vector<Comparison>& rows_so_far, const std::string& cause) {
+  std::vector<Comparison> rows;
+  for (const ReferenceValue& ref : expected_rows(scenario)) {
+    if (std::find(sections.begin(), sections.end(), ref.section) == sections.end()) continue;
+    if (!written(rows_so_far, ref.id)) rows.push_back(not_computed(ref, cause));
+  }
+  return rows;
+}
+
+/// The cost level a per-level row belongs to ("" for other rows): the longest level name that ends the id after "_".
+std::string level_of(const std::string& id, const io::Scenario& scenario) {
+  std::string found;
+  for (const auto& [level, factor] : scenario.lqr.cost_levels) {
+    const bool ends_with = id.size() > level.size() + 1 &&
+                           id.compare(id.size() - level.size(), level.size(), level) == 0 &&
+                           id[id.size() - level.size() - 1] == '_';
+    if (ends_with && level.size() > found.size()) found = level;
+  }
+  return found;
 }
 
 }  // namespace
@@ -59,7 +97,17 @@ ReproductionResult reproduce_paper(const io::Scenario& scenario, const Reproduct
 
   // Options that can only be refused (an output grid beyond its bound) are refused now, as bad input, not as a
   // failure of every run later.
-  (void)sim::closed_loop_output_times(context.base);
+  const std::size_t rows_per_run = sim::closed_loop_output_times(context.base).size();
+  const std::size_t run_count = scenario.lqr.cost_levels.size() * scenario.offsets_percent.size() * 2;
+  if (rows_per_run * run_count > kMaxReportRows) {
+    // About 1 kB of CSV per output row (nonlinear and linear states and inputs): refused before any work.
+    throw std::invalid_argument(fmt::format(
+        "the report would hold {} runs ({} cost levels × {} offsets × 2 starts) of {} output times each, {} rows "
+        "(about {:.1f} GB of CSV); the limit is {} rows. Use fewer cost levels or offsets, a shorter --horizon, or a "
+        "longer [simulation] output_interval_s",
+        run_count, scenario.lqr.cost_levels.size(), scenario.offsets_percent.size(), rows_per_run,
+        rows_per_run * run_count, 1e-9 * 1000.0 * static_cast<double>(rows_per_run * run_count), kMaxReportRows));
+  }
   io::ReportFolder folder(options.out);  // refuses a --out emff may not replace, before any work
   const std::filesystem::path& staging = folder.staging();
 
@@ -72,9 +120,23 @@ ReproductionResult reproduce_paper(const io::Scenario& scenario, const Reproduct
   json steps = json::array();
   auto add = [&](const std::vector<Comparison>& rows) { comparisons.insert(comparisons.end(), rows.begin(), rows.end()); };
   auto add_failures = [&](const std::vector<StepFailure>& f) { failures.insert(failures.end(), f.begin(), f.end()); };
+  auto section_names = [](std::initializer_list<Section> sections) {
+    json names = json::array();
+    for (Section s : sections) names.push_back(to_string(s));
+    return names;
+  };
+  // A step that cannot run because an earlier one failed is recorded as failed ("not run"), its rows not computed.
+  auto skip = [&](const std::string& name, std::initializer_list<Section> sections, const std::string& needs) {
+    const std::string cause = fmt::format("not run: it needs the step \"{}\", which failed", needs);
+    failures.push_back({name, "", std::nullopt, "", cause});
+    add(rows_not_computed(sections, scenario, comparisons, cause));
+    steps.push_back({{"name", name}, {"sections", section_names(sections)}, {"ok", false}, {"ran", false},
+                     {"wall_time_s", nullptr}});
+  };
   // Runs one step: timed, and a failure of the whole step is recorded, not thrown, unless it is an interruption or
   // the environment (a disk that cannot be written fails every later step too).
   auto step = [&](const std::string& name, std::initializer_list<Section> sections, auto&& body) -> bool {
+    sim::throw_if_cancelled(fmt::format("before the step \"{}\"", name));
     if (options.progress && !options.quiet) options.progress(name);
     const auto t0 = Clock::now();
     bool ok = true;
@@ -91,11 +153,10 @@ ReproductionResult reproduce_paper(const io::Scenario& scenario, const Reproduct
       add(rows_not_computed(sections, scenario, comparisons, fmt::format("the step \"{}\" failed: {}", name, e.what())));
       ok = false;
     }
-    json section_names = json::array();
-    for (Section s : sections) section_names.push_back(to_string(s));
     steps.push_back({{"name", name},
-                     {"sections", section_names},
+                     {"sections", section_names(sections)},
                      {"ok", ok},
+                     {"ran", true},
                      {"wall_time_s", std::chrono::duration<double>(Clock::now() - t0).count()}});
     return ok;
   };
@@ -111,17 +172,20 @@ ReproductionResult reproduce_paper(const io::Scenario& scenario, const Reproduct
   std::optional<DesignsStep> designs;
   std::optional<RunsStep> runs;
   bool have_stiffening = false, have_boundary = false;
+  const std::string spectrum_name = "trim, open-loop spectrum and controllability", designs_name = "LQR designs";
+  const std::string level = paper_level(scenario);
   if (spectrum) {
     const linear::Linearization& lin = spectrum->open_loop.linearization;
-    step("LQR designs", {Section::kLqr}, [&] {
+    step(designs_name, {Section::kLqr}, [&] {
       designs = designs_step(context, lin);
       summary["designs"] = write_designs(staging, *designs);
       add(designs->comparisons);
       add_failures(designs->failures);
     });
-    if (designs && !designs->designs.empty()) {
-      const std::string level = paper_level(scenario);
-      const control::SteadySpinLqr* paper_design = designs->designs.count(level) ? &designs->designs.at(level) : nullptr;
+    const bool any_design = designs && !designs->designs.empty();
+    const control::SteadySpinLqr* paper_design =
+        designs && designs->designs.count(level) ? &designs->designs.at(level) : nullptr;
+    if (any_design) {
       step("closed-loop runs", {Section::kRuns}, [&] {
         runs = runs_step(context, lin, designs->designs);
         summary["attitude_error"] = io::initial_deviation_to_json(report_attitude_error());
@@ -129,34 +193,67 @@ ReproductionResult reproduce_paper(const io::Scenario& scenario, const Reproduct
         add(runs->comparisons);
         add_failures(runs->failures);
       });
-      if (paper_design) {
-        have_stiffening = step("gyroscopic stiffening", {Section::kStiffening}, [&] {
-          const StiffeningStep stiffening = stiffening_step(context, lin, *paper_design);
-          summary["stiffening"] = write_stiffening(staging, stiffening);
-          add_failures(stiffening.failures);
-        });
-      }
-      if (scenario.parameters.wheel_stores_momentum) {
-        step("independent N-craft model", {Section::kNCraft}, [&] {
-          const NCraftStep n = n_craft_step(context, *spectrum, paper_design);
-          summary["n_craft"] = n_craft_json(n);
-          add(n.comparisons);
-          add_failures(n.failures);
-        });
-      }
+    } else {
+      skip("closed-loop runs", {Section::kRuns}, designs_name);
+    }
+    if (paper_design) {
+      have_stiffening = step("gyroscopic stiffening", {Section::kStiffening}, [&] {
+        const StiffeningStep stiffening = stiffening_step(context, lin, *paper_design);
+        summary["stiffening"] = write_stiffening(staging, stiffening);
+        add_failures(stiffening.failures);
+      });
+    } else {
+      skip("gyroscopic stiffening", {Section::kStiffening}, fmt::format("{} (the \"{}\" design)", designs_name, level));
+    }
+    if (scenario.parameters.wheel_stores_momentum) {
+      // The spectrum part needs no design; the 10 % cross-check needs the paper level's (a missing one is
+      // reported by the final pass below, with the design's failure as its cause).
+      step("independent N-craft model", {Section::kNCraft}, [&] {
+        const NCraftStep n = n_craft_step(context, *spectrum, paper_design);
+        summary["n_craft"] = n_craft_json(n);
+        add(n.comparisons);
+        add_failures(n.failures);
+      });
+    }
+    if (any_design) {
       have_boundary = step("stability boundary", {Section::kBoundary}, [&] {
         const BoundaryStep b = boundary_step(context, lin, designs->designs);
         summary["boundary"] = write_boundary(staging, b, context.base.perturbation);
         add(b.comparisons);
         add_failures(b.failures);
       });
+    } else {
+      skip("stability boundary", {Section::kBoundary}, designs_name);
     }
+  } else {
+    skip(designs_name, {Section::kLqr}, spectrum_name);
+    skip("closed-loop runs", {Section::kRuns}, spectrum_name);
+    skip("gyroscopic stiffening", {Section::kStiffening}, spectrum_name);
+    if (scenario.parameters.wheel_stores_momentum) skip("independent N-craft model", {Section::kNCraft}, spectrum_name);
+    skip("stability boundary", {Section::kBoundary}, spectrum_name);
   }
   const bool have_sizing = step("coil sizing", {Section::kCoil}, [&] {
     const SizingStep s = sizing_step();
     summary["sizing"] = write_sizing(staging, s);
     add(s.comparisons);
   });
+
+  // Rows of a cost level whose design failed, which no step could write: not computed, naming the design's failure.
+  std::map<std::string, std::string> design_failures;
+  if (designs) {
+    for (const StepFailure& f : designs->failures) design_failures.emplace(f.cost_level, f.cause);
+  }
+  for (const ReferenceValue& ref : expected_rows(scenario)) {
+    if (written(comparisons, ref.id)) continue;
+    std::string row_level = level_of(ref.id, scenario);
+    if (row_level.empty() && (ref.section == Section::kRuns || ref.section == Section::kNCraft)) row_level = level;
+    const auto failed = design_failures.find(row_level);
+    // Without a failed design no row should be missing; if one is, it is still shown (and tests look for it).
+    comparisons.push_back(not_computed(
+        ref, failed != design_failures.end()
+                 ? fmt::format("the \"{}\" design failed: {}", row_level, failed->second)
+                 : std::string("no step wrote this row (an emff defect: please report it with the scenario)")));
+  }
 
   ReproductionResult result;
   result.out = folder.target();
@@ -181,8 +278,8 @@ ReproductionResult reproduce_paper(const io::Scenario& scenario, const Reproduct
   summary["failures"] = failed;
   summary["partial"] = !failures.empty();
   result.failures = static_cast<int>(failures.size());
-  summary["figures"] = figure_specs(runs ? &*runs : nullptr, paper_level(scenario), have_boundary, have_stiffening,
-                                    designs.has_value() && !designs->designs.empty(), have_sizing);
+  summary["figures"] = figure_specs(runs ? &*runs : nullptr, level, spectrum.has_value(), have_boundary,
+                                    have_stiffening, designs.has_value() && !designs->designs.empty(), have_sizing);
   io::write_file_atomically(staging / "scenario.toml", scenario.text);
 
   if (options.renderer) {

@@ -1,9 +1,11 @@
 #include "emff/reproduction/summary_contract.hpp"
 
-// GCC 12 reports a false -Wrestrict inside std::string for valijson's string handling (GCC bug 105329, fixed in
-// GCC 13); this file only, and only that warning.
+// GCC 12 reports false positives inside libstdc++ for valijson's use of std::string and std::regex: -Wrestrict
+// (GCC bug 105329, fixed in GCC 13) and, at -O1 with the sanitizers, -Wmaybe-uninitialized in std::function within
+// the regex compiler (GCC bug 105562). This file only, and only those two warnings.
 #if defined(__GNUC__) && !defined(__clang__) && __GNUC__ == 12
 #pragma GCC diagnostic ignored "-Wrestrict"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #endif
 
 #include <fmt/format.h>

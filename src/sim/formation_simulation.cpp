@@ -245,7 +245,18 @@ FormationSimulationResult simulate_formation(const model::NCraftModel& model, co
   }
   result.solver_failed = run.status == IntegrationStatus::kFailed;
   result.solver_flag = run.flag_name;
-  result.solver_message = run.message;
+  // The integrator's advice names its own fields; say instead which scenario key or option sets them.
+  if (run.flag_name == "CV_TOO_MUCH_WORK") {
+    result.solver_message = fmt::format(
+        "{} More than {} solver steps between two outputs: if the run is merely long, raise [simulation] "
+        "max_steps_per_output (or --max-steps).",
+        run.diagnosis, options.integrator.max_steps);
+  } else if (run.flag_name == "WALL_TIME_LIMIT") {
+    result.solver_message =
+        run.diagnosis + " If the run is merely long, raise the wall-time limit (--max-wall-time).";
+  } else {
+    result.solver_message = run.message;
+  }
 
   const int n = model.craft_count();
   const auto k = static_cast<Eigen::Index>(run.times.size());

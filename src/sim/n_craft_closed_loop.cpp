@@ -31,7 +31,8 @@ Eigen::VectorXd absolute_tolerances(const model::SteadySpin& trim, double radius
 }  // namespace
 
 FormulationComparison compare_with_n_craft_model(const ClosedLoop& loop, const std::vector<double>& times_s,
-                                                 const Eigen::MatrixXd& paper_states, double relative_tolerance) {
+                                                 const Eigen::MatrixXd& paper_states, double relative_tolerance,
+                                                 double max_wall_time_s) {
   if (paper_states.rows() != model::kNumStates || paper_states.cols() != static_cast<Eigen::Index>(times_s.size()) ||
       times_s.empty()) {
     throw std::invalid_argument("compare_with_n_craft_model: paper_states must be 22 × (number of times), not empty");
@@ -57,6 +58,7 @@ FormulationComparison compare_with_n_craft_model(const ClosedLoop& loop, const s
   options.relative_tolerance = relative_tolerance;
   options.absolute_tolerance = absolute_tolerances(trim, p.radius_m, relative_tolerance);
   options.max_steps = 2'000'000;
+  options.max_wall_time_s = max_wall_time_s;
 
   const auto start = std::chrono::steady_clock::now();
   const model::StateVector<double> x0 = paper_states.col(0);

@@ -202,6 +202,87 @@ def test_the_renderer_sees_no_shell_and_a_partial_report_is_complete_but_marked(
     assert "**Failed (“cheap”, radial, 10 %):**" in md
 
 
+def test_a_report_whose_designs_all_fail_still_accounts_for_every_row(tmp_path):
+    # Q = 0: no stabilizing Riccati solution exists (the spin's imaginary-axis modes are unobservable), for every
+    # level. The steps that need a design are marked "not run", and every row they owe is "not computed".
+    zero_q = "state_weights = [" + ", ".join(["0.0"] * 18) + "]"
+    text = re.sub(r"state_weights = \[[^\]]*\]", zero_q, PAPER, count=1)
+    s = tmp_path / "q0.toml"
+    s.write_text(text)
+    r = run("reproduce", "--scenario", s, "--out", tmp_path / "rep", *FAST, cwd=tmp_path, timeout=600)
+    assert r.returncode == PARTIAL, r.stderr
+    summary = json.loads((tmp_path / "rep" / "summary.json").read_text())
+    steps = {st["name"]: st for st in summary["steps"]}
+    for name in ("closed-loop runs", "gyroscopic stiffening", "stability boundary"):
+        assert steps[name]["ok"] is False and steps[name]["ran"] is False, name
+    failed_steps = {f["step"] for f in summary["failures"]}
+    assert {"LQR designs", "closed-loop runs", "gyroscopic stiffening", "stability boundary"} <= failed_steps
+    rows = {c["id"]: c for c in summary["comparisons"]}
+    levels = ("cheap", "reasonable", "expensive")
+    owed = [f"{stem}_{lvl}" for stem in ("closed_loop_stable", "riccati_residual", "sec5_verdicts", "boundary")
+            for lvl in levels] + ["run10_converges", "run10_peak_dipole", "run10_peak_torque", "run35_converges",
+                                  "run40_diverges", "run40_failing_dof", "n_craft_run10"]
+    for row in owed:
+        assert rows[row]["status"] == "not computed" and rows[row]["note"], row
+    assert not any("emff defect" in (c["note"] or "") for c in summary["comparisons"])
+    assert rows["n_craft_eq73"]["status"] == "pass", "the N-craft spectrum needs no design"
+    assert "fig05_closed_loop_poles" not in {f["name"] for f in summary["figures"]}
+    assert (tmp_path / "rep" / "report.md").is_file()
+
+
+def test_cost_level_names_that_look_like_numbers_are_refused_and_others_render(tmp_path):
+    for name in ("1", "1e3", "-x", "_x"):
+        s = scenario(tmp_path, "\ncheap = 0.01", f'\n"{name}" = 0.01')
+        r = run("design", "--scenario", s)
+        assert r.returncode == BAD_INPUT and "starting with a letter" in r.stderr, (name, r.stderr)
+    # Names a CSV reader could still take for a value ("nan", "yes", "true") stay names in the report.
+    s = scenario(tmp_path, "\ncheap = 0.01\nreasonable = 1.0\nexpensive = 100.0",
+                 "\nnan = 0.01\nreasonable = 1.0\nyes = 100.0")
+    r = run("reproduce", "--scenario", s, "--out", tmp_path / "rep", *FAST, cwd=tmp_path, timeout=600)
+    assert r.returncode == PARTIAL, r.stderr
+    md = (tmp_path / "rep" / "report.md").read_text()
+    assert "| nan |" in md and "| yes |" in md, "the closed-loop table lists each level by its name"
+
+
+def test_too_many_cost_levels_or_offsets_and_colliding_offsets_are_refused(tmp_path):
+    levels = "".join(f"\nlevel{i} = {1 + i}.0" for i in range(17))
+    s = scenario(tmp_path, "\ncheap = 0.01", "\ncheap = 0.01" + levels)
+    r = run("design", "--scenario", s)
+    assert r.returncode == BAD_INPUT and "lqr.cost_levels" in r.stderr and "at most 16" in r.stderr, r.stderr
+    many = "offsets_percent = [" + ", ".join(str(1.0 + i) for i in range(17)) + "]"
+    s = scenario(tmp_path, "offsets_percent = [10.0, 35.0, 40.0]", many)
+    r = run("design", "--scenario", s)
+    assert r.returncode == BAD_INPUT and "simulation.offsets_percent" in r.stderr and "1 to 16" in r.stderr, r.stderr
+    s = scenario(tmp_path, "offsets_percent = [10.0, 35.0, 40.0]", "offsets_percent = [10.0, 10.0000001, 40.0]")
+    r = run("reproduce", "--scenario", s, "--out", tmp_path / "rep", "--no-render", *FAST)
+    assert r.returncode == BAD_INPUT and "given twice" in r.stderr, r.stderr
+    assert not (tmp_path / "rep").exists()
+
+
+def test_a_report_too_big_for_its_output_budget_is_refused_before_any_work(tmp_path):
+    levels = "".join(f"\nlevel{i} = {1 + i}.0" for i in range(13))
+    s = scenario(tmp_path, "\ncheap = 0.01", "\ncheap = 0.01" + levels)
+    s.write_text(s.read_text().replace("offsets_percent = [10.0, 35.0, 40.0]",
+                                       "offsets_percent = [" + ", ".join(str(5.0 * i) for i in range(1, 17)) + "]"))
+    start = time.monotonic()
+    r = run("reproduce", "--scenario", s, "--out", tmp_path / "rep", "--horizon", "1e6", "--no-render")
+    assert r.returncode == BAD_INPUT, r.stderr
+    assert "the limit is 2000000 rows" in r.stderr and "512 runs" in r.stderr, r.stderr
+    assert time.monotonic() - start < 5 and not (tmp_path / "rep").exists()
+
+
+def test_the_renderer_imports_nothing_from_the_working_directory_or_the_environment(tmp_path):
+    # A module planted where a careless interpreter would look: the working directory, PYTHONPATH, PYTHONSTARTUP.
+    plant = "import pathlib; pathlib.Path({!r}).write_text('ran')\n"
+    for module in ("numpy.py", "matplotlib.py", "sitecustomize.py", "emff_report.py"):
+        (tmp_path / module).write_text(plant.format(str(tmp_path / ("PWNED_" + module))))
+    env = dict(os.environ, PYTHONPATH=str(tmp_path), PYTHONSTARTUP=str(tmp_path / "numpy.py"))
+    r = run("reproduce", "--out", tmp_path / "rep", *FAST, cwd=tmp_path, timeout=600, env=env)
+    assert r.returncode == PARTIAL, r.stderr
+    assert not list(tmp_path.glob("PWNED_*")), "no planted module ran"
+    assert (tmp_path / "rep" / "report.html").is_file()
+
+
 # --- 5. Exit codes ---------------------------------------------------------------------------------------------------
 
 def no_bigger_files(limit):

@@ -1,5 +1,6 @@
 // The report folder (issue 11, defect 2): emff replaces only what it made, in one atomic exchange.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -7,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "emff/io/output_error.hpp"
 #include "emff/io/report_folder.hpp"
 
 namespace emff::io {
@@ -96,6 +98,47 @@ TEST_F(ReportFolderTest, AFolderThatTurnsForeignBeforeCommitIsNotReplaced) {
   write(target / "thesis.tex", "written by the user while emff ran");
   EXPECT_THROW(folder.commit(), std::invalid_argument);
   EXPECT_EQ(read(target / "thesis.tex"), "written by the user while emff ran");
+}
+
+TEST_F(ReportFolderTest, AStagingNameAlreadyTakenIsSkippedNotRemovedOrFollowed) {
+  // What sits at this process's staging name (a folder of someone else's, a symbolic link to one) is not emff's.
+  const fs::path target = root_ / "paper";
+  const std::string pid = std::to_string(::getpid());
+  write(root_ / ("." + std::string("paper.tmp-") + pid) / "notes.txt", "mine");
+  write(root_ / "elsewhere" / "keep.txt", "mine too");
+  fs::create_directory_symlink(root_ / "elsewhere", root_ / (".paper.tmp-" + pid + "-1"));
+  {
+    ReportFolder folder(target);
+    EXPECT_EQ(folder.staging().filename().string(), ".paper.tmp-" + pid + "-2");
+    write(folder.staging() / "summary.json", "{}");
+    folder.commit();
+  }
+  EXPECT_EQ(read(root_ / (".paper.tmp-" + pid) / "notes.txt"), "mine");
+  EXPECT_EQ(read(root_ / "elsewhere" / "keep.txt"), "mine too");
+  EXPECT_TRUE(fs::is_symlink(root_ / (".paper.tmp-" + pid + "-1")));
+  EXPECT_EQ(read(target / "summary.json"), "{}");
+}
+
+TEST_F(ReportFolderTest, AnExchangeThatSwapsOutAnotherFolderIsUndone) {
+  // The race the check before commit cannot see: between the check and the exchange, another process moves the
+  // checked report away and puts a user's folder in its place. The exchange must swap it back, untouched.
+  const fs::path target = root_ / "paper", staging = root_ / ".paper.tmp-1";
+  write(target / kReportMarker, "");
+  struct stat st {};
+  ASSERT_EQ(::lstat(target.c_str(), &st), 0);
+  const FolderIdentity checked{static_cast<unsigned long long>(st.st_dev), static_cast<unsigned long long>(st.st_ino)};
+  fs::rename(target, root_ / "moved-away");
+  write(target / "thesis.tex", "the user's");
+  write(staging / "summary.json", "{}");
+  EXPECT_THROW(exchange_checked(staging, target, checked), OutputError);
+  EXPECT_EQ(read(target / "thesis.tex"), "the user's");
+  EXPECT_EQ(read(staging / "summary.json"), "{}");
+  // The same exchange with the identity of what really is there goes through.
+  ASSERT_EQ(::lstat(target.c_str(), &st), 0);
+  exchange_checked(staging, target,
+                   {static_cast<unsigned long long>(st.st_dev), static_cast<unsigned long long>(st.st_ino)});
+  EXPECT_EQ(read(target / "summary.json"), "{}");
+  EXPECT_EQ(read(staging / "thesis.tex"), "the user's");
 }
 
 }  // namespace

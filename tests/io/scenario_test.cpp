@@ -150,6 +150,53 @@ TEST(ScenarioLqr, BadWeightsAreRefused) {
   EXPECT_EQ(refusal(base + "gain = 3\n").key(), "lqr.gain");
 }
 
+/// An n × n weight matrix in TOML: `diagonal` on the diagonal, `coupling` at (0, 1) and (1, 0), 0 elsewhere.
+std::string weight_matrix(const std::string& key, int n, const std::string& diagonal, const std::string& coupling) {
+  std::string text = key + " = [";
+  for (int i = 0; i < n; ++i) {
+    text += "[";
+    for (int j = 0; j < n; ++j) text += (j ? ", " : "") + (i == j ? diagonal : (i + j == 1 ? coupling : "0.0"));
+    text += i < n - 1 ? "], " : "]";
+  }
+  return text + "]\n";
+}
+
+TEST(ScenarioLqr, WeightMatricesObeyTheDiagonalRangesAndTheSignLqrNeeds) {
+  const std::string base = std::string(kValid) + "[lqr]\n";
+  // A symmetric R with a negative diagonal, and one with a positive diagonal that is indefinite (|coupling| > 1).
+  ScenarioError e = refusal(base + weight_matrix("input_weight_matrix", 12, "-1.0", "0.0"));
+  EXPECT_EQ(e.key(), "lqr.input_weight_matrix");
+  EXPECT_NE(std::string(e.what()).find("diagonal entry [0][0]"), std::string::npos) << e.what();
+  e = refusal(base + weight_matrix("input_weight_matrix", 12, "1.0", "2.0"));  // eigenvalues 1 ± 2
+  EXPECT_NE(std::string(e.what()).find("not positive definite"), std::string::npos) << e.what();
+  e = refusal(base + weight_matrix("state_weight_matrix", 18, "1.0", "1.5"));  // eigenvalue −0.5
+  EXPECT_NE(std::string(e.what()).find("not positive semidefinite"), std::string::npos) << e.what();
+  e = refusal(base + weight_matrix("state_weight_matrix", 18, "-2.0", "0.0"));  // every entry in range, Q_00 < 0
+  EXPECT_NE(std::string(e.what()).find("diagonal entry [0][0] = -2"), std::string::npos) << e.what();
+  // Q may be singular (a weight of 0 on a state); coupling 1 makes a semidefinite 2 × 2 block.
+  EXPECT_NO_THROW(parse_scenario(base + weight_matrix("state_weight_matrix", 18, "1.0", "1.0"), "t"));
+}
+
+TEST(ScenarioLqr, CostLevelsAreAtMostSixteenAndStartWithALetter) {
+  std::string levels = std::string(kValid) + "[lqr.cost_levels]\n";
+  for (int i = 0; i < 16; ++i) levels += "level" + std::to_string(i) + " = 1.0\n";
+  EXPECT_EQ(parse_scenario(levels, "t").lqr.cost_levels.size(), 16u);
+  EXPECT_EQ(refusal(levels + "level16 = 1.0\n").key(), "lqr.cost_levels");
+  const std::string one = std::string(kValid) + "[lqr.cost_levels]\n";
+  EXPECT_EQ(refusal(one + "\"1\" = 1.0\n").key(), "lqr.cost_levels.1");
+  EXPECT_EQ(refusal(one + "_x = 1.0\n").key(), "lqr.cost_levels._x");
+  EXPECT_NO_THROW(parse_scenario(one + "nan = 1.0\n", "t"));  // a name; the renderer reads it as text
+}
+
+TEST(ScenarioSimulation, OffsetsAreAtMostSixteenAndDistinctAsPrinted) {
+  const std::string base = std::string(kValid) + "[simulation]\n";
+  EXPECT_EQ(refusal(base + "offsets_percent = [10.0, 10.0000001]\n").key(), "simulation.offsets_percent");
+  EXPECT_NO_THROW(parse_scenario(base + "offsets_percent = [10.0, 10.001]\n", "t"));
+  std::string many = base + "offsets_percent = [";
+  for (int i = 0; i < 17; ++i) many += (i ? ", " : "") + std::to_string(i + 1) + ".0";
+  EXPECT_EQ(refusal(many + "]\n").key(), "simulation.offsets_percent");
+}
+
 }  // namespace
 }  // namespace emff::io
 

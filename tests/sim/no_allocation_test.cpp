@@ -4,7 +4,7 @@
 // cannot fail (issue 11). Two independent checks:
 //  - every build: malloc, calloc, realloc and the aligned allocators are interposed (glibc forwards to its
 //    __libc_* entry points) and counted, with operator new on top; a control case proves the counter sees an Eigen
-//    allocation. Under AddressSanitizer, which owns malloc, the interposition is left out.
+//    allocation. Under AddressSanitizer, which owns malloc and operator new, both replacements are left out.
 //  - builds with EIGEN_RUNTIME_NO_MALLOC (the debug-asan preset): Eigen's own guard is switched off around the
 //    evaluation, so any heap allocation by Eigen asserts; a death test proves the guard fires.
 #include <gtest/gtest.h>
@@ -64,7 +64,14 @@ void free(void* p) { __libc_free(p); }
 #endif
 
 // operator new is counted too (libstdc++'s forwards to malloc, which would count it already; a replacement that
-// did not would still be seen here).
+// did not would still be seen here). Not under AddressSanitizer: it owns operator new as well, and a replacement
+// of some of its forms (valijson allocates through others) would pair ASan's new with our delete.
+#if EMFF_COUNTS_MALLOC
+// new and delete are a matched malloc/free pair; GCC 12 inlines the replacement delete into gtest's `new`
+// expressions and then warns of a mismatch it cannot see through.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
 void* operator new(std::size_t size) {
   ++g_allocations;
   if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
@@ -72,6 +79,7 @@ void* operator new(std::size_t size) {
 }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#endif
 
 namespace emff::sim {
 namespace {

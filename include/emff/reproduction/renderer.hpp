@@ -15,8 +15,9 @@ struct Renderer {
 /// looked when it is not there, or when the interpreter is not executable.
 Renderer find_renderer(const std::filesystem::path& python);
 
-/// Runs `python -m emff_report FOLDER --quiet` with PYTHONPATH = package_dir, from an argv array (posix_spawn):
-/// no shell ever sees the folder's name. Throws io::OutputError when it cannot start or exits non-zero (with its
+/// Runs the package's __main__ (as `python -m emff_report FOLDER --quiet` would) in Python's isolated mode (-I: no
+/// PYTHON* variables, no user site, not the working directory) with package_dir first on sys.path, from an argv
+/// array (posix_spawn): no shell ever sees the folder's name. Throws io::OutputError when it cannot start or exits non-zero (with its
 /// exit status), and sim::Cancelled after passing SIGTERM on when the user interrupts the wait.
 void render(const Renderer& renderer, const std::filesystem::path& folder);
 

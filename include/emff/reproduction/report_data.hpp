@@ -31,7 +31,7 @@ nlohmann::json failure_json(const StepFailure& failure);
 /// The figures the renderer draws, each {name, section, kind, caption, ...}: Figs. 4, 5, 12, the response figures of
 /// the runs that exist (6-11 for the paper's level, radial; 6t-11t with the attitude error), the boundary scan and
 /// the stiffening comparison (when their steps ran).
-nlohmann::json figure_specs(const RunsStep* runs, const std::string& paper_level, bool boundary, bool stiffening,
-                            bool designs, bool sizing);
+nlohmann::json figure_specs(const RunsStep* runs, const std::string& paper_level, bool spectrum, bool boundary,
+                            bool stiffening, bool designs, bool sizing);
 
 }  // namespace emff::reproduction

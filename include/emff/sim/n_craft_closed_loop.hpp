@@ -30,8 +30,10 @@ struct FormulationComparison {
 
 /// Integrates the N-craft closed loop from paper_states.col(0) (CVODE BDF, difference-quotient Jacobian, absolute
 /// tolerances rtol × each state's natural size) to `times_s` and compares with `paper_states` (22 × times, e.g.
-/// SimulationResult::nonlinear_state). Throws std::invalid_argument on size mismatches.
+/// SimulationResult::nonlinear_state). `max_wall_time_s` caps the run as IntegratorOptions::max_wall_time_s does (0:
+/// no cap); a run stopped by it is not ok, with the message. Throws std::invalid_argument on size mismatches.
 FormulationComparison compare_with_n_craft_model(const ClosedLoop& loop, const std::vector<double>& times_s,
-                                                 const Eigen::MatrixXd& paper_states, double relative_tolerance);
+                                                 const Eigen::MatrixXd& paper_states, double relative_tolerance,
+                                                 double max_wall_time_s = 0.0);
 
 }  // namespace emff::sim
