@@ -11,7 +11,10 @@ option(EMFF_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(EMFF_BUILD_BENCHMARKS "Build the Google Benchmark cases" ON)
 option(EMFF_BUILD_PYTHON "Build the pybind11 module (python/)" ON)
 option(EMFF_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" ON)
-option(EMFF_BUILD_FUZZERS "Build the libFuzzer targets (fuzz/; clang only, the fuzz preset)" OFF)
+option(EMFF_BUILD_FUZZERS "Build the libFuzzer targets (fuzz/; clang only, the sanitize preset)" OFF)
+# The sanitize preset compiles the library at -O1 and the thin targets around it at -O0: they take half the time to
+# compile under the sanitizers, and the work they run is the library's.
+set(EMFF_FRONTEND_COMPILE_OPTIONS "" CACHE STRING "Extra compile options of the tests, the CLI and the fuzzers")
 
 # Dependencies: Debian packages only (scripts/setup installs them).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

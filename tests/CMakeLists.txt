@@ -8,6 +8,7 @@ add_executable(emff_tests ${EMFF_TEST_SOURCES})
 target_include_directories(emff_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(emff_tests PRIVATE emff::emff emff_warnings GTest::gtest GTest::gtest_main)
 target_compile_definitions(emff_tests PRIVATE EMFF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_options(emff_tests PRIVATE ${EMFF_FRONTEND_COMPILE_OPTIONS})
 gtest_discover_tests(emff_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # Command-line tests run the installed-style executable as a user would.

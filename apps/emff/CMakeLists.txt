@@ -2,6 +2,7 @@ file(GLOB EMFF_APP_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp"
 add_executable(emff_cli ${EMFF_APP_SOURCES})
 set_target_properties(emff_cli PROPERTIES OUTPUT_NAME emff RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 target_link_libraries(emff_cli PRIVATE emff::emff emff_warnings CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
+target_compile_options(emff_cli PRIVATE ${EMFF_FRONTEND_COMPILE_OPTIONS})
 # The report renderer is the Python package python/emff_report, run with Debian's interpreter. emff finds it at run
 # time in <bin>/../share/emff/python: the same layout in the build tree (copied there below) and in an install.
 target_compile_definitions(emff_cli PRIVATE EMFF_PYTHON_EXECUTABLE="${EMFF_PYTHON}")

@@ -283,7 +283,8 @@ def build(ctx, figures):
     for st in s["steps"]:
         w = as_float(st["wall_time_s"])
         total += w if math.isfinite(w) else 0.0
-        rows.append([f"`{st['name']}`", "ok" if st["ok"] else "**failed**", fmt_sig(w) if math.isfinite(w) else "—"])
+        result = "ok" if st["ok"] else "**not run**" if st.get("ran") is False else "**failed**"
+        rows.append([f"`{st['name']}`", result, fmt_sig(w) if math.isfinite(w) else "—"])
     rows.append(["**total**", "", f"**{fmt_sig(total)}**"])
     doc.table(("step", "result", "wall time [s]"), rows)
 

@@ -127,7 +127,7 @@ ReproductionResult reproduce_paper(const io::Scenario& scenario, const Reproduct
   };
   // A step that cannot run because an earlier one failed is recorded as failed ("not run"), its rows not computed.
   auto skip = [&](const std::string& name, std::initializer_list<Section> sections, const std::string& needs) {
-    const std::string cause = fmt::format("not run: it needs the step \"{}\", which failed", needs);
+    const std::string cause = fmt::format("not run: it needs {}", needs);
     failures.push_back({name, "", std::nullopt, "", cause});
     add(rows_not_computed(sections, scenario, comparisons, cause));
     steps.push_back({{"name", name}, {"sections", section_names(sections)}, {"ok", false}, {"ran", false},
@@ -174,6 +174,8 @@ ReproductionResult reproduce_paper(const io::Scenario& scenario, const Reproduct
   bool have_stiffening = false, have_boundary = false;
   const std::string spectrum_name = "trim, open-loop spectrum and controllability", designs_name = "LQR designs";
   const std::string level = paper_level(scenario);
+  const std::string needs_designs =
+      fmt::format("at least one design, and every level's design failed (step \"{}\")", designs_name);
   if (spectrum) {
     const linear::Linearization& lin = spectrum->open_loop.linearization;
     step(designs_name, {Section::kLqr}, [&] {
@@ -194,7 +196,7 @@ ReproductionResult reproduce_paper(const io::Scenario& scenario, const Reproduct
         add_failures(runs->failures);
       });
     } else {
-      skip("closed-loop runs", {Section::kRuns}, designs_name);
+      skip("closed-loop runs", {Section::kRuns}, needs_designs);
     }
     if (paper_design) {
       have_stiffening = step("gyroscopic stiffening", {Section::kStiffening}, [&] {
@@ -203,7 +205,8 @@ ReproductionResult reproduce_paper(const io::Scenario& scenario, const Reproduct
         add_failures(stiffening.failures);
       });
     } else {
-      skip("gyroscopic stiffening", {Section::kStiffening}, fmt::format("{} (the \"{}\" design)", designs_name, level));
+      skip("gyroscopic stiffening", {Section::kStiffening},
+           fmt::format("the \"{}\" design, which failed (step \"{}\")", level, designs_name));
     }
     if (scenario.parameters.wheel_stores_momentum) {
       // The spectrum part needs no design; the 10 % cross-check needs the paper level's (a missing one is
@@ -223,14 +226,15 @@ ReproductionResult reproduce_paper(const io::Scenario& scenario, const Reproduct
         add_failures(b.failures);
       });
     } else {
-      skip("stability boundary", {Section::kBoundary}, designs_name);
+      skip("stability boundary", {Section::kBoundary}, needs_designs);
     }
   } else {
-    skip(designs_name, {Section::kLqr}, spectrum_name);
-    skip("closed-loop runs", {Section::kRuns}, spectrum_name);
-    skip("gyroscopic stiffening", {Section::kStiffening}, spectrum_name);
-    if (scenario.parameters.wheel_stores_momentum) skip("independent N-craft model", {Section::kNCraft}, spectrum_name);
-    skip("stability boundary", {Section::kBoundary}, spectrum_name);
+    const std::string needs_spectrum = fmt::format("the step \"{}\", which failed", spectrum_name);
+    skip(designs_name, {Section::kLqr}, needs_spectrum);
+    skip("closed-loop runs", {Section::kRuns}, needs_spectrum);
+    skip("gyroscopic stiffening", {Section::kStiffening}, needs_spectrum);
+    if (scenario.parameters.wheel_stores_momentum) skip("independent N-craft model", {Section::kNCraft}, needs_spectrum);
+    skip("stability boundary", {Section::kBoundary}, needs_spectrum);
   }
   const bool have_sizing = step("coil sizing", {Section::kCoil}, [&] {
     const SizingStep s = sizing_step();

@@ -227,7 +227,10 @@ def test_a_report_whose_designs_all_fail_still_accounts_for_every_row(tmp_path):
     assert not any("emff defect" in (c["note"] or "") for c in summary["comparisons"])
     assert rows["n_craft_eq73"]["status"] == "pass", "the N-craft spectrum needs no design"
     assert "fig05_closed_loop_poles" not in {f["name"] for f in summary["figures"]}
-    assert (tmp_path / "rep" / "report.md").is_file()
+    md = (tmp_path / "rep" / "report.md").read_text()
+    assert "| `closed-loop runs` | **not run** |" in md
+    assert 'not run: it needs at least one design, and every level\'s design failed (step "LQR designs")' in md
+    assert 'not run: it needs the "reasonable" design, which failed (step "LQR designs")' in md
 
 
 def test_cost_level_names_that_look_like_numbers_are_refused_and_others_render(tmp_path):

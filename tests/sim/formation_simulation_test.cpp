@@ -129,10 +129,11 @@ TEST(FormationSimulation, CoaxialPairFallsTogetherConservingItsEnergyInClosedFor
   options.output_interval_s = 20;
   const FormationSimulationResult r = simulate_formation(model, x0, u, options);
   ASSERT_FALSE(r.solver_failed) << r.solver_message;
-  auto closed_form_energy = [&](const Eigen::VectorXd& x) {
+  // The pair's fields, not the structured bindings: clang before 16 cannot capture a binding in a lambda.
+  auto closed_form_energy = [&pair](const Eigen::VectorXd& x) {
     const double d = (x.segment<3>(16) - x.segment<3>(0)).norm();
-    return 0.5 * ma * x.segment<3>(3).squaredNorm() + 0.5 * mb * x.segment<3>(19).squaredNorm() -
-           1e-7 * 2 * mu_a * mu_b / (d * d * d);
+    return 0.5 * pair.ma * x.segment<3>(3).squaredNorm() + 0.5 * pair.mb * x.segment<3>(19).squaredNorm() -
+           1e-7 * 2 * pair.mu_a * pair.mu_b / (d * d * d);
   };
   const double E0 = closed_form_energy(x0);
   const Eigen::VectorXd x_end = r.states.rightCols<1>();

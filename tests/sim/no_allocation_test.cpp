@@ -5,7 +5,7 @@
 //  - every build: malloc, calloc, realloc and the aligned allocators are interposed (glibc forwards to its
 //    __libc_* entry points) and counted, with operator new on top; a control case proves the counter sees an Eigen
 //    allocation. Under AddressSanitizer, which owns malloc and operator new, both replacements are left out.
-//  - builds with EIGEN_RUNTIME_NO_MALLOC (the debug-asan preset): Eigen's own guard is switched off around the
+//  - builds with EIGEN_RUNTIME_NO_MALLOC (the sanitize preset): Eigen's own guard is switched off around the
 //    evaluation, so any heap allocation by Eigen asserts; a death test proves the guard fires.
 #include <gtest/gtest.h>
 
@@ -23,7 +23,14 @@ namespace {
 std::atomic<long> g_allocations{0};
 }  // namespace
 
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(__SANITIZE_ADDRESS__)  // GCC
+#define EMFF_UNDER_ASAN 1
+#elif defined(__has_feature)  // clang
+#if __has_feature(address_sanitizer)
+#define EMFF_UNDER_ASAN 1
+#endif
+#endif
+#if defined(EMFF_UNDER_ASAN)
 #define EMFF_COUNTS_MALLOC 0
 #else
 #define EMFF_COUNTS_MALLOC 1
