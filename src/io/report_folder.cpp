@@ -108,6 +108,7 @@ ReportFolder::ReportFolder(fs::path target) : target_(std::move(target)) {
     const fs::path candidate = parent / (attempt == 0 ? base : fmt::format("{}-{}", base, attempt));
     if (::mkdir(candidate.c_str(), 0777) == 0) {
       staging_ = candidate;
+      staging_identity_ = identity_of(candidate);
     } else if (errno != EEXIST) {
       throw OutputError(fmt::format("cannot create the staging folder {}: {}", candidate.string(), std::strerror(errno)));
     }
@@ -121,6 +122,9 @@ ReportFolder::ReportFolder(fs::path target) : target_(std::move(target)) {
 
 ReportFolder::~ReportFolder() {
   if (committed_ || staging_.empty()) return;
+  // Only the folder emff made: if something else now has the staging name (an exchange that could not be undone
+  // left the user's folder there, or another process replaced it), it is left alone.
+  if (identity_of(staging_) != staging_identity_) return;
   std::error_code ignored;
   fs::remove_all(staging_, ignored);
 }

@@ -141,5 +141,20 @@ TEST_F(ReportFolderTest, AnExchangeThatSwapsOutAnotherFolderIsUndone) {
   EXPECT_EQ(read(staging / "thesis.tex"), "the user's");
 }
 
+TEST_F(ReportFolderTest, AnAbandonedRunRemovesOnlyTheStagingFolderItMade) {
+  // Something else at the staging name when the run ends (another process's folder, or a user's folder that an
+  // exchange could not put back): the destructor leaves it alone.
+  const fs::path target = root_ / "paper";
+  fs::path staging;
+  {
+    ReportFolder folder(target);
+    staging = folder.staging();
+    fs::rename(staging, root_ / "emff-staging-moved");
+    write(staging / "thesis.tex", "the user's");
+  }
+  EXPECT_EQ(read(staging / "thesis.tex"), "the user's");
+  EXPECT_FALSE(fs::exists(target));
+}
+
 }  // namespace
 }  // namespace emff::io

@@ -34,7 +34,7 @@ class ReportFolder {
   /// processes that no longer run, and creates a new staging folder with the marker (mkdir, never reusing or removing
   /// what is there: a taken name is skipped). Throws OutputError when the parent cannot be written.
   explicit ReportFolder(std::filesystem::path target);
-  ~ReportFolder();  ///< removes the staging folder unless committed (an exception, an interruption)
+  ~ReportFolder();  ///< removes the staging folder unless committed (an exception, an interruption), if still its own
   ReportFolder(const ReportFolder&) = delete;
   ReportFolder& operator=(const ReportFolder&) = delete;
 
@@ -48,6 +48,7 @@ class ReportFolder {
 
  private:
   std::filesystem::path target_, staging_;
+  FolderIdentity staging_identity_;  ///< the folder mkdir made: the only one the destructor removes
   bool committed_ = false;
 };
 
