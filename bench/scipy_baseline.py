@@ -81,4 +81,26 @@ report = {
     "speedup_vs_scipy_with_numpy_model": numpy_wall / emff_wall,
     "final_scaled_difference": float(final_difference),
 }
+# Ensembles, whole process: 16 ROA points of the same 10 h run (Δr from 5 % to 15 % of r0, all converging), on one
+# thread, against the SciPy run above as the cost of one point; and a Monte Carlo batch on 1 and on 2 threads.
+def timed(*args):
+    start = time.perf_counter()
+    subprocess.run([str(build / "bin" / "emff"), *map(str, args), "--no-figures", "--quiet", "--fresh"], check=True,
+                   capture_output=True)
+    return time.perf_counter() - start
+
+
+import tempfile  # noqa: E402
+
+with tempfile.TemporaryDirectory() as out:
+    roa_wall = min(timed("roa", "--x", f"r:{0.05 * r0}:{0.15 * r0}:16", "--threads", 1, "--out", out) for _ in range(3))
+    mc1 = min(timed("montecarlo", "--samples", 32, "--threads", 1, "--out", out) for _ in range(3))
+    mc2 = min(timed("montecarlo", "--samples", 32, "--threads", 2, "--out", out) for _ in range(3))
+report["ensembles"] = {
+    "roa_16_points_one_thread_wall_s": roa_wall,
+    "roa_per_point_s": roa_wall / 16,
+    "speedup_per_point_vs_scipy_with_numpy_model": numpy_wall / (roa_wall / 16),
+    "montecarlo_32_samples_wall_s": {"threads_1": mc1, "threads_2": mc2},
+    "throughput_2_threads_over_1": mc1 / mc2,
+}
 print(json.dumps(report, indent=2))

@@ -3,7 +3,9 @@
 #include <CLI/CLI.hpp>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
+#include "emff/ensemble/process_group.hpp"
 #include "emff/io/scenario.hpp"
 
 namespace emff::cli {
@@ -30,20 +32,34 @@ class NumericalFailure : public std::runtime_error {
 };
 
 /// --scenario FILE: where it goes, and whether it was given (an empty path given is refused, never the default).
+/// --set KEY=VALUE (repeatable): overrides applied to the scenario before it is checked (docs/ensembles.md).
 struct ScenarioOption {
   std::string path;
+  std::vector<std::string> set;
   CLI::Option* option = nullptr;
   [[nodiscard]] bool given() const { return option != nullptr && option->count() > 0; }
+  /// The parsed --set overrides (ScenarioError for a malformed one).
+  [[nodiscard]] std::vector<io::Override> overrides() const;
 };
 void add_scenario_option(CLI::App* cmd, ScenarioOption& scenario);
 
-/// Loads --scenario FILE when it was given (an empty path is refused), else the embedded paper scenario.
+/// Loads --scenario FILE when it was given (an empty path is refused), else the embedded paper scenario, with the
+/// --set overrides applied and checked like the file.
 io::Scenario load_scenario_option(const ScenarioOption& scenario);
+
+/// The processes this executable runs on: emff has one; emff-mpi has the ranks mpirun or srun started
+/// (process_group_single.cpp or process_group_mpi.cpp, one per executable). Made once, at the start of main.
+std::unique_ptr<ensemble::ProcessGroup> make_process_group(int& argc, char**& argv);
+/// The group main made.
+ensemble::ProcessGroup& process_group();
+/// "emff" or "emff-mpi".
+const char* executable_name();
 
 void register_analyze(CLI::App& app);
 void register_design(CLI::App& app);
 void register_simulate(CLI::App& app);
 void register_boundary(CLI::App& app);
 void register_reproduce(CLI::App& app);
+void register_ensembles(CLI::App& app);  // roa, sweep, montecarlo (ensemble_commands.cpp)
 
 }  // namespace emff::cli

@@ -5,10 +5,13 @@
 #include <csignal>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <new>
+#include <string>
 
 #include "commands.hpp"
 #include "emff/control/riccati.hpp"
+#include "emff/ensemble/journal.hpp"
 #include "emff/io/output_error.hpp"
 #include "emff/sim/cancellation.hpp"
 #include "emff/sim/cvode_integrator.hpp"
@@ -18,18 +21,37 @@ namespace emff::cli {
 
 void add_scenario_option(CLI::App* cmd, ScenarioOption& scenario) {
   scenario.option = cmd->add_option("--scenario", scenario.path, "Scenario TOML file (default: the paper's, embedded)");
+  cmd->add_option("--set", scenario.set,
+                  "Override one scenario key, KEY=VALUE with KEY a dotted path (array.radius_m, lqr.input_weights[8], "
+                  "simulation.initial.alpha1) and VALUE in TOML syntax; repeatable, checked like the file");
+}
+
+std::vector<io::Override> ScenarioOption::overrides() const {
+  std::vector<io::Override> out;
+  for (const std::string& s : set) out.push_back(io::parse_override(s));
+  return out;
 }
 
 io::Scenario load_scenario_option(const ScenarioOption& scenario) {
   if (scenario.given() && scenario.path.empty()) {
     throw std::invalid_argument("--scenario '': an empty path names no file (omit --scenario for the paper's)");
   }
-  return scenario.given() ? io::load_scenario(scenario.path) : io::paper_scenario();
+  const std::vector<io::Override> overrides = scenario.overrides();
+  return scenario.given() ? io::load_scenario(scenario.path, overrides) : io::paper_scenario(overrides);
 }
+
+namespace {
+ensemble::ProcessGroup* g_process_group = nullptr;
+}  // namespace
+
+ensemble::ProcessGroup& process_group() { return *g_process_group; }
 
 }  // namespace emff::cli
 
 namespace {
+
+/// Only rank 0 of an MPI job speaks: the other ranks hold the same errors.
+bool g_silent_rank = false;
 
 /// SIGINT and SIGTERM ask the running computation to stop: it unwinds, removes its partial outputs and exits with
 /// kExitInterrupted. A second signal takes the default action at once (SA_RESETHAND). No SA_RESTART, so a wait for
@@ -46,18 +68,41 @@ void install_signal_handlers() {
 }
 
 int report(const char* what, const std::exception& e, int code) {
-  fmt::print(stderr, "emff: {}: {}\n", what, e.what());
+  if (!g_silent_rank) fmt::print(stderr, "{}: {}: {}\n", emff::cli::executable_name(), what, e.what());
   return code;
+}
+
+/// Under an MPI job with more than one rank, only the ensemble commands run (split across the ranks); every other
+/// command is refused before any work, so that K ranks never compute and write the same thing K times.
+bool refuse_outside_ensembles(int argc, char** argv) {
+  if (emff::cli::process_group().size() <= 1 || argc < 2) return false;
+  const std::string command = argv[1];
+  if (command == "roa" || command == "sweep" || command == "montecarlo" || command.rfind("-", 0) == 0) return false;
+  if (!g_silent_rank) {
+    fmt::print(stderr, "{}: invalid input: under mpirun only roa, sweep and montecarlo run (split across the {} ranks); "
+                       "run \"{}\" with emff\n",
+               emff::cli::executable_name(), emff::cli::process_group().size(), command);
+  }
+  return true;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace emff::cli;
+  std::unique_ptr<emff::ensemble::ProcessGroup> group;
+  try {
+    group = make_process_group(argc, argv);
+  } catch (const std::exception& e) {
+    return report("cannot start the processes", e, kExitEnvironment);
+  }
+  g_process_group = group.get();
+  g_silent_rank = group->rank() != 0;
+  if (refuse_outside_ensembles(argc, argv)) return kExitBadInput;
   CLI::App app{"emff: electromagnetic formation flight dynamics, linearization and control.\n"
                "Without --scenario every command runs the paper's parameters (scenarios/paper.toml).",
                "emff"};
-  app.set_version_flag("--version", std::string("emff ") + emff::kVersion);
+  app.set_version_flag("--version", std::string(executable_name()) + " " + emff::kVersion);
   app.require_subcommand(1);
   app.footer(
       "Exit codes: 0 success; 1 internal error (please report it); 2 bad input (a scenario or option refused with "
@@ -69,12 +114,14 @@ int main(int argc, char** argv) {
   register_simulate(app);
   register_boundary(app);
   register_reproduce(app);
+  register_ensembles(app);
   install_signal_handlers();
   try {
     app.parse(argc, argv);
     // A signal that arrived after the command's last check (during its printing): the run still counts as stopped.
     emff::sim::throw_if_cancelled("after the command's work");
   } catch (const CLI::ParseError& e) {
+    if (g_silent_rank) return e.get_exit_code() == 0 ? 0 : kExitBadInput;
     const int code = app.exit(e);
     return code == 0 ? 0 : kExitBadInput;
   } catch (const emff::sim::Cancelled& e) {
@@ -83,6 +130,8 @@ int main(int argc, char** argv) {
     return report("partial result", e, kExitPartial);
   } catch (const emff::io::ScenarioError& e) {
     return report("scenario refused", e, kExitBadInput);
+  } catch (const emff::ensemble::JournalRefused& e) {
+    return report("journal refused", e, kExitBadInput);
   } catch (const std::invalid_argument& e) {
     return report("invalid input", e, kExitBadInput);
   } catch (const emff::io::OutputError& e) {

@@ -246,17 +246,20 @@ bool is_formation_scenario_text(std::string_view text) {
   }
 }
 
-FormationScenario parse_formation_scenario(std::string_view text, const std::string& source) {
+FormationScenario parse_formation_scenario(std::string_view text, const std::string& source,
+                                           std::span<const Override> overrides) {
   toml::table document;
   try {
     document = toml::parse(text, source);
   } catch (const toml::parse_error& e) {
     throw detail::syntax_error(e, source);
   }
+  detail::OverrideOrigins origins;
+  detail::apply_overrides(document, overrides, origins);
   FormationScenario scenario;
   scenario.source = source;
-  scenario.text = std::string(text);
-  TableReader root(document, "", source);
+  scenario.text = overrides.empty() ? std::string(text) : detail::effective_text(document, overrides);
+  TableReader root(document, "", source, &origins);
   reject_unknown_root_keys(document, source);
 
   auto formation = root.table("formation");
@@ -278,8 +281,8 @@ FormationScenario parse_formation_scenario(std::string_view text, const std::str
   return scenario;
 }
 
-FormationScenario load_formation_scenario(const std::filesystem::path& path) {
-  return parse_formation_scenario(detail::read_scenario_file(path), path.string());
+FormationScenario load_formation_scenario(const std::filesystem::path& path, std::span<const Override> overrides) {
+  return parse_formation_scenario(detail::read_scenario_file(path), path.string(), overrides);
 }
 
 }  // namespace emff::io

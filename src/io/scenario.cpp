@@ -66,6 +66,8 @@ constexpr double kMinWheelInertia_kg_m2 = 1e-7, kMaxWheelInertia_kg_m2 = 1e4;
 constexpr std::size_t kMaxCostLevels = 16, kMaxOffsets = 16;  // emff reproduce runs levels × offsets × 2 starts
 constexpr const char* kCostLevelNameRule =
     "1 to 32 characters from A-Z a-z 0-9 _ -, starting with a letter (they name CSV cells and files)";
+constexpr double kMaxMonteCarloSamples = 1e7;  // a day of 10 h runs on a thousand cores; the journal's size
+constexpr std::size_t kMaxDispersions = 64;
 constexpr double kMaxStateWeight = 1e15, kMinInputWeight = 1e-30, kMaxInputWeight = 1e15;  // Q, R entries
 
 model::CraftParameters read_craft(TableReader& t) {
@@ -242,19 +244,82 @@ void read_simulation(TableReader& t, Scenario& scenario) {
   t.reject_unknown_keys();
 }
 
+/// [montecarlo]: samples, seed and [montecarlo.dispersions], one inline table per scenario key. The keys' own ranges
+/// are checked when a Monte Carlo run starts (ensemble::check_dispersions), not at every load.
+void read_montecarlo(TableReader& t, const toml::table& document, ensemble::MonteCarloSpec& spec) {
+  if (auto v = t.optional_number("samples", detail::whole_number(1, kMaxMonteCarloSamples))) {
+    spec.samples = static_cast<long>(*v);
+  }
+  if (auto v = t.optional_number("seed", detail::whole_number(0, 9007199254740992.0))) {
+    spec.seed = static_cast<std::uint64_t>(*v);
+  }
+  if (auto dispersions = t.table("dispersions")) {
+    const std::vector<std::string> keys = dispersions->all_keys();
+    if (keys.size() > kMaxDispersions) {
+      throw t.error("dispersions", fmt::format("{} dispersions", keys.size()), fmt::format("at most {}", kMaxDispersions));
+    }
+    for (const std::string& key : keys) {
+      auto d = dispersions->table(key);
+      if (!d) throw dispersions->error(key, "expected an inline table { distribution = ..., ... }", "a table");
+      try {
+        (void)parse_override_path(key, dispersions->dotted("\"" + key + "\""));
+      } catch (const ScenarioError&) {
+        throw dispersions->error(key, "not a scenario key path", "a key as for --set, e.g. simulation.initial.r");
+      }
+      if (key.rfind("montecarlo", 0) == 0) {
+        throw dispersions->error(key, "a dispersion cannot set the [montecarlo] table itself", "a scenario key");
+      }
+      ensemble::Dispersion dispersion;
+      dispersion.key = key;
+      const std::string kind = d->string("distribution", {"normal", "uniform"}, "");
+      if (kind.empty()) throw d->error("distribution", "required key is missing", "\"normal\" or \"uniform\"");
+      const detail::NumberRule finite{"finite", [](double v) { return std::isfinite(v); }};
+      if (kind == "normal") {
+        dispersion.distribution = ensemble::Distribution::kNormal;
+        dispersion.sigma = d->number("sigma", detail::in_range(0.0, 1e12));
+        dispersion.truncate_sigma = d->optional_number("truncate_sigma", detail::in_range(0.5, 10.0)).value_or(3.0);
+        const std::optional<double> nominal =
+            key.rfind("simulation.initial.", 0) == 0 ? detail::number_at(document, key).value_or(0.0)
+                                                      : detail::number_at(document, key);
+        const std::optional<double> mean = d->optional_number("mean", finite);
+        if (!mean && !nominal) {
+          throw d->error("mean", fmt::format("{} has no number in the scenario to disperse about", key),
+                         "give mean, or set the key in the scenario");
+        }
+        dispersion.mean = mean ? *mean : *nominal;
+      } else {
+        dispersion.distribution = ensemble::Distribution::kUniform;
+        dispersion.low = d->number("low", finite);
+        dispersion.high = d->number("high", finite);
+        if (!(dispersion.high >= dispersion.low)) {
+          throw d->error("high", fmt::format("high {:g} is below low {:g}", dispersion.high, dispersion.low),
+                         "high >= low");
+        }
+      }
+      d->reject_unknown_keys();
+      spec.dispersions.push_back(dispersion);
+    }
+  }
+  t.reject_unknown_keys();
+}
+
 }  // namespace
 
-Scenario parse_scenario(std::string_view text, const std::string& source) {
+Scenario parse_scenario(std::string_view text, const std::string& source, std::span<const Override> overrides) {
   toml::table document;
   try {
     document = toml::parse(text, source);
   } catch (const toml::parse_error& e) {
     throw detail::syntax_error(e, source);
   }
+  detail::OverrideOrigins origins;
+  detail::apply_overrides(document, overrides, origins);
   Scenario scenario;
   scenario.source = source;
-  scenario.text = std::string(text);
-  TableReader root(document, "", source);
+  scenario.file_text = std::string(text);
+  scenario.overrides.assign(overrides.begin(), overrides.end());
+  scenario.text = overrides.empty() ? scenario.file_text : detail::effective_text(document, overrides);
+  TableReader root(document, "", source, &origins);
   model::TwoCraftParameters& p = scenario.parameters;
 
   auto array = root.table("array");
@@ -291,19 +356,28 @@ Scenario parse_scenario(std::string_view text, const std::string& source) {
     p.wheel_stores_momentum = m->boolean("wheel_stores_momentum", true);
     m->reject_unknown_keys();
   }
+  if (auto montecarlo = root.table("montecarlo")) read_montecarlo(*montecarlo, document, scenario.montecarlo);
   root.reject_unknown_keys();
   check_model_rules(p, root, craft_b.has_value());
   return scenario;
 }
 
-Scenario load_scenario(const std::filesystem::path& path) {
-  return parse_scenario(detail::read_scenario_file(path), path.string());
+Scenario load_scenario(const std::filesystem::path& path, std::span<const Override> overrides) {
+  return parse_scenario(detail::read_scenario_file(path), path.string(), overrides);
+}
+
+Scenario reparse_scenario(const Scenario& scenario, std::span<const Override> more) {
+  std::vector<Override> all = scenario.overrides;
+  all.insert(all.end(), more.begin(), more.end());
+  return parse_scenario(scenario.file_text, scenario.source, all);
 }
 
 std::string read_scenario_text(const std::filesystem::path& path) { return detail::read_scenario_file(path); }
 
 std::string_view paper_scenario_text() { return detail::kPaperScenarioToml; }
 
-Scenario paper_scenario() { return parse_scenario(paper_scenario_text(), kEmbeddedName); }
+Scenario paper_scenario(std::span<const Override> overrides) {
+  return parse_scenario(paper_scenario_text(), kEmbeddedName, overrides);
+}
 
 }  // namespace emff::io

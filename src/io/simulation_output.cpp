@@ -111,6 +111,8 @@ json simulation_summary_json(const sim::SimulationResult& r, const std::string& 
                         {"values", initial_deviation_to_json(r.perturbation)}}},
       {"initial_scaled_deviation", r.outcome.initial_scaled_deviation},
       {"final_scaled_deviation", r.outcome.final_scaled_deviation},
+      {"settling_time_s", optional_number(r.outcome.settling_time_s)},
+      {"settling_fraction", r.options.settling_fraction},
       {"final_time_s", r.final_time_s},
       {"final_deviation", final_deviation},
       {"peak_dipole_Am2", r.peaks.max_dipole_Am2()},

@@ -100,15 +100,40 @@ std::string type_name(const toml::node& n) {
 }
 }  // namespace
 
-TableReader::TableReader(const toml::table& table, std::string prefix, std::string source)
-    : table_(table), prefix_(std::move(prefix)), source_(std::move(source)) {}
+TableReader::TableReader(const toml::table& table, std::string prefix, std::string source,
+                         const OverrideOrigins* origins)
+    : table_(table), prefix_(std::move(prefix)), source_(std::move(source)), origins_(origins) {}
 
 std::string TableReader::dotted(const std::string& key) const { return prefix_.empty() ? key : prefix_ + "." + key; }
 
 ScenarioError TableReader::error(const std::string& key, const std::string& problem, const std::string& allowed) const {
+  if (const std::string* origin = origin_of(dotted(key))) return ScenarioError(*origin, 0, dotted(key), problem, allowed);
   const toml::node* n = table_.get(key);
   const int line = n ? line_of(*n) : line_of(table_);
   return ScenarioError(source_, line, dotted(key), problem, allowed);
+}
+
+const std::string* TableReader::origin_of(const std::string& dotted_key) const {
+  if (origins_ == nullptr) return nullptr;
+  // The key itself, or a key below it (a table an override created, an entry of an array).
+  for (auto o = origins_->lower_bound(dotted_key); o != origins_->end(); ++o) {
+    const std::string& k = o->first;
+    if (k.compare(0, dotted_key.size(), dotted_key) != 0) break;
+    if (k.size() == dotted_key.size() || k[dotted_key.size()] == '.' || k[dotted_key.size()] == '[') return &o->second;
+  }
+  return nullptr;
+}
+
+ScenarioError TableReader::element_error(const std::string& key, const std::string& element,
+                                         const std::string& problem, const std::string& allowed) const {
+  if (origins_ != nullptr) {
+    const std::string parent = prefix_.empty() ? element : prefix_ + "." + element;
+    if (const auto o = origins_->find(parent); o != origins_->end()) {
+      return ScenarioError(o->second, 0, dotted(key), problem, allowed);
+    }
+  }
+  const toml::node* n = table_.get(key);  // another entry: the file's line, even if an override set a neighbour
+  return ScenarioError(source_, n ? line_of(*n) : line_of(table_), dotted(key), problem, allowed);
 }
 
 bool TableReader::has(const std::string& key) const { return table_.contains(key); }
@@ -176,10 +201,11 @@ std::vector<double> number_array(const TableReader& reader, const toml::node& n,
     if (element.is_integer()) value = static_cast<double>(element.as_integer()->get());
     const std::string element_key = fmt::format("{}[{}]", label, i);
     if (!value) {
-      throw reader.error(key, fmt::format("{}: expected a number, got {}", element_key, type_name(element)), allowed);
+      throw reader.element_error(key, element_key,
+                                 fmt::format("{}: expected a number, got {}", element_key, type_name(element)), allowed);
     }
     if (!rule.accepts(*value)) {
-      throw reader.error(key, fmt::format("{} = {} is out of range", element_key, *value), allowed);
+      throw reader.element_error(key, element_key, fmt::format("{} = {} is out of range", element_key, *value), allowed);
     }
     out[i] = *value;
   }
@@ -240,7 +266,7 @@ std::optional<TableReader> TableReader::table(const std::string& key) {
   const toml::node* n = node(key);
   if (!n) return std::nullopt;
   if (!n->is_table()) throw error(key, fmt::format("expected a table, got {}", type_name(*n)), "a [table]");
-  return TableReader(*n->as_table(), dotted(key), source_);
+  return TableReader(*n->as_table(), dotted(key), source_, origins_);
 }
 
 void TableReader::reject_unknown_keys() const {
@@ -249,8 +275,9 @@ void TableReader::reject_unknown_keys() const {
     if (!read_.count(name)) {
       std::string known;
       for (const auto& k : read_) known += (known.empty() ? "" : ", ") + k;
-      throw ScenarioError(source_, line_of(value), dotted(name), "unknown key",
-                          known.empty() ? "no keys here" : "one of: " + known);
+      const std::string allowed = known.empty() ? "no keys here" : "one of: " + known;
+      if (const std::string* origin = origin_of(dotted(name))) throw ScenarioError(*origin, 0, dotted(name), "unknown key", allowed);
+      throw ScenarioError(source_, line_of(value), dotted(name), "unknown key", allowed);
     }
   }
 }

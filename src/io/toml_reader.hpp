@@ -11,6 +11,7 @@
 #include <toml++/toml.h>
 
 #include "emff/io/scenario.hpp"
+#include "override_document.hpp"
 
 namespace emff::io::detail {
 
@@ -43,7 +44,10 @@ std::string read_scenario_file(const std::filesystem::path& path);
 
 class TableReader {
  public:
-  TableReader(const toml::table& table, std::string prefix, std::string source);
+  /// `origins`: keys set by overrides, whose errors name the override rather than a file line (may be null; it must
+  /// outlive the reader and its sub-readers).
+  TableReader(const toml::table& table, std::string prefix, std::string source,
+              const OverrideOrigins* origins = nullptr);
 
   [[nodiscard]] bool has(const std::string& key) const;
   /// Required number (integers are accepted as numbers).
@@ -70,15 +74,21 @@ class TableReader {
   /// A ScenarioError located at `key` (its line if present, else the table's).
   [[nodiscard]] ScenarioError error(const std::string& key, const std::string& problem, const std::string& allowed) const;
   [[nodiscard]] std::string dotted(const std::string& key) const;
+  /// The same for entry `index` of the array at `key`: an overridden entry is named by its override.
+  [[nodiscard]] ScenarioError element_error(const std::string& key, const std::string& element, const std::string& problem,
+                                            const std::string& allowed) const;
 
  private:
   const toml::node* node(const std::string& key);
+  /// The origin of an override that set `dotted_key` or something below it; null if none did.
+  [[nodiscard]] const std::string* origin_of(const std::string& dotted_key) const;
   double checked_number(const toml::node& n, const std::string& key, const NumberRule& rule) const;
 
   const toml::table& table_;
   std::string prefix_;
   std::string source_;
   std::set<std::string> read_;
+  const OverrideOrigins* origins_ = nullptr;
 };
 
 }  // namespace emff::io::detail

@@ -39,16 +39,19 @@ Renderer find_renderer(const fs::path& python) {
   return {python, package_dir};
 }
 
-void render(const Renderer& renderer, const fs::path& folder) {
+namespace {
+
+/// Runs `python -I -c <bootstrap> package_dir module args...` from an argv array and waits for it.
+void run_module(const Renderer& renderer, const char* module, const std::vector<std::string>& module_args) {
   // Isolated mode (-I: no PYTHON* variables, no user site-packages, not the working directory on sys.path), so that
   // only Debian's packages and the renderer's own are imported, whatever the folder or the environment holds. The
-  // package folder is put on sys.path by the bootstrap below, from argv, never pasted into code.
-  // --quiet: the renderer would name the staging folder; emff names the report where it ends up.
+  // package folder and the module name are put in place by the bootstrap below, from argv, never pasted into code.
   static constexpr const char* kBootstrap =
       "import runpy, sys; sys.path.insert(0, sys.argv.pop(1)); "
-      "runpy.run_module('emff_report', run_name='__main__', alter_sys=True)";
+      "runpy.run_module(sys.argv.pop(1), run_name='__main__', alter_sys=True)";
   std::vector<std::string> args = {renderer.python.string(), "-I", "-c", kBootstrap, renderer.package_dir.string(),
-                                   folder.string(), "--quiet"};
+                                   module};
+  args.insert(args.end(), module_args.begin(), module_args.end());
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -66,13 +69,24 @@ void render(const Renderer& renderer, const fs::path& folder) {
       passed_on = true;
     }
   }
-  sim::throw_if_cancelled("while the report was being rendered");
+  sim::throw_if_cancelled("while the figures were being rendered");
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     const std::string how = WIFEXITED(status) ? fmt::format("exit status {}", WEXITSTATUS(status))
                                               : fmt::format("killed by signal {}", WTERMSIG(status));
-    throw io::OutputError(fmt::format("the report renderer ({} -m emff_report) failed ({}); its message is above",
-                                      args[0], how));
+    throw io::OutputError(fmt::format("the report renderer ({} -m {}) failed ({}); its message is above", args[0],
+                                      module, how));
   }
+}
+
+}  // namespace
+
+void render(const Renderer& renderer, const fs::path& folder) {
+  // --quiet: the renderer would name the staging folder; emff names the report where it ends up.
+  run_module(renderer, "emff_report", {folder.string(), "--quiet"});
+}
+
+void render_ensemble_figure(const Renderer& renderer, const fs::path& json, const fs::path& out_stem) {
+  run_module(renderer, "emff_report.ensemble_figures", {json.string(), out_stem.string()});
 }
 
 }  // namespace emff::reproduction

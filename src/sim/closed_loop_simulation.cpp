@@ -48,8 +48,13 @@ Eigen::Matrix<double, kWatched, 1> watched_bounds(const DivergenceBounds& b, dou
 /// Peaks and the external angular impulse from the dense output of every internal step (docs/simulation.md).
 class StepMonitor {
  public:
-  StepMonitor(const ClosedLoop& loop, double t0, const model::StateVector<double>& x0) : loop_(loop) {
+  /// `scale`: the 18 states' physical scales; a sample is above the settling bar when its largest scaled deviation
+  /// exceeds `settling_bar`.
+  StepMonitor(const ClosedLoop& loop, double t0, const model::StateVector<double>& x0, Eigen::VectorXd scale,
+              double settling_bar)
+      : loop_(loop), scale_(std::move(scale)), settling_bar_(settling_bar) {
     last_ = sample(t0, x0);
+    track_settling(last_);
     for (int s = 0; s < kSignals; ++s) peak_[s] = {last_.value[s], t0};
     samples_ = 1;
   }
@@ -67,6 +72,7 @@ class StepMonitor {
     impulse_ += h / 90.0 * (7.0 * at[0].torque + 32.0 * at[1].torque + 12.0 * at[2].torque + 32.0 * at[3].torque +
                             7.0 * at[4].torque);
     for (const Sample& s : at) update(s);
+    for (int j = 1; j <= 4; ++j) track_settling(at[static_cast<std::size_t>(j)]);
     // A signal whose running peak now sits on one of this step's samples: evaluate the vertex of the parabola through
     // that sample and its neighbours (at an end of the step, the three nearest samples), if the vertex lies in the
     // step. The error is then the dense output's, not the sample spacing². A peak in the previous step was refined
@@ -100,10 +106,15 @@ class StepMonitor {
     return p;
   }
   [[nodiscard]] const Eigen::Vector3d& impulse() const { return impulse_; }
+  /// The time of the first sample after the last one above the bar; unset while the latest sample is above it.
+  [[nodiscard]] std::optional<double> settling_time() const {
+    return last_sample_above_ ? std::nullopt : std::optional<double>(settled_since_);
+  }
 
  private:
   struct Sample {
     double t = 0.0;
+    double scaled_deviation = 0.0;  ///< max_i |Δx_i| / scale_i
     std::array<double, kSignals> value{};
     Eigen::Vector3d torque = Eigen::Vector3d::Zero();  ///< external torque (global), for the impulse
   };
@@ -116,7 +127,10 @@ class StepMonitor {
     Sample s;
     s.t = t;
     for (int i = 0; i < kInputSignals; ++i) s.value[static_cast<std::size_t>(i)] = std::abs(u(i));
-    for (int i = 0; i < kDeviationSignals; ++i) s.value[static_cast<std::size_t>(kInputSignals + i)] = std::abs(dx(i));
+    for (int i = 0; i < kDeviationSignals; ++i) {
+      s.value[static_cast<std::size_t>(kInputSignals + i)] = std::abs(dx(i));
+      s.scaled_deviation = std::max(s.scaled_deviation, std::abs(dx(i)) / scale_(i));
+    }
     s.value[kSignals - 2] = std::abs(h(0));
     s.value[kSignals - 1] = std::abs(h(1));
     s.torque = loop_.model().external_torque_Nm(x, u);
@@ -130,7 +144,20 @@ class StepMonitor {
     }
   }
 
+  void track_settling(const Sample& s) {
+    if (s.scaled_deviation > settling_bar_) {
+      last_sample_above_ = true;
+    } else if (last_sample_above_ || samples_ <= 1) {
+      last_sample_above_ = false;
+      settled_since_ = s.t;
+    }
+  }
+
   const ClosedLoop& loop_;
+  Eigen::VectorXd scale_;
+  double settling_bar_ = 0.0;
+  bool last_sample_above_ = false;
+  double settled_since_ = 0.0;
   Sample last_;
   std::array<Peak, kSignals> peak_;
   Eigen::Vector3d impulse_ = Eigen::Vector3d::Zero();
@@ -155,6 +182,9 @@ void validate(const SimulationOptions& o) {
   }
   if (!(o.convergence_fraction > 0.0 && o.convergence_fraction <= 1.0)) {
     throw std::invalid_argument("simulate_closed_loop: convergence_fraction must lie in (0, 1]");
+  }
+  if (!(o.settling_fraction > 0.0 && o.settling_fraction <= 1.0)) {
+    throw std::invalid_argument("simulate_closed_loop: settling_fraction must lie in (0, 1]");
   }
 }
 
@@ -283,7 +313,9 @@ SimulationResult simulate_closed_loop(const ClosedLoop& loop, const linear::Line
 
   const std::vector<double> times = closed_loop_output_times(options);
   const model::StateVector<double> x0 = initial_state(trim, result.initial);
-  StepMonitor monitor(loop, times.front(), x0);
+  const Eigen::VectorXd scale = linear::physical_scales(trim).state;
+  const double initial_scaled = max_scaled(result.initial.paper_states(), scale);
+  StepMonitor monitor(loop, times.front(), x0, scale, options.settling_fraction * initial_scaled);
 
   OdeSystem system = closed_loop_system(loop);
   // Divergence bounds as smooth roots g = bound² − Δ² on the nine DOFs and their rates.
@@ -338,9 +370,9 @@ SimulationResult simulate_closed_loop(const ClosedLoop& loop, const linear::Line
   result.predicted_equilibrium = equilibrium_stability(loop, result.predicted_wheel_momenta.each_Nms);
 
   // The verdict.
-  const Eigen::VectorXd scale = linear::physical_scales(trim).state;
   Outcome& outcome = result.outcome;
-  outcome.initial_scaled_deviation = max_scaled(result.initial.paper_states(), scale);
+  outcome.initial_scaled_deviation = initial_scaled;
+  if (run.status == IntegrationStatus::kSuccess) outcome.settling_time_s = monitor.settling_time();
   outcome.final_scaled_deviation = max_scaled(result.final_deviation, scale);
   if (run.status == IntegrationStatus::kRootFound) {
     outcome.verdict = Verdict::kDiverged;

@@ -5,11 +5,13 @@
 /// (io::ScenarioError; docs/scenarios.md, "Formation scenarios").
 #include <Eigen/Core>
 #include <filesystem>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "emff/io/scenario.hpp"
+#include "emff/io/scenario_overrides.hpp"
 #include "emff/model/n_craft_model.hpp"
 #include "emff/sim/formation_simulation.hpp"
 
@@ -52,8 +54,10 @@ struct FormationScenario {
 bool is_formation_scenario_text(std::string_view text);
 
 /// Parses and validates TOML text; `source` names it in error messages. Throws ScenarioError.
-FormationScenario parse_formation_scenario(std::string_view text, const std::string& source);
+/// Overrides (--set) are applied first and checked like the file.
+FormationScenario parse_formation_scenario(std::string_view text, const std::string& source,
+                                           std::span<const Override> overrides = {});
 /// Reads a file and parses it; a missing or unreadable file is a ScenarioError too.
-FormationScenario load_formation_scenario(const std::filesystem::path& path);
+FormationScenario load_formation_scenario(const std::filesystem::path& path, std::span<const Override> overrides = {});
 
 }  // namespace emff::io

@@ -21,4 +21,9 @@ Renderer find_renderer(const std::filesystem::path& python);
 /// exit status), and sim::Cancelled after passing SIGTERM on when the user interrupts the wait.
 void render(const Renderer& renderer, const std::filesystem::path& folder);
 
+/// The figure of an ensemble (roa, sweep, montecarlo) from its JSON: <out_stem>.png and <out_stem>.svg, written
+/// atomically by python/emff_report/ensemble_figures.py, started the same way.
+void render_ensemble_figure(const Renderer& renderer, const std::filesystem::path& json,
+                            const std::filesystem::path& out_stem);
+
 }  // namespace emff::reproduction

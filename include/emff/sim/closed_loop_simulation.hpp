@@ -36,6 +36,9 @@ struct SimulationOptions {
   /// Converged: no divergence, the equilibrium the run ends on is closed-loop stable, and at the horizon the largest
   /// scaled deviation (Δr/r0, angles in rad, rates/φ̇0) is below this fraction of its initial value.
   double convergence_fraction = 1e-3;
+  /// Settling time: the first time after which the largest scaled deviation stays at or below this fraction of its
+  /// initial value (the textbook 2 % criterion), read off the dense output of every internal step.
+  double settling_fraction = 0.02;
   bool linear = true;  ///< also propagate the linear closed loop
 };
 
@@ -64,6 +67,9 @@ struct Outcome {
   std::string solver_flag;              ///< CVODE's flag for kStepLimit and kSolverFailure
   std::string solver_message;
   double final_scaled_deviation = 0.0;  ///< max |scaled Δx| at the end of the run
+  /// When the run settled (options.settling_fraction): the end of the internal step after the last dense sample above
+  /// the bar, so it errs late by at most one sample spacing (a quarter step). Unset if the run ended above the bar.
+  std::optional<double> settling_time_s;
   double initial_scaled_deviation = 0.0;
   [[nodiscard]] bool converged() const { return verdict == Verdict::kConverged; }
   [[nodiscard]] bool solver_failed() const {

@@ -1,0 +1,50 @@
+#pragma once
+// What roa, sweep and montecarlo share: their options (threads, journal, progress, figures), the identity that names
+// a run in its journal, and the writing of the final outputs (JSON, CSV and the figure) on rank 0.
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <string>
+
+#include "emff/ensemble/ensemble_run.hpp"
+#include "emff/sim/closed_loop_simulation.hpp"
+#include "run_options.hpp"
+
+namespace emff::cli {
+
+struct EnsembleOptions {
+  RunOptions run;
+  int threads = 0;
+  bool resume = false, fresh = false, quiet = false, no_figures = false;
+};
+
+/// --threads, --out, --resume, --fresh, --quiet, --no-figures (and the closed-loop options of add_common).
+void add_ensemble_options(CLI::App* cmd, EnsembleOptions& o, const std::string& default_out,
+                          bool with_perturbation_seed = true);
+
+/// The journal mode of --resume / --fresh (both: refused).
+ensemble::Journal::Mode journal_mode(const EnsembleOptions& o);
+
+/// The settings that determine a closed-loop run's numbers, for a journal header.
+nlohmann::json simulation_identity(const sim::SimulationOptions& options);
+
+/// Runs the tasks on the process group with the options' threads, journal and progress line.
+std::vector<nlohmann::json> run_tasks(const EnsembleOptions& o, const std::filesystem::path& journal,
+                                      const nlohmann::json& header, long total, const std::string& label,
+                                      const std::function<nlohmann::json(long)>& task,
+                                      ensemble::EnsembleRunStatistics& statistics);
+
+/// Writes <stem>.json and <stem>.csv atomically (rank 0), then the figure <stem>.png/.svg unless --no-figures; adds
+/// "files" to `summary`. The JSON holds no wall time, thread or rank: it is the same for any way of running.
+void write_ensemble_outputs(const EnsembleOptions& o, const std::filesystem::path& stem, nlohmann::json& summary,
+                            const std::string& csv);
+
+/// One CSV cell for a JSON value: numbers to 17 significant digits, null as empty, strings as they are (the names
+/// in records are emff's own: outcome names, DOF names, keys).
+std::string csv_cell(const nlohmann::json& value);
+
+/// "threads 2 × ranks 1, 37 computed + 13 resumed, wall 12.3 s".
+std::string run_line(const ensemble::EnsembleRunStatistics& s, const std::string& label);
+
+}  // namespace emff::cli

@@ -1,0 +1,158 @@
+// emff-mpi: the ranks of an MPI job (mpirun, srun). Rank 0 keeps the journal and writes every output; the other ranks
+// send it their records as they finish. Only the main thread of each rank calls MPI (MPI_THREAD_FUNNELED); the tasks
+// run on a thread pool beside it.
+#include <mpi.h>
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <exception>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+
+#include "commands.hpp"
+#include "emff/ensemble/parallel_for.hpp"
+#include "emff/sim/cancellation.hpp"
+
+namespace emff::cli {
+namespace {
+
+constexpr int kTagRecord = 1;  // payload: one record line
+constexpr int kTagDone = 2;    // payload: "" (finished), "C<message>" (cancelled) or "E<message>" (failed)
+
+class MpiProcessGroup final : public ensemble::ProcessGroup {
+ public:
+  MpiProcessGroup(int& argc, char**& argv) {
+    int provided = 0;
+    if (MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS) {
+      throw std::runtime_error("MPI_Init_thread failed");
+    }
+    if (provided < MPI_THREAD_FUNNELED) {
+      MPI_Finalize();
+      throw std::runtime_error("this MPI library cannot run threads beside MPI (MPI_THREAD_FUNNELED)");
+    }
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
+    MPI_Comm_size(MPI_COMM_WORLD, &size_);
+  }
+  ~MpiProcessGroup() override { MPI_Finalize(); }
+
+  [[nodiscard]] int rank() const override { return rank_; }
+  [[nodiscard]] int size() const override { return size_; }
+
+  std::optional<std::vector<long>> broadcast(const std::optional<std::vector<long>>& from_rank0) override {
+    long long count = rank_ == 0 ? (from_rank0 ? static_cast<long long>(from_rank0->size()) : -1) : 0;
+    MPI_Bcast(&count, 1, MPI_LONG_LONG, 0, MPI_COMM_WORLD);
+    if (count < 0) return std::nullopt;
+    std::vector<long> values = rank_ == 0 ? *from_rank0 : std::vector<long>(static_cast<std::size_t>(count));
+    if (count > 0) MPI_Bcast(values.data(), static_cast<int>(count), MPI_LONG, 0, MPI_COMM_WORLD);
+    return values;
+  }
+
+  void run(std::span<const long> share, int threads, const ensemble::TaskFunction& task,
+           const ensemble::RecordSink& sink) override {
+    std::mutex mutex;
+    std::condition_variable ready;
+    std::deque<std::string> outbox;
+    bool local_done = false;
+    std::exception_ptr local_failure;
+    std::jthread worker([&] {
+      try {
+        ensemble::parallel_for(share, threads, [&](long index) {
+          std::string line = task(index);
+          const std::lock_guard<std::mutex> lock(mutex);
+          outbox.push_back(std::move(line));
+          ready.notify_one();
+        });
+      } catch (...) {
+        local_failure = std::current_exception();
+      }
+      const std::lock_guard<std::mutex> lock(mutex);
+      local_done = true;
+      ready.notify_one();
+    });
+
+    std::string remote_failure;
+    bool remote_cancelled = false;
+    int remote_done = 0;
+    while (true) {
+      std::deque<std::string> batch;
+      bool finished = false;
+      {
+        std::unique_lock<std::mutex> lock(mutex);
+        ready.wait_for(lock, std::chrono::milliseconds(rank_ == 0 ? 2 : 20),
+                       [&] { return !outbox.empty() || local_done; });
+        batch.swap(outbox);
+        finished = local_done && outbox.empty();
+      }
+      if (rank_ == 0) {
+        for (const std::string& line : batch) sink(line);
+        receive_remote(sink, remote_done, remote_failure, remote_cancelled);
+        if (finished && remote_done == size_ - 1) break;
+      } else {
+        for (const std::string& line : batch) send(kTagRecord, line);
+        if (finished) {
+          std::string status;
+          if (local_failure) {
+            try {
+              std::rethrow_exception(local_failure);
+            } catch (const sim::Cancelled& e) {
+              status = std::string("C") + e.what();
+            } catch (const std::exception& e) {
+              status = std::string("E") + e.what();
+            } catch (...) {
+              status = "Eunknown failure";
+            }
+          }
+          send(kTagDone, status);
+          break;
+        }
+      }
+    }
+    worker.join();
+    if (local_failure) std::rethrow_exception(local_failure);
+    if (remote_cancelled) throw sim::Cancelled(remote_failure);
+    if (!remote_failure.empty()) throw std::runtime_error(remote_failure);
+  }
+
+ private:
+  void send(int tag, const std::string& text) {
+    MPI_Send(text.data(), static_cast<int>(text.size()), MPI_CHAR, 0, tag, MPI_COMM_WORLD);
+  }
+
+  void receive_remote(const ensemble::RecordSink& sink, int& done, std::string& failure, bool& cancelled) {
+    while (true) {
+      int waiting = 0;
+      MPI_Status status;
+      MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &waiting, &status);
+      if (!waiting) return;
+      int length = 0;
+      MPI_Get_count(&status, MPI_CHAR, &length);
+      std::string text(static_cast<std::size_t>(length), '\0');
+      MPI_Recv(text.data(), length, MPI_CHAR, status.MPI_SOURCE, status.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      if (status.MPI_TAG == kTagRecord) {
+        sink(text);
+        continue;
+      }
+      ++done;
+      if (!text.empty() && failure.empty()) {
+        cancelled = text.front() == 'C';
+        failure = fmt::format("rank {}: {}", status.MPI_SOURCE, text.substr(1));
+      }
+    }
+  }
+
+  int rank_ = 0, size_ = 1;
+};
+
+}  // namespace
+
+std::unique_ptr<ensemble::ProcessGroup> make_process_group(int& argc, char**& argv) {
+  return std::make_unique<MpiProcessGroup>(argc, argv);
+}
+
+const char* executable_name() { return "emff-mpi"; }
+
+}  // namespace emff::cli

@@ -1,0 +1,152 @@
+// Options shared by the closed-loop commands.
+#include "run_options.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <stdexcept>
+
+namespace emff::cli {
+
+/// A finite number, the whole text: "1e-3" and "+0.5" yes, "nan", "inf", "3x" and "" no.
+std::optional<double> parse_finite(std::string_view text) {
+  if (text.size() > 1 && text.front() == '+' && text[1] != '-') text.remove_prefix(1);  // from_chars takes no '+'
+  double value = 0.0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
+  if (ec != std::errc() || ptr != end || !std::isfinite(value)) return std::nullopt;
+  return value;
+}
+
+void require_finite(double value, const char* option) {
+  if (!std::isfinite(value)) throw std::invalid_argument(fmt::format("{} must be a finite number", option));
+}
+
+/// The perturbation seed: a whole number in [0, 2^53] (the scenario's perturbation_seed range), digits only.
+std::uint64_t parse_seed(const std::string& text) {
+  constexpr std::uint64_t kMax = 9007199254740992ull;  // 2^53
+  std::uint64_t value = 0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
+  if (text.empty() || text.front() == '-' || ec != std::errc() || ptr != end || value > kMax) {
+    throw std::invalid_argument(fmt::format("--seed {}: expected a whole number in [0, 2^53 = {}]", text, kMax));
+  }
+  return value;
+}
+
+/// CLI11 2.1's PositiveNumber and Range checks let NaN through: refuse every non-finite number option here.
+void require_finite_options(const RunOptions& o) {
+  require_finite(o.horizon_s, "--horizon");
+  require_finite(o.rtol, "--rtol");
+  require_finite(o.precision_percent, "--precision");
+  require_finite(o.step_percent, "--step");
+  require_finite(o.max_wall_time_s, "--max-wall-time");
+}
+
+/// --max-steps and --max-wall-time over the scenario's max_steps_per_output and max_wall_time_s.
+void apply_caps(const RunOptions& o, sim::IntegratorOptions& integrator) {
+  if (RunOptions::given(o.max_steps_given)) integrator.max_steps = o.max_steps;
+  if (RunOptions::given(o.max_wall_time_given)) integrator.max_wall_time_s = o.max_wall_time_s;
+}
+
+/// --initial NAME=VALUE (repeatable) and --offset P, as one initial deviation; nullopt when neither was given.
+std::optional<sim::InitialDeviation> command_line_initial(const RunOptions& o, double r0) {
+  if (o.initial.empty() && !RunOptions::given(o.offset_given)) return std::nullopt;
+  sim::InitialDeviation d;
+  std::vector<int> seen;
+  for (const std::string& item : o.initial) {
+    const auto eq = item.find('=');
+    const std::string names = sim::initial_deviation_name_list();
+    if (eq == std::string::npos) {
+      throw std::invalid_argument(fmt::format("--initial {}: expected NAME=VALUE with NAME one of {}", item, names));
+    }
+    const std::string name = item.substr(0, eq);
+    const std::optional<int> index = sim::initial_deviation_index(name);
+    if (!index) throw std::invalid_argument(fmt::format("--initial {}: unknown name \"{}\"; use one of {}", item, name, names));
+    const std::optional<double> value = parse_finite(std::string_view(item).substr(eq + 1));
+    if (!value) {
+      throw std::invalid_argument(fmt::format("--initial {}: the value must be a finite number in {}", item,
+                                              sim::initial_deviation_unit(*index)));
+    }
+    if (std::find(seen.begin(), seen.end(), *index) != seen.end()) {
+      throw std::invalid_argument(fmt::format("--initial {}: {} is given twice", item, name));
+    }
+    seen.push_back(*index);
+    d.values(*index) = *value;
+  }
+  if (RunOptions::given(o.offset_given)) {
+    require_finite(o.offset_percent, "--offset");
+    if (std::find(seen.begin(), seen.end(), static_cast<int>(model::kR)) != seen.end()) {
+      throw std::invalid_argument("--offset and --initial r=... both set the radial offset; give one");
+    }
+    d.values(model::kR) = o.offset_percent / 100.0 * r0;
+  }
+  return d;
+}
+
+void apply_simulation_options(const RunOptions& o, sim::SimulationOptions& options) {
+  require_finite_options(o);
+  if (o.horizon_s > 0) options.horizon_s = o.horizon_s;
+  if (o.rtol > 0) options.integrator.relative_tolerance = o.rtol;
+  if (o.method == "adams") options.integrator.method = sim::Method::kAdams;
+  if (o.method == "bdf") options.integrator.method = sim::Method::kBdf;
+  if (o.jacobian == "difference-quotient") options.integrator.jacobian = sim::JacobianSource::kDifferenceQuotient;
+  if (o.jacobian == "exact") options.integrator.jacobian = sim::JacobianSource::kExact;
+  apply_caps(o, options.integrator);
+  if (RunOptions::given(o.perturbation_given)) {
+    require_finite(o.perturbation, "--perturbation");
+    options.perturbation.size = o.perturbation;
+  }
+  if (RunOptions::given(o.seed_given)) options.perturbation.seed = parse_seed(o.seed);
+}
+
+Prepared prepare(const RunOptions& o) {
+  require_finite_options(o);
+  io::Scenario scenario = load_scenario_option(o.scenario);
+  const std::string level = o.cost.empty() ? scenario.default_cost_level : o.cost;
+  model::TwoCraftModel model(scenario.parameters);
+  linear::Linearization lin = linear::linearize_about_steady_spin(model, 0.0);
+  control::SteadySpinLqr design = control::design_steady_spin_lqr(lin, scenario.lqr, level);
+  sim::SimulationOptions options = scenario.simulation;
+  apply_simulation_options(o, options);
+  return {std::move(scenario), level, model, std::move(lin), std::move(design), options};
+}
+
+void add_common(CLI::App* cmd, RunOptions& o, bool with_perturbation_seed) {
+  add_scenario_option(cmd, o.scenario);
+  cmd->add_option("--cost", o.cost, "Cost level (default: the scenario's default_cost_level)");
+  cmd->add_option("--horizon", o.horizon_s, "Simulated time in s (default: [simulation] horizon_s, 36000)")
+      ->check(CLI::Range(1e-3, 1e8));  // the scenario's range for horizon_s
+  cmd->add_option("--rtol", o.rtol, "CVODE relative tolerance (default: [simulation] relative_tolerance, 1e-10)")
+      ->check(CLI::Range(1e-14, 1e-2));
+  cmd->add_option("--method", o.method, "bdf (stiff) or adams (non-stiff) (default: [simulation] method, bdf)")
+      ->check(CLI::IsMember({"bdf", "adams"}));
+  cmd->add_option("--jacobian", o.jacobian, "exact (AutoDiff, default) or difference-quotient (CVODE's)")
+      ->check(CLI::IsMember({"exact", "difference-quotient"}));
+  cmd->add_option("--initial", o.initial,
+                  "Initial deviation NAME=VALUE in SI units (m, rad, m/s, rad/s), repeatable; NAME is r phi psi "
+                  "alpha1 alpha2 alpha3 beta1 beta2 beta3, the same with _dot, delta3_dot or epsilon3_dot (the RW-3 "
+                  "rates of A and B relative to their bodies)");
+  o.perturbation_given =
+      cmd->add_option("--perturbation", o.perturbation,
+                      "Size of the seeded perturbation added to every state, as a fraction of its natural scale; "
+                      "0 switches it off (default: [simulation] perturbation_size, 1e-6)")
+          ->check(CLI::Range(0.0, 1e-3));
+  if (with_perturbation_seed) o.seed_given = cmd->add_option("--seed", o.seed,
+                                 "Seed of the perturbation, a whole number in [0, 2^53] (default: [simulation] "
+                                 "perturbation_seed, 1)");
+  o.max_steps_given = cmd->add_option("--max-steps", o.max_steps,
+                                      "CVODE steps allowed between two output times (default: [simulation] "
+                                      "max_steps_per_output)")
+                          ->check(CLI::Range(1L, 1'000'000'000L));
+  o.max_wall_time_given = cmd->add_option("--max-wall-time", o.max_wall_time_s,
+                                          "Wall-clock seconds a run may take (default: [simulation] "
+                                          "max_wall_time_s, unlimited)")
+                              ->check(CLI::Range(0.0, 1e6));
+  cmd->add_flag("--json", o.json, "Print the summary as one JSON object on stdout");
+}
+
+
+}  // namespace emff::cli

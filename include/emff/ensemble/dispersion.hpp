@@ -1,0 +1,61 @@
+#pragma once
+/// Monte Carlo dispersions: a scenario's [montecarlo] table declares, per scenario key, a normal (truncated at
+/// ±truncate_sigma σ) or a uniform distribution. Each sample draws its values from its own random stream, derived
+/// from (seed, index) alone, so that a result never depends on how many threads or processes ran it
+/// (docs/ensembles.md).
+#include <cstdint>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace emff::ensemble {
+
+enum class Distribution { kNormal, kUniform };
+const char* to_string(Distribution distribution);  ///< "normal", "uniform"
+
+struct Dispersion {
+  std::string key;  ///< the scenario key it sets, as for --set: "simulation.initial.r", "spacecraft.body_mass_kg"
+  Distribution distribution = Distribution::kNormal;
+  double mean = 0.0, sigma = 0.0;  ///< normal (mean: the scenario's nominal value unless given)
+  double truncate_sigma = 3.0;     ///< normal: draws beyond mean ± truncate_sigma·σ are redrawn
+  double low = 0.0, high = 0.0;    ///< uniform on [low, high]
+  /// The values a draw can take: [mean − kσ, mean + kσ] or [low, high].
+  [[nodiscard]] double support_low() const;
+  [[nodiscard]] double support_high() const;
+  /// The distribution's own mean and variance, in closed form (the truncated normal's variance is
+  /// σ²(1 − 2kφ(k)/(2Φ(k) − 1))): what the sample statistics must agree with.
+  [[nodiscard]] double expected_mean() const;
+  [[nodiscard]] double expected_variance() const;
+};
+
+/// A scenario's [montecarlo] table.
+struct MonteCarloSpec {
+  long samples = 100;      ///< the default of `emff montecarlo` (--samples overrides)
+  std::uint64_t seed = 1;  ///< the run's seed (--seed overrides)
+  std::vector<Dispersion> dispersions;
+};
+
+/// The random stream of one sample: std::mt19937_64 seeded through std::seed_seq from the 32-bit halves of (seed,
+/// index) and a stream number (both algorithms are specified bit for bit by the C++ standard). Stream 0 draws the
+/// dispersions, stream 1 the run's small perturbation seed.
+class SampleRandom {
+ public:
+  SampleRandom(std::uint64_t seed, std::uint64_t index, std::uint32_t stream = 0);
+  double uniform01();         ///< in [0, 1), from the top 53 bits of one output
+  double standard_normal();   ///< Box–Muller on two uniform01 draws (no cached second value)
+  std::uint64_t next() { return engine_(); }
+
+ private:
+  std::mt19937_64 engine_;
+};
+
+/// One draw from a dispersion (rejection for the truncation).
+double draw(const Dispersion& dispersion, SampleRandom& random);
+
+/// The values of sample `index`, one per dispersion in declared order.
+std::vector<double> draw_sample(const MonteCarloSpec& spec, std::uint64_t seed, long index);
+
+/// The seed of sample `index`'s small start perturbation (a whole number below 2^53, as perturbation_seed).
+std::uint64_t sample_perturbation_seed(std::uint64_t seed, long index);
+
+}  // namespace emff::ensemble

@@ -1,0 +1,35 @@
+#pragma once
+/// The processes an ensemble runs on: one (emff), or the ranks of an MPI job (emff-mpi under mpirun or srun). The
+/// ensemble code knows only this interface; the MPI implementation lives beside emff-mpi's main, so that the library
+/// and the ordinary executable never link MPI.
+#include <functional>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace emff::ensemble {
+
+/// Computes the record line of one task (a JSON object as text, with its "index").
+using TaskFunction = std::function<std::string(long index)>;
+/// Receives finished record lines on rank 0, one call at a time.
+using RecordSink = std::function<void(const std::string& line)>;
+
+class ProcessGroup {
+ public:
+  virtual ~ProcessGroup() = default;
+  [[nodiscard]] virtual int rank() const = 0;
+  [[nodiscard]] virtual int size() const = 0;
+  /// Rank 0's list to every rank; nullopt from rank 0 (it refused the run) reaches every rank as nullopt.
+  virtual std::optional<std::vector<long>> broadcast(const std::optional<std::vector<long>>& from_rank0) = 0;
+  /// Runs `task` over this rank's `share` on `threads` threads. On rank 0 `sink` receives every rank's record lines
+  /// as they finish; it returns once every rank is done. The first failure (a task's exception on any rank) is
+  /// rethrown on every rank after the others have finished their running tasks (sim::Cancelled stays Cancelled).
+  virtual void run(std::span<const long> share, int threads, const TaskFunction& task, const RecordSink& sink) = 0;
+};
+
+/// One process: the tasks run on a thread pool, the sink is called under a lock.
+std::unique_ptr<ProcessGroup> single_process();
+
+}  // namespace emff::ensemble

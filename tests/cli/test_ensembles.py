@@ -1,0 +1,286 @@
+"""`emff roa`, `emff sweep`, `emff montecarlo` and `--set` as a user runs them, on threads and under mpirun.
+
+What is asserted comes from outside the ensemble code: the same numbers from `emff simulate` and `emff boundary`
+(a second path through the CLI), SciPy's Wilson interval, the declared distributions' own moments, and the
+determinism contract (the same bytes for any thread count, rank count, or after a kill and --resume).
+"""
+import csv
+import json
+import os
+import pty
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+EXE = os.environ.get("EMFF_EXE", "emff")
+MPI_EXE = os.environ.get("EMFF_MPI_EXE", "")
+SOURCE = os.environ.get("EMFF_SOURCE_DIR", ".")
+R0 = 7.5
+
+
+def run(*args, timeout=300):
+    return subprocess.run([EXE, *map(str, args)], capture_output=True, text=True, timeout=timeout)
+
+
+def load(path):
+    with open(path) as f:
+        return json.load(f)
+
+
+def without_files(result):
+    result = dict(result)
+    result.pop("files")
+    return result
+
+
+# --- determinism -------------------------------------------------------------------------------------------------
+
+def montecarlo(out, *extra, exe=None, prefix=()):
+    args = [*prefix, exe or EXE, "montecarlo", "--samples", 12, "--horizon", 7200, "--out", out, "--no-figures",
+            "--quiet", *extra]
+    return subprocess.run(list(map(str, args)), capture_output=True, text=True, timeout=300)
+
+
+def test_montecarlo_is_the_same_for_one_thread_two_threads_and_two_mpi_ranks(tmp_path):
+    results = {}
+    for name, threads in (("t1", 1), ("t2", 2)):
+        r = montecarlo(tmp_path / name, "--threads", threads)
+        assert r.returncode == 0, r.stderr
+        results[name] = load(tmp_path / name / "montecarlo_reasonable.json")
+    assert without_files(results["t1"]) == without_files(results["t2"])
+    with open(tmp_path / "t1" / "montecarlo_reasonable.csv") as a, open(tmp_path / "t2" / "montecarlo_reasonable.csv") as b:
+        assert a.read() == b.read()
+    if not MPI_EXE:
+        pytest.skip("emff-mpi was not built (no MPI found)")
+    mpirun = shutil.which("mpirun")
+    assert mpirun, "emff-mpi is built but mpirun is missing"
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_rmaps_base_oversubscribe="1")
+    args = [mpirun, "-n", "2", MPI_EXE, "montecarlo", "--samples", "12", "--horizon", "7200", "--out",
+            str(tmp_path / "mpi"), "--no-figures", "--quiet", "--threads", "1"]
+    r = subprocess.run(args, capture_output=True, text=True, timeout=300, env=env)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "1 thread(s) × 2 process(es)" in r.stdout
+    mpi = load(tmp_path / "mpi" / "montecarlo_reasonable.json")
+    assert without_files(mpi) == without_files(results["t1"])
+    # Under mpirun only the ensembles run: any other command is refused before it does anything.
+    r = subprocess.run([mpirun, "-n", "2", MPI_EXE, "analyze"], capture_output=True, text=True, timeout=120, env=env)
+    assert r.returncode != 0 and "only roa, sweep and montecarlo" in r.stderr
+
+
+def test_a_killed_run_resumed_gives_the_same_files_as_an_uninterrupted_one(tmp_path):
+    full = montecarlo(tmp_path / "full", "--threads", 2)
+    assert full.returncode == 0, full.stderr
+    journal = tmp_path / "cut" / "montecarlo_reasonable.journal.jsonl"
+    for sig in (signal.SIGKILL, signal.SIGINT):
+        shutil.rmtree(tmp_path / "cut", ignore_errors=True)
+        p = subprocess.Popen([EXE, "montecarlo", "--samples", "12", "--horizon", "7200", "--out", str(tmp_path / "cut"),
+                              "--no-figures", "--quiet", "--threads", "1"],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        deadline = time.time() + 60
+        while time.time() < deadline and (not journal.exists() or len(journal.read_text().splitlines()) < 4):
+            time.sleep(0.005)
+        p.send_signal(sig)
+        _, err = p.communicate(timeout=60)
+        lines = journal.read_text().splitlines()
+        assert 4 <= len(lines) < 13, f"the run was not cut mid-way ({len(lines)} journal lines)"
+        if sig == signal.SIGINT:  # Ctrl-C: exit 130, what is finished stays
+            assert p.returncode == 130, err
+        # Without --resume the unfinished journal is kept, not overwritten.
+        again = montecarlo(tmp_path / "cut", "--threads", 2)
+        assert again.returncode == 2 and "--resume" in again.stderr
+        assert journal.read_text().splitlines()[: len(lines)] == lines
+        resumed = montecarlo(tmp_path / "cut", "--threads", 2, "--resume")
+        assert resumed.returncode == 0, resumed.stderr
+        for name in ("montecarlo_reasonable.csv", "montecarlo_reasonable.json"):
+            cut, whole = (tmp_path / "cut" / name).read_text(), (tmp_path / "full" / name).read_text()
+            assert cut.replace(str(tmp_path / "cut"), "X") == whole.replace(str(tmp_path / "full"), "X"), name
+    # A journal of another run (other options) is refused by --resume, naming what differs.
+    other = montecarlo(tmp_path / "cut", "--threads", 2, "--resume", "--seed", 99)
+    assert other.returncode == 2 and "seed" in other.stderr
+
+
+def test_a_file_emff_did_not_write_is_never_replaced(tmp_path):
+    (tmp_path / "montecarlo_reasonable.journal.jsonl").write_text("my notes\n")
+    for extra in ((), ("--fresh",), ("--resume",)):
+        r = montecarlo(tmp_path, *extra)
+        assert r.returncode == 2 and "not an emff journal" in r.stderr
+    assert (tmp_path / "montecarlo_reasonable.journal.jsonl").read_text() == "my notes\n"
+
+
+# --- roa -----------------------------------------------------------------------------------------------------------
+
+def test_roa_along_r_agrees_with_boundary_and_with_simulate(tmp_path):
+    # Offsets at multiples of boundary's 2.5 % grid (-20 % .. 40 % of r0), so both commands run the same starts.
+    r = run("roa", "--x", f"r:{-0.2 * R0}:{0.4 * R0}:7", "--out", tmp_path, "--no-figures", "--json")
+    assert r.returncode == 0, r.stderr
+    roa = json.loads(r.stdout)
+    assert roa == load(tmp_path / "roa_reasonable_r.json")
+    b = run("boundary", "--json")
+    assert b.returncode == 0, b.stderr
+    trials = {round(t["offset_percent"], 6): t for t in json.loads(b.stdout)["trials"]}
+    assert len(roa["points"]) == 7
+    for p in roa["points"]:
+        percent = round(100 * p["r"] / R0, 6)
+        assert percent in trials, percent
+        assert p["outcome"] == trials[percent]["outcome"], (percent, p, trials[percent])
+    # The paper's own runs (Sec. V): 10 % converges and 40 % does not, for the reasonable design.
+    by_percent = {round(100 * p["r"] / R0): p for p in roa["points"]}
+    assert by_percent[10]["converged"] is True and by_percent[40]["converged"] is False
+    # One point again through emff simulate: the same verdict and the same final deviation, to the bit.
+    p = by_percent[10]
+    s = subprocess.run([EXE, "simulate", "--initial", f"r={p['r']!r}", "--out", str(tmp_path / "sim"), "--json"],
+                       capture_output=True, text=True, timeout=300)
+    assert s.returncode == 0, s.stderr
+    summary = json.loads(s.stdout)
+    assert summary["outcome"] == p["outcome"]
+    assert summary["final_scaled_deviation"] == p["final_scaled_deviation"]
+    assert summary["settling_time_s"] == p["settling_time_s"]
+    assert 0 < p["settling_time_s"] < 36000
+
+
+def test_roa_map_files_and_figure(tmp_path):
+    r = run("roa", "--x", "r:-1.5:1.5:3", "--y", "alpha1:-0.2:0.2:2", "--horizon", 3600, "--out", tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert "converged" in r.stdout and "map (#" in r.stdout
+    stem = tmp_path / "roa_reasonable_r_alpha1"
+    result = load(f"{stem}.json")
+    assert result["kind"] == "roa" and len(result["points"]) == 6 and result["points_count"] == 6
+    for i, p in enumerate(result["points"]):
+        assert p["index"] == i and {"r", "alpha1", "converged", "outcome", "settling_time_s"} <= set(p)
+        assert p["r"] == [-1.5, 0.0, 1.5][i % 3] and p["alpha1"] == [-0.2, 0.2][i // 3]
+    with open(f"{stem}.csv") as f:
+        table = list(csv.DictReader(f))
+    assert [float(row["r"]) for row in table] == [p["r"] for p in result["points"]]
+    for ext in ("png", "svg"):
+        assert os.path.getsize(f"{stem}.{ext}") > 1000
+
+
+def test_roa_refuses_bad_axes(tmp_path):
+    for axis, message in (("q:0:1:3", "unknown initial deviation"), ("r:0:7:3", "divergence bound"),
+                          ("r:1:0:3", "above"), ("r:0:1", "NAME:LO:HI:N")):
+        r = run("roa", "--x", axis, "--out", tmp_path, "--no-figures")
+        assert r.returncode == 2 and message in r.stderr, (axis, r.stderr)
+    r = run("roa", "--x", "r:0:1:2", "--y", "r:0:1:2", "--out", tmp_path)
+    assert r.returncode == 2 and "both map r" in r.stderr
+
+
+# --- sweep ---------------------------------------------------------------------------------------------------------
+
+def test_sweep_equals_boundary_with_the_same_override(tmp_path):
+    coarse = ("--step", 10, "--precision", 5, "--horizon", 7200)
+    r = run("sweep", "--param", "lqr.input_weights[8]:1:3:2", *coarse, "--out", tmp_path, "--json")
+    assert r.returncode == 0, r.stderr
+    sweep = json.loads(r.stdout)
+    assert [v["value"] for v in sweep["values"]] == [1.0, 3.0]
+    for v in sweep["values"]:
+        b = run("boundary", "--set", f"lqr.input_weights[8]={v['value']!r}", *coarse, "--json")
+        assert b.returncode == 0, b.stderr
+        boundary = json.loads(b.stdout)
+        assert v["critical_offset_percent"] == boundary["critical_offset_percent"]
+        assert [(t["below_percent"], t["above_percent"]) for t in v["transitions"]] == \
+            [(t["below_percent"], t["above_percent"]) for t in boundary["transitions"]]
+    for ext in ("png", "svg", "csv"):
+        assert os.path.getsize(tmp_path / f"sweep_reasonable_lqr_input_weights_8.{ext}") > 100
+
+
+def test_sweep_checks_its_parameter_like_the_file(tmp_path):
+    r = run("sweep", "--param", "array.radius_m:-1:5:2", "--out", tmp_path, "--no-figures")
+    assert r.returncode == 2 and "array.radius_m" in r.stderr and "allowed" in r.stderr
+    r = run("sweep", "--param", "array.radius:1:5:2", "--out", tmp_path, "--no-figures")
+    assert r.returncode == 2 and "unknown key" in r.stderr
+
+
+# --- montecarlo ----------------------------------------------------------------------------------------------------
+
+def test_montecarlo_runs_the_shipped_default_and_reports_its_statistics(tmp_path):
+    from scipy.stats import binomtest
+
+    r = run("montecarlo", "--samples", 24, "--horizon", 3600, "--out", tmp_path)
+    assert r.returncode == 0, r.stderr
+    result = load(tmp_path / "montecarlo_reasonable.json")
+    assert result["sample_count"] == 24 and len(result["samples"]) == 24
+    assert [s["index"] for s in result["samples"]] == list(range(24))
+    k = result["converged_count"]
+    assert k == sum(s["converged"] for s in result["samples"])
+    assert result["converged_fraction"] == k / 24
+    ci = binomtest(k, 24).proportion_ci(method="wilson")
+    assert result["converged_fraction_interval"]["low"] == pytest.approx(ci.low, abs=1e-12)
+    assert result["converged_fraction_interval"]["high"] == pytest.approx(ci.high, abs=1e-12)
+    keys = [d["key"] for d in result["dispersions"]]
+    assert "simulation.initial.r" in keys and "spacecraft.body_inertia_kg_m2[2]" in keys
+    for s in result["samples"]:
+        assert set(s["values"]) == set(keys)
+        assert -2.25 <= s["values"]["simulation.initial.r"] <= 2.25
+    assert len(result["worst_samples"]) == 10
+    assert set(result["histograms"]) >= set(keys)
+    for ext in ("png", "svg", "csv"):
+        assert os.path.getsize(tmp_path / f"montecarlo_reasonable.{ext}") > 100
+
+
+def test_a_montecarlo_sample_is_reproduced_by_simulate_with_its_values(tmp_path):
+    r = run("montecarlo", "--samples", 3, "--horizon", 3600, "--out", tmp_path, "--no-figures", "--json")
+    assert r.returncode == 0, r.stderr
+    sample = json.loads(r.stdout)["samples"][2]
+    sets = []
+    for key, value in sample["values"].items():
+        sets += ["--set", f"{key}={value!r}"]
+    s = subprocess.run([EXE, "simulate", *sets, "--horizon", "3600", "--seed", str(sample["perturbation_seed"]),
+                        "--out", str(tmp_path / "sim"), "--json"], capture_output=True, text=True, timeout=300)
+    assert s.returncode == 0, s.stderr
+    summary = json.loads(s.stdout)
+    assert summary["outcome"] == sample["outcome"]
+    assert summary["final_scaled_deviation"] == sample["final_scaled_deviation"]
+
+
+def test_progress_line_only_on_a_terminal(tmp_path):
+    r = run("roa", "--x", "r:0:1:2", "--horizon", 600, "--out", tmp_path / "a", "--no-figures")
+    assert r.returncode == 0 and "\r" not in r.stderr and "ETA" not in r.stderr
+    leader, follower = pty.openpty()
+    p = subprocess.Popen([EXE, "roa", "--x", "r:0:1:2", "--horizon", "600", "--out", str(tmp_path / "b"),
+                          "--no-figures"], stdout=subprocess.DEVNULL, stderr=follower)
+    os.close(follower)
+    chunks = []
+    while True:
+        try:
+            data = os.read(leader, 4096)
+        except OSError:
+            break
+        if not data:
+            break
+        chunks.append(data)
+    p.wait(timeout=60)
+    os.close(leader)
+    text = b"".join(chunks).decode()
+    assert p.returncode == 0 and "points 2/2" in text and "ETA" in text
+
+
+# --- --set on every command ----------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("command", [["analyze"], ["design"], ["simulate", "--horizon", "10", "--out", "OUT"],
+                                     ["roa", "--x", "r:0:1:2", "--out", "OUT"]])
+def test_set_is_refused_like_the_file(tmp_path, command):
+    with open(os.path.join(SOURCE, "scenarios", "paper.toml")) as f:
+        text = f.read()
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text.replace("radius_m = 7.5", "radius_m = -1", 1))
+    command = [str(tmp_path / "o") if c == "OUT" else c for c in command]
+    from_file = run(*command, "--scenario", bad)
+    from_set = run(*command, "--set", "array.radius_m=-1")
+    for r in (from_file, from_set):
+        assert r.returncode == 2, r.stderr
+    assert "--set array.radius_m=-1: array.radius_m: value -1 is out of range" in from_set.stderr
+    assert f"{bad}:6: array.radius_m: value -1 is out of range" in from_file.stderr
+    assert from_set.stderr.split("(allowed:")[1] == from_file.stderr.split("(allowed:")[1]
+    unknown = run(*command, "--set", "array.radius=7")
+    assert unknown.returncode == 2 and "--set array.radius=7: array.radius: unknown key" in unknown.stderr
+
+
+def test_set_changes_the_run():
+    base = run("analyze", "--json")
+    changed = run("analyze", "--set", "array.spin_period_s=3600", "--json")
+    assert base.returncode == 0 and changed.returncode == 0, changed.stderr
+    assert base.stdout != changed.stdout

@@ -1,0 +1,68 @@
+#include "emff/ensemble/montecarlo.hpp"
+
+#include <gtest/gtest.h>
+
+#include "emff/ensemble/grid_axis.hpp"
+
+namespace emff::ensemble {
+namespace {
+
+TEST(WilsonInterval, MatchesScipy) {
+  // scipy.stats.binomtest(k, n).proportion_ci(method="wilson") on this machine (SciPy 1.10).
+  const ProportionInterval a = wilson_interval(8, 10);
+  EXPECT_NEAR(a.low, 0.4901624715366418, 1e-12);
+  EXPECT_NEAR(a.high, 0.9433178485456248, 1e-12);
+  const ProportionInterval b = wilson_interval(0, 20);
+  EXPECT_NEAR(b.low, 0.0, 1e-15);
+  EXPECT_NEAR(b.high, 0.16112515805281935, 1e-12);
+}
+
+TEST(PaperMonteCarlo, TheShippedDispersionsAreValidAndDrawInsideTheirSupport) {
+  const io::Scenario paper = io::paper_scenario();
+  ASSERT_FALSE(paper.montecarlo.dispersions.empty());
+  EXPECT_NO_THROW(check_dispersions(paper));
+  EXPECT_TRUE(disperses_the_design(paper.montecarlo));
+  const auto overrides = sample_overrides(paper.montecarlo, paper.montecarlo.seed, 3);
+  const io::Scenario sample = io::reparse_scenario(paper, overrides);
+  ASSERT_TRUE(sample.initial_deviation.has_value());
+  const auto& d = paper.montecarlo.dispersions.front();
+  EXPECT_EQ(d.key, "simulation.initial.alpha1");  // TOML tables list their keys sorted
+  EXPECT_EQ(sample.initial_deviation->values(3), std::stod(overrides.front().value));
+}
+
+TEST(PaperMonteCarlo, ADispersionReachingARefusedValueIsRefusedNamingIt) {
+  const std::string minimal =
+      "[array]\nradius_m = 7.5\nspin_period_s = 7200.0\n[spacecraft]\nbody_mass_kg = 600.0\n"
+      "body_inertia_kg_m2 = [7.0, 7.0, 10.0]\nwheel_mass_kg = 8.9\nwheel_inertia_kg_m2 = [0.08, 0.08, 0.1]\n"
+      "[montecarlo.dispersions]\n\"spacecraft.body_mass_kg\" = { distribution = \"normal\", sigma = 300.0 }\n";
+  const io::Scenario s = io::parse_scenario(minimal, "minimal.toml");
+  ASSERT_EQ(s.montecarlo.dispersions.size(), 1u);
+  EXPECT_EQ(s.montecarlo.dispersions[0].mean, 600.0);  // the nominal
+  try {
+    check_dispersions(s);
+    FAIL() << "a support down to -300 kg was accepted";
+  } catch (const io::ScenarioError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("spacecraft.body_mass_kg"), std::string::npos) << what;
+    EXPECT_NE(what.find("-300"), std::string::npos) << what;
+  }
+}
+
+TEST(GridAxis, ParsesFromTheRightAndKeepsTheEndsExact) {
+  const GridAxis a = parse_grid_axis("lqr.input_weights[8]:0.1:10:5", "--param", true);
+  EXPECT_EQ(a.name, "lqr.input_weights[8]");
+  const auto v = a.values();
+  ASSERT_EQ(v.size(), 5u);
+  EXPECT_EQ(v.front(), 0.1);
+  EXPECT_EQ(v.back(), 10.0);
+  EXPECT_NEAR(v[2], 1.0, 1e-15);
+  const GridAxis r = parse_grid_axis("r:-1.5:3:7", "--x");
+  EXPECT_EQ(r.values()[2], 0.0);
+  for (const char* bad : {"r:1:2", "r:2:1:3", "r:1:2:0", "r:nan:2:3", ":1:2:3", "r:1:1:3", "r:1:2:1"}) {
+    EXPECT_THROW(parse_grid_axis(bad, "--x"), std::invalid_argument) << bad;
+  }
+  EXPECT_THROW(parse_grid_axis("x:-1:1:3", "--param", true), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace emff::ensemble
