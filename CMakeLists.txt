@@ -11,6 +11,7 @@ option(EMFF_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(EMFF_BUILD_BENCHMARKS "Build the Google Benchmark cases" ON)
 option(EMFF_BUILD_PYTHON "Build the pybind11 module (python/)" ON)
 option(EMFF_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" ON)
+option(EMFF_BUILD_MPI "Build emff-mpi, the ensembles across MPI ranks (needs an MPI library, e.g. OpenMPI)" ON)
 option(EMFF_BUILD_FUZZERS "Build the libFuzzer targets (fuzz/; clang only, the sanitize preset)" OFF)
 # The sanitize preset compiles the library at -O1 and the thin targets around it at -O0: they take half the time to
 # compile under the sanitizers, and the work they run is the library's.

@@ -43,7 +43,7 @@ void BM_MonteCarloSample(benchmark::State& state) {
 BENCHMARK(BM_MonteCarloSample)->Unit(benchmark::kMillisecond);
 
 void BM_MonteCarloThroughput(benchmark::State& state) {
-  std::vector<long> indices(16);
+  std::vector<long> indices(64);  // enough that no single long sample decides the batch
   std::iota(indices.begin(), indices.end(), 0L);
   const int threads = static_cast<int>(state.range(0));
   for (auto _ : state) {

@@ -36,7 +36,7 @@ struct RoaOptions {
 };
 
 /// An axis over an initial deviation: a known name, not also fixed by --initial, inside its divergence bound.
-ensemble::GridAxis roa_axis(const std::string& spec, const char* option, const sim::InitialDeviation& base,
+ensemble::GridAxis roa_axis(const std::string& spec, const char* option, const std::optional<sim::InitialDeviation>& fixed,
                             const sim::SimulationOptions& options, double r0) {
   ensemble::GridAxis axis = ensemble::parse_grid_axis(spec, option);
   const std::optional<int> index = sim::initial_deviation_index(axis.name);
@@ -44,7 +44,7 @@ ensemble::GridAxis roa_axis(const std::string& spec, const char* option, const s
     throw std::invalid_argument(fmt::format("{} {}: unknown initial deviation \"{}\"; use one of {}", option, spec,
                                             axis.name, sim::initial_deviation_name_list()));
   }
-  if (base.values(*index) != 0.0) {
+  if (fixed && fixed->values(*index) != 0.0) {
     throw std::invalid_argument(fmt::format("{} {}: --initial also sets {}; the map sets it itself", option, spec,
                                             axis.name));
   }
@@ -68,12 +68,14 @@ char map_symbol(const nlohmann::json& record) {
 void run_roa(const RoaOptions& o) {
   Prepared p = prepare(o.e.run);
   const double r0 = p.scenario.parameters.radius_m;
-  const sim::InitialDeviation base = command_line_initial(o.e.run, r0).value_or(sim::InitialDeviation{});
-  if (RunOptions::given(o.e.run.offset_given)) throw std::invalid_argument("roa maps the start: give --x r:LO:HI:N");
-  const ensemble::GridAxis x = roa_axis(o.x, "--x", base, p.options, r0);
+  // The start: --initial when given (it replaces the scenario's, as for simulate), else the scenario's
+  // [simulation.initial], else the nominal; the axes then set their own deviations.
+  const std::optional<sim::InitialDeviation> fixed = command_line_initial(o.e.run, r0);
+  const sim::InitialDeviation base = fixed.value_or(p.scenario.initial_deviation.value_or(sim::InitialDeviation{}));
+  const ensemble::GridAxis x = roa_axis(o.x, "--x", fixed, p.options, r0);
   std::optional<ensemble::GridAxis> y;
   if (!o.y.empty()) {
-    y = roa_axis(o.y, "--y", base, p.options, r0);
+    y = roa_axis(o.y, "--y", fixed, p.options, r0);
     if (y->name == x.name) throw std::invalid_argument(fmt::format("--x and --y both map {}", x.name));
   }
   const int ix = *sim::initial_deviation_index(x.name);
@@ -96,6 +98,7 @@ void run_roa(const RoaOptions& o) {
   const std::string stem_name =
       fmt::format("roa_{}_{}{}", p.level, x.name, y ? "_" + y->name : std::string());
   const std::filesystem::path stem = std::filesystem::path(o.e.run.out) / stem_name;
+  if (process_group().rank() == 0) require_replaceable_outputs(stem, "roa");
 
   ensemble::EnsembleRunStatistics stats;
   const std::vector<nlohmann::json> records = run_tasks(
@@ -220,10 +223,22 @@ void run_sweep(const SweepOptions& o) {
   const io::Scenario scenario = load_scenario_option(o.e.run.scenario);
   const ensemble::GridAxis axis = ensemble::parse_grid_axis(o.param, "--param", o.geometric);
   (void)io::parse_override_path(axis.name, "--param " + o.param);
-  // Both ends checked like the file before any work (the values between obey the same range).
-  for (const double v : {axis.low, axis.high}) {
+  if (axis.name.rfind("simulation.initial", 0) == 0 || axis.name.rfind("montecarlo", 0) == 0) {
+    throw std::invalid_argument(fmt::format("--param {}: sweep scans the boundary from --initial; map starts with emff "
+                                            "roa instead",
+                                            axis.name));
+  }
+  refuse_option_conflicts(o.e.run, {axis.name}, "--param");
+  const std::string chosen_level = o.e.run.cost.empty() ? scenario.default_cost_level : o.e.run.cost;
+  if (!scenario.lqr.cost_levels.count(chosen_level)) {  // before any file name is built from it
+    std::string levels;
+    for (const auto& [name, factor] : scenario.lqr.cost_levels) levels += (levels.empty() ? "" : ", ") + name;
+    throw std::invalid_argument(fmt::format("--cost {}: unknown cost level; the scenario has {}", chosen_level, levels));
+  }
+  // Every value checked like the file before any work, so that no value refused half-way stops the sweep.
+  for (const double v : axis.values()) {
     (void)io::reparse_scenario(scenario, std::vector<io::Override>{io::number_override(
-                                             axis.name, v, fmt::format("--param {}={:g}", axis.name, v))});
+                                             axis.name, v, fmt::format("--param {}={:.17g}", axis.name, v))});
   }
   sim::BoundaryScanOptions scan;
   if (RunOptions::given(o.e.run.low_given)) scan.low_percent = o.e.run.low_percent;
@@ -253,6 +268,7 @@ void run_sweep(const SweepOptions& o) {
   for (const char ch : axis.name) safe_name += (ch == '[' || ch == ']' || ch == '.') ? '_' : ch;
   while (!safe_name.empty() && safe_name.back() == '_') safe_name.pop_back();
   const std::filesystem::path stem = std::filesystem::path(o.e.run.out) / fmt::format("sweep_{}_{}", level, safe_name);
+  if (process_group().rank() == 0) require_replaceable_outputs(stem, "sweep");
 
   ensemble::EnsembleRunStatistics stats;
   const std::vector<nlohmann::json> records = run_tasks(
@@ -374,6 +390,15 @@ void run_montecarlo(const MonteCarloOptions& o) {
   const io::Scenario scenario = load_scenario_option(o.e.run.scenario);
   ensemble::check_dispersions(scenario);
   const ensemble::MonteCarloSpec& spec = scenario.montecarlo;
+  std::vector<std::string> keys;
+  for (const auto& d : spec.dispersions) {
+    if (d.key == "simulation.perturbation_seed") {
+      throw std::invalid_argument("[montecarlo.dispersions] simulation.perturbation_seed: each sample's perturbation "
+                                  "seed is derived from (seed, index); disperse something else");
+    }
+    keys.push_back(d.key);
+  }
+  refuse_option_conflicts(o.e.run, keys, "[montecarlo.dispersions]");
   const long samples = RunOptions::given(o.samples_given) ? o.samples : spec.samples;
   const std::uint64_t seed = RunOptions::given(o.seed_given) ? parse_seed(o.seed) : spec.seed;
   const std::string level = o.e.run.cost.empty() ? scenario.default_cost_level : o.e.run.cost;
@@ -404,6 +429,7 @@ void run_montecarlo(const MonteCarloOptions& o) {
                                  {"redesign_per_sample", redesign},
                                  {"simulation", simulation_identity(identity_options)}};
   const std::filesystem::path stem = std::filesystem::path(o.e.run.out) / fmt::format("montecarlo_{}", level);
+  if (process_group().rank() == 0) require_replaceable_outputs(stem, "montecarlo");
 
   ensemble::EnsembleRunStatistics stats;
   const std::vector<nlohmann::json> records = run_tasks(
@@ -438,6 +464,9 @@ void run_montecarlo(const MonteCarloOptions& o) {
         } catch (const control::SlicotError& e) {
           record = {{"converged", false}, {"outcome", "design_failed"}, {"class", "unresolved"},
                     {"solver_message", e.what()}};
+        } catch (const std::domain_error& e) {  // no relative equilibrium for this sample's parameters
+          record = {{"converged", false}, {"outcome", "design_failed"}, {"class", "unresolved"},
+                    {"solver_message", e.what()}};
         }
         record["values"] = values;
         return record;
@@ -464,7 +493,10 @@ void run_montecarlo(const MonteCarloOptions& o) {
     return c == "fail" ? 0 : c == "unresolved" ? 1 : 2;
   };
   auto ratio = [](const nlohmann::json& r) -> double {
-    if (!r.contains("final_scaled_deviation") || !r.contains("initial_scaled_deviation")) return INFINITY;
+    if (!r.contains("final_scaled_deviation") || !r.contains("initial_scaled_deviation") ||
+        !r["final_scaled_deviation"].is_number() || !r["initial_scaled_deviation"].is_number()) {
+      return INFINITY;  // a sample that never ran (or a non-finite number, which JSON holds as null): worst
+    }
     const double initial = r["initial_scaled_deviation"].get<double>();
     return initial > 0 ? r["final_scaled_deviation"].get<double>() / initial : 0.0;
   };

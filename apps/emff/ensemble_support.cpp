@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <fstream>
 #include <stdexcept>
 
 #include "commands.hpp"
@@ -68,6 +69,51 @@ std::vector<nlohmann::json> run_tasks(const EnsembleOptions& o, const std::files
   run.progress = !o.quiet && !o.run.json;
   run.label = label;
   return ensemble::run_ensemble(process_group(), run, task, &statistics);
+}
+
+void require_replaceable_outputs(const std::filesystem::path& stem, const std::string& kind) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path json_path = stem.string() + ".json";
+  bool ours = false;
+  if (fs::is_regular_file(fs::symlink_status(json_path, ec))) {
+    std::ifstream in(json_path);
+    const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+    ours = j.is_object() && j.contains("kind") && j["kind"] == kind && j.contains("files");
+  }
+  for (const char* ext : {".json", ".csv", ".png", ".svg"}) {
+    const fs::path p = stem.string() + ext;
+    const fs::file_status status = fs::symlink_status(p, ec);
+    if (!fs::exists(status)) continue;
+    if (!fs::is_regular_file(status) || !ours) {
+      throw std::invalid_argument(fmt::format(
+          "{} exists and is not an output of an earlier emff {} (emff replaces only its own outputs); choose another "
+          "--out, or move it away",
+          p.string(), kind));
+    }
+  }
+}
+
+void refuse_option_conflicts(const RunOptions& o, const std::vector<std::string>& keys, const std::string& what) {
+  const std::pair<const char*, bool> options[] = {
+      {"simulation.horizon_s", o.horizon_s > 0},
+      {"simulation.relative_tolerance", o.rtol > 0},
+      {"simulation.method", !o.method.empty()},
+      {"simulation.jacobian", !o.jacobian.empty()},
+      {"simulation.max_steps_per_output", RunOptions::given(o.max_steps_given)},
+      {"simulation.max_wall_time_s", RunOptions::given(o.max_wall_time_given)},
+      {"simulation.perturbation_size", RunOptions::given(o.perturbation_given)},
+      {"simulation.perturbation_seed", RunOptions::given(o.seed_given)},
+  };
+  for (const std::string& key : keys) {
+    for (const auto& [option_key, given] : options) {
+      if (given && key == option_key) {
+        throw std::invalid_argument(fmt::format("{} {} is also set by a command-line option, which would win over it; "
+                                                "give one of the two",
+                                                what, key));
+      }
+    }
+  }
 }
 
 std::string csv_cell(const nlohmann::json& value) {

@@ -35,6 +35,15 @@ std::vector<nlohmann::json> run_tasks(const EnsembleOptions& o, const std::files
                                       const std::function<nlohmann::json(long)>& task,
                                       ensemble::EnsembleRunStatistics& statistics);
 
+/// Refuses (std::invalid_argument, exit 2) to run when <stem>.json, .csv, .png or .svg exists and is not the output
+/// of an earlier `emff <kind>`: emff replaces only its own outputs, which it knows by <stem>.json (a JSON object whose
+/// "kind" is `kind` and which lists its "files"). Checked before any task runs.
+void require_replaceable_outputs(const std::filesystem::path& stem, const std::string& kind);
+
+/// Refuses a swept or dispersed scenario key that a given command-line option would override (--horizon and
+/// simulation.horizon_s, ...): the run would report values it never used.
+void refuse_option_conflicts(const RunOptions& o, const std::vector<std::string>& keys, const std::string& what);
+
 /// Writes <stem>.json and <stem>.csv atomically (rank 0), then the figure <stem>.png/.svg unless --no-figures; adds
 /// "files" to `summary`. The JSON holds no wall time, thread or rank: it is the same for any way of running.
 void write_ensemble_outputs(const EnsembleOptions& o, const std::filesystem::path& stem, nlohmann::json& summary,

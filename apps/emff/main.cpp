@@ -68,7 +68,15 @@ void install_signal_handlers() {
 }
 
 int report(const char* what, const std::exception& e, int code) {
-  if (!g_silent_rank) fmt::print(stderr, "{}: {}: {}\n", emff::cli::executable_name(), what, e.what());
+  emff::ensemble::ProcessGroup& group = emff::cli::process_group();
+  // A rank that fails before the ensemble's first collective releases the others (they would wait for ever).
+  if (group.size() > 1 && !group.agreed()) group.agree(false);
+  if (group.rank() == 0) {
+    fmt::print(stderr, "{}: {}: {}\n", emff::cli::executable_name(), what, e.what());
+  } else if (dynamic_cast<const emff::ensemble::PeerFailure*>(&e) == nullptr) {
+    // Another rank's own failure (it may be the only one that failed: a file missing on one machine).
+    fmt::print(stderr, "{} (rank {}): {}: {}\n", emff::cli::executable_name(), group.rank(), what, e.what());
+  }
   return code;
 }
 
@@ -94,7 +102,8 @@ int main(int argc, char** argv) {
   try {
     group = make_process_group(argc, argv);
   } catch (const std::exception& e) {
-    return report("cannot start the processes", e, kExitEnvironment);
+    fmt::print(stderr, "{}: cannot start the processes: {}\n", executable_name(), e.what());
+    return kExitEnvironment;
   }
   g_process_group = group.get();
   g_silent_rank = group->rank() != 0;
@@ -121,6 +130,7 @@ int main(int argc, char** argv) {
     // A signal that arrived after the command's last check (during its printing): the run still counts as stopped.
     emff::sim::throw_if_cancelled("after the command's work");
   } catch (const CLI::ParseError& e) {
+    if (group->size() > 1 && !group->agreed()) group->agree(false);
     if (g_silent_rank) return e.get_exit_code() == 0 ? 0 : kExitBadInput;
     const int code = app.exit(e);
     return code == 0 ? 0 : kExitBadInput;
@@ -132,6 +142,8 @@ int main(int argc, char** argv) {
     return report("scenario refused", e, kExitBadInput);
   } catch (const emff::ensemble::JournalRefused& e) {
     return report("journal refused", e, kExitBadInput);
+  } catch (const emff::ensemble::PeerFailure& e) {
+    return report("stopped", e, kExitEnvironment);
   } catch (const std::invalid_argument& e) {
     return report("invalid input", e, kExitBadInput);
   } catch (const emff::io::OutputError& e) {

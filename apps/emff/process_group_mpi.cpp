@@ -9,13 +9,17 @@
 #include <condition_variable>
 #include <deque>
 #include <exception>
+#include <filesystem>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
 
 #include "commands.hpp"
+#include "emff/control/riccati.hpp"
 #include "emff/ensemble/parallel_for.hpp"
+#include "emff/io/output_error.hpp"
 #include "emff/sim/cancellation.hpp"
+#include "emff/sim/cvode_integrator.hpp"
 
 namespace emff::cli {
 namespace {
@@ -38,6 +42,12 @@ class MpiProcessGroup final : public ensemble::ProcessGroup {
     MPI_Comm_size(MPI_COMM_WORLD, &size_);
   }
   ~MpiProcessGroup() override { MPI_Finalize(); }
+
+  bool all_ok(bool ok) override {
+    int mine = ok ? 1 : 0, all = 0;
+    MPI_Allreduce(&mine, &all, 1, MPI_INT, MPI_LAND, MPI_COMM_WORLD);
+    return all == 1;
+  }
 
   [[nodiscard]] int rank() const override { return rank_; }
   [[nodiscard]] int size() const override { return size_; }
@@ -75,8 +85,17 @@ class MpiProcessGroup final : public ensemble::ProcessGroup {
     });
 
     std::string remote_failure;
-    bool remote_cancelled = false;
+    char remote_kind = 0;
     int remote_done = 0;
+    std::exception_ptr sink_failure;  // rank 0 keeps receiving after it, so that no rank is left blocked in a send
+    auto deliver = [&](const std::string& line) {
+      if (sink_failure) return;
+      try {
+        sink(line);
+      } catch (...) {
+        sink_failure = std::current_exception();
+      }
+    };
     while (true) {
       std::deque<std::string> batch;
       bool finished = false;
@@ -88,33 +107,28 @@ class MpiProcessGroup final : public ensemble::ProcessGroup {
         finished = local_done && outbox.empty();
       }
       if (rank_ == 0) {
-        for (const std::string& line : batch) sink(line);
-        receive_remote(sink, remote_done, remote_failure, remote_cancelled);
+        for (const std::string& line : batch) deliver(line);
+        receive_remote(deliver, remote_done, remote_failure, remote_kind);
         if (finished && remote_done == size_ - 1) break;
       } else {
         for (const std::string& line : batch) send(kTagRecord, line);
         if (finished) {
-          std::string status;
-          if (local_failure) {
-            try {
-              std::rethrow_exception(local_failure);
-            } catch (const sim::Cancelled& e) {
-              status = std::string("C") + e.what();
-            } catch (const std::exception& e) {
-              status = std::string("E") + e.what();
-            } catch (...) {
-              status = "Eunknown failure";
-            }
-          }
-          send(kTagDone, status);
+          send(kTagDone, local_failure ? failure_status(local_failure) : std::string());
           break;
         }
       }
     }
     worker.join();
     if (local_failure) std::rethrow_exception(local_failure);
-    if (remote_cancelled) throw sim::Cancelled(remote_failure);
-    if (!remote_failure.empty()) throw std::runtime_error(remote_failure);
+    if (sink_failure) std::rethrow_exception(sink_failure);
+    switch (remote_kind) {
+      case 0: return;
+      case 'C': throw sim::Cancelled(remote_failure);
+      case 'B': throw std::invalid_argument(remote_failure);
+      case 'O': throw io::OutputError(remote_failure);
+      case 'N': throw NumericalFailure(remote_failure);
+      default: throw std::runtime_error(remote_failure);
+    }
   }
 
  private:
@@ -122,7 +136,40 @@ class MpiProcessGroup final : public ensemble::ProcessGroup {
     MPI_Send(text.data(), static_cast<int>(text.size()), MPI_CHAR, 0, tag, MPI_COMM_WORLD);
   }
 
-  void receive_remote(const ensemble::RecordSink& sink, int& done, std::string& failure, bool& cancelled) {
+  /// A failure as one status text: its class as one letter (C cancelled, B bad input, O I/O, N numerical, E other),
+  /// so that rank 0 exits with the code the failing rank would have.
+  static std::string failure_status(const std::exception_ptr& failure) {
+    try {
+      std::rethrow_exception(failure);
+    } catch (const sim::Cancelled& e) {
+      return std::string("C") + e.what();
+    } catch (const io::ScenarioError& e) {
+      return std::string("B") + e.what();
+    } catch (const std::invalid_argument& e) {
+      return std::string("B") + e.what();
+    } catch (const io::OutputError& e) {
+      return std::string("O") + e.what();
+    } catch (const std::filesystem::filesystem_error& e) {
+      return std::string("O") + e.what();
+    } catch (const NumericalFailure& e) {
+      return std::string("N") + e.what();
+    } catch (const sim::IntegrationError& e) {
+      return std::string("N") + e.what();
+    } catch (const control::SlicotError& e) {
+      return std::string("N") + e.what();
+    } catch (const control::CareSolutionError& e) {
+      return std::string("N") + e.what();
+    } catch (const std::domain_error& e) {
+      return std::string("N") + e.what();
+    } catch (const std::exception& e) {
+      return std::string("E") + e.what();
+    } catch (...) {
+      return "Eunknown failure";
+    }
+  }
+
+  template <class Deliver>
+  void receive_remote(const Deliver& sink, int& done, std::string& failure, char& kind) {
     while (true) {
       int waiting = 0;
       MPI_Status status;
@@ -138,7 +185,7 @@ class MpiProcessGroup final : public ensemble::ProcessGroup {
       }
       ++done;
       if (!text.empty() && failure.empty()) {
-        cancelled = text.front() == 'C';
+        kind = text.front();
         failure = fmt::format("rank {}: {}", status.MPI_SOURCE, text.substr(1));
       }
     }

@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include "commands.hpp"
@@ -16,6 +17,8 @@ void register_reproduce(CLI::App& app) {
     double horizon_s = 0, precision = 0.5, max_wall_time_s = 0;
     long max_steps = 0;
     bool quiet = false, no_render = false;
+    std::string roa_grid = "9x5";
+    int threads = 0;
     CLI::Option *horizon = nullptr, *max_steps_option = nullptr, *max_wall_time = nullptr;
   };
   auto o = std::make_shared<Options>();
@@ -37,6 +40,11 @@ void register_reproduce(CLI::App& app) {
                                      "Wall-clock seconds each run may take; a run that takes longer is unresolved "
                                      "(default: [simulation] max_wall_time_s, unlimited)")
                          ->check(CLI::Range(0.0, 1e6));
+  cmd->add_option("--roa-grid", o->roa_grid,
+                  "Region-of-attraction grid NRxNA: NR initial Δr by NA initial Δα1 per design (default 9x5; "
+                  "finer, e.g. 41x21, on request)");
+  cmd->add_option("--threads", o->threads, "Threads of the region of attraction (default 0: all cores)")
+      ->check(CLI::Range(0, 4096));
   cmd->add_flag("--quiet", o->quiet, "No progress messages");
   cmd->add_flag("--no-render", o->no_render, "Write the data and summary.json only (no figures or report)");
   cmd->callback([o] {
@@ -52,6 +60,20 @@ void register_reproduce(CLI::App& app) {
     if (o->max_steps_option->count() > 0) options.max_steps_per_output = o->max_steps;
     if (o->max_wall_time->count() > 0) options.max_wall_time_s = o->max_wall_time_s;
     options.boundary_precision_percent = o->precision;
+    {
+      const auto x = o->roa_grid.find('x');
+      long nr = 0, na = 0;
+      const bool parsed = x != std::string::npos &&
+                          std::sscanf(o->roa_grid.c_str(), "%ldx%ld", &nr, &na) == 2 &&
+                          o->roa_grid.find_first_not_of("0123456789x") == std::string::npos;
+      if (!parsed || nr < 2 || na < 2 || nr > 1000 || na > 1000) {
+        throw std::invalid_argument(fmt::format("--roa-grid {}: expected NRxNA with 2 to 1000 points per axis, "
+                                                "e.g. 9x5", o->roa_grid));
+      }
+      options.roa_points_r = nr;
+      options.roa_points_attitude = na;
+    }
+    options.threads = o->threads;
     if (!o->no_render) options.renderer = reproduction::find_renderer(EMFF_PYTHON_EXECUTABLE);
     options.quiet = o->quiet;
     options.progress = [](const std::string& step) { fmt::print(stderr, "emff reproduce: {} ...\n", step); };

@@ -12,6 +12,7 @@ import matplotlib
 matplotlib.use("Agg")
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
+from matplotlib.patches import Rectangle  # noqa: E402
 from matplotlib.ticker import ScalarFormatter  # noqa: E402
 import numpy as np  # noqa: E402
 
@@ -533,6 +534,46 @@ def fig_boundary(ctx):
     return fig
 
 
+def fig_roa(ctx):
+    """One panel per design: the verdict of every grid point over the initial Δr (% of r0) and Δα1, as cells."""
+    levels = ctx.roa_levels()
+    n = max(len(levels), 1)
+    fig = Figure(figsize=(3.6 * n + 0.8, 3.6))
+    axes = fig.subplots(1, n, sharey=True, squeeze=False)[0]
+    seen = set()
+    for ax, level in zip(axes, levels):
+        m = ctx.summary["roa"][level]
+        r0 = as_float(m.get("r0_m"))
+        y_name = m["y"]["name"]
+        data = read_csv(ctx.out / m["csv"], required=("r_m", f"{y_name}_rad", "outcome"), text=("outcome",))
+        xs = 100.0 * data["r_m"] / r0
+        ys = data[f"{y_name}_rad"]
+        ux, uy = np.unique(xs), np.unique(ys)
+        dx = (ux[1] - ux[0]) / 2 if len(ux) > 1 else 1.0
+        dy = (uy[1] - uy[0]) / 2 if len(uy) > 1 else 0.01
+        for x, y, outcome in zip(xs, ys, data["outcome"]):
+            st = VERDICT_STYLE.get(outcome, {"color": "#cccccc", "label": outcome})
+            ax.add_patch(Rectangle((x - dx, y - dy), 2 * dx, 2 * dy, facecolor=st["color"], edgecolor="white",
+                                   linewidth=0.5, label=None if outcome in seen else st["label"]))
+            seen.add(outcome)
+        ax.set_xlim(ux[0] - dx, ux[-1] + dx)
+        ax.set_ylim(uy[0] - dy, uy[-1] + dy)
+        ax.grid(False)
+        ax.set_title(f"“{level}”: {m['converged']} of {m['points']} converge", fontsize=9)
+        ax.set_xlabel("Δr(0) [% of r0]")
+    axes[0].set_ylabel(r"$\Delta\alpha_1(0)$ [rad]")
+    handles, labels = [], []
+    for ax in axes:
+        h, lab = ax.get_legend_handles_labels()
+        handles += h
+        labels += lab
+    fig.legend(handles, labels, loc="lower center", ncol=min(4, max(1, len(labels))), frameon=False, fontsize=7.5)
+    fig.subplots_adjust(left=0.08, right=0.985, top=0.88, bottom=0.27, wspace=0.08)
+    fig.suptitle("Region of attraction: the nonlinear closed loop's verdict over the initial Δr and Δα1", fontsize=10,
+                 x=0.01, ha="left")
+    return fig
+
+
 def fig_stiffening(ctx):
     """The attitude-error start with RW-3 storing momentum (the paper's model) and lumped into the body, controller
     off (first 60 s and the whole run) and on (first 60 s)."""
@@ -596,6 +637,8 @@ def figure_inputs(ctx, spec):
         return [ctx.data(f"boundary_{lev}.csv") for lev in ctx.boundary_levels()]
     if kind == "stiffening":
         return [ctx.out / r["csv"] for r in ctx.summary["stiffening"]["runs"]]
+    if kind == "roa":
+        return [ctx.out / ctx.summary["roa"][lev]["csv"] for lev in ctx.roa_levels()]
     raise InputError(f"figure {spec['name']}: unknown kind {kind!r}")
 
 
@@ -604,7 +647,8 @@ _DRAW = {"open_loop_poles": lambda ctx, spec: fig_open_loop(ctx),
          "response": fig_response,
          "coil_force": lambda ctx, spec: fig_coil_force(ctx),
          "boundary": lambda ctx, spec: fig_boundary(ctx),
-         "stiffening": lambda ctx, spec: fig_stiffening(ctx)}
+         "stiffening": lambda ctx, spec: fig_stiffening(ctx),
+         "roa": lambda ctx, spec: fig_roa(ctx)}
 
 
 def figure_draw(spec):

@@ -31,6 +31,12 @@ SECTIONS = (
                                        "the collision bound inward to the divergence bound outward, bisects every "
                                        "change of verdict, and predicts the offsets whose final equilibrium is "
                                        "closed-loop stable."),
+    ("roa", "Region of attraction", "Not in the paper: from how far the loop recovers. For each design, the "
+                                    "nonlinear closed loop's verdict (with the same robust verdicts and seeded "
+                                    "perturbation as the runs) over a grid of initial Δr and Δα1, A's roll about "
+                                    "the line of centres, which tilts its spin axis out of the orbital plane. "
+                                    "`emff roa` maps any two initial deviations; `emff reproduce --roa-grid` "
+                                    "refines this one."),
     ("stiffening", "Gyroscopic stiffening", "Not a figure of the paper but its subject: the same attitude error "
                                             "with RW-3 storing the array's momentum and with RW-3 lumped into the "
                                             "body (wheel_stores_momentum = false), controller off and on."),
@@ -110,6 +116,9 @@ class Context:
                 raise InputError(f"{path}: must be a JSON object")
             self._example = ex
         return self._example
+
+    def roa_levels(self):
+        return order_levels(list(self.summary.get("roa", {})))
 
     def boundary_levels(self):
         levels = list(self.summary["boundary"])
@@ -249,6 +258,9 @@ def _section_body(doc, ctx, key):
         doc.table(("cost level", "critical offset", "bracket", "how it fails", "RW-3 h at the failure [N·m·s]",
                    "predicted: final equilibrium unstable from", "all verdict changes", "trials (unresolved)"),
                   _boundary_rows(ctx))
+    elif key == "roa" and s.get("roa"):
+        doc.table(("cost level", "grid (Δr × Δα1)", "Δr range [% of r0]", "Δα1 range [rad]", "converged",
+                   "converged offsets at Δα1 ≈ 0 [% of r0]", "data"), _roa_rows(ctx))
     elif key == "stiffening" and "stiffening" in s:
         doc.p(_stiffening_statement(ctx))
         doc.table(("RW-3", "loop", "outcome", "peak |Δα1| [rad]", "peak |Δβ2| [rad]",
@@ -376,6 +388,28 @@ def _boundary_rows(ctx):
                      fmt_value(h[0]) if h else "—",
                      f"{fmt_sig(predicted)} %" if math.isfinite(predicted) else "never in range",
                      changes or "none", f"{len(b.get('trials', []) or [])} ({b.get('unresolved_trials', 0)})"])
+    return rows
+
+
+def _roa_rows(ctx):
+    rows = []
+    for level in ctx.roa_levels():
+        m = ctx.summary["roa"][level]
+        r0 = as_float(m.get("r0_m"))
+        x, y = m["x"], m["y"]
+        span = ""
+        if math.isfinite(r0) and r0 > 0:
+            data = read_csv(ctx.out / m["csv"], required=("r_m", f"{y['name']}_rad", "outcome"), text=("outcome",))
+            att = data[f"{y['name']}_rad"]
+            centre = att[np.argmin(np.abs(att))]
+            sel = [i for i in range(len(att)) if att[i] == centre and data["outcome"][i] == "converged"]
+            # Every converged offset, not a range: the converging offsets need not form one interval.
+            span = (", ".join(fmt_sig(100 * data["r_m"][i] / r0) for i in sel) or "none") + \
+                f" (Δα1 = {fmt_sig(centre)})"
+        rows.append([level, f"{x['points']} × {y['points']}",
+                     f"{fmt_sig(100 * x['low'] / r0)} to {fmt_sig(100 * x['high'] / r0)}" if math.isfinite(r0) else "—",
+                     f"{fmt_sig(y['low'])} to {fmt_sig(y['high'])}", f"{m['converged']} of {m['points']}", span,
+                     f"`{m['csv']}`"])
     return rows
 
 

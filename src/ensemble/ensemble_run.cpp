@@ -63,6 +63,9 @@ std::vector<nlohmann::json> run_ensemble(ProcessGroup& group, const EnsembleRunO
                                          const std::function<nlohmann::json(long)>& task,
                                          EnsembleRunStatistics* statistics) {
   const auto start = Clock::now();
+  if (!group.agree(true)) {
+    throw PeerFailure("another process of the MPI job failed before the run started; its message is on its stderr");
+  }
   const bool root = group.rank() == 0;
   std::unique_ptr<Journal> journal;
   std::optional<std::vector<long>> pending;

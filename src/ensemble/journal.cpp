@@ -1,6 +1,7 @@
 #include "emff/ensemble/journal.hpp"
 
 #include <fcntl.h>
+#include <sys/types.h>
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -21,7 +22,7 @@ struct Contents {
   bool is_journal = false;
   nlohmann::json header;
   std::map<long, std::string> records;
-  std::uintmax_t good_bytes = 0;  ///< the header and every complete record line
+  std::uintmax_t complete_bytes = 0;  ///< up to the end of the last line that ends with a newline
 };
 
 Contents read_contents(const std::filesystem::path& path) {
@@ -38,15 +39,15 @@ Contents read_contents(const std::filesystem::path& path) {
       if (!complete || j.is_discarded() || !j.is_object() || !j.contains(kMarker)) return c;
       c.is_journal = true;
       c.header = j;
-      c.good_bytes = line.size() + 1;
+      c.complete_bytes = line.size() + 1;
       continue;
     }
-    // A line cut by a kill (no newline, or not a JSON object with an index) ends what can be trusted.
-    if (!complete || j.is_discarded() || !j.is_object() || !j.contains("index") || !j["index"].is_number_integer()) {
-      break;
-    }
+    if (!complete) break;  // a last line cut by a kill: trimmed on resume
+    c.complete_bytes += line.size() + 1;
+    // A complete line that is not a record (it cannot come from emff, which rolls back a failed write) is skipped,
+    // never a reason to drop the records after it.
+    if (j.is_discarded() || !j.is_object() || !j.contains("index") || !j["index"].is_number_integer()) continue;
     c.records[j["index"].get<long>()] = line;
-    c.good_bytes += line.size() + 1;
   }
   return c;
 }
@@ -67,6 +68,7 @@ std::string first_difference(const nlohmann::json& a, const nlohmann::json& b) {
 Journal::Journal(const std::filesystem::path& path, const nlohmann::json& header, long total, Mode mode) : path_(path) {
   nlohmann::json head = header;
   head[kMarker] = 1;
+  head["total"] = total;
   std::error_code ec;
   const bool exists = std::filesystem::exists(std::filesystem::symlink_status(path, ec));
   bool start_afresh = true;
@@ -90,12 +92,21 @@ Journal::Journal(const std::filesystem::path& path, const nlohmann::json& header
       resumed_ = c.records;
       start_afresh = false;
       // Drop a cut last line, so that the next record starts on a line of its own.
-      std::filesystem::resize_file(path, c.good_bytes, ec);
+      std::filesystem::resize_file(path, c.complete_bytes, ec);
       if (ec) throw io::OutputError(fmt::format("cannot trim the journal {}: {}", path.string(), ec.message()));
-    } else if (mode == Mode::kNew && static_cast<long>(c.records.size()) < total) {
-      throw JournalRefused(fmt::format("{} holds {} finished task(s) of an unfinished run: --resume continues it, "
-                                       "--fresh discards it",
-                                       path.string(), c.records.size()));
+    } else if (mode == Mode::kNew) {
+      // Complete means complete for the run that wrote it: its own total, every index 0 .. total-1 present.
+      const long old_total = c.header.contains("total") && c.header["total"].is_number_integer()
+                                 ? c.header["total"].get<long>()
+                                 : -1;
+      long present = 0;
+      for (long i = 0; i < old_total; ++i) present += c.records.count(i) ? 1 : 0;
+      if (old_total < 0 || present < old_total) {
+        throw JournalRefused(fmt::format("{} holds {} finished task(s) of an unfinished run{}: --resume continues it "
+                                         "(the same command), --fresh discards it",
+                                         path.string(), c.records.size(),
+                                         old_total >= 0 ? fmt::format(" of {}", old_total) : std::string()));
+      }
     }
   }
   if (start_afresh) io::write_file_atomically(path, head.dump() + "\n");  // replaces only an emff journal
@@ -110,11 +121,22 @@ Journal::~Journal() {
 void Journal::append(const std::string& line) {
   const std::string text = line + "\n";
   const std::lock_guard<std::mutex> lock(mutex_);
+  if (failed_) throw io::OutputError(fmt::format("the journal {} could not be written before", path_.string()));
+  const off_t before = ::lseek(fd_, 0, SEEK_END);
   std::size_t written = 0;
   while (written < text.size()) {
     const ssize_t n = ::write(fd_, text.data() + written, text.size() - written);
     if (n < 0 && errno == EINTR) continue;
-    if (n < 0) throw io::OutputError(fmt::format("cannot append to the journal {}: {}", path_.string(), std::strerror(errno)));
+    if (n <= 0) {
+      // Roll back to the last whole record (a full disk, a file size limit), and refuse every later append: the
+      // journal stays a list of whole records, and --resume continues from it.
+      const int error = n < 0 ? errno : ENOSPC;
+      failed_ = true;
+      if (before >= 0 && ::ftruncate(fd_, before) != 0) {
+        // nothing more to do: a cut last line is dropped on resume
+      }
+      throw io::OutputError(fmt::format("cannot append to the journal {}: {}", path_.string(), std::strerror(error)));
+    }
     written += static_cast<std::size_t>(n);
   }
 }
@@ -123,6 +145,7 @@ std::map<long, std::string> Journal::read_records(const std::filesystem::path& p
   nlohmann::json head = header;
   head[kMarker] = 1;
   const Contents c = read_contents(path);
+  if (c.header.contains("total")) head["total"] = c.header["total"];
   if (!c.is_journal || !first_difference(c.header, head).empty()) {
     throw io::OutputError(fmt::format("the journal {} changed under the run", path.string()));
   }

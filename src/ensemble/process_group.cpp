@@ -14,6 +14,7 @@ class SingleProcess final : public ProcessGroup {
   std::optional<std::vector<long>> broadcast(const std::optional<std::vector<long>>& from_rank0) override {
     return from_rank0;
   }
+  bool all_ok(bool ok) override { return ok; }
   void run(std::span<const long> share, int threads, const TaskFunction& task, const RecordSink& sink) override {
     std::mutex sink_mutex;
     parallel_for(share, threads, [&](long index) {

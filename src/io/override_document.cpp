@@ -72,6 +72,10 @@ void apply_overrides(toml::table& document, std::span<const Override> overrides,
                           "an index into an array the scenario gives");
     }
     toml::array& array = *target->as_array();
+    if (array.empty()) {
+      throw ScenarioError(o.origin, 0, o.key, fmt::format("{} is empty: it has no entry {}", array_key, path.index),
+                          "an index into a non-empty array");
+    }
     if (static_cast<std::size_t>(path.index) >= array.size()) {
       throw ScenarioError(o.origin, 0, o.key, fmt::format("index {} is out of range", path.index),
                           fmt::format("0 to {} ({} has {} entries)", array.size() - 1, array_key, array.size()));

@@ -115,11 +115,14 @@ ScenarioError TableReader::error(const std::string& key, const std::string& prob
 
 const std::string* TableReader::origin_of(const std::string& dotted_key) const {
   if (origins_ == nullptr) return nullptr;
-  // The key itself, or a key below it (a table an override created, an entry of an array).
-  for (auto o = origins_->lower_bound(dotted_key); o != origins_->end(); ++o) {
-    const std::string& k = o->first;
-    if (k.compare(0, dotted_key.size(), dotted_key) != 0) break;
-    if (k.size() == dotted_key.size() || k[dotted_key.size()] == '.' || k[dotted_key.size()] == '[') return &o->second;
+  // The key itself, a key below it (a table an override created, an entry of an array), or a key above it (an
+  // override that replaced a whole table, --set array={}, and so removed what is now missing).
+  auto encloses = [](const std::string& outer, const std::string& inner) {
+    return inner.size() > outer.size() && inner.compare(0, outer.size(), outer) == 0 &&
+           (inner[outer.size()] == '.' || inner[outer.size()] == '[');
+  };
+  for (const auto& [key, origin] : *origins_) {
+    if (key == dotted_key || encloses(dotted_key, key) || encloses(key, dotted_key)) return &origin;
   }
   return nullptr;
 }

@@ -13,6 +13,7 @@ const char* to_string(Section section) {
     case Section::kLqr: return "lqr";
     case Section::kRuns: return "runs";
     case Section::kBoundary: return "boundary";
+    case Section::kRoa: return "roa";
     case Section::kStiffening: return "stiffening";
     case Section::kCoil: return "coil";
     case Section::kNCraft: return "n_craft";

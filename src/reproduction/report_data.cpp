@@ -152,8 +152,39 @@ json failure_json(const StepFailure& f) {
           {"cause", f.cause}};
 }
 
-json figure_specs(const RunsStep* runs, const std::string& paper_level, bool spectrum, bool boundary, bool stiffening,
-                  bool designs, bool sizing) {
+json write_roa(const fs::path& folder, const RoaStep& step) {
+  json roa = json::object();
+  for (const RoaMap& map : step.maps) {
+    const std::string a = map.attitude.name;
+    std::string csv = "index,r_m," + a + "_rad,outcome,converged,settling_time_s,diverged_at_s,first_failing_dof\n";
+    long converged = 0;
+    for (const json& p : map.points) {
+      auto cell = [&p](const char* key) {
+        const json& v = p.at(key);
+        return v.is_null() ? std::string() : v.is_number_float() ? fmt::format("{:.10g}", v.get<double>()) : v.is_string() ? v.get<std::string>() : v.dump();
+      };
+      converged += p.at("converged").get<bool>() ? 1 : 0;
+      csv += fmt::format("{},{:.10g},{:.10g},{},{},{},{},{}\n", p.at("index").get<long>(), p.at("r").get<double>(),
+                         p.at(a).get<double>(), cell("outcome"), cell("converged"), cell("settling_time_s"),
+                         cell("diverged_at_s"), cell("first_failing_dof"));
+    }
+    const std::string name = fmt::format("roa_{}.csv", map.cost_level);
+    io::write_file_atomically(folder / "data" / name, csv);
+    auto axis = [](const ensemble::GridAxis& g, const char* unit) {
+      return json{{"name", g.name}, {"low", g.low}, {"high", g.high}, {"points", g.points}, {"unit", unit}};
+    };
+    roa[map.cost_level] = {{"csv", "data/" + name},
+                           {"r0_m", map.r0_m},
+                           {"x", axis(map.r, "m")},
+                           {"y", axis(map.attitude, "rad")},
+                           {"points", map.points.size()},
+                           {"converged", converged}};
+  }
+  return roa;
+}
+
+json figure_specs(const RunsStep* runs, const std::string& paper_level, bool spectrum, bool boundary, bool roa,
+                  bool stiffening, bool designs, bool sizing) {
   json figures = json::array();
   if (spectrum) {
     figures.push_back({{"name", "fig04_open_loop_poles"},
@@ -220,6 +251,13 @@ json figure_specs(const RunsStep* runs, const std::string& paper_level, bool spe
                        {"caption", "Stability boundary — every trial of each design's scan by verdict, the transitions "
                                    "(dotted), the critical offset, and the offsets whose final equilibrium is "
                                    "predicted stable (green band)."}});
+  }
+  if (roa) {
+    figures.push_back({{"name", "roa"},
+                       {"section", "roa"},
+                       {"kind", "roa"},
+                       {"caption", "Region of attraction — the nonlinear closed loop's verdict over the initial Δr and "
+                                   "Δα1 (A's roll about the line of centres), one panel per design."}});
   }
   if (stiffening) {
     figures.push_back({{"name", "stiffening"},

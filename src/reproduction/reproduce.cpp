@@ -90,7 +90,8 @@ std::string level_of(const std::string& id, const io::Scenario& scenario) {
 ReproductionResult reproduce_paper(const io::Scenario& scenario, const ReproductionOptions& options) {
   const auto start = Clock::now();
   Context context{scenario, model::TwoCraftModel(scenario.parameters), scenario.simulation,
-                  options.boundary_precision_percent};
+                  options.boundary_precision_percent, options.roa_points_r, options.roa_points_attitude,
+                  options.threads};
   if (options.horizon_s) context.base.horizon_s = *options.horizon_s;
   if (options.max_steps_per_output) context.base.integrator.max_steps = *options.max_steps_per_output;
   if (options.max_wall_time_s) context.base.integrator.max_wall_time_s = *options.max_wall_time_s;
@@ -171,7 +172,7 @@ ReproductionResult reproduce_paper(const io::Scenario& scenario, const Reproduct
   });
   std::optional<DesignsStep> designs;
   std::optional<RunsStep> runs;
-  bool have_stiffening = false, have_boundary = false;
+  bool have_stiffening = false, have_boundary = false, have_roa = false;
   const std::string spectrum_name = "trim, open-loop spectrum and controllability", designs_name = "LQR designs";
   const std::string level = paper_level(scenario);
   const std::string needs_designs =
@@ -228,6 +229,16 @@ ReproductionResult reproduce_paper(const io::Scenario& scenario, const Reproduct
     } else {
       skip("stability boundary", {Section::kBoundary}, needs_designs);
     }
+    if (any_design) {
+      step("region of attraction", {Section::kRoa}, [&] {
+        const RoaStep roa = roa_step(context, lin, designs->designs);
+        summary["roa"] = write_roa(staging, roa);
+        add_failures(roa.failures);
+        have_roa = !roa.maps.empty();
+      });
+    } else {
+      skip("region of attraction", {Section::kRoa}, needs_designs);
+    }
   } else {
     const std::string needs_spectrum = fmt::format("the step \"{}\", which failed", spectrum_name);
     skip(designs_name, {Section::kLqr}, needs_spectrum);
@@ -235,6 +246,7 @@ ReproductionResult reproduce_paper(const io::Scenario& scenario, const Reproduct
     skip("gyroscopic stiffening", {Section::kStiffening}, needs_spectrum);
     if (scenario.parameters.wheel_stores_momentum) skip("independent N-craft model", {Section::kNCraft}, needs_spectrum);
     skip("stability boundary", {Section::kBoundary}, needs_spectrum);
+    skip("region of attraction", {Section::kRoa}, needs_spectrum);
   }
   const bool have_sizing = step("coil sizing", {Section::kCoil}, [&] {
     const SizingStep s = sizing_step();
@@ -282,7 +294,7 @@ ReproductionResult reproduce_paper(const io::Scenario& scenario, const Reproduct
   summary["failures"] = failed;
   summary["partial"] = !failures.empty();
   result.failures = static_cast<int>(failures.size());
-  summary["figures"] = figure_specs(runs ? &*runs : nullptr, level, spectrum.has_value(), have_boundary,
+  summary["figures"] = figure_specs(runs ? &*runs : nullptr, level, spectrum.has_value(), have_boundary, have_roa,
                                     have_stiffening, designs.has_value() && !designs->designs.empty(), have_sizing);
   io::write_file_atomically(staging / "scenario.toml", scenario.text);
 

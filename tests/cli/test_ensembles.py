@@ -66,6 +66,12 @@ def test_montecarlo_is_the_same_for_one_thread_two_threads_and_two_mpi_ranks(tmp
     assert "1 thread(s) × 2 process(es)" in r.stdout
     mpi = load(tmp_path / "mpi" / "montecarlo_reasonable.json")
     assert without_files(mpi) == without_files(results["t1"])
+    # One rank failing before the run (a scenario missing on one machine) stops the job; nothing waits for ever.
+    r = subprocess.run([mpirun, "-n", "1", MPI_EXE, "montecarlo", "--samples", "4", "--out", str(tmp_path / "m1"),
+                        "--no-figures", ":", "-n", "1", MPI_EXE, "montecarlo", "--scenario", str(tmp_path / "none.toml"),
+                        "--samples", "4", "--out", str(tmp_path / "m1"), "--no-figures"],
+                       capture_output=True, text=True, timeout=120, env=env)
+    assert r.returncode != 0 and "(rank 1): scenario refused" in r.stderr, r.stderr
     # Under mpirun only the ensembles run: any other command is refused before it does anything.
     r = subprocess.run([mpirun, "-n", "2", MPI_EXE, "analyze"], capture_output=True, text=True, timeout=120, env=env)
     assert r.returncode != 0 and "only roa, sweep and montecarlo" in r.stderr
@@ -101,6 +107,42 @@ def test_a_killed_run_resumed_gives_the_same_files_as_an_uninterrupted_one(tmp_p
     # A journal of another run (other options) is refused by --resume, naming what differs.
     other = montecarlo(tmp_path / "cut", "--threads", 2, "--resume", "--seed", 99)
     assert other.returncode == 2 and "seed" in other.stderr
+
+
+def test_outputs_emff_did_not_write_are_never_replaced(tmp_path):
+    (tmp_path / "roa_reasonable_r.csv").write_text("my precious data\n")
+    r = run("roa", "--x", "r:0:1:2", "--horizon", 600, "--out", tmp_path, "--no-figures")
+    assert r.returncode == 2 and "not an output of an earlier emff roa" in r.stderr
+    assert (tmp_path / "roa_reasonable_r.csv").read_text() == "my precious data\n"
+    (tmp_path / "roa_reasonable_r.csv").unlink()
+    for _ in range(2):  # its own outputs it replaces
+        r = run("roa", "--x", "r:0:1:2", "--horizon", 600, "--out", tmp_path, "--no-figures")
+        assert r.returncode == 0, r.stderr
+
+
+def test_a_cost_level_never_becomes_a_path(tmp_path):
+    inner = tmp_path / "inner" / "out"
+    r = run("sweep", "--param", "array.radius_m:7:8:2", "--cost", "/../../escaped/x", "--out", inner, "--no-figures")
+    assert r.returncode == 2 and "unknown cost level" in r.stderr
+    assert not (tmp_path / "inner").exists() and not (tmp_path / "escaped").exists()
+
+
+def test_sweep_refuses_a_value_in_range_ends_but_not_between_before_any_work(tmp_path):
+    r = run("sweep", "--param", "simulation.max_steps_per_output:1000:2001:3", "--out", tmp_path, "--no-figures")
+    assert r.returncode == 2 and "1500.5" in r.stderr
+    assert not list(tmp_path.iterdir())
+    r = run("sweep", "--param", "simulation.horizon_s:100:200:2", "--horizon", 50, "--out", tmp_path)
+    assert r.returncode == 2 and "also set by a command-line option" in r.stderr
+
+
+def test_roa_starts_from_the_scenarios_initial_deviation(tmp_path):
+    plain = run("roa", "--x", "r:0:0.75:2", "--horizon", 600, "--out", tmp_path / "a", "--no-figures", "--json")
+    tilted = run("roa", "--x", "r:0:0.75:2", "--horizon", 600, "--set", "simulation.initial.alpha1=0.05",
+                 "--out", tmp_path / "b", "--no-figures", "--json")
+    assert plain.returncode == 0 and tilted.returncode == 0, tilted.stderr
+    a, b = json.loads(plain.stdout)["points"], json.loads(tilted.stdout)["points"]
+    assert b[0]["initial_scaled_deviation"] == pytest.approx(0.05, rel=1e-3)  # alpha1 dominates at r = 0
+    assert a[0]["initial_scaled_deviation"] < 1e-5
 
 
 def test_a_file_emff_did_not_write_is_never_replaced(tmp_path):

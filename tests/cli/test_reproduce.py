@@ -3,6 +3,7 @@
 The paper's values are written here from the paper (Eqs. 49, 56, 73, 74, 76, Sec. V, Sec. VI), not from emff.
 The run is the paper's default (10 h horizon), so that README's counts can be checked against it.
 """
+import csv
 import json
 import math
 import os
@@ -19,7 +20,7 @@ R0, M, I3A, I3D, SPIN = 7.5, 608.9, 10.0, 0.1, 2 * math.pi / 7200
 FIGURES = ["fig04_open_loop_poles", "fig05_closed_loop_poles", "fig06_states_10pct", "fig07_inputs_10pct",
            "fig08_states_35pct", "fig09_inputs_35pct", "fig10_states_40pct", "fig11_inputs_40pct",
            "fig06t_states_10pct", "fig07t_inputs_10pct", "fig08t_states_35pct", "fig09t_inputs_35pct",
-           "fig10t_states_40pct", "fig11t_inputs_40pct", "fig12_coil_force", "boundary", "stiffening"]
+           "fig10t_states_40pct", "fig11t_inputs_40pct", "fig12_coil_force", "boundary", "roa", "stiffening"]
 
 
 @pytest.fixture(scope="module")
@@ -46,6 +47,24 @@ def test_report_folder_is_complete(report):
         assert (report / "figures" / f"{figure}.svg").is_file()
     siblings = [p.name for p in report.parent.iterdir()]
     assert siblings == ["paper"], siblings  # no staging or old folders left behind
+
+
+def test_region_of_attraction_agrees_with_the_boundary_scan(report):
+    # The map's Δα1 = 0 row starts from offsets on the boundary scan's 2.5 % grid (multiples of 15 %), so the two
+    # steps ran the same starts: every verdict must be the same.
+    s = json.loads((report / "summary.json").read_text())
+    assert set(s["roa"]) == {"cheap", "reasonable", "expensive"}
+    for level, m in s["roa"].items():
+        assert (m["x"]["points"], m["y"]["points"]) == (9, 5) and m["points"] == 45
+        with open(report / m["csv"]) as f:
+            roa = [row for row in csv.DictReader(f) if float(row["alpha1_rad"]) == 0.0]
+        with open(report / "data" / f"boundary_{level}.csv") as f:
+            trials = {round(float(row["offset_percent"]), 6): row["outcome"] for row in csv.DictReader(f)}
+        assert len(roa) == 9
+        for row in roa:
+            percent = round(100 * float(row["r_m"]) / R0, 6)
+            assert row["outcome"] == trials[percent], (level, percent)
+        assert m["converged"] == sum(1 for row in csv.DictReader(open(report / m["csv"])) if row["converged"] == "true")
 
 
 def test_numbers_beside_the_papers(report):

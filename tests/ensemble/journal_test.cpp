@@ -51,6 +51,30 @@ TEST_F(JournalTest, ResumeKeepsFinishedRecordsAndDropsACutLine) {
   EXPECT_EQ(records.at(1), R"({"index":1,"x":3.5})");
 }
 
+TEST_F(JournalTest, AnUnfinishedRunIsUnfinishedByItsOwnTotalNotTheNewOnes) {
+  const fs::path path = dir_ / "j.jsonl";
+  {
+    Journal j(path, header_, 10, Journal::Mode::kNew);
+    for (int i = 0; i < 5; ++i) j.append(nlohmann::json{{"index", i}}.dump());
+  }
+  nlohmann::json smaller = header_;
+  smaller["samples"] = 3;
+  EXPECT_THROW(Journal(path, smaller, 3, Journal::Mode::kNew), JournalRefused);  // 5 of 10 done: not complete
+  EXPECT_EQ(Journal::read_records(path, header_).size(), 5u);
+}
+
+TEST_F(JournalTest, AForeignCompleteLineIsSkippedNotAReasonToDropLaterRecords) {
+  const fs::path path = dir_ / "j.jsonl";
+  {
+    Journal j(path, header_, 3, Journal::Mode::kNew);
+    j.append(R"({"index":0})");
+  }
+  std::ofstream(path, std::ios::app) << "garbage\n" << R"({"index":2})" << "\n";
+  Journal resumed(path, header_, 3, Journal::Mode::kResume);
+  EXPECT_EQ(resumed.resumed().size(), 2u);
+  EXPECT_TRUE(resumed.resumed().count(2));
+}
+
 TEST_F(JournalTest, AnotherRunsJournalIsNotContinued) {
   const fs::path path = dir_ / "j.jsonl";
   { Journal j(path, header_, 3, Journal::Mode::kNew); }

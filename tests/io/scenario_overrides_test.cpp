@@ -95,6 +95,16 @@ TEST(ScenarioOverrides, ABadEntryIsNamedByItsOverrideAndAnotherEntryByTheFile) {
   }
 }
 
+TEST(ScenarioOverrides, ReplacingAWholeTableIsBlamedOnTheOverride) {
+  try {
+    (void)with({"array={}"});
+    FAIL();
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(e.source(), "--set array={}");  // not the file, which has radius_m
+    EXPECT_EQ(e.key(), "array.radius_m");
+  }
+}
+
 TEST(ScenarioOverrides, MalformedOverridesAreRefused) {
   for (const char* bad : {"array.radius_m", "=3", "array..radius_m=3", "array.radius m=3", "a.b[x]=1", "a.b[-1]=1",
                           "array.radius_m="}) {

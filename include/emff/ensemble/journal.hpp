@@ -2,8 +2,11 @@
 /// The journal of an ensemble run: a JSON Lines file that receives each finished task's record the moment it is
 /// done, so that a crash, a kill or Ctrl-C loses no finished work and `--resume` continues where the run stopped.
 /// Its first line is a header naming the run (the scenario as run, the command's options); a journal is continued
-/// only by the run it names. Each record line is written with one write(2) on an O_APPEND descriptor; a line cut by
-/// a kill is recognised (no newline, or not JSON) and dropped on resume.
+/// only by the run it names, and its header records the run's total, so that an unfinished journal is never taken for
+/// a finished one. Each record line is written with one write(2) on an O_APPEND descriptor; a write that fails (a
+/// full disk) is rolled back to the last whole record and ends the run; a last line cut by a kill is dropped on resume.
+/// There is no fsync per record: a kill or crash of emff loses nothing finished, an OS crash may lose the last
+/// records.
 #include <filesystem>
 #include <map>
 #include <mutex>
@@ -47,6 +50,7 @@ class Journal {
   std::filesystem::path path_;
   std::map<long, std::string> resumed_;
   int fd_ = -1;
+  bool failed_ = false;  ///< an append failed: the file was rolled back and takes no more
   std::mutex mutex_;
 };
 

@@ -9,9 +9,10 @@ namespace emff::reproduction {
 
 /// The report's sections, in order (the renderer draws them in this order; summary.schema.json lists them).
 enum class Section {
-  kParameters, kTrim, kOpenLoop, kControllability, kLqr, kRuns, kBoundary, kStiffening, kCoil, kNCraft
+  kParameters, kTrim, kOpenLoop, kControllability, kLqr, kRuns, kBoundary, kRoa, kStiffening, kCoil, kNCraft
 };
-/// "parameters", "trim", "open_loop", "controllability", "lqr", "runs", "boundary", "stiffening", "coil", "n_craft".
+/// "parameters", "trim", "open_loop", "controllability", "lqr", "runs", "boundary", "roa", "stiffening", "coil",
+/// "n_craft".
 const char* to_string(Section section);
 
 /// What agreement in a row proves.

@@ -31,7 +31,11 @@ nlohmann::json failure_json(const StepFailure& failure);
 /// The figures the renderer draws, each {name, section, kind, caption, ...}: Figs. 4, 5, 12, the response figures of
 /// the runs that exist (6-11 for the paper's level, radial; 6t-11t with the attitude error), the boundary scan and
 /// the stiffening comparison (when their steps ran).
+/// data/roa_<level>.csv per map, and summary.json's "roa": per level the axes, the counts and the CSV.
+nlohmann::json write_roa(const std::filesystem::path& folder, const RoaStep& step);
+
 nlohmann::json figure_specs(const RunsStep* runs, const std::string& paper_level, bool spectrum, bool boundary,
+                            bool roa,
                             bool stiffening, bool designs, bool sizing);
 
 }  // namespace emff::reproduction

@@ -18,6 +18,8 @@ struct ReproductionOptions {
   std::optional<long> max_steps_per_output;  ///< override of [simulation] max_steps_per_output
   std::optional<double> max_wall_time_s;     ///< override of [simulation] max_wall_time_s (per run)
   double boundary_precision_percent = 0.5;
+  long roa_points_r = 9, roa_points_attitude = 5;  ///< the region-of-attraction grid (--roa-grid)
+  int threads = 0;                                  ///< threads of the region of attraction (0: all cores)
   std::optional<Renderer> renderer;  ///< unset: data and summary.json only (--no-render)
   bool quiet = false;                ///< no progress messages
   std::function<void(const std::string&)> progress;  ///< called at the start of each step (stderr in the CLI)

@@ -10,7 +10,10 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "emff/control/steady_spin_lqr.hpp"
+#include "emff/ensemble/grid_axis.hpp"
 #include "emff/io/scenario.hpp"
 #include "emff/linear/open_loop.hpp"
 #include "emff/reproduction/comparison.hpp"
@@ -25,6 +28,8 @@ struct Context {
   model::TwoCraftModel model;
   sim::SimulationOptions base;  ///< the scenario's [simulation] with the report's overrides (horizon, caps)
   double boundary_precision_percent = 0.5;
+  long roa_points_r = 9, roa_points_attitude = 5;  ///< the region-of-attraction grid (coarse by default)
+  int threads = 0;                                  ///< for the region of attraction (0: all cores)
 };
 
 /// Part of a step that could not be done, and why.
@@ -136,5 +141,24 @@ struct SizingStep {
   std::vector<Comparison> comparisons;
 };
 SizingStep sizing_step();
+
+// --- Region of attraction (not in the paper: emff roa over Δr and an out-of-plane attitude) -------------------------
+/// The out-of-plane attitude DOF of the report's map: α1, A's roll about the line of centres, which tilts its spin
+/// axis out of the orbital plane (the DOF the gyroscopic stiffening holds).
+inline constexpr const char* kRoaAttitudeDof = "alpha1";
+struct RoaMap {
+  std::string cost_level;
+  /// Δr(0) in m over ±2/3 of the divergence bound (±60 % of r0 in the paper's scenario); Δα1(0) in rad over ±0.3
+  /// of its bound (±0.3 rad).
+  ensemble::GridAxis r, attitude;
+  std::vector<nlohmann::json> points;   ///< ensemble::run_record of each point, index = j · r.points + i
+  double r0_m = 0.0;
+};
+struct RoaStep {
+  std::vector<RoaMap> maps;
+  std::vector<StepFailure> failures;
+};
+RoaStep roa_step(const Context& context, const linear::Linearization& linearization,
+                 const std::map<std::string, control::SteadySpinLqr>& designs);
 
 }  // namespace emff::reproduction
