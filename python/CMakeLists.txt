@@ -10,5 +10,6 @@ if(EMFF_BUILD_TESTS)
   add_test(NAME python.reference_model
            COMMAND ${EMFF_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   set_tests_properties(python.reference_model PROPERTIES
-    ENVIRONMENT "EMFF_EXE=$<TARGET_FILE:emff_cli>;EMFF_PYTHON_MODULE_DIR=${PROJECT_BINARY_DIR}/python" TIMEOUT 300)
+    ENVIRONMENT "EMFF_EXE=$<TARGET_FILE:emff_cli>;EMFF_PYTHON_MODULE_DIR=${PROJECT_BINARY_DIR}/python" TIMEOUT 300
+    COST 65)  # seconds in the release suite: started first (tests/cli/CMakeLists.txt)
 endif()

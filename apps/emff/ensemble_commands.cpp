@@ -14,7 +14,9 @@
 #include "emff/ensemble/closed_loop_case.hpp"
 #include "emff/ensemble/grid_axis.hpp"
 #include "emff/ensemble/montecarlo.hpp"
+#include "emff/io/atomic_file.hpp"
 #include "emff/io/digest.hpp"
+#include "emff/io/simulation_output.hpp"
 #include "emff/sim/stability_boundary.hpp"
 #include "emff/version.hpp"
 #include "ensemble_support.hpp"
@@ -351,7 +353,30 @@ struct MonteCarloOptions {
   std::string seed;
   CLI::Option *samples_given = nullptr, *seed_given = nullptr;
   int worst = 10;
+  bool trajectories = false;
 };
+
+/// The folder of --trajectories: absent, or emff's own (nothing in it but sample_<i>.csv files).
+void require_trajectory_folder(const std::filesystem::path& folder) {
+  std::error_code ec;
+  const auto status = std::filesystem::symlink_status(folder, ec);
+  if (!std::filesystem::exists(status)) return;
+  bool ours = std::filesystem::is_directory(status);
+  if (ours) {
+    for (const auto& entry : std::filesystem::directory_iterator(folder)) {
+      const std::string name = entry.path().filename().string();
+      const bool sample_csv = name.rfind("sample_", 0) == 0 && name.size() > 11 &&
+                              name.compare(name.size() - 4, 4, ".csv") == 0 &&
+                              name.find_first_not_of("0123456789", 7) == name.size() - 4;
+      if (!sample_csv || !entry.is_regular_file()) ours = false;
+    }
+  }
+  if (!ours) {
+    throw std::invalid_argument(fmt::format("--trajectories: {} exists and holds more than emff's sample_<i>.csv files; "
+                                            "choose another --out, or move it away",
+                                            folder.string()));
+  }
+}
 
 /// A histogram of `values` over [low, high] in `bins` equal bins, split by converged or not.
 nlohmann::json histogram(const std::vector<double>& values, const std::vector<bool>& converged, double low,
@@ -430,6 +455,8 @@ void run_montecarlo(const MonteCarloOptions& o) {
                                  {"simulation", simulation_identity(identity_options)}};
   const std::filesystem::path stem = std::filesystem::path(o.e.run.out) / fmt::format("montecarlo_{}", level);
   if (process_group().rank() == 0) require_replaceable_outputs(stem, "montecarlo");
+  const std::filesystem::path trajectory_folder = stem.string() + "_trajectories";
+  if (o.trajectories && process_group().rank() == 0) require_trajectory_folder(trajectory_folder);
 
   ensemble::EnsembleRunStatistics stats;
   const std::vector<nlohmann::json> records = run_tasks(
@@ -447,13 +474,15 @@ void run_montecarlo(const MonteCarloOptions& o) {
           if (!RunOptions::given(o.e.run.perturbation_given) || o.e.run.perturbation > 0) {
             options.perturbation.seed = ensemble::sample_perturbation_seed(seed, index);
           }
-          if (redesign) {
-            record = ensemble::run_record(ensemble::prepare_case(s, level), options);
-          } else {
-            const ensemble::ClosedLoopCase c{s, level, nominal.model, nominal.linearization, nominal.design,
-                                             sim::ClosedLoop(nominal.model, nominal.design.lqr.K, options.limits)};
-            record = ensemble::run_record(c, options);
+          const sim::SimulationResult run =
+              redesign ? ensemble::run_case(ensemble::prepare_case(s, level), options)
+                       : ensemble::run_case({s, level, nominal.model, nominal.linearization, nominal.design,
+                                             sim::ClosedLoop(nominal.model, nominal.design.lqr.K, options.limits)},
+                                            options);
+          if (o.trajectories) {
+            io::write_file_atomically(trajectory_folder / fmt::format("sample_{}.csv", index), io::simulation_csv(run));
           }
+          record = ensemble::run_record(run);
           record["perturbation_seed"] = options.perturbation.seed;
         } catch (const io::ScenarioError& e) {  // a combination of values the scenario's rules refuse
           record = {{"converged", false}, {"outcome", "invalid_sample"}, {"class", "unresolved"},
@@ -626,6 +655,9 @@ void register_ensembles(CLI::App& app) {
                                  "The run's seed, a whole number in [0, 2^53]; sample i draws from (seed, i) alone "
                                  "(default: [montecarlo] seed)");
   m->add_option("--worst", mc->worst, "How many worst samples to list (default 10)")->check(CLI::Range(0, 1000));
+  m->add_flag("--trajectories", mc->trajectories,
+              "Also write each sample's nonlinear time series to <out>/montecarlo_<level>_trajectories/sample_<i>.csv "
+              "(off by default: an ensemble keeps one record per sample, never its trajectory)");
   m->callback([mc] { run_montecarlo(*mc); });
 }
 

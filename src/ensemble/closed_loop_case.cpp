@@ -40,9 +40,13 @@ nlohmann::json run_record(const sim::SimulationResult& r) {
   };
 }
 
-nlohmann::json run_record(const ClosedLoopCase& c, sim::SimulationOptions options) {
+sim::SimulationResult run_case(const ClosedLoopCase& c, sim::SimulationOptions options) {
   options.linear = false;
-  return run_record(sim::simulate_closed_loop(c.loop, c.linearization, options));
+  return sim::simulate_closed_loop(c.loop, c.linearization, options);
+}
+
+nlohmann::json run_record(const ClosedLoopCase& c, sim::SimulationOptions options) {
+  return run_record(run_case(c, options));
 }
 
 }  // namespace emff::ensemble

@@ -278,6 +278,27 @@ def test_a_montecarlo_sample_is_reproduced_by_simulate_with_its_values(tmp_path)
     assert summary["final_scaled_deviation"] == sample["final_scaled_deviation"]
 
 
+def test_trajectories_only_when_asked_for(tmp_path):
+    r = run("montecarlo", "--samples", 2, "--horizon", 600, "--out", tmp_path / "plain", "--no-figures")
+    assert r.returncode == 0, r.stderr
+    assert not (tmp_path / "plain" / "montecarlo_reasonable_trajectories").exists()
+    r = run("montecarlo", "--samples", 2, "--horizon", 600, "--out", tmp_path / "kept", "--no-figures",
+            "--trajectories", "--json")
+    assert r.returncode == 0, r.stderr
+    samples = json.loads(r.stdout)["samples"]
+    folder = tmp_path / "kept" / "montecarlo_reasonable_trajectories"
+    assert sorted(p.name for p in folder.iterdir()) == ["sample_0.csv", "sample_1.csv"]
+    for s in samples:
+        with open(folder / f"sample_{s['index']}.csv") as f:
+            table = list(csv.DictReader(f))
+        assert {"time_s", "d_r", "h_A"} <= set(table[0]) and "lin_d_r" not in table[0]
+        assert float(table[-1]["time_s"]) == pytest.approx(min(s["final_time_s"], 600), abs=20)
+    assert samples == load(tmp_path / "plain" / "montecarlo_reasonable.json")["samples"]  # the records are the same
+    (folder / "notes.txt").write_text("mine\n")
+    r = run("montecarlo", "--samples", 2, "--horizon", 600, "--out", tmp_path / "kept", "--no-figures", "--trajectories")
+    assert r.returncode == 2 and "holds more than emff's" in r.stderr
+
+
 def test_progress_line_only_on_a_terminal(tmp_path):
     r = run("roa", "--x", "r:0:1:2", "--horizon", 600, "--out", tmp_path / "a", "--no-figures")
     assert r.returncode == 0 and "\r" not in r.stderr and "ETA" not in r.stderr

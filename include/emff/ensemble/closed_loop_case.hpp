@@ -27,6 +27,9 @@ struct ClosedLoopCase {
 /// Trim, linearize and design at `level` (empty: the scenario's default). Throws what the design throws.
 ClosedLoopCase prepare_case(io::Scenario scenario, const std::string& level);
 
+/// Runs the nonlinear closed loop (no linear response) and returns the whole run, for a caller that keeps it.
+sim::SimulationResult run_case(const ClosedLoopCase& c, sim::SimulationOptions options);
+
 /// Runs the nonlinear closed loop (no linear response, no trajectory kept) and returns its record:
 /// converged, outcome, class (pass/fail/unresolved), diverged_at_s, first_failing_dof, unstable_mode_dofs,
 /// settling_time_s, initial_ and final_scaled_deviation, final_time_s, final_rw3_momentum_Nms, peak_dipole_Am2,
