@@ -29,6 +29,16 @@ nlohmann::json axis_json(const ensemble::GridAxis& a, const std::string& unit) {
           {"unit", unit}, {"values", a.values()}};
 }
 
+/// An ensemble's JSON output starts from its journal header (what names the run), without the emff version (so that
+/// the file depends on the numbers alone), and names the scenario and its overrides.
+nlohmann::json summary_from(const nlohmann::json& header, const io::Scenario& scenario, const RunOptions& o) {
+  nlohmann::json summary = header;
+  summary.erase("emff_version");
+  summary["scenario"] = scenario.source;
+  summary["overrides"] = o.scenario.set;
+  return summary;
+}
+
 // ---------------------------------------------------------------------------------------------------------------
 // roa
 
@@ -68,37 +78,36 @@ char map_symbol(const nlohmann::json& record) {
 }
 
 void run_roa(const RoaOptions& o) {
-  Prepared p = prepare(o.e.run);
-  const double r0 = p.scenario.parameters.radius_m;
+  require_finite_options(o.e.run);
+  const ensemble::ClosedLoopCase c = ensemble::prepare_case(load_scenario_option(o.e.run.scenario), o.e.run.cost);
+  sim::SimulationOptions options = c.scenario.simulation;  // the loop's limits are the scenario's too
+  apply_simulation_options(o.e.run, options);
+  const double r0 = c.scenario.parameters.radius_m;
   // The start: --initial when given (it replaces the scenario's, as for simulate), else the scenario's
   // [simulation.initial], else the nominal; the axes then set their own deviations.
   const std::optional<sim::InitialDeviation> fixed = command_line_initial(o.e.run, r0);
-  const sim::InitialDeviation base = fixed.value_or(p.scenario.initial_deviation.value_or(sim::InitialDeviation{}));
-  const ensemble::GridAxis x = roa_axis(o.x, "--x", fixed, p.options, r0);
+  const sim::InitialDeviation base = fixed.value_or(c.scenario.initial_deviation.value_or(sim::InitialDeviation{}));
+  const ensemble::GridAxis x = roa_axis(o.x, "--x", fixed, options, r0);
   std::optional<ensemble::GridAxis> y;
   if (!o.y.empty()) {
-    y = roa_axis(o.y, "--y", fixed, p.options, r0);
+    y = roa_axis(o.y, "--y", fixed, options, r0);
     if (y->name == x.name) throw std::invalid_argument(fmt::format("--x and --y both map {}", x.name));
   }
   const int ix = *sim::initial_deviation_index(x.name);
   const int iy = y ? *sim::initial_deviation_index(y->name) : -1;
   const std::vector<double> xs = x.values(), ys = y ? y->values() : std::vector<double>{0.0};
   const long total = x.points * (y ? y->points : 1);
-  const ensemble::ClosedLoopCase c{p.scenario, p.level, p.model, p.linearization, p.design,
-                                   sim::ClosedLoop(p.model, p.design.lqr.K, p.options.limits)};
-
-  sim::SimulationOptions options = p.options;
   options.initial = base;
   const std::string unit_x(sim::initial_deviation_unit(ix));
   nlohmann::json header = {{"kind", "roa"},
                            {"emff_version", kVersion},
-                           {"scenario_sha256", io::sha256_hex(p.scenario.text)},
-                           {"cost", p.level},
+                           {"scenario_sha256", io::sha256_hex(c.scenario.text)},
+                           {"cost", c.level},
                            {"x", axis_json(x, unit_x)},
                            {"y", y ? axis_json(*y, std::string(sim::initial_deviation_unit(iy))) : nlohmann::json()},
                            {"simulation", simulation_identity(options)}};
   const std::string stem_name =
-      fmt::format("roa_{}_{}{}", p.level, x.name, y ? "_" + y->name : std::string());
+      fmt::format("roa_{}_{}{}", c.level, x.name, y ? "_" + y->name : std::string());
   const std::filesystem::path stem = std::filesystem::path(o.e.run.out) / stem_name;
   if (process_group().rank() == 0) require_replaceable_outputs(stem, "roa");
 
@@ -125,10 +134,7 @@ void run_roa(const RoaOptions& o) {
     converged += r["converged"].get<bool>() ? 1 : 0;
     ++outcomes[r["outcome"].get<std::string>()];
   }
-  nlohmann::json summary = header;
-  summary.erase("emff_version");
-  summary["scenario"] = p.scenario.source;
-  summary["overrides"] = o.e.run.scenario.set;
+  nlohmann::json summary = summary_from(header, c.scenario, o.e.run);
   summary["points"] = records;
   summary["points_count"] = total;
   summary["converged_count"] = converged;
@@ -151,7 +157,7 @@ void run_roa(const RoaOptions& o) {
     std::cout << summary.dump(2) << "\n";
     return;
   }
-  fmt::print("emff roa: {} — cost \"{}\", {} × {} points over {}{}\n", p.scenario.source, p.level, x.points,
+  fmt::print("emff roa: {} — cost \"{}\", {} × {} points over {}{}\n", c.scenario.source, c.level, x.points,
              y ? y->points : 1, x.name, y ? " and " + y->name : std::string());
   fmt::print("  converged {} of {}", converged, total);
   for (const auto& [name, count] : outcomes) fmt::print("; {} {}", name, count);
@@ -180,19 +186,11 @@ struct SweepOptions {
 };
 
 nlohmann::json sweep_record(const io::Scenario& scenario, const SweepOptions& o, const sim::BoundaryScanOptions& scan) {
-  const Prepared p = [&] {
-    const std::string level = o.e.run.cost.empty() ? scenario.default_cost_level : o.e.run.cost;
-    model::TwoCraftModel model(scenario.parameters);
-    linear::Linearization lin = linear::linearize_about_steady_spin(model, 0.0);
-    control::SteadySpinLqr design = control::design_steady_spin_lqr(lin, scenario.lqr, level);
-    sim::SimulationOptions options = scenario.simulation;
-    apply_simulation_options(o.e.run, options);
-    return Prepared{scenario, level, model, std::move(lin), std::move(design), options};
-  }();
-  sim::SimulationOptions options = p.options;
+  const ensemble::ClosedLoopCase p = ensemble::prepare_case(scenario, o.e.run.cost);
+  sim::SimulationOptions options = scenario.simulation;
+  apply_simulation_options(o.e.run, options);
   if (auto initial = command_line_initial(o.e.run, scenario.parameters.radius_m)) options.initial = *initial;
-  const sim::ClosedLoop loop(p.model, p.design.lqr.K, options.limits);
-  const sim::BoundaryScan b = sim::scan_stability_boundary(loop, p.linearization, options, scan);
+  const sim::BoundaryScan b = sim::scan_stability_boundary(p.loop, p.linearization, options, scan);
   nlohmann::json transitions = nlohmann::json::array();
   for (const auto& t : b.transitions) {
     transitions.push_back({{"below_percent", t.below_percent},
@@ -224,13 +222,31 @@ void run_sweep(const SweepOptions& o) {
   if (RunOptions::given(o.e.run.offset_given)) throw std::invalid_argument("sweep scans the offset itself: no --offset");
   const io::Scenario scenario = load_scenario_option(o.e.run.scenario);
   const ensemble::GridAxis axis = ensemble::parse_grid_axis(o.param, "--param", o.geometric);
-  (void)io::parse_override_path(axis.name, "--param " + o.param);
-  if (axis.name.rfind("simulation.initial", 0) == 0 || axis.name.rfind("montecarlo", 0) == 0) {
-    throw std::invalid_argument(fmt::format("--param {}: sweep scans the boundary from --initial; map starts with emff "
-                                            "roa instead",
-                                            axis.name));
+  // KEY or KEY,KEY,...: several keys set to the same value (the RW-3 torque weights of both craft).
+  std::vector<std::string> keys;
+  for (std::size_t start = 0;;) {
+    const auto comma = axis.name.find(',', start);
+    keys.push_back(axis.name.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
   }
-  refuse_option_conflicts(o.e.run, {axis.name}, "--param");
+  for (const std::string& key : keys) {
+    (void)io::parse_override_path(key, "--param " + o.param);
+    if (key.rfind("simulation.initial", 0) == 0 || key.rfind("montecarlo", 0) == 0) {
+      throw std::invalid_argument(fmt::format("--param {}: sweep scans the boundary from --initial; map starts with "
+                                              "emff roa instead",
+                                              key));
+    }
+    if (std::count(keys.begin(), keys.end(), key) > 1) {
+      throw std::invalid_argument(fmt::format("--param {}: {} is given twice", o.param, key));
+    }
+  }
+  refuse_option_conflicts(o.e.run, keys, "--param");
+  auto overrides_for = [&keys](double v, const std::string& origin) {
+    std::vector<io::Override> out;
+    for (const std::string& key : keys) out.push_back(io::number_override(key, v, origin));
+    return out;
+  };
   const std::string chosen_level = o.e.run.cost.empty() ? scenario.default_cost_level : o.e.run.cost;
   if (!scenario.lqr.cost_levels.count(chosen_level)) {  // before any file name is built from it
     std::string levels;
@@ -239,8 +255,7 @@ void run_sweep(const SweepOptions& o) {
   }
   // Every value checked like the file before any work, so that no value refused half-way stops the sweep.
   for (const double v : axis.values()) {
-    (void)io::reparse_scenario(scenario, std::vector<io::Override>{io::number_override(
-                                             axis.name, v, fmt::format("--param {}={:.17g}", axis.name, v))});
+    (void)io::reparse_scenario(scenario, overrides_for(v, fmt::format("--param {}={:.17g}", axis.name, v)));
   }
   sim::BoundaryScanOptions scan;
   if (RunOptions::given(o.e.run.low_given)) scan.low_percent = o.e.run.low_percent;
@@ -267,8 +282,9 @@ void run_sweep(const SweepOptions& o) {
                 {"precision_percent", scan.precision_percent}}},
       {"simulation", simulation_identity(identity_options)}};
   std::string safe_name;
-  for (const char ch : axis.name) safe_name += (ch == '[' || ch == ']' || ch == '.') ? '_' : ch;
+  for (const char ch : keys.front()) safe_name += (ch == '[' || ch == ']' || ch == '.') ? '_' : ch;
   while (!safe_name.empty() && safe_name.back() == '_') safe_name.pop_back();
+  if (keys.size() > 1) safe_name += fmt::format("_and_{}_more", keys.size() - 1);
   const std::filesystem::path stem = std::filesystem::path(o.e.run.out) / fmt::format("sweep_{}_{}", level, safe_name);
   if (process_group().rank() == 0) require_replaceable_outputs(stem, "sweep");
 
@@ -278,7 +294,7 @@ void run_sweep(const SweepOptions& o) {
       [&](long index) {
         const double v = values[static_cast<std::size_t>(index)];
         const io::Scenario s = io::reparse_scenario(
-            scenario, std::vector<io::Override>{io::number_override(axis.name, v, fmt::format("--param value {}", index))});
+            scenario, overrides_for(v, fmt::format("--param value {}", index)));
         nlohmann::json record;
         try {
           record = sweep_record(s, o, scan);
@@ -295,12 +311,9 @@ void run_sweep(const SweepOptions& o) {
       stats);
   if (process_group().rank() != 0) return;
 
-  nlohmann::json summary = header;
-  summary.erase("emff_version");
-  summary["scenario"] = scenario.source;
-  summary["overrides"] = o.e.run.scenario.set;
+  nlohmann::json summary = summary_from(header, scenario, o.e.run);
   summary["values"] = records;
-  std::string csv = "index," + axis.name +
+  std::string csv = std::string("index,") + (keys.size() == 1 ? keys.front() : "value") +
                     ",design,critical_offset_percent,critical_failure,fails_at_low_end,nothing_fails,transitions,"
                     "unresolved,predicted_first_unstable_outward_percent,closed_loop_max_real_per_s\n";
   for (const auto& r : records) {
@@ -376,6 +389,11 @@ void require_trajectory_folder(const std::filesystem::path& folder) {
                                             "choose another --out, or move it away",
                                             folder.string()));
   }
+}
+
+/// The record of a sample that could not run: never converged, unresolved, with the reason.
+nlohmann::json unrun_record(const char* outcome, const std::exception& e) {
+  return {{"converged", false}, {"outcome", outcome}, {"class", "unresolved"}, {"solver_message", e.what()}};
 }
 
 /// A histogram of `values` over [low, high] in `bins` equal bins, split by converged or not.
@@ -485,17 +503,13 @@ void run_montecarlo(const MonteCarloOptions& o) {
           record = ensemble::run_record(run);
           record["perturbation_seed"] = options.perturbation.seed;
         } catch (const io::ScenarioError& e) {  // a combination of values the scenario's rules refuse
-          record = {{"converged", false}, {"outcome", "invalid_sample"}, {"class", "unresolved"},
-                    {"solver_message", e.what()}};
+          record = unrun_record("invalid_sample", e);
         } catch (const control::CareSolutionError& e) {
-          record = {{"converged", false}, {"outcome", "design_failed"}, {"class", "unresolved"},
-                    {"solver_message", e.what()}};
+          record = unrun_record("design_failed", e);
         } catch (const control::SlicotError& e) {
-          record = {{"converged", false}, {"outcome", "design_failed"}, {"class", "unresolved"},
-                    {"solver_message", e.what()}};
+          record = unrun_record("design_failed", e);
         } catch (const std::domain_error& e) {  // no relative equilibrium for this sample's parameters
-          record = {{"converged", false}, {"outcome", "design_failed"}, {"class", "unresolved"},
-                    {"solver_message", e.what()}};
+          record = unrun_record("design_failed", e);
         }
         record["values"] = values;
         return record;
@@ -564,10 +578,7 @@ void run_montecarlo(const MonteCarloOptions& o) {
         histogram(settling, std::vector<bool>(settling.size(), true), 0.0,
                   *std::max_element(settling.begin(), settling.end()), 20);
   }
-  nlohmann::json summary = header;
-  summary.erase("emff_version");
-  summary["scenario"] = scenario.source;
-  summary["overrides"] = o.e.run.scenario.set;
+  nlohmann::json summary = summary_from(header, scenario, o.e.run);
   summary["samples"] = records;
   summary["sample_count"] = samples;
   summary["converged_count"] = converged;

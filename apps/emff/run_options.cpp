@@ -1,6 +1,8 @@
 // Options shared by the closed-loop commands.
 #include "run_options.hpp"
 
+#include "emff/ensemble/closed_loop_case.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -104,14 +106,10 @@ void apply_simulation_options(const RunOptions& o, sim::SimulationOptions& optio
 
 Prepared prepare(const RunOptions& o) {
   require_finite_options(o);
-  io::Scenario scenario = load_scenario_option(o.scenario);
-  const std::string level = o.cost.empty() ? scenario.default_cost_level : o.cost;
-  model::TwoCraftModel model(scenario.parameters);
-  linear::Linearization lin = linear::linearize_about_steady_spin(model, 0.0);
-  control::SteadySpinLqr design = control::design_steady_spin_lqr(lin, scenario.lqr, level);
-  sim::SimulationOptions options = scenario.simulation;
+  ensemble::ClosedLoopCase c = ensemble::prepare_case(load_scenario_option(o.scenario), o.cost);
+  sim::SimulationOptions options = c.scenario.simulation;
   apply_simulation_options(o, options);
-  return {std::move(scenario), level, model, std::move(lin), std::move(design), options};
+  return {std::move(c.scenario), c.level, c.model, std::move(c.linearization), std::move(c.design), options};
 }
 
 void add_common(CLI::App* cmd, RunOptions& o, bool with_perturbation_seed) {

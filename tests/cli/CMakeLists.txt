@@ -6,19 +6,35 @@ if(TARGET emff_mpi)
 endif()
 # Seconds each file took in the release suite (a fresh clone has no ctest cost data): the longest start first, so
 # that two jobs finish together instead of the slowest file running alone at the end.
-set(EMFF_CLI_COST_test_reliability 73)
+set(EMFF_CLI_COST_test_reliability_renders 50)
+set(EMFF_CLI_COST_test_reliability 30)
 set(EMFF_CLI_COST_test_reproduce 52)
 set(EMFF_CLI_COST_test_readme 20)
 set(EMFF_CLI_COST_test_simulate_formation 18)
 set(EMFF_CLI_COST_test_ensembles 15)
+# test_reliability is the longest file (about five minutes under the sanitizers): its tests that render a report run
+# as a test of their own, so that the two halves (about 160 s and 120 s there) share the two jobs.
+set(EMFF_RELIABILITY_REPORTS "render")
 foreach(test_file IN LISTS EMFF_CLI_TESTS)
   get_filename_component(test_name ${test_file} NAME_WE)
-  add_test(NAME cli.${test_name}
-           COMMAND ${EMFF_PYTHON} -m pytest -q -p no:cacheprovider ${test_file})
-  set_tests_properties(cli.${test_name} PROPERTIES
-    ENVIRONMENT "EMFF_EXE=$<TARGET_FILE:emff_cli>;EMFF_MPI_EXE=${EMFF_MPI_EXE};EMFF_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
-    TIMEOUT 600)
-  if(DEFINED EMFF_CLI_COST_${test_name})
-    set_tests_properties(cli.${test_name} PROPERTIES COST ${EMFF_CLI_COST_${test_name}})
+  set(parts ${test_name})
+  if(test_name STREQUAL "test_reliability")
+    set(parts test_reliability test_reliability_renders)
   endif()
+  foreach(part IN LISTS parts)
+    set(selection "")
+    if(part STREQUAL "test_reliability")
+      set(selection -k "not (${EMFF_RELIABILITY_REPORTS})")
+    elseif(part STREQUAL "test_reliability_renders")
+      set(selection -k "${EMFF_RELIABILITY_REPORTS}")
+    endif()
+    add_test(NAME cli.${part}
+             COMMAND ${EMFF_PYTHON} -m pytest -q -p no:cacheprovider ${test_file} ${selection})
+    set_tests_properties(cli.${part} PROPERTIES
+      ENVIRONMENT "EMFF_EXE=$<TARGET_FILE:emff_cli>;EMFF_MPI_EXE=${EMFF_MPI_EXE};EMFF_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+      TIMEOUT 600)
+    if(DEFINED EMFF_CLI_COST_${part})
+      set_tests_properties(cli.${part} PROPERTIES COST ${EMFF_CLI_COST_${part}})
+    endif()
+  endforeach()
 endforeach()

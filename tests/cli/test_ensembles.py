@@ -214,19 +214,21 @@ def test_roa_refuses_bad_axes(tmp_path):
 
 def test_sweep_equals_boundary_with_the_same_override(tmp_path):
     coarse = ("--step", 10, "--precision", 5, "--horizon", 7200)
-    r = run("sweep", "--param", "lqr.input_weights[8]:1:3:2", *coarse, "--out", tmp_path, "--json")
+    # Both craft's RW-3 torque weights, tied to one value.
+    r = run("sweep", "--param", "lqr.input_weights[8],lqr.input_weights[11]:1:3:2", *coarse, "--out", tmp_path, "--json")
     assert r.returncode == 0, r.stderr
     sweep = json.loads(r.stdout)
     assert [v["value"] for v in sweep["values"]] == [1.0, 3.0]
     for v in sweep["values"]:
-        b = run("boundary", "--set", f"lqr.input_weights[8]={v['value']!r}", *coarse, "--json")
+        b = run("boundary", "--set", f"lqr.input_weights[8]={v['value']!r}", "--set",
+                f"lqr.input_weights[11]={v['value']!r}", *coarse, "--json")
         assert b.returncode == 0, b.stderr
         boundary = json.loads(b.stdout)
         assert v["critical_offset_percent"] == boundary["critical_offset_percent"]
         assert [(t["below_percent"], t["above_percent"]) for t in v["transitions"]] == \
             [(t["below_percent"], t["above_percent"]) for t in boundary["transitions"]]
     for ext in ("png", "svg", "csv"):
-        assert os.path.getsize(tmp_path / f"sweep_reasonable_lqr_input_weights_8.{ext}") > 100
+        assert os.path.getsize(tmp_path / f"sweep_reasonable_lqr_input_weights_8_and_1_more.{ext}") > 100
 
 
 def test_sweep_checks_its_parameter_like_the_file(tmp_path):
