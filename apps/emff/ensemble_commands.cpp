@@ -426,7 +426,7 @@ double sample_variance(const std::vector<double>& v) {
 
 void run_montecarlo(const MonteCarloOptions& o) {
   require_finite_options(o.e.run);
-  if (RunOptions::given(o.e.run.offset_given) || !o.e.run.initial.empty()) {
+  if (RunOptions::given(o.e.run.offset_given)) {
     throw std::invalid_argument("montecarlo draws the start from [montecarlo.dispersions]; set a fixed part of it with "
                                 "--set simulation.initial.NAME=VALUE");
   }
@@ -660,6 +660,7 @@ void register_ensembles(CLI::App& app) {
       "montecarlo", "Seeded Monte Carlo over the scenario's [montecarlo] dispersions (the paper scenario ships a "
                     "documented default): the converged fraction with its interval, the worst samples, histograms");
   add_ensemble_options(m, mc->e, "out/montecarlo", false);
+  m->remove_option(m->get_option("--initial"));  // the start is drawn: --set simulation.initial.NAME fixes a part
   mc->samples_given = m->add_option("--samples", mc->samples, "Number of samples (default: [montecarlo] samples)")
                           ->check(CLI::Range(1L, 10'000'000L));
   mc->seed_given = m->add_option("--seed", mc->seed,

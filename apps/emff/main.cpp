@@ -117,7 +117,8 @@ int main(int argc, char** argv) {
       "Exit codes: 0 success; 1 internal error (please report it); 2 bad input (a scenario or option refused with "
       "its cause); 3 numerical failure (solver or Riccati); 4 I/O or environment (a folder that cannot be written, a "
       "full disk, a missing or failing renderer); 5 partial result (emff reproduce wrote a report with failed steps "
-      "marked); 130 interrupted (SIGINT or SIGTERM; partial outputs removed).");
+      "marked); 130 interrupted (SIGINT or SIGTERM; partial outputs removed, an ensemble's journal kept for "
+      "--resume).");
   register_analyze(app);
   register_design(app);
   register_simulate(app);
