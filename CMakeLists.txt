@@ -41,6 +41,8 @@ if(EMFF_WARNINGS_AS_ERRORS)
   target_compile_options(emff_warnings INTERFACE -Werror)
 endif()
 
+include(GNUInstallDirs)
+
 # One library; each package (physics, model, linear, control, sim, sizing, io) is a folder of src/.
 file(GLOB_RECURSE EMFF_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
 add_library(emff ${EMFF_SOURCES})
@@ -48,11 +50,12 @@ add_library(emff::emff ALIAS emff)
 set_target_properties(emff PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into the Python module too
 target_include_directories(emff PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>)
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(emff SYSTEM PRIVATE ${VALIJSON_INCLUDE_DIR})
 target_link_libraries(emff
   PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json
-  PRIVATE emff_warnings SLICOT::SLICOT tomlplusplus::tomlplusplus OpenSSL::Crypto
+  PRIVATE $<BUILD_INTERFACE:emff_warnings> SLICOT::SLICOT tomlplusplus::tomlplusplus OpenSSL::Crypto
           SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense)
 target_compile_definitions(emff PUBLIC EIGEN_MPL2_ONLY)
 configure_file(cmake/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/emff/version.hpp @ONLY)
@@ -68,6 +71,7 @@ configure_file(cmake/summary_schema.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/e
                @ONLY)
 
 add_subdirectory(apps/emff)
+include(cmake/install.cmake)  # the library, headers, emffConfig.cmake and emff.pc (docs/install.md)
 
 if(EMFF_BUILD_TESTS)
   enable_testing()

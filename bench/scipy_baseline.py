@@ -16,11 +16,12 @@ from scipy.integrate import solve_ivp
 
 build = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else "build/release")
 sys.path.insert(0, str(build / "python"))
-import emff_py  # noqa: E402
+import emff  # noqa: E402
 
 RTOL, HORIZON, OFFSET, INTERVAL = 1e-10, 36000.0, 0.10, 20.0
-loop = emff_py.PaperClosedLoop("reasonable")
-x0 = loop.initial_state(OFFSET)
+design = emff.design(emff.paper_scenario(), "reasonable")
+loop = design.closed_loop
+x0 = loop.initial_state(offset_percent=100 * OFFSET)
 
 # The absolute tolerances emff uses (sim::simulate_closed_loop): rtol × each state's physical scale.
 r0, spin, wheel = 7.5, 2 * np.pi / 7200, abs(x0[11 + 9])
@@ -63,11 +64,14 @@ numpy_run = solve_ivp(lambda t, x: reference.closed_loop_rhs(t, x, K), (0.0, HOR
                       atol=atol, t_eval=t_eval)
 numpy_wall = time.perf_counter() - start
 
-emff_runs = [loop.simulate(OFFSET, HORIZON, RTOL, INTERVAL) for _ in range(5)]
-emff_wall = min(r["wall_time_s"] for r in emff_runs)
-emff = emff_runs[0]
+# emff's own run from the same start on the same output times (no perturbation, no linear response).
+emff_runs = [emff.simulate(design, offset_percent=100 * OFFSET, t_eval=t_eval, rtol=RTOL, perturbation=0.0,
+                           linear=False) for _ in range(5)]
+emff_wall = min(r.wall_time_s for r in emff_runs)
+emff_statistics = emff_runs[0].summary["statistics"]
+emff_final = emff_runs[0].state[:, -1]
 
-final_difference = np.max(np.abs(loop.deviation(HORIZON, scipy_run.y[:, -1]) - loop.deviation(HORIZON, emff["final_state"])) / np.r_[r0, np.ones(8), r0 * spin, np.full(8, spin)])
+final_difference = np.max(np.abs(loop.deviation(HORIZON, scipy_run.y[:, -1]) - loop.deviation(HORIZON, emff_final)) / np.r_[r0, np.ones(8), r0 * spin, np.full(8, spin)])
 report = {
     "problem": "paper closed loop, reasonable cost, 10 % radial offset, 10 h, BDF, rtol 1e-10",
     "scipy_solve_ivp_bdf": {"wall_time_s": scipy_wall, "rhs_evaluations": calls["rhs"], "jacobian_evaluations": calls["jac"],
@@ -75,8 +79,9 @@ report = {
     "scipy_solve_ivp_bdf_numpy_model": {"wall_time_s": numpy_wall, "rhs_evaluations": int(numpy_run.nfev),
                                         "jacobian_evaluations": int(numpy_run.njev), 
                                         "status": numpy_run.status},
-    "emff_cvode_bdf": {"wall_time_s": emff_wall, "rhs_evaluations": emff["rhs_evaluations"],
-                       "jacobian_evaluations": emff["jacobian_evaluations"], "steps": emff["steps"]},
+    "emff_cvode_bdf": {"wall_time_s": emff_wall, "rhs_evaluations": emff_statistics["rhs_evaluations"],
+                       "jacobian_evaluations": emff_statistics["jacobian_evaluations"],
+                       "steps": emff_statistics["steps"]},
     "speedup_vs_scipy_with_cpp_model": scipy_wall / emff_wall,
     "speedup_vs_scipy_with_numpy_model": numpy_wall / emff_wall,
     "final_scaled_difference": float(final_difference),

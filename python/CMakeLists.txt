@@ -1,15 +1,41 @@
-# pybind11 module over the library (built against Debian's /usr/bin/python3, which has numpy and scipy).
+# The Python package `emff` (python/emff: pure Python over the pybind11 module emff._core, built from bindings/) for
+# Debian's /usr/bin/python3, which has numpy and scipy. In the build tree it is assembled in <build>/python/emff, so
+# that PYTHONPATH=<build>/python imports it; `cmake --install` puts it under <prefix>/lib/python3/dist-packages, the
+# layout of Debian's python3 (docs/python.md).
 set(Python_EXECUTABLE ${EMFF_PYTHON})
 find_package(Python COMPONENTS Interpreter Development REQUIRED)
 find_package(pybind11 CONFIG REQUIRED)
-pybind11_add_module(emff_py emff_py.cpp)
-target_link_libraries(emff_py PRIVATE emff::emff emff_warnings)
-set_target_properties(emff_py PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
+
+file(GLOB EMFF_BINDING_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/bindings/*.cpp")
+pybind11_add_module(emff_python_core ${EMFF_BINDING_SOURCES})
+target_link_libraries(emff_python_core PRIVATE emff::emff emff_warnings)
+set(EMFF_PYTHON_PACKAGE_DIR ${PROJECT_BINARY_DIR}/python/emff)
+set_target_properties(emff_python_core PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${EMFF_PYTHON_PACKAGE_DIR})
+
+file(GLOB EMFF_PYTHON_PACKAGE_FILES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/emff/*.py"
+     "${CMAKE_CURRENT_SOURCE_DIR}/emff/*.pyi" "${CMAKE_CURRENT_SOURCE_DIR}/emff/py.typed")
+set(EMFF_PYTHON_STAMP ${EMFF_PYTHON_PACKAGE_DIR}/package.stamp)
+add_custom_command(OUTPUT ${EMFF_PYTHON_STAMP}
+                   COMMAND ${CMAKE_COMMAND} -E make_directory ${EMFF_PYTHON_PACKAGE_DIR}
+                   COMMAND ${CMAKE_COMMAND} -E copy ${EMFF_PYTHON_PACKAGE_FILES} ${EMFF_PYTHON_PACKAGE_DIR}
+                   COMMAND ${CMAKE_COMMAND} -E touch ${EMFF_PYTHON_STAMP}
+                   DEPENDS ${EMFF_PYTHON_PACKAGE_FILES}
+                   COMMENT "Assembling the Python package emff")
+add_custom_target(emff_python_package ALL DEPENDS ${EMFF_PYTHON_STAMP})
+add_dependencies(emff_python_core emff_python_package)
+
+set(EMFF_PYTHON_INSTALL_DIR lib/python3/dist-packages/emff)
+install(TARGETS emff_python_core LIBRARY DESTINATION ${EMFF_PYTHON_INSTALL_DIR})
+install(FILES ${EMFF_PYTHON_PACKAGE_FILES} DESTINATION ${EMFF_PYTHON_INSTALL_DIR})
 
 if(EMFF_BUILD_TESTS)
   add_test(NAME python.reference_model
-           COMMAND ${EMFF_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
-  set_tests_properties(python.reference_model PROPERTIES
-    ENVIRONMENT "EMFF_EXE=$<TARGET_FILE:emff_cli>;EMFF_PYTHON_MODULE_DIR=${PROJECT_BINARY_DIR}/python" TIMEOUT 300
-    COST 65)  # seconds in the release suite: started first (tests/cli/CMakeLists.txt)
+           COMMAND ${EMFF_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests
+                   --ignore=${CMAKE_CURRENT_SOURCE_DIR}/tests/test_module.py)
+  # The module against SciPy and the CLI, imported from the build tree as PYTHONPATH=<build>/python.
+  add_test(NAME python.module
+           COMMAND ${EMFF_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_module.py)
+  set_tests_properties(python.reference_model python.module PROPERTIES
+    ENVIRONMENT "EMFF_EXE=$<TARGET_FILE:emff_cli>;PYTHONPATH=${PROJECT_BINARY_DIR}/python" TIMEOUT 300)
+  set_tests_properties(python.reference_model PROPERTIES COST 65)  # seconds: started first (tests/cli/CMakeLists.txt)
 endif()

@@ -13,3 +13,7 @@ gtest_discover_tests(emff_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # Command-line tests run the installed-style executable as a user would.
 add_subdirectory(cli)
+# The installed tree (needs the Python package, which the sanitize preset does not build).
+if(EMFF_BUILD_PYTHON)
+  add_subdirectory(install)
+endif()

@@ -14,6 +14,8 @@
 #include "emff/ensemble/closed_loop_case.hpp"
 #include "emff/ensemble/grid_axis.hpp"
 #include "emff/ensemble/montecarlo.hpp"
+#include "emff/ensemble/montecarlo_sample.hpp"
+#include "emff/ensemble/roa.hpp"
 #include "emff/io/atomic_file.hpp"
 #include "emff/io/digest.hpp"
 #include "emff/io/simulation_output.hpp"
@@ -47,28 +49,6 @@ struct RoaOptions {
   std::string x, y;
 };
 
-/// An axis over an initial deviation: a known name, not also fixed by --initial, inside its divergence bound.
-ensemble::GridAxis roa_axis(const std::string& spec, const char* option, const std::optional<sim::InitialDeviation>& fixed,
-                            const sim::SimulationOptions& options, double r0) {
-  ensemble::GridAxis axis = ensemble::parse_grid_axis(spec, option);
-  const std::optional<int> index = sim::initial_deviation_index(axis.name);
-  if (!index) {
-    throw std::invalid_argument(fmt::format("{} {}: unknown initial deviation \"{}\"; use one of {}", option, spec,
-                                            axis.name, sim::initial_deviation_name_list()));
-  }
-  if (fixed && fixed->values(*index) != 0.0) {
-    throw std::invalid_argument(fmt::format("{} {}: --initial also sets {}; the map sets it itself", option, spec,
-                                            axis.name));
-  }
-  const double bound = sim::initial_deviation_bounds(options.bounds, r0)(*index);
-  if (!(std::abs(axis.low) < bound && std::abs(axis.high) < bound)) {
-    throw std::invalid_argument(fmt::format("{} {}: the range must lie strictly inside ±{:g} {} (the divergence bound "
-                                            "of {})",
-                                            option, spec, bound, sim::initial_deviation_unit(*index), axis.name));
-  }
-  return axis;
-}
-
 char map_symbol(const nlohmann::json& record) {
   const std::string outcome = record["outcome"].get<std::string>();
   if (outcome == "converged") return '#';
@@ -87,15 +67,15 @@ void run_roa(const RoaOptions& o) {
   // [simulation.initial], else the nominal; the axes then set their own deviations.
   const std::optional<sim::InitialDeviation> fixed = command_line_initial(o.e.run, r0);
   const sim::InitialDeviation base = fixed.value_or(c.scenario.initial_deviation.value_or(sim::InitialDeviation{}));
-  const ensemble::GridAxis x = roa_axis(o.x, "--x", fixed, options, r0);
+  const ensemble::GridAxis x = ensemble::roa_axis(o.x, "--x", fixed, options, r0);
   std::optional<ensemble::GridAxis> y;
   if (!o.y.empty()) {
-    y = roa_axis(o.y, "--y", fixed, options, r0);
+    y = ensemble::roa_axis(o.y, "--y", fixed, options, r0);
     if (y->name == x.name) throw std::invalid_argument(fmt::format("--x and --y both map {}", x.name));
   }
   const int ix = *sim::initial_deviation_index(x.name);
   const int iy = y ? *sim::initial_deviation_index(y->name) : -1;
-  const std::vector<double> xs = x.values(), ys = y ? y->values() : std::vector<double>{0.0};
+  const std::vector<double> ys = y ? y->values() : std::vector<double>{0.0};
   const long total = x.points * (y ? y->points : 1);
   options.initial = base;
   const std::string unit_x(sim::initial_deviation_unit(ix));
@@ -111,20 +91,11 @@ void run_roa(const RoaOptions& o) {
   const std::filesystem::path stem = std::filesystem::path(o.e.run.out) / stem_name;
   if (process_group().rank() == 0) require_replaceable_outputs(stem, "roa");
 
+  const ensemble::RoaGrid grid{x, y};
   ensemble::EnsembleRunStatistics stats;
   const std::vector<nlohmann::json> records = run_tasks(
       o.e, stem.string() + ".journal.jsonl", header, total, "points",
-      [&](long index) {
-        sim::SimulationOptions run = options;
-        const double xv = xs[static_cast<std::size_t>(index % x.points)];
-        const double yv = ys[static_cast<std::size_t>(index / x.points)];
-        run.initial.values(ix) = xv;
-        if (y) run.initial.values(iy) = yv;
-        nlohmann::json record = ensemble::run_record(c, run);
-        record[x.name] = xv;
-        if (y) record[y->name] = yv;
-        return record;
-      },
+      [&](long index) { return ensemble::roa_point_record(c, options, grid, index); },
       stats);
   if (process_group().rank() != 0) return;
 
@@ -391,11 +362,6 @@ void require_trajectory_folder(const std::filesystem::path& folder) {
   }
 }
 
-/// The record of a sample that could not run: never converged, unresolved, with the reason.
-nlohmann::json unrun_record(const char* outcome, const std::exception& e) {
-  return {{"converged", false}, {"outcome", outcome}, {"class", "unresolved"}, {"solver_message", e.what()}};
-}
-
 /// A histogram of `values` over [low, high] in `bins` equal bins, split by converged or not.
 nlohmann::json histogram(const std::vector<double>& values, const std::vector<bool>& converged, double low,
                          double high, int bins) {
@@ -435,10 +401,6 @@ void run_montecarlo(const MonteCarloOptions& o) {
   const ensemble::MonteCarloSpec& spec = scenario.montecarlo;
   std::vector<std::string> keys;
   for (const auto& d : spec.dispersions) {
-    if (d.key == "simulation.perturbation_seed") {
-      throw std::invalid_argument("[montecarlo.dispersions] simulation.perturbation_seed: each sample's perturbation "
-                                  "seed is derived from (seed, index); disperse something else");
-    }
     keys.push_back(d.key);
   }
   refuse_option_conflicts(o.e.run, keys, "[montecarlo.dispersions]");
@@ -476,43 +438,21 @@ void run_montecarlo(const MonteCarloOptions& o) {
   const std::filesystem::path trajectory_folder = stem.string() + "_trajectories";
   if (o.trajectories && process_group().rank() == 0) require_trajectory_folder(trajectory_folder);
 
+  ensemble::MonteCarloSampleOptions sample_options;
+  sample_options.seed = seed;
+  sample_options.adjust = [&o](sim::SimulationOptions& options) { apply_simulation_options(o.e.run, options); };
+  sample_options.derive_perturbation_seed = !RunOptions::given(o.e.run.perturbation_given) || o.e.run.perturbation > 0;
+  sample_options.keep_run = o.trajectories;
   ensemble::EnsembleRunStatistics stats;
   const std::vector<nlohmann::json> records = run_tasks(
       o.e, stem.string() + ".journal.jsonl", header, samples, "samples",
       [&](long index) {
-        const std::vector<io::Override> draws = ensemble::sample_overrides(spec, seed, index);
-        nlohmann::json values;
-        for (const auto& d : draws) values[d.key] = std::stod(d.value);
-        nlohmann::json record;
-        try {
-          const io::Scenario s = io::reparse_scenario(scenario, draws);
-          sim::SimulationOptions options = s.simulation;
-          apply_simulation_options(o.e.run, options);
-          options.initial = s.initial_deviation.value_or(sim::InitialDeviation{});
-          if (!RunOptions::given(o.e.run.perturbation_given) || o.e.run.perturbation > 0) {
-            options.perturbation.seed = ensemble::sample_perturbation_seed(seed, index);
-          }
-          const sim::SimulationResult run =
-              redesign ? ensemble::run_case(ensemble::prepare_case(s, level), options)
-                       : ensemble::run_case({s, level, nominal.model, nominal.linearization, nominal.design,
-                                             sim::ClosedLoop(nominal.model, nominal.design.lqr.K, options.limits)},
-                                            options);
-          if (o.trajectories) {
-            io::write_file_atomically(trajectory_folder / fmt::format("sample_{}.csv", index), io::simulation_csv(run));
-          }
-          record = ensemble::run_record(run);
-          record["perturbation_seed"] = options.perturbation.seed;
-        } catch (const io::ScenarioError& e) {  // a combination of values the scenario's rules refuse
-          record = unrun_record("invalid_sample", e);
-        } catch (const control::CareSolutionError& e) {
-          record = unrun_record("design_failed", e);
-        } catch (const control::SlicotError& e) {
-          record = unrun_record("design_failed", e);
-        } catch (const std::domain_error& e) {  // no relative equilibrium for this sample's parameters
-          record = unrun_record("design_failed", e);
+        ensemble::MonteCarloSample sample = ensemble::run_montecarlo_sample(scenario, nominal, index, sample_options);
+        if (o.trajectories && sample.run) {
+          io::write_file_atomically(trajectory_folder / fmt::format("sample_{}.csv", index),
+                                    io::simulation_csv(*sample.run));
         }
-        record["values"] = values;
-        return record;
+        return std::move(sample.record);
       },
       stats);
   if (process_group().rank() != 0) return;

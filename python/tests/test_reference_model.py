@@ -10,15 +10,15 @@ import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "python"))
-sys.path.insert(0, os.environ.get("EMFF_PYTHON_MODULE_DIR", str(ROOT / "build" / "release" / "python")))
+sys.path.insert(0, os.environ.get("EMFF_PYTHON_PACKAGE_PARENT", str(ROOT / "build" / "release" / "python")))
 
-import emff_py  # noqa: E402
+import emff  # noqa: E402
 from emff_reference import TwoCraft  # noqa: E402
 
 
 def test_closed_loop_rhs_matches_numpy_reimplementation():
     rng = np.random.default_rng(2026)
-    loop = emff_py.PaperClosedLoop("reasonable")
+    loop = emff.closed_loop(emff.paper_scenario(), "reasonable")
     ref = TwoCraft()
     # Both sides must use the same gain: take K from `emff design --json` (the gain is not under test here).
     import json

@@ -13,6 +13,11 @@ void check_dispersions(const io::Scenario& scenario) {
                             "a [montecarlo.dispersions] table (docs/ensembles.md; the paper scenario has one)");
   }
   for (const Dispersion& d : spec.dispersions) {
+    if (d.key == "simulation.perturbation_seed") {
+      throw io::ScenarioError(scenario.source, 0, "montecarlo.dispersions." + d.key,
+                              "each sample's perturbation seed is derived from (seed, index)",
+                              "a dispersion of any other key");
+    }
     for (const double value : {d.support_low(), d.support_high()}) {
       const std::string origin = fmt::format("montecarlo dispersion {}", d.key);
       try {

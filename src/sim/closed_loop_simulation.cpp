@@ -24,16 +24,9 @@ constexpr int kInputSignals = model::kNumInputs;
 constexpr int kDeviationSignals = linear::kPaperStates;
 constexpr int kSignals = kInputSignals + kDeviationSignals + 2;
 
-/// Per-component absolute tolerances: rtol × the state's natural magnitude (r0, 1 rad, r0 φ̇0, φ̇0, wheel rate).
+/// Per-component absolute tolerances: rtol × the state's natural magnitude (closed_loop_state_scales).
 Eigen::VectorXd absolute_tolerances(const model::SteadySpin& trim, double rtol) {
-  const linear::PhysicalScales scales = linear::physical_scales(trim);
-  Eigen::VectorXd atol(model::kNumStates);
-  const auto index = linear::paper_state_indices();
-  for (int i = 0; i < linear::kPaperStates; ++i) atol(index[i]) = rtol * scales.state(i);
-  const double wheel_rate = std::max(std::abs(trim.wheel_rate_rad_s), std::abs(trim.spin_rate_rad_s));
-  atol(model::kDelta3) = atol(model::kEpsilon3) = rtol;
-  atol(model::kNumCoordinates + model::kDelta3) = atol(model::kNumCoordinates + model::kEpsilon3) = rtol * wheel_rate;
-  return atol;
+  return rtol * closed_loop_state_scales(trim);
 }
 
 double max_scaled(const Eigen::VectorXd& deviation, const Eigen::VectorXd& scale) {
@@ -273,8 +266,36 @@ OdeSystem closed_loop_system(const ClosedLoop& loop) {
   return system;
 }
 
+Eigen::VectorXd closed_loop_state_scales(const model::SteadySpin& trim) {
+  const linear::PhysicalScales scales = linear::physical_scales(trim);
+  Eigen::VectorXd scale(model::kNumStates);
+  const auto index = linear::paper_state_indices();
+  for (int i = 0; i < linear::kPaperStates; ++i) scale(index[i]) = scales.state(i);
+  const double wheel_rate = std::max(std::abs(trim.wheel_rate_rad_s), std::abs(trim.spin_rate_rad_s));
+  scale(model::kDelta3) = scale(model::kEpsilon3) = 1.0;
+  scale(model::kNumCoordinates + model::kDelta3) = scale(model::kNumCoordinates + model::kEpsilon3) = wheel_rate;
+  return scale;
+}
+
 std::vector<double> closed_loop_output_times(const SimulationOptions& options) {
   validate(options);
+  if (!options.output_times_s.empty()) {
+    const std::vector<double>& t = options.output_times_s;
+    require_output_count(static_cast<double>(t.size()), "the explicit output times");
+    if (t.size() < 2 || t.front() != 0.0 || t.back() != options.horizon_s) {
+      throw std::invalid_argument(fmt::format("simulate_closed_loop: explicit output times must run from 0 to the "
+                                              "horizon {:g} s, at least two of them (given {} from {:g} to {:g} s)",
+                                              options.horizon_s, t.size(), t.front(), t.back()));
+    }
+    for (std::size_t i = 1; i < t.size(); ++i) {
+      if (!(std::isfinite(t[i]) && t[i] > t[i - 1])) {
+        throw std::invalid_argument(fmt::format("simulate_closed_loop: explicit output times must be finite and "
+                                                "strictly increasing; entry {} ({:g}) follows {:g}",
+                                                i, t[i], t[i - 1]));
+      }
+    }
+    return t;
+  }
   const double fine_until = options.initial_output_interval_s > 0
                                 ? std::min(std::max(options.initial_output_until_s, 0.0), options.horizon_s)
                                 : 0.0;

@@ -28,6 +28,9 @@ struct SimulationOptions {
   double output_interval_s = 20.0;  ///< spacing of the output times after the initial transient
   double initial_output_interval_s = 1.0;  ///< finer spacing over [0, initial_output_until_s] (fast attitude transients)
   double initial_output_until_s = 600.0;
+  /// Output times given explicitly (SciPy's t_eval), replacing the grid above: finite, strictly increasing, from 0 to
+  /// horizon_s exactly, at most kMaxOutputTimes. Empty: the grid.
+  std::vector<double> output_times_s;
   /// CVODE settings. Absolute tolerances are rtol × each state's natural scale (r0, 1 rad, r0 φ̇0, φ̇0, the wheel
   /// rate) unless absolute_tolerance has one entry per model state (22); root_action is always kStop.
   IntegratorOptions integrator = closed_loop_integrator_defaults();
@@ -134,12 +137,17 @@ struct SimulationResult {
   double wall_time_s = 0.0;  ///< nonlinear integration only
 };
 
+/// The natural magnitude of each of the 22 model states (r0, 1 rad, r0 |φ̇0|, |φ̇0|, and for the RW-3 rates the larger
+/// of |δ̇3,0| and |φ̇0|): the run's absolute tolerances are rtol times these.
+Eigen::VectorXd closed_loop_state_scales(const model::SteadySpin& trim);
+
 /// The closed loop as an ODE for the integrator: ẋ = ClosedLoop::state_derivative with its exact AutoDiff Jacobian
 /// (no root functions, no observer). The loop must outlive the system.
 OdeSystem closed_loop_system(const ClosedLoop& loop);
 
-/// The output times: a fine grid over the initial transient, then a coarse one, both ending exactly on the horizon.
-/// Throws std::invalid_argument for bad options and for more than sim::kMaxOutputTimes points, naming the limit.
+/// The output times: options.output_times_s when given, else a fine grid over the initial transient, then a coarse
+/// one, both ending exactly on the horizon. Throws std::invalid_argument for bad options (explicit times that do not
+/// run from 0 to the horizon, strictly increasing) and for more than sim::kMaxOutputTimes points, naming the limit.
 std::vector<double> closed_loop_output_times(const SimulationOptions& options);
 
 /// Runs the nonlinear closed loop (and the linear one) from x0(0) + options.initial + the seeded perturbation.

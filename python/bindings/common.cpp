@@ -1,0 +1,196 @@
+// Conversions shared by the module's packages, and the exceptions emff raises in Python.
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <fmt/format.h>
+
+#include "bindings.hpp"
+#include "emff/control/riccati.hpp"
+#include "emff/io/output_error.hpp"
+#include "emff/io/scenario.hpp"
+#include "emff/sim/cancellation.hpp"
+
+namespace emff::python {
+
+namespace {
+// Leaked on purpose: a static Python object would be released after the interpreter has finalized.
+py::exception<io::ScenarioError>* g_scenario_error = nullptr;
+py::exception<control::SlicotError>* g_design_error = nullptr;
+}  // namespace
+
+void bind_errors(py::module_& m) {
+  // ValueError: a refused scenario is bad input, as a wrong argument is.
+  g_scenario_error = new py::exception<io::ScenarioError>(m, "ScenarioError", PyExc_ValueError);
+  g_design_error = new py::exception<control::SlicotError>(m, "DesignError", PyExc_RuntimeError);
+  g_scenario_error->doc() = "A scenario refused: .source (= .file: the file or the override's origin), .line (0 when "
+                         "unknown), .key and .allowed; str() is the whole message";
+  // RuntimeError: the Riccati solve failed numerically (SLICOT, or a solution above the residual bar).
+  g_design_error->doc() = "The LQR design failed numerically (SLICOT SB02OD, or a Riccati solution that fails its "
+                       "residual or stability check); an unstabilizable system or bad weights raise ValueError";
+  py::register_exception_translator([](std::exception_ptr p) {
+    const py::handle scenario_error(g_scenario_error->ptr()), design_error(g_design_error->ptr());
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const io::ScenarioError& e) {
+      py::object error = scenario_error(e.what());
+      error.attr("source") = e.source();
+      error.attr("file") = e.source();
+      error.attr("line") = e.line();
+      error.attr("key") = e.key();
+      error.attr("allowed") = e.allowed();
+      PyErr_SetObject(scenario_error.ptr(), error.ptr());
+    } catch (const control::SlicotError& e) {
+      py::object error = design_error(e.what());
+      error.attr("routine") = e.routine();
+      error.attr("info") = e.info();
+      PyErr_SetObject(design_error.ptr(), error.ptr());
+    } catch (const control::CareSolutionError& e) {
+      py::object error = design_error(e.what());
+      error.attr("relative_residual") = e.relative_residual();
+      PyErr_SetObject(design_error.ptr(), error.ptr());
+    } catch (const sim::Cancelled& e) {
+      PyErr_SetString(PyExc_KeyboardInterrupt, e.what());
+    } catch (const io::OutputError& e) {
+      PyErr_SetString(PyExc_OSError, e.what());
+    }
+  });
+}
+
+py::object to_python(const nlohmann::json& value) {
+  static py::object& loads = *new py::object(py::module_::import("json").attr("loads"));  // leaked, as above
+  return loads(value.dump());
+}
+
+namespace {
+
+std::string toml_value(const py::handle& value, const std::string& key) {
+  if (py::isinstance<py::bool_>(value)) return value.cast<bool>() ? "true" : "false";
+  if (py::isinstance<py::int_>(value)) return py::str(value).cast<std::string>();
+  if (py::isinstance<py::float_>(value)) {
+    const double v = value.cast<double>();
+    if (!std::isfinite(v)) throw py::value_error(fmt::format("set[\"{}\"]: {} is not finite", key, v));
+    return fmt::format("{:.17g}", v);
+  }
+  if (py::isinstance<py::str>(value)) return value.cast<std::string>();
+  if (py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value)) {
+    std::string out = "[";
+    for (const py::handle item : value) out += (out.size() > 1 ? ", " : "") + toml_value(item, key);
+    return out + "]";
+  }
+  // NumPy scalars and anything else that is a real number.
+  if (py::hasattr(value, "__float__")) return toml_value(py::float_(value.attr("__float__")()), key);
+  throw py::type_error(fmt::format("set[\"{}\"]: expected a number, bool, str or list, got {}", key,
+                                   py::str(py::type::of(value)).cast<std::string>()));
+}
+
+}  // namespace
+
+std::vector<io::Override> overrides_from(const py::object& set) {
+  std::vector<io::Override> out;
+  if (set.is_none()) return out;
+  if (!py::isinstance<py::dict>(set)) throw py::type_error("set: expected a dict {\"dotted.key\": value}");
+  for (const auto& [k, v] : set.cast<py::dict>()) {
+    if (!py::isinstance<py::str>(k)) throw py::type_error("set: every key must be a str (a dotted scenario key)");
+    const std::string key = k.cast<std::string>();
+    const std::string value = toml_value(v, key);
+    out.push_back(io::parse_override(key + "=" + value));
+    out.back().origin = fmt::format("set {}={}", key, value);
+  }
+  return out;
+}
+
+sim::InitialDeviation initial_from(const py::object& initial, const std::optional<double>& offset_percent, double r0,
+                                   const sim::InitialDeviation& base) {
+  sim::InitialDeviation d = base;
+  bool radial_given = false;
+  if (!initial.is_none()) {
+    if (!py::isinstance<py::dict>(initial)) {
+      throw py::type_error("initial: expected a dict {name: value} with names from emff.INITIAL_NAMES");
+    }
+    for (const auto& [k, v] : initial.cast<py::dict>()) {
+      const std::string name = py::str(k).cast<std::string>();
+      const std::optional<int> index = sim::initial_deviation_index(name);
+      if (!index) {
+        throw py::value_error(fmt::format("initial: unknown name \"{}\"; use one of {}", name,
+                                          sim::initial_deviation_name_list()));
+      }
+      const double value = v.cast<double>();
+      if (!std::isfinite(value)) throw py::value_error(fmt::format("initial[\"{}\"]: {} is not finite", name, value));
+      d.values(*index) = value;
+      radial_given = radial_given || *index == 0;
+    }
+  }
+  if (offset_percent) {
+    if (radial_given) throw py::value_error("offset_percent and initial[\"r\"] both set the radial offset; give one");
+    d.values(0) = checked(*offset_percent, "offset_percent", -1e6, 1e6) / 100.0 * r0;
+  }
+  return d;
+}
+
+py::dict initial_to_dict(const sim::InitialDeviation& deviation, bool all) {
+  py::dict out;
+  for (int i = 0; i < sim::kInitialDeviations; ++i) {
+    if (all || deviation.values(i) != 0.0) {
+      out[py::str(std::string(sim::initial_deviation_names()[static_cast<std::size_t>(i)]))] = deviation.values(i);
+    }
+  }
+  return out;
+}
+
+double checked(double value, const char* argument, double low, double high) {
+  if (!(std::isfinite(value) && value >= low && value <= high)) {
+    throw py::value_error(fmt::format("{}: {} is outside [{:g}, {:g}]", argument, value, low, high));
+  }
+  return value;
+}
+
+void apply_run_arguments(const RunArguments& a, sim::SimulationOptions& options) {
+  if (a.horizon_s) options.horizon_s = checked(*a.horizon_s, "horizon_s", 1e-3, 1e8);
+  if (a.rtol) options.integrator.relative_tolerance = checked(*a.rtol, "rtol", 1e-14, 1e-2);
+  if (a.perturbation) options.perturbation.size = checked(*a.perturbation, "perturbation", 0.0, 1e-3);
+  if (a.seed) {
+    if (*a.seed < 0 || *a.seed > (1LL << 53)) throw py::value_error("seed: a whole number in [0, 2^53]");
+    options.perturbation.seed = static_cast<std::uint64_t>(*a.seed);
+  }
+  if (a.t_eval) {
+    const std::vector<double>& t = *a.t_eval;
+    if (t.empty()) throw py::value_error("t_eval: no output times");
+    if (!a.horizon_s) options.horizon_s = checked(t.back(), "t_eval[-1] (the horizon)", 1e-3, 1e8);
+    if (t.back() != options.horizon_s) {
+      throw py::value_error(fmt::format("t_eval ends at {:g} s but horizon_s is {:g} s; end it on the horizon (or "
+                                        "leave horizon_s out)",
+                                        t.back(), options.horizon_s));
+    }
+    if (t.front() != 0.0) throw py::value_error("t_eval must start at 0: every run starts there");
+    options.output_times_s = t;
+  }
+}
+
+}  // namespace emff::python
+
+namespace emff::python {
+namespace {
+
+void request_cancellation_on_signal(int) { sim::request_cancellation(); }
+
+bool on_main_thread() {
+  const py::module_ threading = py::module_::import("threading");
+  return threading.attr("current_thread")().is(threading.attr("main_thread")());
+}
+
+}  // namespace
+
+LongComputation::LongComputation() : handler_installed_(on_main_thread()), release_() {
+  if (!handler_installed_) return;
+  sim::reset_cancellation();
+  struct sigaction action {};
+  action.sa_handler = request_cancellation_on_signal;
+  sigemptyset(&action.sa_mask);
+  if (sigaction(SIGINT, &action, &previous_) != 0) handler_installed_ = false;
+}
+
+LongComputation::~LongComputation() {
+  if (handler_installed_) sigaction(SIGINT, &previous_, nullptr);
+}
+
+}  // namespace emff::python
