@@ -5,6 +5,7 @@ Nothing here reads the build tree except to install it: every program runs from 
 """
 import os
 import pathlib
+import re
 import shutil
 import subprocess
 import sys
@@ -92,3 +93,26 @@ def test_installed_cli_finds_its_renderer(prefix, tmp_path):
         env=clean_environment(), cwd=tmp_path)
     assert (tmp_path / "roa_reasonable_alpha1.png").stat().st_size > 1000
     assert shutil.which("emff", path=str(prefix / "bin"))
+
+
+def readme_block(heading, language):
+    text = (SOURCE / "README.md").read_text(encoding="utf-8")
+    section = text.split(heading, 1)[1]
+    return re.search(rf"```{language}\n(.*?)```", section, re.S).group(1)
+
+
+def test_readme_python_quick_start_runs_against_the_installed_package(prefix, tmp_path):
+    env = clean_environment(PYTHONPATH=str(prefix / "lib" / "python3" / "dist-packages"))
+    script = tmp_path / "quick_start.py"
+    script.write_text(readme_block("### From Python", "python"))
+    out = run([sys.executable, script], env=env, cwd=tmp_path).splitlines()
+    # What its comments promise: Eq. 49's dipole and Eq. 56's rate, and Sec. V's three verdicts.
+    assert "μ0 17130 A·m²" in out[0] and "RW-3 -2855" in out[0]
+    assert [line.split()[:2] for line in out[1:]] == [["10", "converged"], ["35", "converged"], ["40", "diverged"]]
+
+
+def test_readme_cmake_quick_start_is_the_examples(prefix):
+    snippet = readme_block("### From C++", "cmake")
+    cmake = (SOURCE / "examples" / "cpp" / "CMakeLists.txt").read_text()
+    assert "find_package(emff CONFIG REQUIRED)" in snippet and "emff::emff" in snippet
+    assert "find_package(emff 0.1 CONFIG REQUIRED)" in cmake and "emff::emff" in cmake
