@@ -47,6 +47,10 @@ include(GNUInstallDirs)
 file(GLOB_RECURSE EMFF_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
 add_library(emff ${EMFF_SOURCES})
 add_library(emff::emff ALIAS emff)
+# Unity build: the library's files share Eigen, AutoDiff and the model headers, which a batch parses and instantiates
+# once (about half the compile time). Files whose internal types would leak across a batch are compiled alone.
+set_target_properties(emff PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+set_source_files_properties(src/sim/cvode_integrator.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 set_target_properties(emff PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into the Python module too
 target_include_directories(emff PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -7,8 +7,14 @@ find_package(Python COMPONENTS Interpreter Development REQUIRED)
 find_package(pybind11 CONFIG REQUIRED)
 
 file(GLOB EMFF_BINDING_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/bindings/*.cpp")
-pybind11_add_module(emff_python_core ${EMFF_BINDING_SOURCES})
+# NO_EXTRAS: no link-time optimization (the work is in libemff, which is not LTO-compiled; LTO only lengthened the
+# link, serially); the symbols are still stripped in release builds.
+pybind11_add_module(emff_python_core NO_EXTRAS ${EMFF_BINDING_SOURCES})
+if(CMAKE_BUILD_TYPE MATCHES "^(Release|MinSizeRel)$")
+  pybind11_strip(emff_python_core)
+endif()
 target_link_libraries(emff_python_core PRIVATE emff::emff emff_warnings)
+set_target_properties(emff_python_core PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 4)  # pybind11 parsed twice, not seven times
 set(EMFF_PYTHON_PACKAGE_DIR ${PROJECT_BINARY_DIR}/python/emff)
 set_target_properties(emff_python_core PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${EMFF_PYTHON_PACKAGE_DIR})
 

@@ -7,6 +7,12 @@ add_library(emff_cli_commands OBJECT ${EMFF_APP_SOURCES})
 target_link_libraries(emff_cli_commands PUBLIC emff::emff CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt
                       PRIVATE emff_warnings)
 target_compile_options(emff_cli_commands PRIVATE ${EMFF_FRONTEND_COMPILE_OPTIONS})
+# One parse of CLI11 and the library headers. In one translation unit GCC 12 reports a -Wrestrict false positive
+# inside std::string (GCC bug 105329); clang, which builds these files under the sanitizers, checks them as well.
+set_target_properties(emff_cli_commands PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(emff_cli_commands PRIVATE -Wno-restrict)
+endif()
 # The report renderer is the Python package python/emff_report, run with Debian's interpreter. emff finds it at run
 # time in <bin>/../share/emff/python: the same layout in the build tree (copied there below) and in an install.
 target_compile_definitions(emff_cli_commands PRIVATE EMFF_PYTHON_EXECUTABLE="${EMFF_PYTHON}")

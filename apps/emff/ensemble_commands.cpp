@@ -18,6 +18,7 @@
 #include "emff/ensemble/roa.hpp"
 #include "emff/io/atomic_file.hpp"
 #include "emff/io/digest.hpp"
+#include "emff/io/json.hpp"
 #include "emff/io/simulation_output.hpp"
 #include "emff/sim/stability_boundary.hpp"
 #include "emff/version.hpp"
@@ -411,19 +412,7 @@ void run_montecarlo(const MonteCarloOptions& o) {
   const ensemble::ClosedLoopCase nominal = ensemble::prepare_case(scenario, level);  // refuses a bad level up front
   sim::SimulationOptions identity_options = scenario.simulation;
   apply_simulation_options(o.e.run, identity_options);
-  nlohmann::json dispersions = nlohmann::json::array();
-  for (const auto& d : spec.dispersions) {
-    nlohmann::json j = {{"key", d.key}, {"distribution", ensemble::to_string(d.distribution)}};
-    if (d.distribution == ensemble::Distribution::kNormal) {
-      j["mean"] = d.mean;
-      j["sigma"] = d.sigma;
-      j["truncate_sigma"] = d.truncate_sigma;
-    } else {
-      j["low"] = d.low;
-      j["high"] = d.high;
-    }
-    dispersions.push_back(j);
-  }
+  const nlohmann::json dispersions = io::dispersions_to_json(spec);
   const nlohmann::json header = {{"kind", "montecarlo"},
                                  {"emff_version", kVersion},
                                  {"scenario_sha256", io::sha256_hex(scenario.text)},

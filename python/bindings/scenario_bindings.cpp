@@ -8,6 +8,7 @@
 
 #include "bindings.hpp"
 #include "emff/io/formation_scenario.hpp"
+#include "emff/io/json.hpp"
 #include "emff/io/scenario.hpp"
 
 namespace emff::python {
@@ -24,25 +25,10 @@ py::dict craft_dict(const model::CraftParameters& c) {
 }
 
 py::dict montecarlo_dict(const ensemble::MonteCarloSpec& spec) {
-  py::list dispersions;
-  for (const auto& d : spec.dispersions) {
-    py::dict j;
-    j["key"] = d.key;
-    j["distribution"] = ensemble::to_string(d.distribution);
-    if (d.distribution == ensemble::Distribution::kNormal) {
-      j["mean"] = d.mean;
-      j["sigma"] = d.sigma;
-      j["truncate_sigma"] = d.truncate_sigma;
-    } else {
-      j["low"] = d.low;
-      j["high"] = d.high;
-    }
-    dispersions.append(j);
-  }
   py::dict out;
   out["samples"] = spec.samples;
   out["seed"] = spec.seed;
-  out["dispersions"] = dispersions;
+  out["dispersions"] = to_python(io::dispersions_to_json(spec));
   return out;
 }
 

@@ -31,7 +31,7 @@ NumberRule finite() {
 // Physical ranges, checked at load (docs/scenarios.md): generous around any formation, tight enough that the forces
 // (∝ μ²/d⁴), momenta and tolerances derived from them stay finite doubles.
 constexpr double kMinMass_kg = 0.1, kMaxMass_kg = 1e5;
-constexpr double kMinInertia_kg_m2 = 1e-4, kMaxInertia_kg_m2 = 1e8, kMaxWheelInertia_kg_m2 = 1e4;
+constexpr double kMinInertia_kg_m2 = 1e-4, kMaxInertia_kg_m2 = 1e8, kMaxFreeCraftWheelInertia_kg_m2 = 1e4;
 constexpr double kMaxPosition_m = 1e6, kMaxVelocity_m_s = 1e3;      // 1000 km from the origin; 1 km/s relative
 constexpr double kMaxBodyRate_rad_s = 10.0, kMaxWheelRate_rad_s = 1e4;  // ~1.6 rev/s body; ~95,000 rpm wheel
 constexpr double kMaxDipole_Am2 = 1e12, kMaxTorque_Nm = 1e6, kMaxEulerAngle_rad = 1e3;
@@ -119,7 +119,7 @@ FormationCraft read_craft(const toml::table& table, std::size_t index, const std
   p.mass_kg = t.number("mass_kg", detail::in_range(kMinMass_kg, kMaxMass_kg));
   p.inertia_kg_m2 = t.triple("inertia_kg_m2", detail::in_range(kMinInertia_kg_m2, kMaxInertia_kg_m2));
   check_triangle_inequality(t, p.inertia_kg_m2);
-  p.wheel_axial_inertia_kg_m2 = t.triple("wheel_axial_inertia_kg_m2", detail::in_range(0.0, kMaxWheelInertia_kg_m2));
+  p.wheel_axial_inertia_kg_m2 = t.triple("wheel_axial_inertia_kg_m2", detail::in_range(0.0, kMaxFreeCraftWheelInertia_kg_m2));
   c.position_m = vector3(t.triple("position_m", symmetric(kMaxPosition_m)));
   c.velocity_m_s = vector3(t.triple("velocity_m_s", symmetric(kMaxVelocity_m_s)));
   c.attitude_quaternion_wxyz = read_attitude(t);

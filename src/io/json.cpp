@@ -117,4 +117,21 @@ nlohmann::json integrator_statistics_to_json(const sim::IntegratorStatistics& s)
           {"last_order", s.last_order}};
 }
 
+nlohmann::json dispersions_to_json(const ensemble::MonteCarloSpec& spec) {
+  nlohmann::json dispersions = nlohmann::json::array();
+  for (const auto& d : spec.dispersions) {
+    nlohmann::json j = {{"key", d.key}, {"distribution", ensemble::to_string(d.distribution)}};
+    if (d.distribution == ensemble::Distribution::kNormal) {
+      j["mean"] = d.mean;
+      j["sigma"] = d.sigma;
+      j["truncate_sigma"] = d.truncate_sigma;
+    } else {
+      j["low"] = d.low;
+      j["high"] = d.high;
+    }
+    dispersions.push_back(j);
+  }
+  return dispersions;
+}
+
 }  // namespace emff::io

@@ -22,7 +22,7 @@ using emff::control::LqrResult;
 using emff::test::relative_difference;
 
 // Closed forms on O(1) data: SB02OD is backward stable, so ~1e-15 is reached; 1e-12 leaves margin.
-constexpr double kClosedFormTolerance = 1e-12;
+constexpr double kLqrClosedFormTolerance = 1e-12;
 // K = R⁻¹BᵀP recomputed here versus lqr's K (same math, different order of operations, O(1) data).
 constexpr double kGainTolerance = 1e-10;
 // Composite Simpson with h = 2e-3/|λ|max: relative error ≈ T·decay·(2|λ|h)⁴/180 ≈ 2e-11; 1e-9 also covers the
@@ -64,9 +64,9 @@ TEST(Lqr, DoubleIntegratorGainIsClosedForm) {
   const LqrResult res = lqr(A, B, MatrixXd::Identity(2, 2), MatrixXd::Identity(1, 1));
   ASSERT_EQ(res.K.rows(), 1);
   ASSERT_EQ(res.K.cols(), 2);
-  EXPECT_NEAR(res.K(0, 0), 1.0, kClosedFormTolerance);
-  EXPECT_NEAR(res.K(0, 1), std::sqrt(3.0), kClosedFormTolerance);
-  EXPECT_NEAR(res.P(0, 1), 1.0, kClosedFormTolerance);
+  EXPECT_NEAR(res.K(0, 0), 1.0, kLqrClosedFormTolerance);
+  EXPECT_NEAR(res.K(0, 1), std::sqrt(3.0), kLqrClosedFormTolerance);
+  EXPECT_NEAR(res.P(0, 1), 1.0, kLqrClosedFormTolerance);
 }
 
 TEST(Lqr, ScalarGainIsClosedForm) {
@@ -75,7 +75,7 @@ TEST(Lqr, ScalarGainIsClosedForm) {
   const double k = (a + std::sqrt(a * a + b * b * q / r)) / b;
   const LqrResult res = lqr(MatrixXd::Constant(1, 1, a), MatrixXd::Constant(1, 1, b), MatrixXd::Constant(1, 1, q),
                             MatrixXd::Constant(1, 1, r));
-  EXPECT_NEAR(res.K(0, 0) / k, 1.0, kClosedFormTolerance);
+  EXPECT_NEAR(res.K(0, 0) / k, 1.0, kLqrClosedFormTolerance);
 }
 
 TEST(Lqr, GainIsRInverseBtPAndClosesAStableLoop) {

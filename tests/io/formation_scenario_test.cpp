@@ -12,7 +12,7 @@
 namespace emff::io {
 namespace {
 
-const char* kValid = R"([formation]
+const char* kValidFormation = R"([formation]
 name = "pair"
 [simulation]
 horizon_s = 100.0
@@ -39,13 +39,13 @@ dipole_Am2 = [1.6e4, 0.0, 0.0]
 wheel_motor_torque_Nm = [0.0, 0.0, 0.01]
 )";
 
-std::string replaced(std::string text, const std::string& from, const std::string& to) {
+std::string replaced_in_formation(std::string text, const std::string& from, const std::string& to) {
   const auto at = text.find(from);
   EXPECT_NE(at, std::string::npos) << from;
   return at == std::string::npos ? text : text.replace(at, from.size(), to);
 }
 
-ScenarioError refusal(const std::string& text) {
+ScenarioError formation_refusal(const std::string& text) {
   try {
     parse_formation_scenario(text, "f.toml");
   } catch (const ScenarioError& e) {
@@ -58,7 +58,7 @@ ScenarioError refusal(const std::string& text) {
 }
 
 TEST(FormationScenario, ParsesTheValuesAsWritten) {
-  const FormationScenario s = parse_formation_scenario(kValid, "f.toml");
+  const FormationScenario s = parse_formation_scenario(kValidFormation, "f.toml");
   EXPECT_EQ(s.name, "pair");
   ASSERT_EQ(s.craft.size(), 2u);
   EXPECT_EQ(s.craft[0].name, "sc1");  // no name given: counted from 1
@@ -91,9 +91,9 @@ TEST(FormationScenario, EulerAnglesAndTheirQuaternionGiveTheSameState) {
                                Eigen::AngleAxisd(a1, Eigen::Vector3d::UnitX());
   const std::string quaternion_text =
       fmt::format("attitude_quaternion_wxyz = [{:.17g}, {:.17g}, {:.17g}, {:.17g}]", q.w(), q.x(), q.y(), q.z());
-  const FormationScenario euler = parse_formation_scenario(kValid, "f.toml");
+  const FormationScenario euler = parse_formation_scenario(kValidFormation, "f.toml");
   const FormationScenario quaternion = parse_formation_scenario(
-      replaced(kValid, "attitude_euler_321_rad = [0.1, -0.2, 0.3]", quaternion_text), "f.toml");
+      replaced_in_formation(kValidFormation, "attitude_euler_321_rad = [0.1, -0.2, 0.3]", quaternion_text), "f.toml");
   const Eigen::VectorXd difference = euler.initial_state() - quaternion.initial_state();
   EXPECT_LE(difference.cwiseAbs().maxCoeff(), 1e-15);
   // And a body vector maps the same way: body axis 1 in inertial components.
@@ -108,7 +108,7 @@ TEST(FormationScenario, RepositoryScenariosParse) {
 }
 
 TEST(FormationScenario, TellsFormationFilesFromPaperFiles) {
-  EXPECT_TRUE(is_formation_scenario_text(kValid));
+  EXPECT_TRUE(is_formation_scenario_text(kValidFormation));
   EXPECT_FALSE(is_formation_scenario_text("[array]\nradius_m = 7.5\n"));
   EXPECT_FALSE(is_formation_scenario_text("[formation"));  // not TOML: left to the paper reader's syntax error
 }
@@ -149,26 +149,26 @@ TEST(FormationScenario, EachRefusalNamesItsKey) {
       {"[formation]", "[array]\nradius_m = 1.0\n[formation]", "array"},
   };
   for (const Case& c : cases) {
-    const ScenarioError e = refusal(replaced(kValid, c.from, c.to));
+    const ScenarioError e = formation_refusal(replaced_in_formation(kValidFormation, c.from, c.to));
     EXPECT_EQ(e.key(), c.key) << c.to << "\n" << e.what();
     EXPECT_GT(e.line(), 0) << e.what();
   }
 }
 
 TEST(FormationScenario, RefusesMissingTablesAndTooFewCraft) {
-  EXPECT_EQ(refusal(replaced(kValid, "[simulation]\nhorizon_s = 100.0\noutput_interval_s = 10.0\n", "")).key(),
+  EXPECT_EQ(formation_refusal(replaced_in_formation(kValidFormation, "[simulation]\nhorizon_s = 100.0\noutput_interval_s = 10.0\n", "")).key(),
             "simulation");
-  const std::string one_craft = std::string(kValid).substr(0, std::string(kValid).rfind("[[spacecraft]]"));
-  EXPECT_EQ(refusal(one_craft).key(), "spacecraft");
-  EXPECT_EQ(refusal("[formation]\n[simulation]\nhorizon_s = 1.0\noutput_interval_s = 1.0\n").key(), "spacecraft");
-  EXPECT_EQ(refusal("[formation]\n[simulation]\nhorizon_s = 1.0\noutput_interval_s = 1.0\n[spacecraft]\nx = 1\n").key(),
+  const std::string one_craft = std::string(kValidFormation).substr(0, std::string(kValidFormation).rfind("[[spacecraft]]"));
+  EXPECT_EQ(formation_refusal(one_craft).key(), "spacecraft");
+  EXPECT_EQ(formation_refusal("[formation]\n[simulation]\nhorizon_s = 1.0\noutput_interval_s = 1.0\n").key(), "spacecraft");
+  EXPECT_EQ(formation_refusal("[formation]\n[simulation]\nhorizon_s = 1.0\noutput_interval_s = 1.0\n[spacecraft]\nx = 1\n").key(),
             "spacecraft");
-  EXPECT_EQ(refusal("[formation\n").key(), "(syntax)");
+  EXPECT_EQ(formation_refusal("[formation\n").key(), "(syntax)");
   EXPECT_THROW(load_formation_scenario("/nonexistent/f.toml"), ScenarioError);
 }
 
 TEST(FormationScenario, RefusedPositionsStateTheMinimumSeparation) {
-  const ScenarioError e = refusal(replaced(kValid, "position_m = [7.5, 0.0, 0.0]", "position_m = [-7.5, 0.0, 0.0]"));
+  const ScenarioError e = formation_refusal(replaced_in_formation(kValidFormation, "position_m = [7.5, 0.0, 0.0]", "position_m = [-7.5, 0.0, 0.0]"));
   EXPECT_NE(std::string(e.what()).find("0 m from sc1"), std::string::npos) << e.what();
   EXPECT_NE(e.allowed().find(fmt::format("more than {:g} m apart", kMinimumInitialSeparation_m)), std::string::npos);
 }

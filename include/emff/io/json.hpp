@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "emff/control/steady_spin_lqr.hpp"
+#include "emff/ensemble/dispersion.hpp"
 #include "emff/linear/open_loop.hpp"
 #include "emff/sim/cvode_integrator.hpp"
 
@@ -18,6 +19,10 @@ nlohmann::json open_loop_to_json(const linear::OpenLoopAnalysis& analysis);
 
 /// `emff design --json`: cost_level, K (12×18), P, closed_loop_eigenvalues, riccati_relative_residual, ...
 nlohmann::json lqr_design_to_json(const control::SteadySpinLqr& design);
+
+/// [montecarlo.dispersions] as a list of {key, distribution, mean, sigma, truncate_sigma} or {key, distribution, low,
+/// high}, in declared order.
+nlohmann::json dispersions_to_json(const ensemble::MonteCarloSpec& spec);
 
 /// CVODE's counters of one run (steps, evaluations, failures, step sizes, last order), for every run's summary.
 nlohmann::json integrator_statistics_to_json(const sim::IntegratorStatistics& statistics);
