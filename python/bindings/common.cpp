@@ -114,7 +114,11 @@ sim::InitialDeviation initial_from(const py::object& initial, const std::optiona
         throw py::value_error(fmt::format("initial: unknown name \"{}\"; use one of {}", name,
                                           sim::initial_deviation_name_list()));
       }
-      const double value = v.cast<double>();
+      if (!py::isinstance<py::float_>(v) && !py::isinstance<py::int_>(v) && !py::hasattr(v, "__float__")) {
+        throw py::type_error(fmt::format("initial[\"{}\"]: expected a number, got {}", name,
+                                         py::str(py::type::of(v)).cast<std::string>()));
+      }
+      const double value = py::reinterpret_borrow<py::object>(v).cast<double>();
       if (!std::isfinite(value)) throw py::value_error(fmt::format("initial[\"{}\"]: {} is not finite", name, value));
       d.values(*index) = value;
       radial_given = radial_given || *index == 0;

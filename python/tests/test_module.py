@@ -251,6 +251,12 @@ def test_formation_run_equals_the_cli(tmp_path):
 def test_bad_arguments_are_refused_with_their_name(reasonable):
     with pytest.raises(ValueError, match="unknown name \"alpha9\""):
         emff.simulate(reasonable, initial={"alpha9": 0.1})
+    with pytest.raises(TypeError, match="expected a number"):
+        emff.simulate(reasonable, initial={"alpha1": "0.1"})
+    with pytest.raises(emff.ScenarioError, match="array.radius_m"):
+        emff.paper_scenario(set={"array.radius_m": "far"})
+    with pytest.raises(TypeError):
+        emff.paper_scenario(set={"array.radius_m": object()})
     with pytest.raises(ValueError, match="t_eval must start at 0"):
         emff.simulate(reasonable, t_eval=[1.0, 2.0])
     with pytest.raises(ValueError, match="strictly increasing"):
