@@ -219,20 +219,27 @@ model::NCraftModel FormationScenario::model() const {
 }
 
 Eigen::VectorXd FormationScenario::initial_state() const {
-  Eigen::VectorXd x(model::kCraftStates * static_cast<Eigen::Index>(craft.size()));
+  using L = model::CraftStateLayout;
+  Eigen::VectorXd x(L::kSize * static_cast<Eigen::Index>(craft.size()));
   for (std::size_t i = 0; i < craft.size(); ++i) {
     const FormationCraft& c = craft[i];
-    x.segment<model::kCraftStates>(model::kCraftStates * static_cast<Eigen::Index>(i)) << c.position_m, c.velocity_m_s,
-        c.attitude_quaternion_wxyz, c.body_rate_rad_s, c.wheel_rate_rad_s;
+    const int o = L::start(static_cast<int>(i));
+    x.segment<3>(o + L::kPosition) = c.position_m;
+    x.segment<3>(o + L::kVelocity) = c.velocity_m_s;
+    x.segment<4>(o + L::kQuaternion) = c.attitude_quaternion_wxyz;
+    x.segment<3>(o + L::kBodyRate) = c.body_rate_rad_s;
+    x.segment<3>(o + L::kWheelRate) = c.wheel_rate_rad_s;
   }
   return x;
 }
 
 Eigen::VectorXd FormationScenario::inputs() const {
-  Eigen::VectorXd u(model::kCraftInputs * static_cast<Eigen::Index>(craft.size()));
+  using L = model::CraftInputLayout;
+  Eigen::VectorXd u(L::kSize * static_cast<Eigen::Index>(craft.size()));
   for (std::size_t i = 0; i < craft.size(); ++i) {
-    u.segment<model::kCraftInputs>(model::kCraftInputs * static_cast<Eigen::Index>(i)) << craft[i].dipole_Am2,
-        craft[i].wheel_motor_torque_Nm;
+    const int o = L::start(static_cast<int>(i));
+    u.segment<3>(o + L::kDipole) = craft[i].dipole_Am2;
+    u.segment<3>(o + L::kMotorTorque) = craft[i].wheel_motor_torque_Nm;
   }
   return u;
 }

@@ -53,19 +53,20 @@ struct CraftView {
 template <class S>
 CraftView<S> view(const Eigen::Matrix<S, Eigen::Dynamic, 1>& x, int i) {
   CraftView<S> c;
-  const int o = kCraftStates * i;
-  c.r = x.template segment<3>(o);
-  c.v = x.template segment<3>(o + 3);
-  c.q = x.template segment<4>(o + 6);
-  c.w = x.template segment<3>(o + 10);
-  c.wheel = x.template segment<3>(o + 13);
+  using L = CraftStateLayout;
+  const int o = L::start(i);
+  c.r = x.template segment<3>(o + L::kPosition);
+  c.v = x.template segment<3>(o + L::kVelocity);
+  c.q = x.template segment<4>(o + L::kQuaternion);
+  c.w = x.template segment<3>(o + L::kBodyRate);
+  c.wheel = x.template segment<3>(o + L::kWheelRate);
   c.C = dcm_from_quaternion(c.q);
   return c;
 }
 
 template <class S>
 Vector3<S> dipole_inertial(const Eigen::Matrix<S, Eigen::Dynamic, 1>& u, const CraftView<S>& c, int i) {
-  return c.C * Vector3<S>(u.template segment<3>(kCraftInputs * i));
+  return c.C * Vector3<S>(u.template segment<3>(CraftInputLayout::start(i) + CraftInputLayout::kDipole));
 }
 
 template <class S>
@@ -98,9 +99,10 @@ void NCraftModel::state_derivative(const Eigen::Matrix<S, Eigen::Dynamic, 1>& x,
       torque_N += physics::far_field_torque(mu_i, mu_j, offset);
     }
     const FreeCraftParameters& p = craft_[static_cast<std::size_t>(i)];
-    const int o = kCraftStates * i;
-    xdot.template segment<3>(o) = ci.v;
-    xdot.template segment<3>(o + 3) = force / S(p.mass_kg);
+    using L = CraftStateLayout;
+    const int o = L::start(i);
+    xdot.template segment<3>(o + L::kPosition) = ci.v;
+    xdot.template segment<3>(o + L::kVelocity) = force / S(p.mass_kg);
     // q̇ = ½ q ⊗ (0, ω), plus a pull toward |q| = 1.
     const Eigen::Matrix<S, 4, 1>& q = ci.q;
     const Vector3<S>& w = ci.w;
@@ -109,19 +111,19 @@ void NCraftModel::state_derivative(const Eigen::Matrix<S, Eigen::Dynamic, 1>& x,
         q(0) * w(1) - q(1) * w(2) + q(3) * w(0), q(0) * w(2) + q(1) * w(1) - q(2) * w(0);
     qdot *= S(0.5);
     qdot += S(quaternion_stabilization_per_s) * (S(1) - q.squaredNorm()) * q;
-    xdot.template segment<4>(o + 6) = qdot;
+    xdot.template segment<4>(o + L::kQuaternion) = qdot;
     // Gyrostat: J ω̇ = T − T_m − ω × H, and each wheel's axial law I_w (ω̇_k + Ω̇_k) = T_m,k; a torque-source wheel
     // (I_w = 0) has no axial law and keeps its rate.
     const Vector3<S> torque_B = ci.C.transpose() * torque_N;
-    const Vector3<S> motor = u.template segment<3>(kCraftInputs * i + 3);
+    const Vector3<S> motor = u.template segment<3>(CraftInputLayout::start(i) + CraftInputLayout::kMotorTorque);
     const Vector3<S> rhs = torque_B - motor - w.cross(body_momentum(p, ci));
     Vector3<S> w_dot, wheel_dot;
     for (int k = 0; k < 3; ++k) {
       w_dot(k) = rhs(k) / S(p.inertia_kg_m2[k]);
       wheel_dot(k) = p.wheel_stores_momentum(k) ? S(motor(k) / S(p.wheel_axial_inertia_kg_m2[k]) - w_dot(k)) : S(0);
     }
-    xdot.template segment<3>(o + 10) = w_dot;
-    xdot.template segment<3>(o + 13) = wheel_dot;
+    xdot.template segment<3>(o + L::kBodyRate) = w_dot;
+    xdot.template segment<3>(o + L::kWheelRate) = wheel_dot;
   }
 }
 

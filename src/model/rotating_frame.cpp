@@ -65,7 +65,7 @@ RotatingFrameChart::RotatingFrameChart(NCraftModel model, Eigen::VectorXd nomina
   }
   for (int i = 0; i < model_.craft_count(); ++i) {
     nominal_.push_back(craft_kinematics<double>(nominal_state, i));
-    nominal_quaternion_.push_back(nominal_state.segment<4>(kCraftStates * i + 6).normalized());
+    nominal_quaternion_.push_back(nominal_state.segment<4>(CraftStateLayout::start(i) + CraftStateLayout::kQuaternion).normalized());
     offsets_.push_back(size_);
     size_ += 12;
     for (int k = 0; k < 3; ++k) size_ += model_.craft()[static_cast<std::size_t>(i)].wheel_stores_momentum(k) ? 1 : 0;
@@ -150,16 +150,16 @@ Eigen::Matrix<S, Eigen::Dynamic, 1> RotatingFrameChart::state(const Eigen::Matri
   for (int i = 0; i < model_.craft_count(); ++i) {
     const CraftKinematics<double>& nominal = nominal_[static_cast<std::size_t>(i)];
     const int o = craft_offset(i);
-    const int s = kCraftStates * i;
+    const int s = CraftStateLayout::start(i);
     const Vector3<S> rho = nominal.position_N_m.cast<S>() + z.template segment<3>(o);
     const Vector3<S> rho_dot = z.template segment<3>(o + 3);
     x.template segment<3>(s) = C_NG * rho;
-    x.template segment<3>(s + 3) = C_NG * (rho_dot + spin_G.cross(rho));
+    x.template segment<3>(s + CraftStateLayout::kVelocity) = C_NG * (rho_dot + spin_G.cross(rho));
     const Vector4<S> q_GB = quaternion_product<S>(nominal_quaternion_[static_cast<std::size_t>(i)].cast<S>(),
                                                   cayley_quaternion<S>(z.template segment<3>(o + 6)));
     const Vector4<S> q = quaternion_product<S>(q_NG, q_GB);
-    x.template segment<4>(s + 6) = q / S(sqrt(q.squaredNorm()));
-    x.template segment<3>(s + 10) = nominal.body_rate_B_rad_s.cast<S>() + z.template segment<3>(o + 9);
+    x.template segment<4>(s + CraftStateLayout::kQuaternion) = q / S(sqrt(q.squaredNorm()));
+    x.template segment<3>(s + CraftStateLayout::kBodyRate) = nominal.body_rate_B_rad_s.cast<S>() + z.template segment<3>(o + 9);
     int w = o + 12;
     for (int axis = 0; axis < 3; ++axis) {
       const bool stores = model_.craft()[static_cast<std::size_t>(i)].wheel_stores_momentum(axis);
@@ -181,10 +181,10 @@ Eigen::Matrix<S, Eigen::Dynamic, 1> RotatingFrameChart::deviation_derivative(
   for (int i = 0; i < model_.craft_count(); ++i) {
     const CraftKinematics<double>& nominal = nominal_[static_cast<std::size_t>(i)];
     const int o = craft_offset(i);
-    const int s = kCraftStates * i;
+    const int s = CraftStateLayout::start(i);
     const Vector3<S> rho = nominal.position_N_m.cast<S>() + z.template segment<3>(o);
     const Vector3<S> rho_dot = z.template segment<3>(o + 3);
-    const Vector3<S> acceleration_G = C_GN * Vector3<S>(xdot.template segment<3>(s + 3));
+    const Vector3<S> acceleration_G = C_GN * Vector3<S>(xdot.template segment<3>(s + CraftStateLayout::kVelocity));
     zdot.template segment<3>(o) = rho_dot;
     zdot.template segment<3>(o + 3) =
         acceleration_G - S(2) * spin_G.cross(rho_dot) - spin_G.cross(Vector3<S>(spin_G.cross(rho)));
@@ -194,7 +194,7 @@ Eigen::Matrix<S, Eigen::Dynamic, 1> RotatingFrameChart::deviation_derivative(
     const Vector3<S> omega_rel = omega - C_GB.transpose() * spin_G;
     zdot.template segment<3>(o + 6) =
         omega_rel + S(0.5) * theta.cross(omega_rel) + S(0.25) * theta * S(theta.dot(omega_rel));
-    zdot.template segment<3>(o + 9) = xdot.template segment<3>(s + 10);
+    zdot.template segment<3>(o + 9) = xdot.template segment<3>(s + CraftStateLayout::kBodyRate);
     int w = o + 12;
     for (int axis = 0; axis < 3; ++axis) {
       if (!model_.craft()[static_cast<std::size_t>(i)].wheel_stores_momentum(axis)) continue;

@@ -31,13 +31,14 @@ Eigen::VectorXd to_n_craft_state(const StateVector<double>& x) {
   Eigen::VectorXd out = Eigen::VectorXd::Zero(2 * kCraftStates);
   for (int i = 0; i < 2; ++i) {
     const CraftKinematics<double>& k = craft[static_cast<std::size_t>(i)];
-    const int o = kCraftStates * i;
-    out.segment<3>(o) = k.position_N_m;
-    out.segment<3>(o + 3) = k.velocity_N_m_s;
+    using L = CraftStateLayout;
+    const int o = L::start(i);
+    out.segment<3>(o + L::kPosition) = k.position_N_m;
+    out.segment<3>(o + L::kVelocity) = k.velocity_N_m_s;
     const Eigen::Quaterniond q(k.C_NB);
-    out.segment<4>(o + 6) = Eigen::Vector4d(q.w(), q.x(), q.y(), q.z());
-    out.segment<3>(o + 10) = k.body_rate_B_rad_s;
-    out.segment<3>(o + 13) = k.wheel_rate_rad_s;
+    out.segment<4>(o + L::kQuaternion) = Eigen::Vector4d(q.w(), q.x(), q.y(), q.z());
+    out.segment<3>(o + L::kBodyRate) = k.body_rate_B_rad_s;
+    out.segment<3>(o + L::kWheelRate) = k.wheel_rate_rad_s;
   }
   return out;
 }
@@ -116,7 +117,9 @@ RotatingFrameChart paper_steady_spin_chart(const TwoCraftParameters& parameters)
 }
 
 double dependent_b_offset_m(const Eigen::VectorXd& n_craft_state) {
-  return (n_craft_state.segment<3>(0) + n_craft_state.segment<3>(kCraftStates)).norm();
+  return (n_craft_state.segment<3>(CraftStateLayout::start(0) + CraftStateLayout::kPosition) +
+          n_craft_state.segment<3>(CraftStateLayout::start(1) + CraftStateLayout::kPosition))
+      .norm();
 }
 
 }  // namespace emff::model

@@ -20,15 +20,18 @@ using Clock = std::chrono::steady_clock;
 using model::kCraftInputs;
 using model::kCraftStates;
 
-// Offsets inside one craft's 16 states (n_craft_model.hpp).
-constexpr int kPosition = 0, kVelocity = 3, kQuaternion = 6, kBodyRate = 10, kWheelRate = 13;
+using StateLayout = model::CraftStateLayout;
+using model::CraftInputLayout;
+constexpr int kPosition = StateLayout::kPosition, kVelocity = StateLayout::kVelocity,
+              kQuaternion = StateLayout::kQuaternion, kBodyRate = StateLayout::kBodyRate,
+              kWheelRate = StateLayout::kWheelRate;
 
 Eigen::Vector3d segment3(const Eigen::VectorXd& x, int craft, int offset) {
-  return x.segment<3>(kCraftStates * craft + offset);
+  return x.segment<3>(StateLayout::start(craft) + offset);
 }
 
 Eigen::Matrix3d body_to_inertial(const Eigen::VectorXd& x, int craft) {
-  return model::dcm_from_quaternion<double>(Eigen::Vector4d(x.segment<4>(kCraftStates * craft + kQuaternion)));
+  return model::dcm_from_quaternion<double>(Eigen::Vector4d(x.segment<4>(StateLayout::start(craft) + kQuaternion)));
 }
 
 /// Body-frame gyrostat momentum J ω + I_w (ω + Ω); its norm is frame-independent.
@@ -59,9 +62,9 @@ TermMagnitudes term_magnitudes(const model::NCraftModel& model, const Eigen::Vec
       t.energy += 0.5 * p.inertia_kg_m2[k] * w(k) * w(k) +
                   0.5 * p.wheel_axial_inertia_kg_m2[k] * (w(k) + wheel(k)) * (w(k) + wheel(k));
     }
-    const Eigen::Vector3d mu_i = body_to_inertial(x, i) * Eigen::Vector3d(u.segment<3>(kCraftInputs * i));
+    const Eigen::Vector3d mu_i = body_to_inertial(x, i) * Eigen::Vector3d(u.segment<3>(CraftInputLayout::start(i) + CraftInputLayout::kDipole));
     for (int j = i + 1; j < n; ++j) {
-      const Eigen::Vector3d mu_j = body_to_inertial(x, j) * Eigen::Vector3d(u.segment<3>(kCraftInputs * j));
+      const Eigen::Vector3d mu_j = body_to_inertial(x, j) * Eigen::Vector3d(u.segment<3>(CraftInputLayout::start(j) + CraftInputLayout::kDipole));
       t.energy += std::abs(physics::interaction_energy(mu_i, mu_j, Eigen::Vector3d(r - segment3(x, j, kPosition))));
     }
   }
@@ -73,7 +76,7 @@ ExpectedConservation expected_conservation(const model::NCraftModel& model, cons
   for (int i = 0; i < model.craft_count(); ++i) {
     const auto& p = model.craft()[static_cast<std::size_t>(i)];
     for (int k = 0; k < 3; ++k) {
-      if (u(kCraftInputs * i + 3 + k) == 0.0) continue;
+      if (u(CraftInputLayout::start(i) + CraftInputLayout::kMotorTorque + k) == 0.0) continue;
       e.energy = false;  // a motor does work on its wheel (or, as a torque source, on the body)
       if (!p.wheel_stores_momentum(k)) e.angular_momentum = false;  // nothing in the model takes the reaction
     }
@@ -92,7 +95,7 @@ ConservationDrift drift(const std::vector<double>& changes, const std::vector<do
 Eigen::VectorXd per_state_tolerances(int craft_count, const ResolvedAbsoluteTolerances& a) {
   Eigen::VectorXd atol(kCraftStates * craft_count);
   for (int i = 0; i < craft_count; ++i) {
-    const int o = kCraftStates * i;
+    const int o = StateLayout::start(i);
     atol.segment<3>(o + kPosition).setConstant(a.position_m);
     atol.segment<3>(o + kVelocity).setConstant(a.velocity_m_s);
     atol.segment<4>(o + kQuaternion).setConstant(a.quaternion);
@@ -214,7 +217,9 @@ FormationSimulationResult simulate_formation(const model::NCraftModel& model, co
       for (std::size_t k = 0; k < pairs.size(); ++k) {
         const auto [i, j] = pairs[k];
         g(static_cast<Eigen::Index>(k)) =
-            (x.segment<3>(kCraftStates * i) - x.segment<3>(kCraftStates * j)).squaredNorm() - d2;
+            (x.segment<3>(StateLayout::start(i) + kPosition) - x.segment<3>(StateLayout::start(j) + kPosition))
+                .squaredNorm() -
+            d2;
       }
     };
   }
@@ -271,7 +276,7 @@ FormationSimulationResult simulate_formation(const model::NCraftModel& model, co
     result.angular_momentum_kg_m2_s.col(j) = model.angular_momentum<double>(x);
     result.energy_J(j) = model.energy<double>(x, u);
     for (int i = 0; i < n; ++i) {
-      result.quaternion_norms(i, j) = x.segment<4>(kCraftStates * i + kQuaternion).norm();
+      result.quaternion_norms(i, j) = x.segment<4>(StateLayout::start(i) + kQuaternion).norm();
       result.max_quaternion_norm_error =
           std::max(result.max_quaternion_norm_error, std::abs(result.quaternion_norms(i, j) - 1.0));
     }

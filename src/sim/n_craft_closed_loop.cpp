@@ -18,12 +18,13 @@ Eigen::VectorXd absolute_tolerances(const model::SteadySpin& trim, double radius
   const double wheel = std::max(std::abs(trim.wheel_rate_rad_s), spin);
   Eigen::VectorXd atol(2 * model::kCraftStates);
   for (int i = 0; i < 2; ++i) {
-    const int o = model::kCraftStates * i;
-    atol.segment<3>(o).setConstant(rtol * radius_m);
-    atol.segment<3>(o + 3).setConstant(rtol * radius_m * spin);
-    atol.segment<4>(o + 6).setConstant(rtol);
-    atol.segment<3>(o + 10).setConstant(rtol * spin);
-    atol.segment<3>(o + 13).setConstant(rtol * wheel);
+    using L = model::CraftStateLayout;
+    const int o = L::start(i);
+    atol.segment<3>(o + L::kPosition).setConstant(rtol * radius_m);
+    atol.segment<3>(o + L::kVelocity).setConstant(rtol * radius_m * spin);
+    atol.segment<4>(o + L::kQuaternion).setConstant(rtol);
+    atol.segment<3>(o + L::kBodyRate).setConstant(rtol * spin);
+    atol.segment<3>(o + L::kWheelRate).setConstant(rtol * wheel);
   }
   return atol;
 }

@@ -21,13 +21,14 @@ struct CraftKinematics {
 /// Craft `index` of an N-craft state vector (16 entries per craft, NCraftModel's layout).
 template <class S>
 CraftKinematics<S> craft_kinematics(const Eigen::Matrix<S, Eigen::Dynamic, 1>& x, int index) {
-  const int o = kCraftStates * index;
+  using L = CraftStateLayout;
+  const int o = L::start(index);
   CraftKinematics<S> k;
-  k.position_N_m = x.template segment<3>(o);
-  k.velocity_N_m_s = x.template segment<3>(o + 3);
-  k.C_NB = dcm_from_quaternion<S>(Eigen::Matrix<S, 4, 1>(x.template segment<4>(o + 6)));
-  k.body_rate_B_rad_s = x.template segment<3>(o + 10);
-  k.wheel_rate_rad_s = x.template segment<3>(o + 13);
+  k.position_N_m = x.template segment<3>(o + L::kPosition);
+  k.velocity_N_m_s = x.template segment<3>(o + L::kVelocity);
+  k.C_NB = dcm_from_quaternion<S>(Eigen::Matrix<S, 4, 1>(x.template segment<4>(o + L::kQuaternion)));
+  k.body_rate_B_rad_s = x.template segment<3>(o + L::kBodyRate);
+  k.wheel_rate_rad_s = x.template segment<3>(o + L::kWheelRate);
   return k;
 }
 

@@ -19,8 +19,37 @@
 
 namespace emff::model {
 
-inline constexpr int kCraftStates = 16;
-inline constexpr int kCraftInputs = 6;
+/// Where each quantity of one craft stands in the N-craft state vector: craft i's entries start at start(i). Every
+/// file that reads or writes a state by index uses these names (the order is documented in the header comment).
+struct CraftStateLayout {
+  static constexpr int kPosition = 0;    ///< r_N (3, m)
+  static constexpr int kVelocity = 3;    ///< v_N (3, m/s)
+  static constexpr int kQuaternion = 6;  ///< q_BN (4, scalar first)
+  static constexpr int kBodyRate = 10;   ///< ω_B (3, rad/s, body components)
+  static constexpr int kWheelRate = 13;  ///< Ω_w (3, rad/s, relative to the body)
+  static constexpr int kSize = 16;
+  static constexpr int start(int craft) { return kSize * craft; }
+};
+static_assert(CraftStateLayout::kVelocity == CraftStateLayout::kPosition + 3 &&
+                  CraftStateLayout::kQuaternion == CraftStateLayout::kVelocity + 3 &&
+                  CraftStateLayout::kBodyRate == CraftStateLayout::kQuaternion + 4 &&
+                  CraftStateLayout::kWheelRate == CraftStateLayout::kBodyRate + 3 &&
+                  CraftStateLayout::kSize == CraftStateLayout::kWheelRate + 3,
+              "the craft state layout is contiguous, in the order of the header comment");
+
+/// The same for the input vector: craft i's body-fixed dipole, then the motor torques on its three wheels.
+struct CraftInputLayout {
+  static constexpr int kDipole = 0;       ///< μ_B (3, A·m²)
+  static constexpr int kMotorTorque = 3;  ///< T_m (3, N·m, on each wheel; the body receives the opposite)
+  static constexpr int kSize = 6;
+  static constexpr int start(int craft) { return kSize * craft; }
+};
+static_assert(CraftInputLayout::kMotorTorque == CraftInputLayout::kDipole + 3 &&
+                  CraftInputLayout::kSize == CraftInputLayout::kMotorTorque + 3,
+              "the craft input layout is contiguous, dipole first");
+
+inline constexpr int kCraftStates = CraftStateLayout::kSize;
+inline constexpr int kCraftInputs = CraftInputLayout::kSize;
 
 /// One craft of the N-craft model.
 struct FreeCraftParameters {
