@@ -288,14 +288,17 @@ def test_long_runs_release_the_gil(reasonable):
     counter.start()
     time.sleep(0.02)
     begin = time.perf_counter()
-    run = emff.roa(reasonable, ("alpha1", -0.2, 0.2, 4), horizon_s=36000, threads=1)
+    # Sixteen runs last about 0.2 s here; the verdict below needs only that the call outlasts a few ticks,
+    # not any particular speed (a faster machine finished four runs in 48 ms and failed an absolute bound).
+    run = emff.roa(reasonable, ("alpha1", -0.2, 0.2, 16), horizon_s=36000, threads=1)
     end = time.perf_counter()
     stop.set()
     counter.join()
     during = [t for t in ticks if begin < t < end]
-    assert run.converged.size == 4 and end - begin > 0.05
-    # With the GIL held the counter could not run at all; released, it ticks about every millisecond.
-    assert len(during) > 0.25 * (end - begin) / 0.001
+    assert run.converged.size == 16
+    # With the GIL held the counter could not run at all during the call (zero ticks); released, it ticks
+    # about once a millisecond. A quarter of that rate, and at least five ticks, leaves room for a loaded machine.
+    assert len(during) >= max(5, 0.25 * (end - begin) / 0.001), (len(during), end - begin)
 
 
 def test_ctrl_c_stops_a_long_computation():
