@@ -163,7 +163,7 @@ Eigen::Matrix<S, Eigen::Dynamic, 1> RotatingFrameChart::state(const Eigen::Matri
     int w = o + 12;
     for (int axis = 0; axis < 3; ++axis) {
       const bool stores = model_.craft()[static_cast<std::size_t>(i)].wheel_stores_momentum(axis);
-      x(s + 13 + axis) = S(nominal.wheel_rate_rad_s(axis)) + (stores ? S(z(w++)) : S(0));
+      x(s + CraftStateLayout::kWheelRate + axis) = S(nominal.wheel_rate_rad_s(axis)) + (stores ? S(z(w++)) : S(0));
     }
   }
   return x;
@@ -198,7 +198,7 @@ Eigen::Matrix<S, Eigen::Dynamic, 1> RotatingFrameChart::deviation_derivative(
     int w = o + 12;
     for (int axis = 0; axis < 3; ++axis) {
       if (!model_.craft()[static_cast<std::size_t>(i)].wheel_stores_momentum(axis)) continue;
-      zdot(w++) = xdot(s + 13 + axis);
+      zdot(w++) = xdot(s + CraftStateLayout::kWheelRate + axis);
     }
   }
   return zdot;

@@ -1,0 +1,440 @@
+#include "emff/model/formation_trim.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <random>
+
+#include "emff/model/autodiff.hpp"
+#include "emff/physics/constants.hpp"
+#include "emff/physics/dipole.hpp"
+
+namespace emff::model {
+
+namespace {
+
+using physics::Vector3;
+
+/// The force equations in scaled units: x = μ/μ_s (3N), forces /F_s. Only the first N − 1 craft's equations are
+/// kept: the last craft's force is minus their sum for any dipoles (the pairwise forces are equal and opposite).
+class ForceEquations {
+ public:
+  ForceEquations(std::vector<Eigen::Vector3d> positions, const std::vector<Eigen::Vector3d>& required, double force_scale,
+                 double dipole_scale)
+      : positions_(std::move(positions)), force_scale_(force_scale), dipole_scale_(dipole_scale) {
+    const int n = craft();
+    target_.resize(3 * (n - 1));
+    for (int i = 0; i + 1 < n; ++i) target_.segment<3>(3 * i) = required[static_cast<std::size_t>(i)] / force_scale_;
+    // The forces are homogeneous quadratic in x, so J(x) = Σ_j x_j D_j with D_j = J(e_j): computed once, they give
+    // every Jacobian and the (constant) second derivatives of the constraints.
+    for (int j = 0; j < 3 * n; ++j) {
+      Eigen::VectorXd e = Eigen::VectorXd::Zero(3 * n);
+      e(j) = 1.0;
+      basis_jacobians_.push_back(jacobian_by_autodiff(e));
+    }
+  }
+
+  [[nodiscard]] int craft() const { return static_cast<int>(positions_.size()); }
+  [[nodiscard]] int unknowns() const { return 3 * craft(); }
+
+  /// All N forces (N) for physical dipoles (G components).
+  template <class S>
+  [[nodiscard]] std::vector<Vector3<S>> forces_N(const std::vector<Vector3<S>>& dipoles) const {
+    std::vector<Vector3<S>> out(dipoles.size(), Vector3<S>::Zero());
+    for (std::size_t i = 0; i < dipoles.size(); ++i) {
+      for (std::size_t j = 0; j < dipoles.size(); ++j) {
+        if (i == j) continue;
+        const Vector3<S> offset = (positions_[i] - positions_[j]).cast<S>();
+        out[i] += physics::far_field_force<S>(dipoles[i], dipoles[j], offset);
+      }
+    }
+    return out;
+  }
+
+  [[nodiscard]] std::vector<Eigen::Vector3d> dipoles_Am2(const Eigen::VectorXd& x) const {
+    std::vector<Eigen::Vector3d> mu;
+    for (int i = 0; i < craft(); ++i) mu.push_back(dipole_scale_ * x.segment<3>(3 * i));
+    return mu;
+  }
+
+  /// c(x): the scaled force errors of craft 1 … N − 1.
+  [[nodiscard]] Eigen::VectorXd residual(const Eigen::VectorXd& x) const {
+    const auto f = forces_N<double>(dipoles_Am2(x));
+    Eigen::VectorXd c(target_.size());
+    for (int i = 0; i + 1 < craft(); ++i) c.segment<3>(3 * i) = f[static_cast<std::size_t>(i)] / force_scale_;
+    return c - target_;
+  }
+
+  [[nodiscard]] Eigen::MatrixXd jacobian(const Eigen::VectorXd& x) const {
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(target_.size(), unknowns());
+    for (int j = 0; j < unknowns(); ++j) J += x(j) * basis_jacobians_[static_cast<std::size_t>(j)];
+    return J;
+  }
+
+  /// Σ_k λ_k ∇²c_k: column j is D_jᵀ λ (c is quadratic, so this does not depend on x).
+  [[nodiscard]] Eigen::MatrixXd constraint_hessian(const Eigen::VectorXd& lambda) const {
+    Eigen::MatrixXd H(unknowns(), unknowns());
+    for (int j = 0; j < unknowns(); ++j) H.col(j) = basis_jacobians_[static_cast<std::size_t>(j)].transpose() * lambda;
+    return 0.5 * (H + H.transpose());
+  }
+
+ private:
+  /// ∂c/∂x at x, one forward AutoDiff pass per column.
+  [[nodiscard]] Eigen::MatrixXd jacobian_by_autodiff(const Eigen::VectorXd& x) const {
+    Eigen::MatrixXd J(target_.size(), unknowns());
+    for (int k = 0; k < unknowns(); ++k) {
+      std::vector<Vector3<AutoDiffDirectional>> mu(static_cast<std::size_t>(craft()));
+      for (int i = 0; i < craft(); ++i) {
+        for (int a = 0; a < 3; ++a) {
+          mu[static_cast<std::size_t>(i)](a) = AutoDiffDirectional(
+              dipole_scale_ * x(3 * i + a), Eigen::Matrix<double, 1, 1>(3 * i + a == k ? dipole_scale_ : 0.0));
+        }
+      }
+      const auto f = forces_N<AutoDiffDirectional>(mu);
+      for (int i = 0; i + 1 < craft(); ++i) {
+        for (int a = 0; a < 3; ++a) J(3 * i + a, k) = f[static_cast<std::size_t>(i)](a).derivatives()(0) / force_scale_;
+      }
+    }
+    return J;
+  }
+
+  std::vector<Eigen::Vector3d> positions_;
+  double force_scale_, dipole_scale_;
+  Eigen::VectorXd target_;
+  std::vector<Eigen::MatrixXd> basis_jacobians_;
+};
+
+constexpr double kFeasibleTolerance = 1e-13;    // scaled force error
+constexpr double kStationaryTolerance = 1e-10;  // scaled gradient of the Lagrangian
+
+/// Gauss–Newton with minimum-norm steps toward c(x) = 0, with backtracking on |c|. Returns false if it stalls.
+bool restore_feasibility(const ForceEquations& eq, Eigen::VectorXd& x, int max_iterations) {
+  Eigen::VectorXd c = eq.residual(x);
+  for (int it = 0; it < max_iterations; ++it) {
+    if (c.lpNorm<Eigen::Infinity>() <= kFeasibleTolerance) return true;
+    const Eigen::MatrixXd J = eq.jacobian(x);
+    Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(J);
+    cod.setThreshold(1e-12);
+    const Eigen::VectorXd step = cod.solve(c);
+    double alpha = 1.0;
+    bool improved = false;
+    for (int halving = 0; halving < 30; ++halving, alpha *= 0.5) {
+      const Eigen::VectorXd trial = x - alpha * step;
+      const Eigen::VectorXd trial_c = eq.residual(trial);
+      if (trial_c.norm() < c.norm()) {
+        x = trial;
+        c = trial_c;
+        improved = true;
+        break;
+      }
+    }
+    if (!improved) return false;
+  }
+  return c.lpNorm<Eigen::Infinity>() <= kFeasibleTolerance;
+}
+
+struct LocalMinimum {
+  bool found = false;
+  Eigen::VectorXd x;
+  double residual = std::numeric_limits<double>::infinity();  // scaled force error reached
+};
+
+/// Newton's method on the KKT conditions of min ½|x|² subject to c(x) = 0 (x + Jᵀλ = 0, c = 0), each step followed
+/// by a return to the constraint set; a point counts as a minimum only if the Hessian of the Lagrangian, I + Σλ∇²c,
+/// is positive definite on the constraints' tangent space.
+LocalMinimum least_norm_from(const ForceEquations& eq, Eigen::VectorXd x) {
+  LocalMinimum out;
+  if (!restore_feasibility(eq, x, 200)) {
+    out.residual = eq.residual(x).lpNorm<Eigen::Infinity>();
+    return out;
+  }
+  const int n = eq.unknowns();
+  for (int it = 0; it < 100; ++it) {
+    const Eigen::MatrixXd J = eq.jacobian(x);
+    const int m = static_cast<int>(J.rows());
+    Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> jt(J.transpose());
+    jt.setThreshold(1e-12);
+    const Eigen::VectorXd lambda = jt.solve(Eigen::VectorXd(-x));  // least-squares multipliers
+    const Eigen::VectorXd gradient = x + J.transpose() * lambda;
+    const Eigen::MatrixXd W = Eigen::MatrixXd::Identity(n, n) + eq.constraint_hessian(lambda);
+    if (gradient.lpNorm<Eigen::Infinity>() <= kStationaryTolerance * std::max(1.0, x.lpNorm<Eigen::Infinity>())) {
+      // Second-order check on the tangent space of the constraints.
+      const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeFullV);
+      const int rank = static_cast<int>((svd.singularValues().array() > 1e-10 * svd.singularValues()(0)).count());
+      const Eigen::MatrixXd Z = svd.matrixV().rightCols(n - rank);
+      if (Z.cols() > 0) {
+        const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> reduced(Z.transpose() * W * Z);
+        if (!(reduced.eigenvalues().minCoeff() > 1e-9)) return out;  // a saddle or a maximum of the norm
+      }
+      out.found = true;
+      out.x = x;
+      out.residual = eq.residual(x).lpNorm<Eigen::Infinity>();
+      return out;
+    }
+    Eigen::MatrixXd kkt = Eigen::MatrixXd::Zero(n + m, n + m);
+    kkt.topLeftCorner(n, n) = W;
+    kkt.topRightCorner(n, m) = J.transpose();
+    kkt.bottomLeftCorner(m, n) = J;
+    Eigen::VectorXd rhs(n + m);
+    rhs << -gradient, -eq.residual(x);
+    Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> solver(kkt);
+    solver.setThreshold(1e-12);
+    const Eigen::VectorXd step = solver.solve(rhs).head(n);
+    // Take the longest step (halving) that, back on the constraints, lowers the norm or the stationarity error.
+    bool moved = false;
+    double alpha = 1.0;
+    for (int halving = 0; halving < 20 && !moved; ++halving, alpha *= 0.5) {
+      Eigen::VectorXd trial = x + alpha * step;
+      if (!restore_feasibility(eq, trial, 20)) continue;
+      const Eigen::MatrixXd Jt = eq.jacobian(trial);
+      Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> jtt(Jt.transpose());
+      jtt.setThreshold(1e-12);
+      const Eigen::VectorXd trial_gradient = trial + Jt.transpose() * jtt.solve(Eigen::VectorXd(-trial));
+      if (trial.squaredNorm() < x.squaredNorm() - 1e-15 * x.squaredNorm() ||
+          trial_gradient.norm() < gradient.norm()) {
+        x = trial;
+        moved = true;
+      }
+    }
+    if (!moved) return out;
+  }
+  return out;
+}
+
+Eigen::Matrix3d dcm(const Eigen::Vector4d& q) { return dcm_from_quaternion<double>(q); }
+
+Eigen::Vector4d quaternion_product(const Eigen::Vector4d& a, const Eigen::Vector4d& b) {
+  return {a(0) * b(0) - a(1) * b(1) - a(2) * b(2) - a(3) * b(3), a(0) * b(1) + a(1) * b(0) + a(2) * b(3) - a(3) * b(2),
+          a(0) * b(2) - a(1) * b(3) + a(2) * b(0) + a(3) * b(1), a(0) * b(3) + a(1) * b(2) - a(2) * b(1) + a(3) * b(0)};
+}
+
+Eigen::Matrix3d cross_matrix(const Eigen::Vector3d& w) {
+  Eigen::Matrix3d W;
+  W << 0, -w(2), w(1), w(2), 0, -w(0), -w(1), w(0), 0;
+  return W;
+}
+
+/// The deterministic starts: all dipoles along G's x, along G's y, along each craft's radius, along its
+/// tangent, and four seeded random sets (scaled units).
+std::vector<Eigen::VectorXd> starting_points(const std::vector<Eigen::Vector3d>& positions) {
+  const int n = static_cast<int>(positions.size());
+  std::vector<Eigen::VectorXd> starts;
+  auto each = [&](auto direction_of) {
+    Eigen::VectorXd x(3 * n);
+    for (int i = 0; i < n; ++i) x.segment<3>(3 * i) = direction_of(i);
+    starts.push_back(x);
+  };
+  each([](int) { return Eigen::Vector3d(1, 0, 0); });
+  each([](int) { return Eigen::Vector3d(0, 1, 0); });
+  auto radial = [&](int i) {
+    Eigen::Vector3d r = positions[static_cast<std::size_t>(i)];
+    r.z() = 0;
+    return r.norm() > 1e-9 ? Eigen::Vector3d(r.normalized()) : Eigen::Vector3d(1, 0, 0);
+  };
+  each(radial);
+  each([&](int i) { return Eigen::Vector3d(Eigen::Vector3d::UnitZ().cross(radial(i))); });
+  // Seeded, and drawn from the engine's bits directly (the standard distributions' algorithms differ between
+  // libraries): the same starts on every machine.
+  std::mt19937_64 engine(20261215);
+  auto uniform = [&] { return 2.0 * (static_cast<double>(engine() >> 11) * 0x1.0p-53) - 1.0; };
+  for (int s = 0; s < 4; ++s) each([&](int) { return Eigen::Vector3d(uniform(), uniform(), uniform()); });
+  return starts;
+}
+
+}  // namespace
+
+Eigen::VectorXd FormationTrim::state_at(double time_s) const {
+  Eigen::VectorXd x = state;
+  const double angle = spin_rate_rad_s * time_s;
+  const Eigen::Matrix3d R = physics::R3(angle);
+  const Eigen::Vector4d turn(std::cos(0.5 * angle), 0, 0, std::sin(0.5 * angle));
+  using L = CraftStateLayout;
+  for (int i = 0; i * L::kSize < x.size(); ++i) {
+    const int o = L::start(i);
+    x.segment<3>(o + L::kPosition) = R * state.segment<3>(o + L::kPosition);
+    x.segment<3>(o + L::kVelocity) = R * state.segment<3>(o + L::kVelocity);
+    x.segment<4>(o + L::kQuaternion) = quaternion_product(turn, state.segment<4>(o + L::kQuaternion));
+  }
+  return x;
+}
+
+FormationTrim trim_formation(const FormationTrimRequest& request) {
+  const std::size_t n = request.craft.size();
+  const NCraftModel model(request.craft);  // validates the craft
+  if (request.positions_m.size() != n) {
+    throw std::invalid_argument(fmt::format("trim_formation: {} positions for {} craft", request.positions_m.size(), n));
+  }
+  if (!request.attitudes_GB.empty() && request.attitudes_GB.size() != n) {
+    throw std::invalid_argument(fmt::format("trim_formation: {} attitudes for {} craft", request.attitudes_GB.size(), n));
+  }
+  const double spin = request.spin_rate_rad_s;
+  if (!(std::isfinite(spin) && spin != 0.0)) throw std::invalid_argument("trim_formation: the spin rate must be finite and nonzero");
+
+  FormationTrim out;
+  out.spin_rate_rad_s = spin;
+  double total_mass = 0;
+  Eigen::Vector3d first_moment = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < n; ++i) {
+    total_mass += request.craft[i].mass_kg;
+    first_moment += request.craft[i].mass_kg * request.positions_m[i];
+  }
+  out.centre_of_mass_shift_m = first_moment / total_mass;
+  double reach = 0, closest = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < n; ++i) {
+    out.positions_m.push_back(request.positions_m[i] - out.centre_of_mass_shift_m);
+    reach = std::max(reach, out.positions_m.back().norm());
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = 0; j < i; ++j) closest = std::min(closest, (out.positions_m[i] - out.positions_m[j]).norm());
+  }
+  if (!(closest > 1e-6 * reach)) {
+    throw std::invalid_argument(fmt::format("trim_formation: two craft are {:g} m apart (the array spans {:g} m)", closest, reach));
+  }
+
+  // The centripetal forces, and the scales: F_s the largest, μ_s the coaxial pair dipole that gives F_s at the
+  // closest separation (F = 3μ0μ²/(2πd⁴)).
+  const Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
+  double force_scale = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    Eigen::Vector3d in_plane = out.positions_m[i];
+    in_plane.z() = 0;
+    out.required_force_N.push_back(-request.craft[i].mass_kg * spin * spin * in_plane);
+    force_scale = std::max(force_scale, out.required_force_N.back().norm());
+  }
+  out.dipole_G_Am2.assign(n, Eigen::Vector3d::Zero());
+  if (force_scale > 0) {
+    const double mu0 = physics::kVacuumPermeability_T_m_per_A;
+    const double dipole_scale = std::sqrt(2.0 * std::numbers::pi * std::pow(closest, 4) * force_scale / (3.0 * mu0));
+    const ForceEquations equations(out.positions_m, out.required_force_N, force_scale, dipole_scale);
+    const auto starts = starting_points(out.positions_m);
+    out.starts = static_cast<int>(starts.size());
+    std::vector<LocalMinimum> minima;
+    double best_residual = std::numeric_limits<double>::infinity();
+    for (const auto& start : starts) {
+      LocalMinimum local = least_norm_from(equations, start);
+      best_residual = std::min(best_residual, local.residual);
+      if (local.found) minima.push_back(std::move(local));
+    }
+    if (minima.empty()) {
+      throw FormationTrimError(fmt::format(
+          "no far-field dipoles hold this array at {:g} rad/s: from {} starts the smallest force error reached was "
+          "{:.3g} of the largest centripetal force ({:.3g} N){}",
+          spin, out.starts, best_residual, force_scale,
+          best_residual < 1e-6 ? " (feasible points were found, but none is a least-norm minimum)" : ""));
+    }
+    const auto best = std::min_element(minima.begin(), minima.end(),
+                                       [](const auto& a, const auto& b) { return a.x.squaredNorm() < b.x.squaredNorm(); });
+    out.starts_converged = static_cast<int>(minima.size());
+    for (const auto& m : minima) {
+      if (std::abs(m.x.norm() - best->x.norm()) <= 1e-6 * best->x.norm()) ++out.starts_at_minimum;
+    }
+    out.dipole_G_Am2 = equations.dipoles_Am2(best->x);
+  }
+  ForceEquations check_forces(out.positions_m, out.required_force_N, std::max(force_scale, 1e-300), 1.0);
+  const auto forces = check_forces.forces_N<double>(out.dipole_G_Am2);
+  for (std::size_t i = 0; i < n; ++i) {
+    out.force_residual = std::max(out.force_residual, (forces[i] - out.required_force_N[i]).norm());
+    out.dipole_norm_Am2 += out.dipole_G_Am2[i].squaredNorm();
+  }
+  out.force_residual /= std::max(force_scale, std::numeric_limits<double>::min());
+  out.dipole_norm_Am2 = std::sqrt(out.dipole_norm_Am2);
+
+  // Torques, and the wheels that hold every attitude fixed in G.
+  double torque_scale = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    Eigen::Vector3d torque = Eigen::Vector3d::Zero();
+    for (std::size_t j = 0; j < n; ++j) {
+      if (j != i) torque += physics::far_field_torque<double>(out.dipole_G_Am2[i], out.dipole_G_Am2[j],
+                                                              Eigen::Vector3d(out.positions_m[i] - out.positions_m[j]));
+    }
+    out.torque_G_Nm.push_back(torque);
+    const auto& J = request.craft[i].inertia_kg_m2;
+    torque_scale = std::max({torque_scale, torque.norm(), spin * spin * std::max({J[0], J[1], J[2]})});
+  }
+  const int count = static_cast<int>(n);
+  out.state.resize(kCraftStates * count);
+  out.input.resize(kCraftInputs * count);
+  for (std::size_t i = 0; i < n; ++i) {
+    const FreeCraftParameters& p = request.craft[i];
+    const Eigen::Vector4d q = request.attitudes_GB.empty() ? Eigen::Vector4d(1, 0, 0, 0) : request.attitudes_GB[i].normalized();
+    const Eigen::Matrix3d C_GB = dcm(q);
+    const Eigen::Vector3d omega = C_GB.transpose() * (spin * axis);
+    const Eigen::Vector3d J(p.inertia_kg_m2[0], p.inertia_kg_m2[1], p.inertia_kg_m2[2]);
+    const Eigen::Vector3d torque_B = C_GB.transpose() * out.torque_G_Nm[i];
+    // Unknown k: the wheel momentum h_k on a storing axis, the motor torque on a torque-source axis.
+    // Euler at rest in G: ω × (Jω + h) + T_m = T_B.
+    Eigen::Matrix3d M;
+    for (int k = 0; k < 3; ++k) {
+      M.col(k) = p.wheel_stores_momentum(k) ? Eigen::Vector3d(cross_matrix(omega) * Eigen::Vector3d::Unit(k))
+                                            : Eigen::Vector3d::Unit(k);
+    }
+    const Eigen::Vector3d b = torque_B - omega.cross(J.cwiseProduct(omega));
+    Eigen::CompleteOrthogonalDecomposition<Eigen::Matrix3d> cod(M);
+    cod.setThreshold(1e-10);
+    const Eigen::Vector3d particular = cod.solve(b);
+    const double balance = (M * particular - b).norm() / torque_scale;
+    if (!(balance <= 1e-9)) {
+      throw FormationTrimError(fmt::format(
+          "spacecraft {} cannot hold its attitude on this spin: its wheels leave a torque of {:.3g} N·m unbalanced "
+          "(the dipole torque is {:.3g} N·m in body axes [{:.3g}, {:.3g}, {:.3g}]); give that axis a torque-source "
+          "wheel (axial inertia 0) or another attitude",
+          i + 1, balance * torque_scale, torque_B.norm(), torque_B(0), torque_B(1), torque_B(2)));
+    }
+    // The free part: nearest the momentum rule's target on the storing axes.
+    const Eigen::Vector3d orbital = p.mass_kg * out.positions_m[i].cross(Eigen::Vector3d(spin * axis).cross(out.positions_m[i]));
+    Eigen::Vector3d target = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 3; ++k) {
+      if (request.wheel_momentum == WheelMomentumRule::kCancelOwnShare) {
+        target(k) = -(J(k) * omega(k)) - (C_GB.transpose() * orbital)(k);
+      } else {
+        target(k) = p.wheel_axial_inertia_kg_m2[static_cast<std::size_t>(k)] * omega(k);
+      }
+    }
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullV);
+    const int rank = static_cast<int>((svd.singularValues().array() > 1e-10 * std::max(svd.singularValues()(0), 1e-300)).count());
+    Eigen::Vector3d v = particular;
+    if (rank < 3) {
+      const Eigen::MatrixXd Z = svd.matrixV().rightCols(3 - rank);
+      Eigen::MatrixXd EZ = Eigen::MatrixXd::Zero(3, Z.cols());
+      Eigen::Vector3d wanted = Eigen::Vector3d::Zero();
+      for (int k = 0; k < 3; ++k) {
+        if (!p.wheel_stores_momentum(k)) continue;
+        EZ.row(k) = Z.row(k);
+        wanted(k) = target(k) - particular(k);
+      }
+      v += Z * Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd>(EZ).solve(wanted);
+    }
+    out.torque_residual = std::max(out.torque_residual, (M * v - b).norm() / torque_scale);
+    Eigen::Vector3d h = Eigen::Vector3d::Zero(), motor = Eigen::Vector3d::Zero(), wheel = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 3; ++k) {
+      if (p.wheel_stores_momentum(k)) {
+        h(k) = v(k);
+        wheel(k) = v(k) / p.wheel_axial_inertia_kg_m2[static_cast<std::size_t>(k)] - omega(k);
+      } else {
+        motor(k) = v(k);
+      }
+    }
+    out.wheel_momentum_B_Nms.push_back(h);
+    out.wheel_rate_rad_s.push_back(wheel);
+    out.motor_torque_Nm.push_back(motor);
+    out.dipole_B_Am2.push_back(C_GB.transpose() * out.dipole_G_Am2[i]);
+    using L = CraftStateLayout;
+    const int o = L::start(static_cast<int>(i));
+    out.state.segment<3>(o + L::kPosition) = out.positions_m[i];
+    out.state.segment<3>(o + L::kVelocity) = Eigen::Vector3d(spin * axis).cross(out.positions_m[i]);
+    out.state.segment<4>(o + L::kQuaternion) = q;
+    out.state.segment<3>(o + L::kBodyRate) = omega;
+    out.state.segment<3>(o + L::kWheelRate) = wheel;
+    const int u = CraftInputLayout::start(static_cast<int>(i));
+    out.input.segment<3>(u + CraftInputLayout::kDipole) = out.dipole_B_Am2.back();
+    out.input.segment<3>(u + CraftInputLayout::kMotorTorque) = motor;
+  }
+  out.total_angular_momentum_Nms = model.angular_momentum<double>(out.state);
+  return out;
+}
+
+}  // namespace emff::model

@@ -1,0 +1,110 @@
+// The N-craft closed loop (issue 14): the nonlinear inertial model under the formation LQR, against the linear loop,
+// the conservation laws and the verdicts.
+#include "emff/sim/formation_closed_loop.hpp"
+
+#include <gtest/gtest.h>
+
+#include "support/formation_setup.hpp"
+
+namespace emff::sim {
+namespace {
+
+using test_support::designed_formation;
+using test_support::paper_craft_on_a_line;
+
+/// A deviation of craft `index`'s radial position, and small attitude errors on every craft.
+Eigen::VectorXd deviation_of(const model::RotatingFrameChart& chart, double radial_m, double attitude_rad) {
+  Eigen::VectorXd z = Eigen::VectorXd::Zero(chart.size());
+  z(chart.craft_offset(0)) = -radial_m;  // the first craft outward (it sits on −x)
+  for (int i = 0; i < chart.model().craft_count(); ++i) {
+    z(chart.craft_offset(i) + 6) = attitude_rad * (i + 1);
+    z(chart.craft_offset(i) + 8) = -0.5 * attitude_rad;
+  }
+  return z;
+}
+
+/// The pair's weights on three craft 15 m apart, and the centre craft's RW-3 made 10⁴ times cheaper: the paper's own
+/// remedy ("increase the actuator capability of RW-3"). The centre craft stores almost no momentum (its share is
+/// J3 Ω alone), so nothing stiffens its yaw but its RW-3.
+control::FormationLqrWeights three_craft_weights(double centre_rw3_weight) {
+  auto w = test_support::paper_weights_per_craft(3, 15.0);
+  w.craft[1].motor_torque_per_N2m2.z() = centre_rw3_weight;
+  return w;
+}
+
+TEST(FormationClosedLoop, ThreeCraftConvergeAndTheMomentumBudgetCloses) {
+  const auto f = designed_formation(paper_craft_on_a_line(3, 15.0), three_craft_weights(3e-4), "reasonable");
+  // Internal forces and the momentum wheels' motors conserve H; the torque-source wheels (RW-1/2) are the only
+  // external torques. H_end − H_start − ∫ external is the integration error, so it must shrink with rtol.
+  std::vector<double> residual;
+  for (double rtol : {1e-9, 1e-11}) {
+    FormationClosedLoopOptions o;
+    o.initial_deviation = deviation_of(f->chart, 1.5, 0.01);
+    o.horizon_s = 3600;
+    o.integrator.relative_tolerance = rtol;
+    const FormationClosedLoopResult r = simulate_formation_closed_loop(f->loop(), o);
+    ASSERT_FALSE(r.outcome.solver_failed()) << r.outcome.solver_message;
+    const FormationMomentumBudget& m = r.momentum;
+    // The torque sources moved H by far more than the error (RW-1/2 worked), and the budget closes.
+    EXPECT_GT(m.external_impulse_Nms.norm(), 1e4 * m.residual_Nms);
+    EXPECT_LE(m.residual_Nms, static_cast<double>(r.statistics.steps) * rtol * m.scale_Nms);
+    EXPECT_LE(m.linear_momentum_change_Ns, 1e-12 * m.linear_momentum_scale_Ns);
+    residual.push_back(m.residual_Nms);
+
+  }
+  EXPECT_LT(residual[1], 0.1 * residual[0]);
+
+  FormationClosedLoopOptions o;
+  // 10 h from a radial offset alone (with attitude errors too, the outer craft's 17 rad/s nutation takes 10× the steps)
+  o.initial_deviation = deviation_of(f->chart, 1.0, 0.0);
+  const FormationClosedLoopResult r = simulate_formation_closed_loop(f->loop(), o);
+  EXPECT_EQ(r.outcome.verdict, Verdict::kConverged);
+  EXPECT_TRUE(r.final_equilibrium_stable);
+  EXPECT_LE(r.outcome.final_scaled_deviation, 1e-3 * r.outcome.initial_scaled_deviation);
+}
+
+TEST(FormationClosedLoop, WithThePairsWeightsTheCentreCraftsYawDiverges) {
+  // The pair's weights unchanged: from the same start the centre craft's yaw runs away within minutes, and the
+  // verdict names the bound it crossed (a root of CVODE, not a sample).
+  const auto f = designed_formation(paper_craft_on_a_line(3, 15.0), three_craft_weights(3.0), "reasonable");
+  FormationClosedLoopOptions o;
+  o.initial_deviation = deviation_of(f->chart, 1.5, 0.01);
+  const FormationClosedLoopResult r = simulate_formation_closed_loop(f->loop(), o);
+  EXPECT_EQ(r.outcome.verdict, Verdict::kDiverged);
+  EXPECT_EQ(r.outcome.first_failing_dof.rfind("sc2.", 0), 0u) << r.outcome.first_failing_dof;
+  ASSERT_TRUE(r.outcome.diverged_at_s.has_value());
+  EXPECT_LT(*r.outcome.diverged_at_s, 600.0);
+  EXPECT_EQ(r.final_time_s, *r.outcome.diverged_at_s);
+}
+
+TEST(FormationClosedLoop, NonlinearMinusLinearIsSecondOrder) {
+  // Both loops share the linearization, so their difference is O(ε²): doubling the start quadruples it.
+  const auto f = designed_formation(paper_craft_on_a_line(3, 15.0), three_craft_weights(3e-4), "reasonable");
+  std::vector<double> difference;
+  for (double epsilon : {0.01, 0.02}) {
+    FormationClosedLoopOptions o;
+    o.initial_deviation = deviation_of(f->chart, epsilon, 1e-3 * epsilon);
+    o.perturbation_size = 0.0;
+    o.horizon_s = 3600;
+    o.integrator.relative_tolerance = 1e-12;
+    const FormationClosedLoopResult r = simulate_formation_closed_loop(f->loop(), o);
+    ASSERT_FALSE(r.outcome.solver_failed());
+    difference.push_back(r.max_nonlinear_minus_linear);
+  }
+  const double ratio = difference[1] / difference[0];
+  EXPECT_GT(ratio, 3.6) << difference[0] << " " << difference[1];
+  EXPECT_LT(ratio, 4.4) << difference[0] << " " << difference[1];
+}
+
+TEST(FormationClosedLoop, RefusesAStartOutsideTheBounds) {
+  const auto f = designed_formation(paper_craft_on_a_line(2, 15.0), test_support::paper_weights_per_craft(2, 7.5), "reasonable");
+  FormationClosedLoopOptions o;
+  // 14 m outward moves the craft 7 m from the pair's centre of mass, beyond 0.9 × (15 m / 2) = 6.75 m.
+  o.initial_deviation = deviation_of(f->chart, 14.0, 0.0);
+  EXPECT_THROW(simulate_formation_closed_loop(f->loop(), o), std::invalid_argument);
+  o.initial_deviation.resize(3);
+  EXPECT_THROW(simulate_formation_closed_loop(f->loop(), o), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace emff::sim

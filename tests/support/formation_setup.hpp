@@ -1,0 +1,70 @@
+#pragma once
+// A trimmed, linearized and designed formation for tests: craft like the paper's (RW-1/2 torque sources, RW-3
+// storing momentum), on a line or anywhere, with the paper's weights written per craft.
+#include <memory>
+#include <numbers>
+
+#include "emff/control/formation_lqr.hpp"
+#include "emff/linear/formation_linearization.hpp"
+#include "emff/model/formation_trim.hpp"
+#include "emff/model/two_craft_mapping.hpp"
+#include "emff/sim/formation_closed_loop.hpp"
+#include "support/parameter_sets.hpp"
+
+namespace emff::test_support {
+
+/// Table 3 and 4 written per craft for an array whose craft sit about r0 from the centre (the pair's mapping,
+/// docs/n-craft-control.md §3: w = q/2 on δρ_x, q/(2 r0²) on δρ_y and δρ_z, Δα's weights on θ).
+inline control::CraftLqrWeights paper_weights_for_one_craft(double r0) {
+  control::CraftLqrWeights w;
+  w.position_per_m2 = Eigen::Vector3d(5.0 / 2, 45.0 / (2 * r0 * r0), 45.0 / (2 * r0 * r0));
+  w.velocity_s2_per_m2 = Eigen::Vector3d(1e-2 / 2, 5.0 / (2 * r0 * r0), 1e-2 / (2 * r0 * r0));
+  w.attitude_per_rad2 = Eigen::Vector3d(5, 25, 8);
+  w.attitude_rate_s2_per_rad2 = Eigen::Vector3d::Constant(1e-2);
+  w.dipole_per_A2m4 = Eigen::Vector3d(1e-10, 1e-12, 1e-12);
+  w.motor_torque_per_N2m2 = Eigen::Vector3d(1e-4, 1e-4, 3);
+  return w;
+}
+
+inline control::FormationLqrWeights paper_weights_per_craft(int craft, double r0) {
+  control::FormationLqrWeights w;
+  w.craft.assign(static_cast<std::size_t>(craft), paper_weights_for_one_craft(r0));
+  w.cost_levels = {{"cheap", 1e-2}, {"reasonable", 1.0}, {"expensive", 1e2}};
+  return w;
+}
+
+/// Everything a formation closed loop needs, owned together (FormationLoop holds references into it).
+struct DesignedFormation {
+  model::NCraftModel model;
+  model::FormationTrim trim;
+  model::RotatingFrameChart chart;
+  linear::FormationLinearization linearization;
+  control::FormationLqr design;
+  [[nodiscard]] sim::FormationLoop loop() const { return {chart, trim.input, linearization, design}; }
+};
+
+inline std::unique_ptr<DesignedFormation> designed_formation(const model::FormationTrimRequest& request,
+                                                             const control::FormationLqrWeights& weights,
+                                                             const std::string& level) {
+  model::NCraftModel model(request.craft);
+  model::FormationTrim trim = model::trim_formation(request);
+  model::RotatingFrameChart chart = linear::formation_chart(model, trim);
+  linear::FormationLinearization lin =
+      linear::linearize_formation(chart, trim.input, linear::formation_input_scale(model, trim));
+  control::FormationLqr design = control::design_formation_lqr(lin, chart, weights, level);
+  return std::make_unique<DesignedFormation>(
+      DesignedFormation{std::move(model), std::move(trim), std::move(chart), std::move(lin), std::move(design)});
+}
+
+/// `count` paper craft on the x axis, `spacing_m` apart, centred, spinning once in 2 h (Table 2).
+inline model::FormationTrimRequest paper_craft_on_a_line(int count, double spacing_m) {
+  model::FormationTrimRequest r;
+  for (int i = 0; i < count; ++i) {
+    r.craft.push_back(model::n_craft_parameters(paper_table2()).front());
+    r.positions_m.emplace_back((i - 0.5 * (count - 1)) * spacing_m, 0.0, 0.0);
+  }
+  r.spin_rate_rad_s = paper_table2().spin_rate_rad_s;
+  return r;
+}
+
+}  // namespace emff::test_support
