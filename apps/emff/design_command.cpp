@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "formation_control_commands.hpp"
 #include "emff/control/steady_spin_lqr.hpp"
 #include "emff/io/json.hpp"
 #include "emff/linear/linearize.hpp"
@@ -50,6 +51,10 @@ void register_design(CLI::App& app) {
                                            "(default: the scenario's default_cost_level)");
   cmd->add_flag("--json", options->json, "Print one JSON object on stdout instead of the text report");
   cmd->callback([options] {
+    if (options->scenario.given() && names_formation_scenario(options->scenario.path)) {
+      design_formation_scenario(options->scenario, options->cost, options->json);
+      return;
+    }
     const io::Scenario scenario = load_scenario_option(options->scenario);
     const model::TwoCraftModel model(scenario.parameters);
     const linear::Linearization linearization = linear::linearize_about_steady_spin(model, 0.0);

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "emff/model/formation_trim.hpp"
 #include "emff/control/riccati.hpp"
 #include "emff/ensemble/journal.hpp"
 #include "emff/io/output_error.hpp"
@@ -163,6 +164,8 @@ int main(int argc, char** argv) {
     return report("numerical failure", e, kExitNumericalFailure);
   } catch (const emff::control::CareSolutionError& e) {
     return report("numerical failure", e, kExitNumericalFailure);
+  } catch (const emff::model::FormationTrimError& e) {  // the array as given has no steady spin: the input's fault
+    return report("no steady spin", e, kExitBadInput);
   } catch (const std::domain_error& e) {  // not an equilibrium, a chart singularity: the numerics went somewhere bad
     return report("numerical failure", e, kExitNumericalFailure);
   } catch (const std::exception& e) {

@@ -14,6 +14,7 @@
 #include <stdexcept>
 
 #include "commands.hpp"
+#include "formation_control_commands.hpp"
 #include "run_options.hpp"
 #include "emff/control/steady_spin_lqr.hpp"
 #include "emff/io/atomic_file.hpp"
@@ -43,16 +44,6 @@ std::string run_stem(const std::string& level, const sim::InitialDeviation& d, d
     }
   }
   return "simulation_" + level + tag;
-}
-
-/// True when --scenario names a readable scenario file with a [formation] table. A file that cannot be read (or is not
-/// a regular file of sensible size) is left to the paper reader, which refuses it with the usual message.
-bool names_formation_scenario(const std::string& path) {
-  try {
-    return io::is_formation_scenario_text(io::read_scenario_text(path));
-  } catch (const io::ScenarioError&) {
-    return false;
-  }
 }
 
 /// Options of the paper's closed loop that mean nothing for an open-loop formation run are refused, not ignored.
@@ -179,7 +170,7 @@ void register_simulate(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("simulate",
                                      "Nonlinear and linear closed-loop free response from any initial deviation "
                                      "(paper Sec. V, Figs. 6-11); a formation scenario (a [formation] table) runs "
-                                     "open loop instead");
+                                     "its closed loop when it has a [spin] table, open loop otherwise");
   add_common(cmd, *o);
   o->offset_given = cmd->add_option("--offset", o->offset_percent,
                                     "Initial radial offset in percent of r0, negative inward (default 10, or the "
@@ -187,7 +178,11 @@ void register_simulate(CLI::App& app) {
   cmd->add_option("--out", o->out, "Directory for the CSV time series and JSON summary (default out/simulate)");
   cmd->callback([o] {
     if (o->scenario.given() && names_formation_scenario(o->scenario.path)) {
-      simulate_formation_scenario(*o);
+      if (io::is_formation_control_scenario_text(io::read_scenario_text(o->scenario.path))) {
+        simulate_formation_closed_loop_scenario(*o);
+      } else {
+        simulate_formation_scenario(*o);
+      }
       return;
     }
     Prepared p = prepare(*o);

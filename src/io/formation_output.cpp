@@ -10,12 +10,10 @@
 namespace emff::io {
 namespace {
 
-nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
-
 nlohmann::json drift_json(const sim::ConservationDrift& d, bool expected_constant) {
   return {{"max_change", d.max_change},
           {"scale", d.scale},
-          {"relative", number_or_null(d.relative)},
+          {"relative", finite_or_null(d.relative)},
           {"expected_constant", expected_constant}};
 }
 

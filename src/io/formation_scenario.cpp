@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "emff/physics/rotations.hpp"
+#include "formation_control_reader.hpp"
 #include "toml_reader.hpp"
 
 namespace emff::io {
@@ -111,7 +112,33 @@ void check_triangle_inequality(TableReader& t, const std::array<double, 3>& J) {
   }
 }
 
-FormationCraft read_craft(const toml::table& table, std::size_t index, const std::string& source) {
+/// The keys of a closed-loop craft that the trim computes instead.
+void refuse_trimmed_keys(const TableReader& t) {
+  for (const char* key : {"velocity_m_s", "body_rate_rad_s", "wheel_rate_rad_s", "dipole_Am2", "wheel_motor_torque_Nm"}) {
+    if (t.has(key)) {
+      throw t.error(key, "set by the trim in a closed-loop formation ([spin] given)",
+                    "position_m (the nominal place), an optional nominal attitude, the initial_* deviations and "
+                    "[spacecraft.weights]");
+    }
+  }
+}
+
+FormationCraftStart read_start(TableReader& t) {
+  FormationCraftStart s;
+  s.offset_m = optional_vector3(t, "initial_offset_m", symmetric(kMaxPosition_m));
+  s.velocity_offset_m_s = optional_vector3(t, "initial_velocity_offset_m_s", symmetric(kMaxVelocity_m_s));
+  s.attitude_error_rad = optional_vector3(t, "initial_attitude_error_rad", symmetric(3.0));
+  if (!(s.attitude_error_rad.norm() < 3.0)) {
+    throw t.error("initial_attitude_error_rad", fmt::format("a rotation of {:g} rad", s.attitude_error_rad.norm()),
+                  "a rotation vector of norm below 3 rad (the chart of attitude errors ends at π)");
+  }
+  s.rate_offset_rad_s = optional_vector3(t, "initial_rate_offset_rad_s", symmetric(kMaxBodyRate_rad_s));
+  return s;
+}
+
+/// `control` is set for a closed-loop file: the craft's weights are read into `weights`.
+FormationCraft read_craft(const toml::table& table, std::size_t index, const std::string& source,
+                          const FormationControl* control, control::CraftLqrWeights* weights) {
   TableReader t(table, fmt::format("spacecraft[{}]", index + 1), source);
   FormationCraft c;
   c.name = optional_name(t, table, "name").value_or(fmt::format("sc{}", index + 1));
@@ -121,12 +148,21 @@ FormationCraft read_craft(const toml::table& table, std::size_t index, const std
   check_triangle_inequality(t, p.inertia_kg_m2);
   p.wheel_axial_inertia_kg_m2 = t.triple("wheel_axial_inertia_kg_m2", detail::in_range(0.0, kMaxFreeCraftWheelInertia_kg_m2));
   c.position_m = vector3(t.triple("position_m", symmetric(kMaxPosition_m)));
-  c.velocity_m_s = vector3(t.triple("velocity_m_s", symmetric(kMaxVelocity_m_s)));
-  c.attitude_quaternion_wxyz = read_attitude(t);
-  c.body_rate_rad_s = optional_vector3(t, "body_rate_rad_s", symmetric(kMaxBodyRate_rad_s));
-  c.wheel_rate_rad_s = optional_vector3(t, "wheel_rate_rad_s", symmetric(kMaxWheelRate_rad_s));
-  c.dipole_Am2 = vector3(t.triple("dipole_Am2", symmetric(kMaxDipole_Am2)));
-  c.wheel_motor_torque_Nm = optional_vector3(t, "wheel_motor_torque_Nm", symmetric(kMaxTorque_Nm));
+  if (control) {
+    refuse_trimmed_keys(t);
+    const bool attitude_given = t.has("attitude_quaternion_wxyz") || t.has("attitude_euler_321_rad");
+    c.attitude_quaternion_wxyz = attitude_given ? read_attitude(t) : Eigen::Vector4d(1, 0, 0, 0);
+    c.start = read_start(t);
+    *weights = control->weights.craft.front();
+    if (auto w = t.table("weights")) *weights = detail::read_craft_weights(*w, *weights);
+  } else {
+    c.velocity_m_s = vector3(t.triple("velocity_m_s", symmetric(kMaxVelocity_m_s)));
+    c.attitude_quaternion_wxyz = read_attitude(t);
+    c.body_rate_rad_s = optional_vector3(t, "body_rate_rad_s", symmetric(kMaxBodyRate_rad_s));
+    c.wheel_rate_rad_s = optional_vector3(t, "wheel_rate_rad_s", symmetric(kMaxWheelRate_rad_s));
+    c.dipole_Am2 = vector3(t.triple("dipole_Am2", symmetric(kMaxDipole_Am2)));
+    c.wheel_motor_torque_Nm = optional_vector3(t, "wheel_motor_torque_Nm", symmetric(kMaxTorque_Nm));
+  }
   t.reject_unknown_keys();
   return c;
 }
@@ -200,12 +236,17 @@ void check_names_and_separations(const std::vector<FormationCraft>& craft,
 }
 
 void reject_unknown_root_keys(const toml::table& document, const std::string& source) {
-  static const std::set<std::string> known = {"formation", "simulation", "spacecraft"};
+  static const std::set<std::string> known = {"formation", "simulation", "spacecraft", "spin", "control"};
   for (const auto& [key, value] : document) {
     const std::string name(key.str());
     if (!known.count(name)) {
       throw ScenarioError(source, static_cast<int>(value.source().begin.line), name, "unknown key",
-                          "one of: formation, simulation, spacecraft");
+                          "one of: formation, simulation, spacecraft, spin, control");
+    }
+    if (name == "control" && !document.contains("spin")) {
+      throw ScenarioError(source, static_cast<int>(value.source().begin.line), name,
+                          "[control] without [spin]: an open-loop formation has no controller",
+                          "a [spin] table (the steady spin to control about), or no [control]");
     }
   }
 }
@@ -244,10 +285,47 @@ Eigen::VectorXd FormationScenario::inputs() const {
   return u;
 }
 
+model::FormationTrimRequest FormationScenario::trim_request() const {
+  if (!control) throw std::logic_error("trim_request: an open-loop formation scenario has no steady spin");
+  model::FormationTrimRequest r;
+  for (const auto& c : craft) {
+    r.craft.push_back(c.parameters);
+    r.positions_m.push_back(c.position_m);
+    r.attitudes_GB.push_back(c.attitude_quaternion_wxyz);
+  }
+  r.spin_rate_rad_s = control->spin_rate_rad_s;
+  r.wheel_momentum = control->wheel_momentum;
+  return r;
+}
+
+Eigen::VectorXd FormationScenario::initial_deviation(const model::RotatingFrameChart& chart) const {
+  Eigen::VectorXd z = Eigen::VectorXd::Zero(chart.size());
+  for (std::size_t i = 0; i < craft.size(); ++i) {
+    const FormationCraftStart& s = craft[i].start;
+    const int o = chart.craft_offset(static_cast<int>(i));
+    z.segment<3>(o) = s.offset_m;
+    z.segment<3>(o + 3) = s.velocity_offset_m_s;
+    const double angle = s.attitude_error_rad.norm();
+    z.segment<3>(o + 6) = angle > 0 ? Eigen::Vector3d(2.0 * std::tan(0.5 * angle) / angle * s.attitude_error_rad)
+                                    : Eigen::Vector3d::Zero();
+    z.segment<3>(o + 9) = s.rate_offset_rad_s;
+  }
+  return z;
+}
+
 bool is_formation_scenario_text(std::string_view text) {
   try {
     const toml::table document = toml::parse(text);
     return document.contains("formation");
+  } catch (const toml::parse_error&) {
+    return false;
+  }
+}
+
+bool is_formation_control_scenario_text(std::string_view text) {
+  try {
+    const toml::table document = toml::parse(text);
+    return document.contains("formation") && document.contains("spin");
   } catch (const toml::parse_error&) {
     return false;
   }
@@ -280,10 +358,19 @@ FormationScenario parse_formation_scenario(std::string_view text, const std::str
     throw root.error("simulation", "required table [simulation] is missing",
                      "a [simulation] table with horizon_s and output_interval_s");
   }
-  read_simulation(*simulation, scenario.simulation);
+  if (document.contains("spin")) {
+    scenario.control = detail::read_formation_control(root);
+    detail::read_closed_loop_simulation(*simulation, scenario.control->closed_loop);
+  } else {
+    read_simulation(*simulation, scenario.simulation);
+  }
 
   const std::vector<const toml::table*> tables = craft_tables(document, root);
-  for (std::size_t i = 0; i < tables.size(); ++i) scenario.craft.push_back(read_craft(*tables[i], i, source));
+  std::vector<control::CraftLqrWeights> weights(tables.size());
+  for (std::size_t i = 0; i < tables.size(); ++i) {
+    scenario.craft.push_back(read_craft(*tables[i], i, source, scenario.control ? &*scenario.control : nullptr, &weights[i]));
+  }
+  if (scenario.control) scenario.control->weights.craft = std::move(weights);
   check_names_and_separations(scenario.craft, tables, source);
   return scenario;
 }

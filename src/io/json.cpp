@@ -15,6 +15,8 @@ nlohmann::json matrix_to_json(const Eigen::MatrixXd& m) {
   return rows;
 }
 
+nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
 nlohmann::json eigenvalues_to_json(const std::vector<std::complex<double>>& values) {
   nlohmann::json out = nlohmann::json::array();
   for (const auto& v : values) out.push_back({v.real(), v.imag()});

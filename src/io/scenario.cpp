@@ -63,9 +63,7 @@ constexpr double kMinBodyMass_kg = 0.1, kMaxBodyMass_kg = 1e5;     // a small cu
 constexpr double kMinBodyInertia_kg_m2 = 1e-4, kMaxBodyInertia_kg_m2 = 1e8;
 constexpr double kMinWheelMass_kg = 1e-3, kMaxWheelMass_kg = 1e3;
 constexpr double kMinWheelInertia_kg_m2 = 1e-7, kMaxWheelInertia_kg_m2 = 1e4;
-constexpr std::size_t kMaxCostLevels = 16, kMaxOffsets = 16;  // emff reproduce runs levels × offsets × 2 starts
-constexpr const char* kCostLevelNameRule =
-    "1 to 32 characters from A-Z a-z 0-9 _ -, starting with a letter (they name CSV cells and files)";
+constexpr std::size_t kMaxOffsets = 16;  // emff reproduce runs levels × offsets × 2 starts
 constexpr double kMaxMonteCarloSamples = 1e7;  // a day of 10 h runs on a thousand cores; the journal's size
 constexpr std::size_t kMaxDispersions = 64;
 constexpr double kMaxStateWeight = 1e15, kMinInputWeight = 1e-30, kMaxInputWeight = 1e15;  // Q, R entries
@@ -151,25 +149,7 @@ void read_lqr(TableReader& t, Scenario& scenario) {
   control::LqrWeights& w = scenario.lqr;
   w.state_weight = read_weight(t, "state_weight", 18, detail::in_range(0.0, kMaxStateWeight), w.state_weight);
   w.input_weight = read_weight(t, "input_weight", 12, detail::in_range(kMinInputWeight, kMaxInputWeight), w.input_weight);
-  if (auto levels = t.table("cost_levels")) {
-    w.cost_levels.clear();
-    const std::vector<std::string> keys = levels->all_keys();
-    if (keys.size() > kMaxCostLevels) {
-      throw t.error("cost_levels", fmt::format("{} cost levels", keys.size()),
-                    fmt::format("at most {} (each is a design, its runs and a boundary scan in emff reproduce)",
-                                kMaxCostLevels));
-    }
-    for (const auto& name : keys) {
-      // A level's name is also a CSV cell and part of file names: it starts with a letter, so that no reader takes
-      // "1" or "nan" for a number.
-      const bool starts_with_letter = !name.empty() && std::isalpha(static_cast<unsigned char>(name.front()));
-      if (!detail::is_valid_name(name) || !starts_with_letter) {
-        throw levels->error(name, fmt::format("\"{}\" is not a valid cost level name", name), kCostLevelNameRule);
-      }
-      w.cost_levels[name] = levels->optional_number(name, detail::in_range(1e-10, 1e10)).value();
-    }
-    if (w.cost_levels.empty()) throw t.error("cost_levels", "no cost level defined", "name = factor on R, factor > 0");
-  }
+  detail::read_cost_levels(t, w.cost_levels);
   std::set<std::string> names;
   for (const auto& [name, factor] : w.cost_levels) names.insert(name);
   scenario.default_cost_level = t.string("default_cost_level", names, names.count("reasonable") ? "reasonable" : *names.begin());

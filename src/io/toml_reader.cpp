@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -283,6 +284,30 @@ void TableReader::reject_unknown_keys() const {
       throw ScenarioError(source_, line_of(value), dotted(name), "unknown key", allowed);
     }
   }
+}
+
+void read_cost_levels(TableReader& t, std::map<std::string, double>& cost_levels) {
+  auto levels = t.table("cost_levels");
+  if (!levels) return;
+  constexpr const char* kCostLevelNameRule =
+      "1 to 32 characters from A-Z a-z 0-9 _ -, starting with a letter (they name CSV cells and files)";
+  cost_levels.clear();
+  const std::vector<std::string> keys = levels->all_keys();
+  if (keys.size() > kMaxCostLevels) {
+    throw t.error("cost_levels", fmt::format("{} cost levels", keys.size()),
+                  fmt::format("at most {} (each is a design, its runs and a boundary scan in emff reproduce)",
+                              kMaxCostLevels));
+  }
+  for (const auto& name : keys) {
+    // A level's name is also a CSV cell and part of file names: it starts with a letter, so that no reader takes
+    // "1" or "nan" for a number.
+    const bool starts_with_letter = !name.empty() && std::isalpha(static_cast<unsigned char>(name.front()));
+    if (!is_valid_name(name) || !starts_with_letter) {
+      throw levels->error(name, fmt::format("\"{}\" is not a valid cost level name", name), kCostLevelNameRule);
+    }
+    cost_levels[name] = levels->optional_number(name, in_range(1e-10, 1e10)).value();
+  }
+  if (cost_levels.empty()) throw t.error("cost_levels", "no cost level defined", "name = factor on R, factor > 0");
 }
 
 }  // namespace emff::io::detail

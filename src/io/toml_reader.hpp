@@ -4,6 +4,7 @@
 #include <array>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <optional>
 #include <set>
 #include <vector>
@@ -90,5 +91,10 @@ class TableReader {
   std::set<std::string> read_;
   const OverrideOrigins* origins_ = nullptr;
 };
+
+/// A [*.cost_levels] table: name = factor on the input weights (> 0), at most kMaxCostLevels, names starting with a
+/// letter. Replaces `levels` when the table is present; refuses an empty one.
+inline constexpr std::size_t kMaxCostLevels = 16;  // emff reproduce runs levels × offsets × 2 starts
+void read_cost_levels(TableReader& parent, std::map<std::string, double>& levels);
 
 }  // namespace emff::io::detail

@@ -8,7 +8,7 @@
 #include "emff/linear/formation_linearization.hpp"
 #include "emff/model/formation_trim.hpp"
 #include "emff/model/two_craft_mapping.hpp"
-#include "emff/sim/formation_closed_loop.hpp"
+#include "emff/sim/designed_formation.hpp"
 #include "support/parameter_sets.hpp"
 
 namespace emff::test_support {
@@ -33,27 +33,10 @@ inline control::FormationLqrWeights paper_weights_per_craft(int craft, double r0
   return w;
 }
 
-/// Everything a formation closed loop needs, owned together (FormationLoop holds references into it).
-struct DesignedFormation {
-  model::NCraftModel model;
-  model::FormationTrim trim;
-  model::RotatingFrameChart chart;
-  linear::FormationLinearization linearization;
-  control::FormationLqr design;
-  [[nodiscard]] sim::FormationLoop loop() const { return {chart, trim.input, linearization, design}; }
-};
-
-inline std::unique_ptr<DesignedFormation> designed_formation(const model::FormationTrimRequest& request,
-                                                             const control::FormationLqrWeights& weights,
-                                                             const std::string& level) {
-  model::NCraftModel model(request.craft);
-  model::FormationTrim trim = model::trim_formation(request);
-  model::RotatingFrameChart chart = linear::formation_chart(model, trim);
-  linear::FormationLinearization lin =
-      linear::linearize_formation(chart, trim.input, linear::formation_input_scale(model, trim));
-  control::FormationLqr design = control::design_formation_lqr(lin, chart, weights, level);
-  return std::make_unique<DesignedFormation>(
-      DesignedFormation{std::move(model), std::move(trim), std::move(chart), std::move(lin), std::move(design)});
+inline std::unique_ptr<sim::DesignedFormation> designed_formation(const model::FormationTrimRequest& request,
+                                                                  const control::FormationLqrWeights& weights,
+                                                                  const std::string& level) {
+  return sim::design_formation(request, weights, level);
 }
 
 /// `count` paper craft on the x axis, `spacing_m` apart, centred, spinning once in 2 h (Table 2).

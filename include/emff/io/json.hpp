@@ -11,6 +11,8 @@ namespace emff::io {
 
 /// Row-major nested arrays.
 nlohmann::json matrix_to_json(const Eigen::MatrixXd& m);
+/// v, or null when v is not finite (JSON has no NaN or infinity).
+nlohmann::json finite_or_null(double v);
 /// List of [re, im].
 nlohmann::json eigenvalues_to_json(const std::vector<std::complex<double>>& values);
 
