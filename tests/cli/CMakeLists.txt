@@ -12,6 +12,7 @@ set(EMFF_CLI_COST_test_reproduce 52)
 set(EMFF_CLI_COST_test_readme 20)
 set(EMFF_CLI_COST_test_simulate_formation 18)
 set(EMFF_CLI_COST_test_ensembles 15)
+set(EMFF_CLI_COST_test_formation_control 14)
 # test_reliability is the longest file (about five minutes under the sanitizers): its tests that render a report run
 # as a test of their own, so that the two halves (about 160 s and 120 s there) share the two jobs.
 set(EMFF_RELIABILITY_REPORTS "render")

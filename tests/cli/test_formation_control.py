@@ -1,0 +1,181 @@
+"""Closed-loop formations (issue 14) through the CLI, as a user runs them, checked against independent routes:
+
+- the pair's N-craft design against the paper path's `emff design --json` (two formulations of one array);
+- the trim's dipoles against the centripetal forces, with the far-field force written out again here in NumPy;
+- the least-norm claim against SciPy's SLSQP (scipy.optimize.minimize) from many random starts: no start may find
+  dipoles of smaller total norm that meet the same forces;
+- the shipped arrays' closed loops converge, and their CSV names every coordinate by the scenario's craft names;
+- bad closed-loop files are refused with the key, and an array that cannot be held exits 2 with the reason.
+"""
+import json
+import math
+import os
+import pathlib
+import subprocess
+import tomllib
+
+import numpy as np
+import pytest
+from scipy.optimize import minimize
+
+EXE = os.environ.get("EMFF_EXE", "emff")
+SOURCE_DIR = pathlib.Path(os.environ.get("EMFF_SOURCE_DIR", pathlib.Path(__file__).resolve().parents[2]))
+SCENARIOS = SOURCE_DIR / "scenarios"
+MU0_OVER_4PI = 1e-7
+
+
+def run(*args):
+    return subprocess.run([EXE, *map(str, args)], capture_output=True, text=True, timeout=600)
+
+
+def design_json(*args):
+    r = run("design", *args, "--json")
+    assert r.returncode == 0, r.stderr
+    return json.loads(r.stdout)
+
+
+def far_field_force(mu_a, mu_b, offset):
+    """Force on dipole a from dipole b, offset = r_a - r_b (the textbook point-dipole formula)."""
+    d = np.linalg.norm(offset)
+    n = offset / d
+    return 3 * MU0_OVER_4PI / d**4 * (np.dot(mu_a, mu_b) * n + np.dot(mu_a, n) * mu_b + np.dot(mu_b, n) * mu_a
+                                      - 5 * np.dot(mu_a, n) * np.dot(mu_b, n) * n)
+
+
+def forces(dipoles, positions):
+    return np.array([sum(far_field_force(dipoles[i], dipoles[j], positions[i] - positions[j])
+                         for j in range(len(positions)) if j != i) for i in range(len(positions))])
+
+
+def test_the_pairs_design_contains_the_paper_designs_spectrum():
+    for level in ("cheap", "reasonable", "expensive"):
+        paper = design_json("--cost", level)
+        pair = design_json("--scenario", SCENARIOS / "pair_closed_loop.toml", "--cost", level)
+        theirs = [complex(*v) for v in paper["closed_loop_eigenvalues"]]
+        mine = [complex(*v) for v in pair["closed_loop_eigenvalues"]]
+        assert len(mine) == 26 and pair["eigenvalue_origins"] == {"designed": 18, "centre_of_mass": 6,
+                                                                  "dropped_coordinates": 2}
+        unused = list(mine)
+        for value in theirs:
+            nearest = min(unused, key=lambda m: abs(m - value))
+            assert abs(nearest - value) <= 1e-9 * abs(value), (level, value, nearest)
+            unused.remove(nearest)
+        spin = 2 * math.pi / 7200
+        rest = sorted(unused, key=lambda v: (v.imag, v.real))
+        assert all(abs(v - e) <= 1e-12 * spin for v, e in zip(rest, [-1j * spin] * 2 + [0] * 4 + [1j * spin] * 2))
+        assert pair["linearization"]["dropped_coordinates"] == [
+            "A.dwheel_3", "B.dwheel_3"]
+        assert pair["controllability"]["controllable"] and pair["accounting_error"] < 1e-12
+
+
+def trim_of(path):
+    d = design_json("--scenario", path)
+    craft = d["trim"]["spacecraft"]
+    return (d, np.array([c["position_m"] for c in craft]), np.array([c["dipole_G_Am2"] for c in craft]),
+            np.array([c["required_force_N"] for c in craft]))
+
+
+def triangle_scenario(tmp_path, wheels="[0.0, 0.0, 0.1]"):
+    text = (SCENARIOS / "collinear_three.toml").read_text()
+    head = text[:text.index("[[spacecraft]]")]
+    craft = ""
+    for k in range(3):
+        a = 2 * math.pi * k / 3 + 0.3
+        craft += (f"[[spacecraft]]\nmass_kg = {600 + 40 * k}\ninertia_kg_m2 = [7.08, 7.08, 10.0]\n"
+                  f"wheel_axial_inertia_kg_m2 = {wheels}\nposition_m = [{12 * math.cos(a)}, {12 * math.sin(a)}, 0.0]\n\n")
+    path = tmp_path / "triangle.toml"
+    path.write_text(head + craft)
+    return path
+
+
+@pytest.mark.parametrize("name", ["collinear_three", "collinear_five", "triangle"])
+def test_the_trim_meets_the_forces_with_the_least_norm(name, tmp_path):
+    # An irregular triangle's least-norm coils exert torques about the spin axis, which a momentum-storing RW-3 cannot
+    # hold (the last test): its craft here have torque sources on every axis.
+    path = triangle_scenario(tmp_path, "[0.0, 0.0, 0.0]") if name == "triangle" else SCENARIOS / f"{name}.toml"
+    scenario = tomllib.loads(path.read_text())
+    masses = np.array([c["mass_kg"] for c in scenario["spacecraft"]])
+    spin = 2 * math.pi / scenario["spin"]["period_s"]
+    d, positions, dipoles, required = trim_of(path)
+    # The spin is about the centre of mass, and the forces are the centripetal ones, recomputed here.
+    assert np.linalg.norm(masses @ positions) <= 1e-9 * masses.sum() * np.abs(positions).max()
+    expected = -masses[:, None] * spin**2 * positions * np.array([1, 1, 0])
+    scale = np.abs(expected).max()
+    assert np.abs(required - expected).max() <= 1e-12 * scale
+    assert np.abs(forces(dipoles, positions) - expected).max() <= 1e-10 * scale
+    # No feasible point of smaller norm: SLSQP on min Σ|μ|² subject to the forces of craft 1..N-1, scaled.
+    mu_scale = np.abs(dipoles).max()
+    best = np.linalg.norm(dipoles)
+    n = len(masses)
+    rng = np.random.default_rng(3)
+    feasible = 0
+    for _ in range(12):
+        start = rng.normal(size=3 * n)
+        result = minimize(lambda x: x @ x, start, jac=lambda x: 2 * x, method="SLSQP",
+                          constraints=[{"type": "eq", "fun": lambda x: (forces(
+                              mu_scale * x.reshape(n, 3), positions)[:-1] - expected[:-1]).ravel() / scale}],
+                          options={"maxiter": 500, "ftol": 1e-14})
+        x = result.x.reshape(n, 3) * mu_scale
+        if np.abs(forces(x, positions) - expected).max() <= 1e-8 * scale:
+            feasible += 1
+            assert np.linalg.norm(x) >= best * (1 - 1e-6), (np.linalg.norm(x), best)
+    assert feasible >= 3  # the comparison saw several of SciPy's minima
+    assert d["trim"]["starts_at_minimum"] >= 1
+
+
+@pytest.mark.parametrize("name", ["collinear_three", "collinear_five"])
+def test_the_shipped_arrays_converge(name, tmp_path):
+    r = run("simulate", "--scenario", SCENARIOS / f"{name}.toml", "--out", tmp_path, "--json")
+    assert r.returncode == 0, r.stderr
+    summary = json.loads(r.stdout)
+    assert summary["converged"] is True and summary["outcome"]["verdict"] == "converged"
+    assert summary["final_equilibrium"]["stable"]
+    m = summary["momentum"]
+    assert m["residual_Nms"] <= summary["statistics"]["steps"] * summary["integrator"]["relative_tolerance"] * m["scale_Nms"]
+    assert m["linear_momentum_change_Ns"] <= 1e-10 * m["linear_momentum_scale_Ns"]
+    csv = pathlib.Path(summary["files"]["csv"])
+    header = csv.read_text().splitlines()[0].split(",")
+    names = [c["name"] for c in tomllib.loads((SCENARIOS / f"{name}.toml").read_text())["spacecraft"]]
+    assert header[0] == "time_s" and f"{names[0]}.drho_x" in header and f"linear.{names[-1]}.theta_3" in header
+    assert f"{names[1]}.mu_1_Am2" in header and f"{names[1]}.motor_3_Nm" in header
+
+
+def closed_loop_text(extra_craft_key="", extra_root=""):
+    text = (SCENARIOS / "pair_closed_loop.toml").read_text()
+    first = text.index("[[spacecraft]]")
+    return extra_root + text[:first] + text[first:].replace('name = "A"\n', 'name = "A"\n' + extra_craft_key, 1)
+
+
+@pytest.mark.parametrize("edit, key", [
+    (dict(extra_craft_key="dipole_Am2 = [1.0, 0.0, 0.0]\n"), "dipole_Am2"),
+    (dict(extra_craft_key="initial_attitude_error_rad = [3.0, 0.0, 0.5]\n"), "initial_attitude_error_rad"),
+    (dict(extra_craft_key="color = 1\n"), "color"),
+])
+def test_bad_closed_loop_files_are_refused_with_the_key(edit, key, tmp_path):
+    path = tmp_path / "bad.toml"
+    text = closed_loop_text(**edit)
+    if key == "initial_attitude_error_rad":  # replace the file's own value instead of repeating the key
+        text = text.replace("initial_attitude_error_rad = [0.0, 0.0, 0.0]\n", "", 1)
+    path.write_text(text)
+    r = run("design", "--scenario", path)
+    assert r.returncode == 2 and key in r.stderr and str(path) in r.stderr, r.stderr
+
+
+def test_control_needs_a_spin_and_weights(tmp_path):
+    text = (SCENARIOS / "pair_closed_loop.toml").read_text()
+    no_spin = tmp_path / "no_spin.toml"
+    no_spin.write_text(text.replace("[spin]\nperiod_s = 7200.0", "[unused]\nperiod_s = 7200.0")
+                       .replace('wheel_momentum = "cancel_own_share"', ""))
+    r = run("design", "--scenario", no_spin)
+    assert r.returncode == 2, r.stderr
+    no_weights = tmp_path / "no_weights.toml"
+    no_weights.write_text(text.replace("[control.weights]", "[control.other]"))
+    r = run("design", "--scenario", no_weights)
+    assert r.returncode == 2 and "weights" in r.stderr, r.stderr
+
+
+def test_an_array_that_cannot_be_held_exits_2_with_the_reason(tmp_path):
+    # The paper's craft (RW-3 storing momentum on the spin axis): nothing balances a dipole torque about that axis,
+    # which an irregular triangle's least-norm coils exert.
+    r = run("design", "--scenario", triangle_scenario(tmp_path))
+    assert r.returncode == 2 and "cannot hold its attitude" in r.stderr, (r.returncode, r.stderr)
