@@ -77,7 +77,7 @@ nlohmann::json formation_summary_json(const FormationScenario& scenario, const s
       {"final_time_s", r.final_time_s},
       {"integrator",
        {{"method", o.integrator.method == sim::Method::kBdf ? "bdf" : "adams"},
-        {"jacobian", o.integrator.method == sim::Method::kBdf ? "difference-quotient" : "none (fixed-point iteration)"},
+        {"jacobian", o.integrator.method == sim::Method::kBdf ? "exact (AutoDiff)" : "none (fixed-point iteration)"},
         {"relative_tolerance", o.integrator.relative_tolerance},
         {"absolute_tolerance",
          {{"position_m", a.position_m},

@@ -58,7 +58,9 @@ ControllabilityReport analyze_scaled(const Eigen::MatrixXd& Ah, const Eigen::Mat
     const double norm = K.col(j).norm();
     if (norm > 0.0) K.col(j) /= norm;
   }
-  const Eigen::JacobiSVD<Eigen::MatrixXd> kalman_svd(K);
+  // Divide and conquer (BDCSVD): the same singular values to ε‖K‖ as one-sided Jacobi, which is what a rank threshold
+  // relative to σ1 needs, and far faster on the n × nm Kalman matrix of a large formation (198 × 19008 for 16 craft).
+  const Eigen::BDCSVD<Eigen::MatrixXd> kalman_svd(K);
   report.singular_values = kalman_svd.singularValues().head(n);
   const double sigma_max = report.singular_values.size() > 0 ? report.singular_values(0) : 0.0;
   report.rank = 0;
@@ -69,8 +71,8 @@ ControllabilityReport analyze_scaled(const Eigen::MatrixXd& Ah, const Eigen::Mat
   // PBH test at each eigenvalue.
   Eigen::MatrixXd AB(n, n + m);
   AB << Ah, Bh;
-  const double ab_norm = AB.size() > 0 ? Eigen::JacobiSVD<Eigen::MatrixXd>(AB).singularValues()(0) : 0.0;
-  const double a_norm = n > 0 ? Eigen::JacobiSVD<Eigen::MatrixXd>(Ah).singularValues()(0) : 0.0;
+  const double ab_norm = AB.size() > 0 ? Eigen::BDCSVD<Eigen::MatrixXd>(AB).singularValues()(0) : 0.0;
+  const double a_norm = n > 0 ? Eigen::BDCSVD<Eigen::MatrixXd>(Ah).singularValues()(0) : 0.0;
   report.stability_tolerance = stability_rel_tol * a_norm;
   const Eigen::VectorXcd eigenvalues = Eigen::EigenSolver<Eigen::MatrixXd>(Ah, false).eigenvalues();
 
@@ -82,7 +84,7 @@ ControllabilityReport analyze_scaled(const Eigen::MatrixXd& Ah, const Eigen::Mat
     M.leftCols(n) = Ah.cast<std::complex<double>>();
     M.leftCols(n).diagonal().array() -= lambda;
     M.rightCols(m) = Bh.cast<std::complex<double>>();
-    const Eigen::JacobiSVD<Eigen::MatrixXcd> svd(M);
+    const Eigen::BDCSVD<Eigen::MatrixXcd> svd(M);
     PbhEigenvalueTest test;
     test.eigenvalue = lambda;
     test.smallest_singular_value = svd.singularValues()(n - 1);

@@ -69,11 +69,12 @@ Vector3<S> dipole_inertial(const Eigen::Matrix<S, Eigen::Dynamic, 1>& u, const C
   return c.C * Vector3<S>(u.template segment<3>(CraftInputLayout::start(i) + CraftInputLayout::kDipole));
 }
 
+/// H = J ω + I_w∘(ω + Ω) in body components: the gyrostat's angular momentum.
 template <class S>
-Vector3<S> body_momentum(const FreeCraftParameters& p, const CraftView<S>& c) {
+Vector3<S> body_momentum(const FreeCraftParameters& p, const Vector3<S>& w, const Vector3<S>& wheel) {
   Vector3<S> H;
   for (int k = 0; k < 3; ++k) {
-    H(k) = S(p.inertia_kg_m2[k]) * c.w(k) + S(p.wheel_axial_inertia_kg_m2[k]) * (c.w(k) + c.wheel(k));
+    H(k) = S(p.inertia_kg_m2[k]) * w(k) + S(p.wheel_axial_inertia_kg_m2[k]) * (w(k) + wheel(k));
   }
   return H;
 }
@@ -81,31 +82,54 @@ Vector3<S> body_momentum(const FreeCraftParameters& p, const CraftView<S>& c) {
 }  // namespace
 
 template <class S>
-void NCraftModel::state_derivative(const Eigen::Matrix<S, Eigen::Dynamic, 1>& x,
-                                   const Eigen::Matrix<S, Eigen::Dynamic, 1>& u,
-                                   Eigen::Matrix<S, Eigen::Dynamic, 1>& xdot) const {
+NCraftWorkspace<S>::NCraftWorkspace(const NCraftModel& model)
+    : C_NB(static_cast<std::size_t>(model.craft_count())),
+      dipole_N(static_cast<std::size_t>(model.craft_count())),
+      force_N(static_cast<std::size_t>(model.craft_count())),
+      torque_N(static_cast<std::size_t>(model.craft_count())) {}
+
+NCraftJacobianWorkspace::NCraftJacobianWorkspace(const NCraftModel& model)
+    : x(model.state_size()), u(model.input_size()), xdot(model.state_size()), scalar(model) {}
+
+template <class S>
+void NCraftModel::state_derivative(Eigen::Ref<const Eigen::Matrix<S, Eigen::Dynamic, 1>> x,
+                                   Eigen::Ref<const Eigen::Matrix<S, Eigen::Dynamic, 1>> u,
+                                   Eigen::Ref<Eigen::Matrix<S, Eigen::Dynamic, 1>> xdot,
+                                   NCraftWorkspace<S>& ws) const {
+  using L = CraftStateLayout;
+  using I = CraftInputLayout;
   const int n = craft_count();
-  xdot.resize(state_size());
   for (int i = 0; i < n; ++i) {
-    const CraftView<S> ci = view(x, i);
-    const Vector3<S> mu_i = dipole_inertial(u, ci, i);
-    Vector3<S> force = Vector3<S>::Zero(), torque_N = Vector3<S>::Zero();
-    for (int j = 0; j < n; ++j) {
-      if (j == i) continue;
-      const CraftView<S> cj = view(x, j);
-      const Vector3<S> mu_j = dipole_inertial(u, cj, j);
-      const Vector3<S> offset = ci.r - cj.r;
-      force += physics::far_field_force(mu_i, mu_j, offset);
-      torque_N += physics::far_field_torque(mu_i, mu_j, offset);
+    const auto k = static_cast<std::size_t>(i);
+    ws.C_NB[k] = dcm_from_quaternion<S>(Eigen::Matrix<S, 4, 1>(x.template segment<4>(L::start(i) + L::kQuaternion)));
+    ws.dipole_N[k] = ws.C_NB[k] * Vector3<S>(u.template segment<3>(I::start(i) + I::kDipole));
+    ws.force_N[k].setZero();
+    ws.torque_N[k].setZero();
+  }
+  // Every pair once: the force on i and its reaction on j, and each one's torque from the other's field.
+  for (int i = 0; i < n; ++i) {
+    const auto a = static_cast<std::size_t>(i);
+    for (int j = i + 1; j < n; ++j) {
+      const auto b = static_cast<std::size_t>(j);
+      const Vector3<S> offset =
+          x.template segment<3>(L::start(i) + L::kPosition) - x.template segment<3>(L::start(j) + L::kPosition);
+      const Vector3<S> force = physics::far_field_force<S>(ws.dipole_N[a], ws.dipole_N[b], offset);
+      ws.force_N[a] += force;
+      ws.force_N[b] -= force;
+      ws.torque_N[a] += physics::far_field_torque<S>(ws.dipole_N[a], ws.dipole_N[b], offset);
+      ws.torque_N[b] += physics::far_field_torque<S>(ws.dipole_N[b], ws.dipole_N[a], Vector3<S>(-offset));
     }
-    const FreeCraftParameters& p = craft_[static_cast<std::size_t>(i)];
-    using L = CraftStateLayout;
+  }
+  for (int i = 0; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    const FreeCraftParameters& p = craft_[k];
     const int o = L::start(i);
-    xdot.template segment<3>(o + L::kPosition) = ci.v;
-    xdot.template segment<3>(o + L::kVelocity) = force / S(p.mass_kg);
+    xdot.template segment<3>(o + L::kPosition) = x.template segment<3>(o + L::kVelocity);
+    xdot.template segment<3>(o + L::kVelocity) = ws.force_N[k] / S(p.mass_kg);
     // q̇ = ½ q ⊗ (0, ω), plus a pull toward |q| = 1.
-    const Eigen::Matrix<S, 4, 1>& q = ci.q;
-    const Vector3<S>& w = ci.w;
+    const Eigen::Matrix<S, 4, 1> q = x.template segment<4>(o + L::kQuaternion);
+    const Vector3<S> w = x.template segment<3>(o + L::kBodyRate);
+    const Vector3<S> wheel = x.template segment<3>(o + L::kWheelRate);
     Eigen::Matrix<S, 4, 1> qdot;
     qdot << -q(1) * w(0) - q(2) * w(1) - q(3) * w(2), q(0) * w(0) + q(2) * w(2) - q(3) * w(1),
         q(0) * w(1) - q(1) * w(2) + q(3) * w(0), q(0) * w(2) + q(1) * w(1) - q(2) * w(0);
@@ -114,16 +138,42 @@ void NCraftModel::state_derivative(const Eigen::Matrix<S, Eigen::Dynamic, 1>& x,
     xdot.template segment<4>(o + L::kQuaternion) = qdot;
     // Gyrostat: J ω̇ = T − T_m − ω × H, and each wheel's axial law I_w (ω̇_k + Ω̇_k) = T_m,k; a torque-source wheel
     // (I_w = 0) has no axial law and keeps its rate.
-    const Vector3<S> torque_B = ci.C.transpose() * torque_N;
-    const Vector3<S> motor = u.template segment<3>(CraftInputLayout::start(i) + CraftInputLayout::kMotorTorque);
-    const Vector3<S> rhs = torque_B - motor - w.cross(body_momentum(p, ci));
-    Vector3<S> w_dot, wheel_dot;
-    for (int k = 0; k < 3; ++k) {
-      w_dot(k) = rhs(k) / S(p.inertia_kg_m2[k]);
-      wheel_dot(k) = p.wheel_stores_momentum(k) ? S(motor(k) / S(p.wheel_axial_inertia_kg_m2[k]) - w_dot(k)) : S(0);
+    const Vector3<S> H = body_momentum<S>(p, w, wheel);
+    const Vector3<S> torque_B = ws.C_NB[k].transpose() * ws.torque_N[k];
+    const Vector3<S> motor = u.template segment<3>(I::start(i) + I::kMotorTorque);
+    const Vector3<S> rhs = torque_B - motor - w.cross(H);
+    for (int a = 0; a < 3; ++a) {
+      const S w_dot = rhs(a) / S(p.inertia_kg_m2[a]);
+      xdot(o + L::kBodyRate + a) = w_dot;
+      xdot(o + L::kWheelRate + a) =
+          p.wheel_stores_momentum(a) ? S(motor(a) / S(p.wheel_axial_inertia_kg_m2[a]) - w_dot) : S(0);
     }
-    xdot.template segment<3>(o + L::kBodyRate) = w_dot;
-    xdot.template segment<3>(o + L::kWheelRate) = wheel_dot;
+  }
+}
+
+template <class S>
+void NCraftModel::state_derivative(const Eigen::Matrix<S, Eigen::Dynamic, 1>& x,
+                                   const Eigen::Matrix<S, Eigen::Dynamic, 1>& u,
+                                   Eigen::Matrix<S, Eigen::Dynamic, 1>& xdot) const {
+  if (x.size() != state_size() || u.size() != input_size()) {
+    throw std::invalid_argument(fmt::format("NCraftModel: {} states and {} inputs given, the model has {} and {}",
+                                            x.size(), u.size(), state_size(), input_size()));
+  }
+  NCraftWorkspace<S> workspace(*this);
+  xdot.resize(state_size());
+  state_derivative<S>(x, u, xdot, workspace);
+}
+
+void NCraftModel::state_jacobian(Eigen::Ref<const Eigen::VectorXd> x, Eigen::Ref<const Eigen::VectorXd> u,
+                                 Eigen::Ref<Eigen::MatrixXd> jacobian, NCraftJacobianWorkspace& ws) const {
+  const int n = state_size();
+  for (int i = 0; i < n; ++i) ws.x(i) = AutoDiffDirectional(x(i), Eigen::Matrix<double, 1, 1>(0.0));
+  for (int i = 0; i < input_size(); ++i) ws.u(i) = AutoDiffDirectional(u(i), Eigen::Matrix<double, 1, 1>(0.0));
+  for (int k = 0; k < n; ++k) {
+    ws.x(k).derivatives()(0) = 1.0;
+    state_derivative<AutoDiffDirectional>(ws.x, ws.u, ws.xdot, ws.scalar);
+    for (int i = 0; i < n; ++i) jacobian(i, k) = ws.xdot(i).derivatives()(0);
+    ws.x(k).derivatives()(0) = 0.0;
   }
 }
 
@@ -140,7 +190,7 @@ Vector3<S> NCraftModel::angular_momentum(const Eigen::Matrix<S, Eigen::Dynamic, 
   for (int i = 0; i < craft_count(); ++i) {
     const auto& p = craft_[static_cast<std::size_t>(i)];
     const CraftView<S> c = view(x, i);
-    H += S(p.mass_kg) * c.r.cross(c.v) + c.C * body_momentum(p, c);
+    H += S(p.mass_kg) * c.r.cross(c.v) + c.C * body_momentum<S>(p, c.w, c.wheel);
   }
   return H;
 }
@@ -166,6 +216,11 @@ S NCraftModel::energy(const Eigen::Matrix<S, Eigen::Dynamic, 1>& x,
 }
 
 #define EMFF_N_CRAFT_INSTANTIATE(S)                                                                       \
+  template struct NCraftWorkspace<S>;                                                                     \
+  template void NCraftModel::state_derivative<S>(Eigen::Ref<const Eigen::Matrix<S, Eigen::Dynamic, 1>>,   \
+                                                 Eigen::Ref<const Eigen::Matrix<S, Eigen::Dynamic, 1>>,   \
+                                                 Eigen::Ref<Eigen::Matrix<S, Eigen::Dynamic, 1>>,         \
+                                                 NCraftWorkspace<S>&) const;                              \
   template Matrix3<S> dcm_from_quaternion<S>(const Eigen::Matrix<S, 4, 1>&);                              \
   template void NCraftModel::state_derivative<S>(const Eigen::Matrix<S, Eigen::Dynamic, 1>&,              \
                                                  const Eigen::Matrix<S, Eigen::Dynamic, 1>&,              \

@@ -141,7 +141,7 @@ IntegratorOptions formation_integrator_defaults() {
   IntegratorOptions o;
   o.method = Method::kBdf;
   o.nonlinear_solver = NonlinearSolver::kDefault;  // Newton for BDF, fixed-point iteration for Adams
-  o.jacobian = JacobianSource::kDifferenceQuotient;
+  o.jacobian = JacobianSource::kExact;  // NCraftModel::state_jacobian (AutoDiff); ignored by Adams' fixed point
   o.relative_tolerance = 1e-10;
   o.max_steps = 500'000;
   return o;
@@ -198,10 +198,15 @@ FormationSimulationResult simulate_formation(const model::NCraftModel& model, co
 
   OdeSystem system;
   system.size = model.state_size();
-  system.rhs = [&model, &u](double, Eigen::Ref<const Eigen::VectorXd> x, Eigen::Ref<Eigen::VectorXd> xdot) {
-    Eigen::VectorXd out;
-    model.state_derivative<double>(Eigen::VectorXd(x), u, out);
-    xdot = out;
+  // Allocation-free evaluations on workspaces sized once here (the integrator calls them from this thread only).
+  model::NCraftWorkspace<double> workspace(model);
+  model::NCraftJacobianWorkspace jacobian_workspace(model);
+  system.rhs = [&model, &u, &workspace](double, Eigen::Ref<const Eigen::VectorXd> x, Eigen::Ref<Eigen::VectorXd> xdot) {
+    model.state_derivative<double>(x, u, xdot, workspace);
+  };
+  system.jacobian = [&model, &u, &jacobian_workspace](double, Eigen::Ref<const Eigen::VectorXd> x,
+                                                      Eigen::Ref<Eigen::MatrixXd> jacobian) {
+    model.state_jacobian(x, u, jacobian, jacobian_workspace);
   };
   // One root function per pair: |r_i − r_j|² − d², positive while they are farther apart than d.
   std::vector<std::pair<int, int>> pairs;

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <numeric>
+#include <thread>
 #include <stdexcept>
 #include <vector>
 
@@ -28,9 +30,12 @@ TEST(ParallelFor, TheFirstExceptionStopsTheHandOutAndIsRethrown) {
                             [&](long i) {
                               ++ran;
                               if (i == 10) throw std::runtime_error("task 10");
+                              // Tasks that take a while: with instant ones the other thread could take all 1000
+                              // before the throwing one records its exception (a real race, seen once in ctest).
+                              if (i > 10) std::this_thread::sleep_for(std::chrono::milliseconds(1));
                             }),
                std::runtime_error);
-  EXPECT_LT(ran.load(), 1000);
+  EXPECT_LT(ran.load(), 100);
 }
 
 TEST(ParallelFor, NoTasksIsNoWork) {

@@ -165,3 +165,45 @@ TEST(NCraftModel, RefusesBadParameters) {
 
 }  // namespace
 }  // namespace emff::model
+
+namespace emff::model {
+namespace {
+
+TEST(NCraftModel, TheExactJacobianMatchesCentralDifferences) {
+  // A second route to ∂ẋ/∂x: central differences with steps of 1e-6 of each state's size. Their truncation error is
+  // O(h²) and their rounding O(ε/h), so they agree with the exact Jacobian to about 1e-8 of each column's size.
+  for (int n : {2, 3, 5}) {
+    const Configuration c = random_configuration(n, 20 + n, 2e4, 1e-2);
+    NCraftJacobianWorkspace workspace(c.model);
+    Eigen::MatrixXd J(c.model.state_size(), c.model.state_size());
+    c.model.state_jacobian(c.x, c.u, J, workspace);
+    for (int k = 0; k < c.model.state_size(); ++k) {
+      const double size = std::max(std::abs(c.x(k)), k % 16 < 3 ? 10.0 : k % 16 < 6 ? 1e-3 : k % 16 < 10 ? 1.0 : k % 16 < 13 ? 1e-2 : 10.0);
+      const double h = 1e-6 * size;
+      Eigen::VectorXd plus = c.x, minus = c.x, f_plus, f_minus;
+      plus(k) += h;
+      minus(k) -= h;
+      c.model.state_derivative<double>(plus, c.u, f_plus);
+      c.model.state_derivative<double>(minus, c.u, f_minus);
+      const Eigen::VectorXd difference = (f_plus - f_minus) / (2 * h);
+      const double scale = std::max(J.col(k).cwiseAbs().maxCoeff(), difference.cwiseAbs().maxCoeff());
+      EXPECT_LE((J.col(k) - difference).cwiseAbs().maxCoeff(), 1e-6 * scale + 1e-14) << "N = " << n << ", column " << k;
+    }
+  }
+}
+
+TEST(NCraftModel, AReusedWorkspaceGivesTheSameDerivative) {
+  const Configuration c = random_configuration(4, 9, 2e4, 1e-2);
+  Eigen::VectorXd expected;
+  c.model.state_derivative<double>(c.x, c.u, expected);
+  NCraftWorkspace<double> workspace(c.model);
+  Eigen::VectorXd xdot(c.model.state_size());
+  c.model.state_derivative<double>(c.x, c.u, xdot, workspace);
+  c.model.state_derivative<double>(c.x, c.u, xdot, workspace);  // a reused workspace gives the same
+  EXPECT_EQ((xdot - expected).cwiseAbs().maxCoeff(), 0.0);
+  Eigen::VectorXd wrong(3);
+  EXPECT_THROW(c.model.state_derivative<double>(wrong, c.u, expected), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace emff::model

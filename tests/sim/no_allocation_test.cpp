@@ -16,6 +16,7 @@
 #include <cstdlib>
 #include <new>
 
+#include "emff/model/n_craft_model.hpp"
 #include "emff/sim/closed_loop.hpp"
 #include "support/paper_design.hpp"
 
@@ -121,6 +122,38 @@ TEST(NoAllocation, ModelAndClosedLoopRightHandSides) {
   EXPECT_EQ(allocations_in_rhs_and_jacobian(paper, &finite), 0)
       << "heap allocations (malloc family or operator new) during right-hand side and Jacobian evaluation";
   EXPECT_TRUE(finite);
+}
+
+TEST(NoAllocation, NCraftRightHandSideAndJacobian) {
+  // Three craft on a line with dipoles and motor torques: the workspace forms of ẋ and ∂ẋ/∂x (issue 14).
+  std::vector<model::FreeCraftParameters> craft(3);
+  craft[1].wheel_axial_inertia_kg_m2 = {0.0, 0.0, 0.1};  // one with torque sources
+  const model::NCraftModel model(craft);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(model.state_size()), u = Eigen::VectorXd::Zero(model.input_size());
+  for (int i = 0; i < 3; ++i) {
+    x.segment<3>(model::CraftStateLayout::start(i)) = Eigen::Vector3d(15.0 * (i - 1), 0.3 * i, 0.0);
+    x.segment<4>(model::CraftStateLayout::start(i) + model::CraftStateLayout::kQuaternion) = Eigen::Vector4d(1, 0.01 * i, 0, 0).normalized();
+    x.segment<3>(model::CraftStateLayout::start(i) + model::CraftStateLayout::kWheelRate) = Eigen::Vector3d(1.0, -2.0, -300.0);
+    u.segment<3>(model::CraftInputLayout::start(i)) = Eigen::Vector3d(2e4, 1e3 * i, 0.0);
+    u.segment<3>(model::CraftInputLayout::start(i) + model::CraftInputLayout::kMotorTorque) = Eigen::Vector3d(1e-3, 0, 1e-2);
+  }
+  model::NCraftWorkspace<double> workspace(model);
+  model::NCraftJacobianWorkspace jacobian_workspace(model);
+  Eigen::VectorXd xdot(model.state_size());
+  Eigen::MatrixXd J(model.state_size(), model.state_size());
+  const long before = g_allocations.load();
+#ifdef EIGEN_RUNTIME_NO_MALLOC
+  Eigen::internal::set_is_malloc_allowed(false);
+#endif
+  model.state_derivative<double>(x, u, xdot, workspace);
+  model.state_jacobian(x, u, J, jacobian_workspace);
+#ifdef EIGEN_RUNTIME_NO_MALLOC
+  Eigen::internal::set_is_malloc_allowed(true);
+#endif
+  const long after = g_allocations.load();
+  EXPECT_EQ(after - before, 0) << "heap allocations in the N-craft right-hand side or Jacobian";
+  EXPECT_TRUE(xdot.allFinite() && J.allFinite());
+  EXPECT_GT(J.cwiseAbs().maxCoeff(), 0.0);
 }
 
 // The control: the counter does see what Eigen allocates (a run-time-sized vector), so the test above can fail.

@@ -15,6 +15,7 @@
 #include <array>
 #include <vector>
 
+#include "emff/model/autodiff.hpp"
 #include "emff/physics/rotations.hpp"
 
 namespace emff::model {
@@ -66,6 +67,25 @@ struct FreeCraftParameters {
   }
 };
 
+class NCraftModel;
+
+/// Scratch space of NCraftModel's evaluations in scalar S, sized once for a model (Pinocchio's Model/Data split):
+/// with it, state_derivative allocates nothing. One per thread.
+template <class S>
+struct NCraftWorkspace {
+  explicit NCraftWorkspace(const NCraftModel& model);
+  std::vector<physics::Matrix3<S>> C_NB;     ///< body → inertial, per craft
+  std::vector<physics::Vector3<S>> dipole_N;  ///< inertial components, per craft
+  std::vector<physics::Vector3<S>> force_N, torque_N;
+};
+
+/// The same for the exact Jacobian: the AutoDiff copies of x and u and the AutoDiff workspace.
+struct NCraftJacobianWorkspace {
+  explicit NCraftJacobianWorkspace(const NCraftModel& model);
+  Eigen::Matrix<AutoDiffDirectional, Eigen::Dynamic, 1> x, u, xdot;
+  NCraftWorkspace<AutoDiffDirectional> scalar;
+};
+
 class NCraftModel {
  public:
   /// Throws std::invalid_argument for fewer than two craft or non-physical parameters.
@@ -77,10 +97,20 @@ class NCraftModel {
   [[nodiscard]] const std::vector<FreeCraftParameters>& craft() const { return craft_; }
 
   /// ẋ for state x and inputs u (sizes state_size(), input_size()); the quaternion derivative includes a term that
-  /// pulls |q| back to 1 (rate `quaternion_stabilization_per_s`), so integration keeps it normalized.
+  /// pulls |q| back to 1 (rate `quaternion_stabilization_per_s`), so integration keeps it normalized. Each pair's
+  /// force is computed once and applied to both craft (±), so Σ F = 0 to rounding of the sum alone. With a workspace
+  /// it allocates nothing (tests/sim/no_allocation_test.cpp); `xdot` must have state_size() entries.
+  template <class S>
+  void state_derivative(Eigen::Ref<const Eigen::Matrix<S, Eigen::Dynamic, 1>> x,
+                        Eigen::Ref<const Eigen::Matrix<S, Eigen::Dynamic, 1>> u,
+                        Eigen::Ref<Eigen::Matrix<S, Eigen::Dynamic, 1>> xdot, NCraftWorkspace<S>& workspace) const;
+  /// The same, resizing xdot and with a workspace of its own (allocates: for tests and one-off calls).
   template <class S>
   void state_derivative(const Eigen::Matrix<S, Eigen::Dynamic, 1>& x, const Eigen::Matrix<S, Eigen::Dynamic, 1>& u,
                         Eigen::Matrix<S, Eigen::Dynamic, 1>& xdot) const;
+  /// ∂ẋ/∂x (state_size() square) at (x, u), exactly: one forward AutoDiff pass per state, no allocation.
+  void state_jacobian(Eigen::Ref<const Eigen::VectorXd> x, Eigen::Ref<const Eigen::VectorXd> u,
+                      Eigen::Ref<Eigen::MatrixXd> jacobian, NCraftJacobianWorkspace& workspace) const;
 
   /// Σ m v (N·s).
   template <class S>

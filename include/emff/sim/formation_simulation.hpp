@@ -1,6 +1,6 @@
 #pragma once
 /// Open-loop runs of the N-spacecraft inertial model (issue 6): constant body-fixed dipoles and constant wheel motor
-/// torques, integrated with CVODE BDF (difference-quotient Jacobian). Alongside the trajectory it records, at every
+/// torques, integrated with CVODE BDF (the exact AutoDiff Jacobian). Alongside the trajectory it records, at every
 /// output time, the quantities the physics conserves (total linear momentum P, angular momentum H about the inertial
 /// origin, energy E, each quaternion's norm) and summarizes how far each drifted: the integrator's accuracy check.
 #include <Eigen/Core>
@@ -23,10 +23,10 @@ struct FormationAbsoluteTolerances {
   std::optional<double> wheel_rate_rad_s;
 };
 
-/// The formation runs' solver settings: BDF with Newton and CVODE's difference-quotient Jacobian (the N-craft model
-/// has no exact one), rtol 1e-10, at most 500 000 steps between two output times. Adams (method kAdams, with its
-/// default fixed-point iteration) suits free formations better: they are not stiff, and Adams' higher orders take far
-/// fewer steps through the wheels' nutation.
+/// The formation runs' solver settings: BDF with Newton and the model's exact AutoDiff Jacobian
+/// (NCraftModel::state_jacobian), rtol 1e-10, at most 500 000 steps between two output times. Adams (method kAdams,
+/// with its default fixed-point iteration) suits free formations better: they are not stiff, and Adams' higher
+/// orders take far fewer steps through the wheels' nutation.
 IntegratorOptions formation_integrator_defaults();
 
 struct FormationSimulationOptions {
