@@ -68,6 +68,18 @@ void BM_NCraftRightHandSide(benchmark::State& state) {
 }
 BENCHMARK(BM_NCraftRightHandSide)->Arg(2)->Arg(3)->Arg(5)->Arg(8)->Arg(16);
 
+/// The baseline in the same run: the allocating convenience form (a workspace and an output vector per call).
+void BM_NCraftRightHandSideAllocating(benchmark::State& state) {
+  const auto& f = designed(static_cast<int>(state.range(0)));
+  const Eigen::VectorXd x = perturbed_state(f);
+  for (auto _ : state) {
+    Eigen::VectorXd xdot;
+    f.model.state_derivative<double>(x, f.trim.input, xdot);
+    benchmark::DoNotOptimize(xdot.data());
+  }
+}
+BENCHMARK(BM_NCraftRightHandSideAllocating)->Arg(2)->Arg(3)->Arg(5)->Arg(8)->Arg(16);
+
 void BM_NCraftJacobian(benchmark::State& state) {
   const auto& f = designed(static_cast<int>(state.range(0)));
   const Eigen::VectorXd x = perturbed_state(f);
