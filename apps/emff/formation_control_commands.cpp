@@ -23,7 +23,14 @@ std::unique_ptr<sim::DesignedFormation> design_from(const io::FormationScenario&
         scenario.source));
   }
   const std::string level = cost.empty() ? scenario.control->default_cost_level : cost;
-  return sim::design_formation(scenario.trim_request(), scenario.control->weights, level);
+  // The refusals name the file: which array could not be held or designed.
+  try {
+    return sim::design_formation(scenario.trim_request(), scenario.control->weights, level);
+  } catch (const model::FormationTrimError& e) {
+    throw model::FormationTrimError(fmt::format("{}: {}", scenario.source, e.what()));
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(fmt::format("{}: {}", scenario.source, e.what()));
+  }
 }
 
 void print_design(const io::FormationScenario& scenario, const sim::DesignedFormation& f) {
