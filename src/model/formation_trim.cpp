@@ -153,6 +153,8 @@ LocalMinimum least_norm_from(const ForceEquations& eq, Eigen::VectorXd x) {
     return out;
   }
   const int n = eq.unknowns();
+  constexpr int kPolishSteps = 3;
+  int polish_steps = 0;
   for (int it = 0; it < 100; ++it) {
     const Eigen::MatrixXd J = eq.jacobian(x);
     const int m = static_cast<int>(J.rows());
@@ -161,7 +163,12 @@ LocalMinimum least_norm_from(const ForceEquations& eq, Eigen::VectorXd x) {
     const Eigen::VectorXd lambda = jt.solve(Eigen::VectorXd(-x));  // least-squares multipliers
     const Eigen::VectorXd gradient = x + J.transpose() * lambda;
     const Eigen::MatrixXd W = Eigen::MatrixXd::Identity(n, n) + eq.constraint_hessian(lambda);
-    if (gradient.lpNorm<Eigen::Infinity>() <= kStationaryTolerance * std::max(1.0, x.lpNorm<Eigen::Infinity>())) {
+    const bool stationary =
+        gradient.lpNorm<Eigen::Infinity>() <= kStationaryTolerance * std::max(1.0, x.lpNorm<Eigen::Infinity>());
+    // Stationary: accept, after polishing. Directions that leave the forces unchanged can still turn the torques,
+    // so the point is refined until the gradient stops falling (Newton's quadratic convergence: two or three steps),
+    // leaving the torques at rounding level rather than at the stopping tolerance.
+    if (stationary && polish_steps >= kPolishSteps) {
       // Second-order check on the tangent space of the constraints.
       const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeFullV);
       const int rank = static_cast<int>((svd.singularValues().array() > 1e-10 * svd.singularValues()(0)).count());
@@ -200,7 +207,13 @@ LocalMinimum least_norm_from(const ForceEquations& eq, Eigen::VectorXd x) {
         moved = true;
       }
     }
-    if (!moved) return out;
+    if (!moved) {
+      if (!stationary) return out;
+      polish_steps = kPolishSteps;  // no step improves a stationary point any more: it is polished
+      --it;
+      continue;
+    }
+    if (stationary) ++polish_steps;
   }
   return out;
 }
@@ -343,17 +356,23 @@ FormationTrim trim_formation(const FormationTrimRequest& request) {
   out.force_residual /= std::max(force_scale, std::numeric_limits<double>::min());
   out.dipole_norm_Am2 = std::sqrt(out.dipole_norm_Am2);
 
-  // Torques, and the wheels that hold every attitude fixed in G.
+  // Torques, and the wheels that hold every attitude fixed in G. The balance is judged against the gross dipole torque
+  // Σ_j |μ_i| |B_j| (|B_j| ≤ 2 μ_vac |μ_j| / (4π d³)), the size of the terms that cancel in a net torque, or J Ω²
+  // when larger: a rounding-level remainder of large torques is not an unbalanced torque.
   double torque_scale = 0;
   for (std::size_t i = 0; i < n; ++i) {
     Eigen::Vector3d torque = Eigen::Vector3d::Zero();
+    double gross = 0;
     for (std::size_t j = 0; j < n; ++j) {
-      if (j != i) torque += physics::far_field_torque<double>(out.dipole_G_Am2[i], out.dipole_G_Am2[j],
-                                                              Eigen::Vector3d(out.positions_m[i] - out.positions_m[j]));
+      if (j == i) continue;
+      const Eigen::Vector3d offset = out.positions_m[i] - out.positions_m[j];
+      torque += physics::far_field_torque<double>(out.dipole_G_Am2[i], out.dipole_G_Am2[j], offset);
+      gross += 2.0 * physics::kVacuumPermeability_T_m_per_A / (4.0 * std::numbers::pi) * out.dipole_G_Am2[i].norm() *
+               out.dipole_G_Am2[j].norm() / std::pow(offset.norm(), 3);
     }
     out.torque_G_Nm.push_back(torque);
     const auto& J = request.craft[i].inertia_kg_m2;
-    torque_scale = std::max({torque_scale, torque.norm(), spin * spin * std::max({J[0], J[1], J[2]})});
+    torque_scale = std::max({torque_scale, gross, spin * spin * std::max({J[0], J[1], J[2]})});
   }
   const int count = static_cast<int>(n);
   out.state.resize(kCraftStates * count);

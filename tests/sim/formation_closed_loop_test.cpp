@@ -55,8 +55,10 @@ TEST(FormationClosedLoop, ThreeCraftConvergeAndTheMomentumBudgetCloses) {
   EXPECT_LT(residual[1], 0.1 * residual[0]);
 
   FormationClosedLoopOptions o;
-  // 10 h from a radial offset alone (with attitude errors too, the outer craft's 17 rad/s nutation takes 10× the steps)
+  // 2 h from a radial offset alone: the slowest designed mode (−5.0e-3 1/s) has decayed by e^-36. Longer runs spend
+  // their steps on the outer craft's 17 rad/s nutation (60,000 to 110,000 steps for 10 h, depending on rounding).
   o.initial_deviation = deviation_of(f->chart, 1.0, 0.0);
+  o.horizon_s = 7200;
   const FormationClosedLoopResult r = simulate_formation_closed_loop(f->loop(), o);
   EXPECT_EQ(r.outcome.verdict, Verdict::kConverged);
   EXPECT_TRUE(r.final_equilibrium_stable);

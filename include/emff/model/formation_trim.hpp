@@ -65,7 +65,7 @@ struct FormationTrim {
   Eigen::VectorXd input;  ///< the 6N nominal inputs (constant: every craft is fixed in G)
   double dipole_norm_Am2 = 0.0;     ///< √Σ|μ_i|², the quantity minimized
   double force_residual = 0.0;      ///< max_i |F_i − required| / max_i |required|
-  double torque_residual = 0.0;     ///< max_i |Euler residual| / max(max_i |T_i|, scale), the attitude balance
+  double torque_residual = 0.0;  ///< max_i |Euler residual| / max(gross dipole torque, J Ω²), the attitude balance
   Eigen::Vector3d total_angular_momentum_Nms = Eigen::Vector3d::Zero();  ///< about the centre of mass
   int starts = 0;             ///< deterministic starts of the search
   int starts_converged = 0;   ///< starts that reached a feasible local minimum
