@@ -45,7 +45,9 @@ void print_text(const io::Scenario& scenario, const control::SteadySpinLqr& d) {
 
 void register_design(CLI::App& app) {
   auto options = std::make_shared<DesignOptions>();
-  CLI::App* cmd = app.add_subcommand("design", "LQR design at a cost level (paper Sec. IV.C-D, Tables 3-4)");
+  CLI::App* cmd = app.add_subcommand(
+      "design", "LQR design at a cost level (paper Sec. IV.C-D, Tables 3-4); on a closed-loop formation scenario (a [spin] "
+                "table) the N-craft trim, reduced design and its mode accounting");
   add_scenario_option(cmd, options->scenario);
   cmd->add_option("--cost", options->cost, "Cost level: cheap, reasonable, expensive, or one the scenario defines "
                                            "(default: the scenario's default_cost_level)");
