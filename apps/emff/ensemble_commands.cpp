@@ -12,6 +12,7 @@
 #include "commands.hpp"
 #include "emff/control/riccati.hpp"
 #include "emff/ensemble/closed_loop_case.hpp"
+#include "emff/ensemble/formation_roa.hpp"
 #include "emff/ensemble/grid_axis.hpp"
 #include "emff/ensemble/montecarlo.hpp"
 #include "emff/ensemble/montecarlo_sample.hpp"
@@ -23,6 +24,7 @@
 #include "emff/sim/stability_boundary.hpp"
 #include "emff/version.hpp"
 #include "ensemble_support.hpp"
+#include "formation_control_commands.hpp"
 
 namespace emff::cli {
 namespace {
@@ -58,7 +60,114 @@ char map_symbol(const nlohmann::json& record) {
   return '?';
 }
 
+/// `emff roa` on a closed-loop formation scenario: the map's axes are start coordinates of the formation
+/// (ensemble/formation_roa.hpp), the start is the scenario's own, and the records name the craft.
+void run_formation_roa(const RoaOptions& o) {
+  const RunOptions& run = o.e.run;
+  if (RunOptions::given(run.offset_given) || !run.initial.empty() || !run.jacobian.empty()) {
+    throw std::invalid_argument(fmt::format("{}: --offset, --initial and --jacobian apply to the paper's closed loop; a "
+                                            "formation's start is each craft's initial_* keys (use --set)",
+                                            run.scenario.path));
+  }
+  require_finite_options(run);
+  ensemble::FormationCase c;
+  c.scenario = io::load_formation_scenario(run.scenario.path, run.scenario.overrides());
+  c.formation = design_formation_scenario_at(c.scenario, run.cost);
+  c.options = formation_run_options(run, c.scenario);
+  const std::string& level = c.formation->design.cost_level;
+  const ensemble::FormationRoaGrid grid = ensemble::formation_roa_grid(c, o.x, o.y);
+  const long total = grid.size();
+  const nlohmann::json header = {
+      {"kind", "roa"},
+      {"emff_version", kVersion},
+      {"scenario_sha256", io::sha256_hex(c.scenario.text)},
+      {"formation", c.scenario.name},
+      {"cost", level},
+      {"x", axis_json(grid.x, grid.x_coordinate.unit())},
+      {"y", grid.y ? axis_json(*grid.y, grid.y_coordinate.unit()) : nlohmann::json()},
+      {"simulation",
+       {{"start", "the scenario's initial_* keys with the axes' coordinates replaced (expansion_percent replaces every craft's "
+                  "position offset)"},
+        {"perturbation", {{"size", c.options.perturbation_size}, {"seed", c.options.perturbation_seed}}},
+        {"horizon_s", c.options.horizon_s},
+        {"output_interval_s", c.options.output_interval_s},
+        {"relative_tolerance", c.options.integrator.relative_tolerance},
+        {"method", c.options.integrator.method == sim::Method::kBdf ? "bdf" : "adams"},
+        {"jacobian", "exact"},
+        {"max_steps_per_output", c.options.integrator.max_steps},
+        {"max_wall_time_s", c.options.integrator.max_wall_time_s},
+        {"divergence", {{"separation_fraction", c.options.divergence_separation_fraction},
+                        {"angle_rad", c.options.divergence_angle_rad},
+                        {"rate_per_s", c.options.divergence_rate_per_s}}},
+        {"convergence_fraction", c.options.convergence_fraction}}}};
+  // The file names come from the scenario's name (checked like a craft name) and the axes' (start coordinates).
+  const std::string stem_name = fmt::format("roa_{}_{}_{}{}", c.scenario.name, level, grid.x.name,
+                                            grid.y ? "_" + grid.y->name : std::string());
+  const std::filesystem::path stem = std::filesystem::path(run.out) / stem_name;
+  if (process_group().rank() == 0) require_replaceable_outputs(stem, "roa");
+
+  ensemble::EnsembleRunStatistics stats;
+  const std::vector<nlohmann::json> records =
+      run_tasks(o.e, stem.string() + ".journal.jsonl", header, total, "points",
+                [&](long index) { return ensemble::formation_roa_point_record(c, grid, index); }, stats);
+  if (process_group().rank() != 0) return;
+
+  long converged = 0;
+  std::map<std::string, long> outcomes;
+  for (const auto& r : records) {
+    converged += r["converged"].get<bool>() ? 1 : 0;
+    ++outcomes[r["outcome"].get<std::string>()];
+  }
+  nlohmann::json summary = header;
+  summary.erase("emff_version");
+  summary["scenario"] = c.scenario.source;
+  summary["overrides"] = run.scenario.set;
+  summary["points"] = records;
+  summary["points_count"] = total;
+  summary["converged_count"] = converged;
+  summary["outcome_counts"] = outcomes;
+  const char* const keys[] = {"converged", "outcome", "class", "diverged_at_s", "first_failing_bound",
+                              "final_spectral_abscissa", "initial_scaled_deviation", "final_scaled_deviation",
+                              "final_time_s", "peak_dipole_Am2", "steps"};
+  std::string csv = "index," + grid.x.name + (grid.y ? "," + grid.y->name : std::string());
+  for (const char* key : keys) csv += std::string(",") + key;
+  csv += "\n";
+  for (const auto& r : records) {
+    csv += fmt::format("{},{}", r["index"].get<long>(), csv_cell(r[grid.x.name]));
+    if (grid.y) csv += "," + csv_cell(r[grid.y->name]);
+    for (const char* key : keys) csv += "," + csv_cell(r[key]);
+    csv += "\n";
+  }
+  write_ensemble_outputs(o.e, stem, summary, csv);
+  if (run.json) {
+    std::cout << summary.dump(2) << "\n";
+    return;
+  }
+  fmt::print("emff roa: {} — formation \"{}\", cost \"{}\", {} × {} points over {}{}\n", c.scenario.source,
+             c.scenario.name, level, grid.x.points, grid.y ? grid.y->points : 1, grid.x.name,
+             grid.y ? " and " + grid.y->name : std::string());
+  fmt::print("  converged {} of {}", converged, total);
+  for (const auto& [name, count] : outcomes) fmt::print("; {} {}", name, count);
+  fmt::print("\n");
+  if (grid.x.points <= 100) {
+    const std::vector<double> ys = grid.y ? grid.y->values() : std::vector<double>{0.0};
+    fmt::print("  map (# converged, x diverged, u unstable equilibrium, ? unresolved); {} across{}:\n", grid.x.name,
+               grid.y ? ", " + grid.y->name + " up" : std::string());
+    for (long j = (grid.y ? grid.y->points : 1) - 1; j >= 0; --j) {
+      std::string row;
+      for (long i = 0; i < grid.x.points; ++i) row += map_symbol(records[static_cast<std::size_t>(j * grid.x.points + i)]);
+      fmt::print("    {:>10.4g} |{}|\n", ys[static_cast<std::size_t>(j)], row);
+    }
+  }
+  fmt::print("  {}\n", run_line(stats, "points"));
+  fmt::print("  wrote {}\n", summary["files"]["json"].get<std::string>());
+}
+
 void run_roa(const RoaOptions& o) {
+  if (names_formation_scenario(o.e.run.scenario.path)) {
+    run_formation_roa(o);
+    return;
+  }
   require_finite_options(o.e.run);
   const ensemble::ClosedLoopCase c = ensemble::prepare_case(load_scenario_option(o.e.run.scenario), o.e.run.cost);
   sim::SimulationOptions options = c.scenario.simulation;  // the loop's limits are the scenario's too

@@ -33,6 +33,22 @@ std::unique_ptr<sim::DesignedFormation> design_from(const io::FormationScenario&
   }
 }
 
+void refuse_paper_start_options(const RunOptions& o) {
+  std::string refused;
+  auto note = [&refused](bool present, const char* option) {
+    if (present) refused += (refused.empty() ? "" : ", ") + std::string(option);
+  };
+  note(RunOptions::given(o.offset_given), "--offset");
+  note(!o.initial.empty(), "--initial");
+  note(!o.jacobian.empty(), "--jacobian");
+  if (!refused.empty()) {
+    throw std::invalid_argument(fmt::format(
+        "{}: {} apply to the paper's closed loop; a formation's start is each craft's initial_* keys (use --set)",
+        o.scenario.path, refused));
+  }
+  require_finite_options(o);
+}
+
 void print_design(const io::FormationScenario& scenario, const sim::DesignedFormation& f) {
   const model::FormationTrim& t = f.trim;
   fmt::print("emff design: {} — formation \"{}\", {} spacecraft, cost level \"{}\"\n\n", scenario.source, scenario.name,
@@ -65,6 +81,103 @@ void print_design(const io::FormationScenario& scenario, const sim::DesignedForm
 
 }  // namespace
 
+sim::FormationClosedLoopOptions formation_run_options(const RunOptions& o, const io::FormationScenario& scenario) {
+  sim::FormationClosedLoopOptions options = scenario.control->closed_loop;
+  if (o.horizon_s > 0) options.horizon_s = o.horizon_s;
+  if (o.rtol > 0) options.integrator.relative_tolerance = o.rtol;
+  if (o.method == "adams") options.integrator.method = sim::Method::kAdams;
+  if (o.method == "bdf") options.integrator.method = sim::Method::kBdf;
+  if (RunOptions::given(o.perturbation_given)) options.perturbation_size = o.perturbation;
+  if (RunOptions::given(o.seed_given)) options.perturbation_seed = parse_seed(o.seed);
+  if (options.output_interval_s > options.horizon_s) options.output_interval_s = options.horizon_s;
+  apply_caps(o, options.integrator);
+  return options;
+}
+
+std::unique_ptr<sim::DesignedFormation> design_formation_scenario_at(const io::FormationScenario& scenario,
+                                                                   const std::string& cost) {
+  return design_from(scenario, cost);
+}
+
+void boundary_formation_scenario(const RunOptions& o, const std::string& along) {
+  refuse_paper_start_options(o);
+  const io::FormationScenario scenario = io::load_formation_scenario(o.scenario.path, o.scenario.overrides());
+  const auto f = design_from(scenario, o.cost);
+  const sim::FormationClosedLoopOptions options = formation_run_options(o, scenario);
+  sim::FormationBoundaryOptions scan;
+  if (along == "start") {
+    scan.direction = sim::FormationScanDirection::kScaledStart;
+    scan.start = scenario.initial_deviation(f->chart);
+    if (scan.start.isZero(0.0)) {
+      throw std::invalid_argument(fmt::format("{}: --along start scales the scenario's start, and its initial_* keys "
+                                              "are all zero; give one, or scan --along expansion",
+                                              scenario.source));
+    }
+  }
+  if (RunOptions::given(o.low_given)) scan.low_percent = o.low_percent;
+  if (RunOptions::given(o.high_given)) scan.high_percent = o.high_percent;
+  scan.grid_step_percent = o.step_percent;
+  scan.precision_percent = o.precision_percent;
+  sim::FormationBoundaryScan b;
+  try {
+    b = sim::scan_formation_boundary(f->loop(), options, scan);
+  } catch (const std::invalid_argument& e) {
+    // The library names bounds by craft number ("sc1.position"); say the scenario's names.
+    std::string message = e.what();
+    for (std::size_t i = scenario.craft.size(); i-- > 0;) {
+      const std::string generic = fmt::format("sc{}.", i + 1);
+      for (std::size_t at = message.find(generic); at != std::string::npos;
+           at = message.find(generic, at + scenario.craft[i].name.size() + 1)) {
+        message.replace(at, generic.size(), scenario.craft[i].name + ".");
+      }
+    }
+    throw std::invalid_argument(fmt::format("{}: {}", scenario.source, message));
+  }
+  sim::throw_if_cancelled("before the output was written");
+  if (o.json) {
+    std::cout << io::formation_boundary_json(scenario, *f, options, b).dump(2) << "\n";
+    return;
+  }
+  const bool expansion = b.direction == sim::FormationScanDirection::kExpansion;
+  fmt::print("emff boundary: {} — formation \"{}\", {} spacecraft, cost \"{}\"\n", scenario.source, scenario.name,
+             scenario.craft.size(), f->design.cost_level);
+  fmt::print("  start: {}, from {:g} % to {:g} % (the first divergence bound, {}, is at ±{:.4g} %); grid {:g} %, "
+             "precision {:g} %, perturbation {:g} (seed {})\n",
+             expansion ? "the array expanded about its centre of mass by p % of each craft's distance from it"
+                       : "p % of the scenario's start (its initial_* keys)",
+             b.low_percent, b.high_percent, io::formation_bound_label(scenario, b.reach_bound), b.reach_percent,
+             b.grid_step_percent, b.precision_percent, options.perturbation_size, options.perturbation_seed);
+  auto describe = [&scenario](const sim::FormationBoundaryTrial& t) {
+    if (t.verdict == sim::Verdict::kDiverged) {
+      return fmt::format("diverged at t = {:.5g} s in {}", *t.diverged_at_s,
+                         io::formation_bound_label(scenario, t.first_failing_dof));
+    }
+    if (t.verdict == sim::Verdict::kUnstableEquilibrium) {
+      return fmt::format("ended where the loop is unstable (max Re λ {:.3e} 1/s)", t.final_spectral_abscissa.value_or(0.0));
+    }
+    return std::string(sim::to_string(t.verdict));
+  };
+  fmt::print("  {} trials, {} unresolved; verdict changes:\n", b.trials.size(), b.unresolved);
+  for (const auto& t : b.transitions) {
+    fmt::print("    {:8.3f} %  {} → {} (between {:.3f} % and {:.3f} %)\n", t.at_percent(), sim::to_string(t.below),
+               sim::to_string(t.above), t.below_percent, t.above_percent);
+  }
+  if (b.transitions.empty()) fmt::print("    none: one verdict over the whole range\n");
+  if (b.critical_offset_percent) {
+    fmt::print("  critical offset: {:.3f} % (the smallest outward offset from which the loop fails; {} at {:.3f} %, "
+               "fails at {:.3f} %: {})\n",
+               *b.critical_offset_percent, sim::to_string(b.critical_bracket->below), b.critical_bracket->below_percent,
+               b.critical_bracket->above_percent, describe(*b.critical_failure));
+  } else if (b.fails_at_low_end) {
+    fmt::print("  critical offset: at or below the lowest offset scanned, {:.3f} %, which already fails: {}\n",
+               b.low_percent, describe(*b.critical_failure));
+  } else {
+    fmt::print("  critical offset: none — no outward offset up to {:.3f} % fails{}\n", b.high_percent,
+               b.nothing_fails ? " (nothing fails anywhere in the range)" : "");
+  }
+  fmt::print("  wall time {:.3f} s\n", b.wall_time_s);
+}
+
 bool names_formation_scenario(const std::string& path) {
   try {
     return io::is_formation_scenario_text(io::read_scenario_text(path));
@@ -84,31 +197,11 @@ void design_formation_scenario(const ScenarioOption& option, const std::string& 
 }
 
 void simulate_formation_closed_loop_scenario(const RunOptions& o) {
-  std::string refused;
-  auto note = [&refused](bool present, const char* option) {
-    if (present) refused += (refused.empty() ? "" : ", ") + std::string(option);
-  };
-  note(RunOptions::given(o.offset_given), "--offset");
-  note(!o.initial.empty(), "--initial");
-  note(!o.jacobian.empty(), "--jacobian");
-  if (!refused.empty()) {
-    throw std::invalid_argument(fmt::format(
-        "{}: {} apply to the paper's closed loop; a formation's start is each craft's initial_* keys (use --set)",
-        o.scenario.path, refused));
-  }
-  require_finite_options(o);
+  refuse_paper_start_options(o);
   const io::FormationScenario scenario = io::load_formation_scenario(o.scenario.path, o.scenario.overrides());
   const auto f = design_from(scenario, o.cost);
-  sim::FormationClosedLoopOptions options = scenario.control->closed_loop;
+  sim::FormationClosedLoopOptions options = formation_run_options(o, scenario);
   options.initial_deviation = scenario.initial_deviation(f->chart);
-  if (o.horizon_s > 0) options.horizon_s = o.horizon_s;
-  if (o.rtol > 0) options.integrator.relative_tolerance = o.rtol;
-  if (o.method == "adams") options.integrator.method = sim::Method::kAdams;
-  if (o.method == "bdf") options.integrator.method = sim::Method::kBdf;
-  if (RunOptions::given(o.perturbation_given)) options.perturbation_size = o.perturbation;
-  if (RunOptions::given(o.seed_given)) options.perturbation_seed = parse_seed(o.seed);
-  if (options.output_interval_s > options.horizon_s) options.output_interval_s = options.horizon_s;
-  apply_caps(o, options.integrator);
   const sim::FormationClosedLoopResult r = sim::simulate_formation_closed_loop(f->loop(), options);
 
   const std::filesystem::path out(o.out);

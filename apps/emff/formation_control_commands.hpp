@@ -1,6 +1,10 @@
 #pragma once
 // The closed-loop formation branches of `emff design` and `emff simulate` (formation_control_commands.cpp).
+#include <memory>
 #include <string>
+
+#include "emff/io/formation_scenario.hpp"
+#include "emff/sim/designed_formation.hpp"
 
 #include "commands.hpp"
 #include "run_options.hpp"
@@ -14,5 +18,14 @@ bool names_formation_scenario(const std::string& path);
 void design_formation_scenario(const ScenarioOption& option, const std::string& cost, bool json);
 /// `emff simulate` on a closed-loop formation scenario.
 void simulate_formation_closed_loop_scenario(const RunOptions& o);
+
+/// `emff boundary` on a closed-loop formation scenario: `along` is "expansion" or "start".
+void boundary_formation_scenario(const RunOptions& o, const std::string& along);
+
+/// The scenario's closed-loop options with --horizon, --rtol, --method, --perturbation, --seed and the caps applied.
+sim::FormationClosedLoopOptions formation_run_options(const RunOptions& o, const io::FormationScenario& scenario);
+/// Trim, linearize and design at `cost` (empty: the scenario's default); the refusals name the file.
+std::unique_ptr<sim::DesignedFormation> design_formation_scenario_at(const io::FormationScenario& scenario,
+                                                                   const std::string& cost);
 
 }  // namespace emff::cli

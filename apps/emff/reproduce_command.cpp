@@ -6,7 +6,9 @@
 #include <stdexcept>
 
 #include "commands.hpp"
+#include "emff/reproduction/formation_report.hpp"
 #include "emff/reproduction/reproduce.hpp"
+#include "formation_control_commands.hpp"
 
 namespace emff::cli {
 
@@ -19,14 +21,15 @@ void register_reproduce(CLI::App& app) {
     bool quiet = false, no_render = false;
     std::string roa_grid = "9x5";
     int threads = 0;
-    CLI::Option *horizon = nullptr, *max_steps_option = nullptr, *max_wall_time = nullptr;
+    CLI::Option *horizon = nullptr, *max_steps_option = nullptr, *max_wall_time = nullptr, *out_option = nullptr,
+                *roa_grid_option = nullptr, *threads_option = nullptr;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("reproduce", "Run the whole paper and write a report folder (report.md/.html, "
                                                   "figures, CSV data, summary.json)");
   add_scenario_option(cmd, o->scenario);
-  cmd->add_option("--out", o->out,
-                  "Report folder (default out/paper); replaced only when the new one is complete, and only if emff "
+  o->out_option = cmd->add_option("--out", o->out,
+                  "Report folder (default out/paper, or out/<name> for a formation); replaced only when the new one is complete, and only if emff "
                   "made it (or it is empty or absent)");
   o->horizon = cmd->add_option("--horizon", o->horizon_s, "Closed-loop horizon in s (default: [simulation] horizon_s)")
                    ->check(CLI::Range(1e-3, 1e8));  // the scenario's range for horizon_s
@@ -40,10 +43,10 @@ void register_reproduce(CLI::App& app) {
                                      "Wall-clock seconds each run may take; a run that takes longer is unresolved "
                                      "(default: [simulation] max_wall_time_s, unlimited)")
                          ->check(CLI::Range(0.0, 1e6));
-  cmd->add_option("--roa-grid", o->roa_grid,
+  o->roa_grid_option = cmd->add_option("--roa-grid", o->roa_grid,
                   "Region-of-attraction grid NRxNA: NR initial Δr by NA initial Δα1 per design (default 9x5; "
                   "finer, e.g. 41x21, on request)");
-  cmd->add_option("--threads", o->threads, "Threads of the region of attraction (default 0: all cores)")
+  o->threads_option = cmd->add_option("--threads", o->threads, "Threads of the region of attraction (default 0: all cores)")
       ->check(CLI::Range(0, 4096));
   cmd->add_flag("--quiet", o->quiet, "No progress messages");
   cmd->add_flag("--no-render", o->no_render, "Write the data and summary.json only (no figures or report)");
@@ -52,6 +55,44 @@ void register_reproduce(CLI::App& app) {
     for (const auto& [value, name] : {std::pair{o->horizon_s, "--horizon"}, std::pair{o->precision, "--precision"},
                                       std::pair{o->max_wall_time_s, "--max-wall-time"}}) {
       if (!std::isfinite(value)) throw std::invalid_argument(fmt::format("{} must be a finite number", name));
+    }
+    if (names_formation_scenario(o->scenario.path)) {
+      if (o->roa_grid_option->count() > 0 || o->threads_option->count() > 0) {
+        throw std::invalid_argument(fmt::format("{}: --roa-grid and --threads belong to the paper's report; a "
+                                                "formation's report scans its boundary instead (map its region of "
+                                                "attraction with emff roa)",
+                                                o->scenario.path));
+      }
+      const io::FormationScenario scenario = io::load_formation_scenario(o->scenario.path, o->scenario.overrides());
+      reproduction::FormationReportOptions options;
+      options.out = o->out_option->count() > 0 ? std::filesystem::path(o->out)
+                                               : std::filesystem::path("out") / scenario.name;
+      if (o->horizon->count() > 0) options.horizon_s = o->horizon_s;
+      if (o->max_steps_option->count() > 0) options.max_steps_per_output = o->max_steps;
+      if (o->max_wall_time->count() > 0) options.max_wall_time_s = o->max_wall_time_s;
+      options.boundary_precision_percent = o->precision;
+      if (!o->no_render) options.renderer = reproduction::find_renderer(EMFF_PYTHON_EXECUTABLE);
+      options.quiet = o->quiet;
+      options.progress = [](const std::string& step) { fmt::print(stderr, "emff reproduce: {} ...\n", step); };
+      const reproduction::FormationReportResult r = reproduction::reproduce_formation(scenario, options);
+      fmt::print("emff reproduce: formation \"{}\", {} spacecraft: {} cost level(s) designed, {} of them converge from "
+                 "the scenario's start; critical expansion at the default level {}\n",
+                 scenario.name, scenario.craft.size(), r.levels, r.converged,
+                 r.critical_expansion_percent ? fmt::format("{:.3f} %", *r.critical_expansion_percent)
+                                              : std::string("none in range"));
+      if (options.renderer) {
+        fmt::print("report: {}/report.md and {}/report.html ({:.1f} s)\n", r.out.string(), r.out.string(),
+                   r.wall_time_s);
+      } else {
+        fmt::print("data: {}/summary.json and {}/data/ ({:.1f} s; no figures or report with --no-render)\n",
+                   r.out.string(), r.out.string(), r.wall_time_s);
+      }
+      if (r.failures > 0) {
+        throw PartialResult(fmt::format("{} part(s) of the report could not be computed; each is named, with its "
+                                        "cause, in {}/summary.json (\"failures\") and the report",
+                                        r.failures, r.out.string()));
+      }
+      return;
     }
     const io::Scenario scenario = load_scenario_option(o->scenario);
     reproduction::ReproductionOptions options;

@@ -262,8 +262,21 @@ void register_boundary(CLI::App& app) {
                                  "Lowest offset, percent (default: just above the collision bound, -89.5)");
   o->high_given = cmd->add_option("--high", o->high_percent,
                                   "Highest offset, percent (default: just below the divergence bound, 89.5)");
-  cmd->callback([o] {
+  auto along = std::make_shared<std::string>();
+  cmd->add_option("--along", *along,
+                  "Formation scenarios: the family of starts scanned, 'expansion' (the array expanded about its centre "
+                  "of mass by p %; for the pair, the paper's Δr) or 'start' (p % of the scenario's own start)")
+      ->check(CLI::IsMember({"expansion", "start"}));
+  cmd->callback([o, along] {
     if (RunOptions::given(o->offset_given)) throw std::invalid_argument("boundary scans the offset: give --low/--high");
+    if (names_formation_scenario(o->scenario.path)) {
+      boundary_formation_scenario(*o, along->empty() ? "expansion" : *along);
+      return;
+    }
+    if (!along->empty()) {
+      throw std::invalid_argument(fmt::format("--along is for formation scenarios; {} scans the paper's radial offset",
+                                              o->scenario.path));
+    }
     Prepared p = prepare(*o);
     const double r0 = p.scenario.parameters.radius_m;
     if (auto initial = command_line_initial(*o, r0)) {

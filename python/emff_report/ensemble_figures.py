@@ -29,6 +29,8 @@ OUTCOME_STYLE = {
 
 
 def _unit_label(name, unit):
+    if "." in name or name == "expansion_percent":  # a formation's start coordinate: plain text, not paper notation
+        return f"{name.replace('_percent', '')} ({unit})"
     label, _ = state_label(name)
     return f"{label} ({unit})" if unit else name
 
@@ -68,7 +70,7 @@ def fig_roa(result):
             seen[label] = True
         ax.set_ylabel("settling time (h); × not settled")
     ax.set_xlabel(_unit_label(x["name"], x["unit"]))
-    ax.set_title(f"Region of attraction, cost \"{result['cost']}\": {result['converged_count']} of "
+    ax.set_title(f"Region of attraction{' of ' + result['formation'] if result.get('formation') else ''}, cost \"{result['cost']}\": {result['converged_count']} of "
                  f"{result['points_count']} converge")
     ax.legend(loc="best")
     return fig

@@ -38,6 +38,19 @@ std::string formation_coordinate_name(const FormationScenario& scenario, const m
   return fmt::format("{}{}", scenario.craft[static_cast<std::size_t>(craft)].name, std::string_view(generic).substr(dot));
 }
 
+std::string formation_bound_label(const FormationScenario& scenario, const std::string& bound) {
+  const std::size_t dot = bound.find('.');
+  if (bound.rfind("sc", 0) != 0 || dot == std::string::npos) return bound;
+  int craft = 0;
+  try {
+    craft = std::stoi(bound.substr(2, dot - 2)) - 1;
+  } catch (const std::exception&) {
+    return bound;
+  }
+  if (craft < 0 || craft >= static_cast<int>(scenario.craft.size())) return bound;
+  return scenario.craft[static_cast<std::size_t>(craft)].name + bound.substr(dot);
+}
+
 nlohmann::json formation_trim_to_json(const FormationScenario& scenario, const sim::DesignedFormation& f) {
   const model::FormationTrim& t = f.trim;
   nlohmann::json craft = nlohmann::json::array();
@@ -141,7 +154,7 @@ nlohmann::json formation_closed_loop_summary_json(const FormationScenario& scena
        {{"verdict", to_string(o.verdict)},
         {"class", to_string(classify(o.verdict))},
         {"diverged_at_s", o.diverged_at_s ? nlohmann::json(*o.diverged_at_s) : nlohmann::json(nullptr)},
-        {"first_failing_bound", o.first_failing_dof},
+        {"first_failing_bound", formation_bound_label(scenario, o.first_failing_dof)},
         {"solver_flag", o.solver_flag},
         {"solver_message", o.solver_message},
         {"initial_scaled_deviation", o.initial_scaled_deviation},
@@ -168,6 +181,65 @@ nlohmann::json formation_closed_loop_summary_json(const FormationScenario& scena
       {"statistics", integrator_statistics_to_json(r.statistics)},
       {"wall_time_s", r.wall_time_s},
   };
+}
+
+nlohmann::json formation_boundary_json(const FormationScenario& scenario, const sim::DesignedFormation& f,
+                                       const sim::FormationClosedLoopOptions& options,
+                                       const sim::FormationBoundaryScan& b) {
+  auto optional_number = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
+  auto optional_text = [](const std::string& v) { return v.empty() ? nlohmann::json(nullptr) : nlohmann::json(v); };
+  auto trial_json = [&](const sim::FormationBoundaryTrial& t) {
+    return nlohmann::json{{"offset_percent", t.offset_percent},
+                          {"outcome", sim::to_string(t.verdict)},
+                          {"verdict_class", sim::to_string(t.verdict_class())},
+                          {"converged", t.verdict == sim::Verdict::kConverged},
+                          {"first_failing_bound", optional_text(formation_bound_label(scenario, t.first_failing_dof))},
+                          {"diverged_at_s", optional_number(t.diverged_at_s)},
+                          {"final_spectral_abscissa", optional_number(t.final_spectral_abscissa)},
+                          {"final_scaled_deviation", finite_or_null(t.final_scaled_deviation)},
+                          {"final_time_s", t.final_time_s},
+                          {"solver_message", optional_text(t.solver_message)},
+                          {"steps", t.steps}};
+  };
+  nlohmann::json trials = nlohmann::json::array();
+  for (const auto& t : b.trials) trials.push_back(trial_json(t));
+  nlohmann::json transitions = nlohmann::json::array();
+  for (const auto& t : b.transitions) {
+    transitions.push_back({{"below_percent", t.below_percent},
+                           {"above_percent", t.above_percent},
+                           {"at_percent", t.at_percent()},
+                           {"below", sim::to_string(t.below)},
+                           {"above", sim::to_string(t.above)}});
+  }
+  return {{"kind", "formation_boundary"},
+          {"scenario", scenario.source},
+          {"scenario_sha256", sha256_hex(scenario.text)},
+          {"formation", scenario.name},
+          {"cost_level", f.design.cost_level},
+          {"spacecraft_count", scenario.craft.size()},
+          {"direction", sim::to_string(b.direction)},
+          {"low_percent", b.low_percent},
+          {"high_percent", b.high_percent},
+          {"grid_step_percent", b.grid_step_percent},
+          {"precision_percent", b.precision_percent},
+          {"reach_percent", b.reach_percent},
+          {"reach_bound", formation_bound_label(scenario, b.reach_bound)},
+          {"critical_offset_percent", optional_number(b.critical_offset_percent)},
+          {"critical_bracket_percent",
+           b.critical_bracket ? nlohmann::json({b.critical_bracket->below_percent, b.critical_bracket->above_percent})
+                              : nlohmann::json(nullptr)},
+          {"critical_bracket_below",
+           b.critical_bracket ? nlohmann::json(sim::to_string(b.critical_bracket->below)) : nlohmann::json(nullptr)},
+          {"critical_failure", b.critical_failure ? trial_json(*b.critical_failure) : nlohmann::json(nullptr)},
+          {"fails_at_low_end", b.fails_at_low_end},
+          {"nothing_fails", b.nothing_fails},
+          {"unresolved_trials", b.unresolved},
+          {"transitions", transitions},
+          {"perturbation", {{"size", options.perturbation_size}, {"seed", options.perturbation_seed}}},
+          {"horizon_s", options.horizon_s},
+          {"relative_tolerance", options.integrator.relative_tolerance},
+          {"trials", trials},
+          {"wall_time_s", b.wall_time_s}};
 }
 
 std::string formation_closed_loop_csv(const FormationScenario& scenario, const sim::DesignedFormation& f,

@@ -85,6 +85,10 @@ void render(const Renderer& renderer, const fs::path& folder) {
   run_module(renderer, "emff_report", {folder.string(), "--quiet"});
 }
 
+void render_formation_report(const Renderer& renderer, const fs::path& folder) {
+  run_module(renderer, "emff_report.formation_report", {folder.string(), "--quiet"});
+}
+
 void render_ensemble_figure(const Renderer& renderer, const fs::path& json, const fs::path& out_stem) {
   run_module(renderer, "emff_report.ensemble_figures", {json.string(), out_stem.string()});
 }

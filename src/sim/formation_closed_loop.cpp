@@ -175,6 +175,51 @@ void check_options(const FormationLoop& loop, const FormationClosedLoopOptions& 
 
 }  // namespace
 
+FormationBoundReach formation_bound_reach(const FormationLoop& loop, const FormationClosedLoopOptions& options,
+                                          const Eigen::VectorXd& z) {
+  check_options(loop, options);
+  if (z.size() != loop.chart.size() || !z.allFinite()) {
+    throw std::invalid_argument(fmt::format("formation bound reach: need {} finite chart coordinates, got {}",
+                                            loop.chart.size(), z.size()));
+  }
+  const Bounds b = divergence_bounds(loop, options);
+  const Eigen::VectorXd relative = relative_to_centre_of_mass(loop.linearization, z);
+  FormationBoundReach reach{std::numeric_limits<double>::infinity(), {}};
+  for (int i = 0; i < loop.chart.model().craft_count(); ++i) {
+    const int o = loop.chart.craft_offset(i);
+    // The same four norms bound_margins tests, each linear in s.
+    const double sizes[kBoundsPerCraft] = {relative.segment<3>(o).norm(), relative.segment<3>(o + 6).norm(),
+                                           relative.segment<3>(o + 9).norm(), relative.segment<3>(o + 3).norm()};
+    const double limits[kBoundsPerCraft] = {b.position_m, b.cayley, b.rate_rad_s, b.velocity_m_s};
+    for (int k = 0; k < kBoundsPerCraft; ++k) {
+      if (sizes[k] > 0 && limits[k] / sizes[k] < reach.factor) {
+        reach = {limits[k] / sizes[k], bound_name(kBoundsPerCraft * i + k)};
+      }
+    }
+  }
+  return reach;
+}
+
+Eigen::VectorXd formation_expansion(const model::RotatingFrameChart& chart, double percent) {
+  const model::NCraftModel& model = chart.model();
+  const Eigen::VectorXd x = chart.state<double>(Eigen::VectorXd::Zero(chart.size()), 0.0);
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  double mass = 0.0;
+  for (int i = 0; i < model.craft_count(); ++i) {
+    const double m = model.craft()[static_cast<std::size_t>(i)].mass_kg;
+    centre += m * x.segment<3>(CraftStateLayout::start(i) + CraftStateLayout::kPosition);
+    mass += m;
+  }
+  centre /= mass;
+  // At t = 0 the spinning frame G coincides with the inertial one, so the nominal places are G components too.
+  Eigen::VectorXd z = Eigen::VectorXd::Zero(chart.size());
+  for (int i = 0; i < model.craft_count(); ++i) {
+    z.segment<3>(chart.craft_offset(i)) =
+        percent / 100.0 * (x.segment<3>(CraftStateLayout::start(i) + CraftStateLayout::kPosition) - centre);
+  }
+  return z;
+}
+
 OdeSystem formation_closed_loop_system(const FormationLoop& loop) {
   const int n = loop.chart.model().state_size() + kImpulseStates;
   OdeSystem system;
@@ -276,6 +321,9 @@ FormationClosedLoopResult simulate_formation_closed_loop(const FormationLoop& lo
   // The verdict.
   Outcome& outcome = out.outcome;
   outcome.initial_scaled_deviation = scaled_reduced_deviation(lin, out.initial_deviation);
+  const double requested_scaled =
+      options.initial_deviation.size() ? scaled_reduced_deviation(lin, options.initial_deviation) : 0.0;
+  const double convergence_reference = requested_scaled > 0 ? requested_scaled : 1.0;
   const Eigen::VectorXd final_state = run.final_state.head(states);
   Eigen::VectorXd final_deviation;
   try {
@@ -309,7 +357,7 @@ FormationClosedLoopResult simulate_formation_closed_loop(const FormationLoop& lo
     out.final_equilibrium_stable = out.final_spectral_abscissa < 0.0;
     if (!out.final_equilibrium_stable) {
       outcome.verdict = Verdict::kUnstableEquilibrium;
-    } else if (outcome.final_scaled_deviation <= options.convergence_fraction * outcome.initial_scaled_deviation) {
+    } else if (outcome.final_scaled_deviation <= options.convergence_fraction * convergence_reference) {
       outcome.verdict = Verdict::kConverged;
     } else {
       outcome.verdict = Verdict::kNotSettled;

@@ -18,7 +18,7 @@ set(EMFF_CLI_COST_test_formation_control_runs 12)
 set(EMFF_RELIABILITY_REPORTS "render")
 # test_formation_control's closed-loop runs and SciPy searches (about 13 s here, 190 s under the sanitizers) run as a
 # test of their own, which the sanitize preset leaves out; its parsing and refusal tests run in both suites.
-set(EMFF_FORMATION_RUNS "converge or least_norm or spectrum")
+set(EMFF_FORMATION_RUNS "converge or least_norm or spectrum or sec_v or agrees_with_the_paper or report_of_the_pair")
 foreach(test_file IN LISTS EMFF_CLI_TESTS)
   get_filename_component(test_name ${test_file} NAME_WE)
   set(parts ${test_name})

@@ -179,3 +179,115 @@ def test_an_array_that_cannot_be_held_exits_2_with_the_reason(tmp_path):
     # which an irregular triangle's least-norm coils exert.
     r = run("design", "--scenario", triangle_scenario(tmp_path))
     assert r.returncode == 2 and "cannot hold its attitude" in r.stderr, (r.returncode, r.stderr)
+
+
+# --- boundary and roa on formation scenarios --------------------------------------------------------------------------
+
+def test_boundary_of_the_pair_through_the_n_craft_path_is_the_papers_sec_v():
+    """Sec. V: at the expensive level the loop converges from 35 % and not from 40 %. Two hours tell them apart."""
+    r = run("boundary", "--scenario", SCENARIOS / "pair_closed_loop.toml", "--cost", "expensive", "--low", 35,
+            "--high", 40, "--step", 5, "--precision", 5, "--horizon", 7200, "--json")
+    assert r.returncode == 0, r.stderr
+    b = json.loads(r.stdout)
+    assert b["kind"] == "formation_boundary" and b["direction"] == "expansion"
+    assert b["reach_percent"] == pytest.approx(90.0, abs=1e-9)  # 0.9 r0: the paper scan's bound
+    assert [t["offset_percent"] for t in b["trials"]] == [35.0, 40.0]
+    assert b["trials"][0]["outcome"] == "converged"
+    assert b["trials"][1]["verdict_class"] == "fail"
+    assert b["critical_offset_percent"] == 37.5 and b["critical_bracket_percent"] == [35.0, 40.0]
+
+
+def test_roa_of_the_pair_through_the_n_craft_path_agrees_with_the_paper_paths(tmp_path):
+    """The expansion is the paper's Δr: away from either path's boundary (30.5 % and 31.7 % at this level) the two
+    formulations of the pair give the same verdicts."""
+    offsets = [10.0, 25.0, 40.0]
+    r = run("roa", "--scenario", SCENARIOS / "pair_closed_loop.toml", "--cost", "reasonable",
+            "--x", "expansion_percent:10:40:3", "--horizon", 3600, "--threads", 2, "--no-figures", "--quiet",
+            "--out", tmp_path / "f", "--json")
+    assert r.returncode == 0, r.stderr
+    formation = json.loads(r.stdout)
+    assert formation["formation"] == "pair_closed_loop" and formation["x"]["unit"] == "%"
+    assert [p["expansion_percent"] for p in formation["points"]] == offsets
+    r0 = 7.5
+    r = run("roa", "--cost", "reasonable", "--x", f"r:{0.10 * r0}:{0.40 * r0}:3", "--horizon", 3600, "--threads", 2,
+            "--no-figures", "--quiet", "--out", tmp_path / "p", "--json")
+    assert r.returncode == 0, r.stderr
+    paper = json.loads(r.stdout)
+    assert [p["class"] for p in formation["points"]] == [p["class"] for p in paper["points"]] == ["pass", "pass", "fail"]
+    csv = (tmp_path / "f" / "roa_pair_closed_loop_reasonable_expansion_percent.csv").read_text().splitlines()
+    assert csv[0].startswith("index,expansion_percent,converged,outcome,class,diverged_at_s,first_failing_bound")
+    assert len(csv) == 4
+
+
+@pytest.mark.parametrize("args, words", [
+    (["roa", "--x", "A.spin_x_rad:0:1:3"], ["unknown start coordinate", "expansion_percent", "A.offset_x_m"]),
+    (["roa", "--x", "C.offset_x_m:0:1:3"], ["unknown start coordinate"]),
+    (["roa", "--x", "expansion_percent:0:10:3", "--y", "A.offset_y_m:0:1:3"], ["cannot be mapped against"]),
+    (["roa", "--x", "A.offset_x_m:0:15:3"], ["beyond the divergence bound on A.position"]),
+    (["roa", "--x", "A.offset_x_m:0:1:3", "--initial", "alpha1=0.1"], ["--initial"]),
+    (["boundary", "--high", 95], ["inside ±90 %", "bound on A.position"]),
+    (["boundary", "--initial", "alpha1=0.1"], ["--initial", "initial_* keys"]),
+])
+def test_formation_maps_and_scans_refuse_what_they_cannot_run(args, words, tmp_path):
+    out = ["--out", tmp_path] if args[0] == "roa" else []
+    r = run(*args, "--scenario", SCENARIOS / "pair_closed_loop.toml", *out)
+    assert r.returncode == 2, (r.returncode, r.stderr)
+    for word in words:
+        assert word in r.stderr, r.stderr
+
+
+def test_boundary_along_start_needs_a_start_and_is_for_formations_only(tmp_path):
+    r = run("boundary", "--along", "start")
+    assert r.returncode == 2 and "--along is for formation scenarios" in r.stderr, r.stderr
+    text = (SCENARIOS / "pair_closed_loop.toml").read_text()
+    still = tmp_path / "still.toml"
+    still.write_text(text.replace("initial_offset_m = [0.75, 0.0, 0.0]", "initial_offset_m = [0.0, 0.0, 0.0]")
+                     .replace("initial_offset_m = [-0.75, 0.0, 0.0]", "initial_offset_m = [0.0, 0.0, 0.0]"))
+    r = run("boundary", "--scenario", still, "--along", "start")
+    assert r.returncode == 2 and "are all zero" in r.stderr, r.stderr
+
+
+# --- emff reproduce --scenario <formation> ----------------------------------------------------------------------------
+
+def test_the_report_of_the_pair_holds_the_trim_designs_runs_and_a_boundary_like_the_paper_paths(tmp_path):
+    out = tmp_path / "report"
+    r = run("reproduce", "--scenario", SCENARIOS / "pair_closed_loop.toml", "--horizon", 7200, "--out", out,
+            "--quiet")
+    assert r.returncode == 0, r.stderr
+    for name in ("report.md", "report.html", "summary.json", "scenario.toml", "figures/layout.png",
+                 "figures/spectrum.svg", "figures/boundary.png", "figures/run_reasonable.png", "data/run_cheap.csv"):
+        assert (out / name).is_file(), name
+    s = json.loads((out / "summary.json").read_text())
+    assert s["kind"] == "formation_report" and s["spacecraft"] == ["A", "B"] and not s["partial"]
+    assert [e["level"] for e in s["levels"]] == ["cheap", "reasonable", "expensive"]  # by their factor
+    assert all(e["run"]["converged"] for e in s["levels"])
+    # Each level's design is `emff design --json`'s (without the gain).
+    reasonable = next(e for e in s["levels"] if e["level"] == "reasonable")["design"]
+    direct = design_json("--scenario", SCENARIOS / "pair_closed_loop.toml", "--cost", "reasonable")
+    assert reasonable["closed_loop_eigenvalues"] == direct["closed_loop_eigenvalues"]
+    # The boundary along the expansion against the paper path's along Δr, over the whole range: the same sequence of
+    # verdict changes (measured: two brackets identical, two within 1.3 %, the one near the collision bound within
+    # 5.5 %, where the two feedback laws' second-order difference is largest).
+    b = s["boundary"]
+    paper = run("boundary", "--cost", "reasonable", "--horizon", 7200, "--json")
+    assert paper.returncode == 0, paper.stderr
+    p = json.loads(paper.stdout)
+    assert [(t["below"], t["above"]) for t in b["transitions"]] == [(t["below"], t["above"]) for t in p["transitions"]]
+    for ours, theirs in zip(b["transitions"], p["transitions"]):
+        assert abs(ours["at_percent"] - theirs["at_percent"]) <= 6.0, (ours, theirs)
+    assert 25.0 < b["critical_offset_percent"] < 40.0
+    assert "Stability boundary" in (out / "report.md").read_text()
+
+
+def test_the_formation_report_refuses_what_it_cannot_do(tmp_path):
+    r = run("reproduce", "--scenario", SCENARIOS / "pair_closed_loop.toml", "--roa-grid", "5x5", "--out", tmp_path / "a")
+    assert r.returncode == 2 and "--roa-grid" in r.stderr, r.stderr
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("a user's file")
+    r = run("reproduce", "--scenario", SCENARIOS / "pair_closed_loop.toml", "--out", mine, "--no-render")
+    assert r.returncode == 2, r.stderr
+    assert (mine / "notes.txt").read_text() == "a user's file"
+    open_loop = next(p for p in SCENARIOS.glob("*.toml") if "[formation]" in p.read_text() and "[spin]" not in p.read_text())
+    r = run("reproduce", "--scenario", open_loop, "--out", tmp_path / "b", "--no-render")
+    assert r.returncode == 2 and "no closed loop to report" in r.stderr, r.stderr

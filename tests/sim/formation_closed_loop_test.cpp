@@ -13,7 +13,7 @@ using test_support::designed_formation;
 using test_support::paper_craft_on_a_line;
 
 /// A deviation of craft `index`'s radial position, and small attitude errors on every craft.
-Eigen::VectorXd deviation_of(const model::RotatingFrameChart& chart, double radial_m, double attitude_rad) {
+Eigen::VectorXd radial_and_attitude_start(const model::RotatingFrameChart& chart, double radial_m, double attitude_rad) {
   Eigen::VectorXd z = Eigen::VectorXd::Zero(chart.size());
   z(chart.craft_offset(0)) = -radial_m;  // the first craft outward (it sits on −x)
   for (int i = 0; i < chart.model().craft_count(); ++i) {
@@ -39,7 +39,7 @@ TEST(FormationClosedLoop, ThreeCraftConvergeAndTheMomentumBudgetCloses) {
   std::vector<double> residual;
   for (double rtol : {1e-9, 1e-11}) {
     FormationClosedLoopOptions o;
-    o.initial_deviation = deviation_of(f->chart, 1.5, 0.01);
+    o.initial_deviation = radial_and_attitude_start(f->chart, 1.5, 0.01);
     o.horizon_s = 3600;
     o.integrator.relative_tolerance = rtol;
     const FormationClosedLoopResult r = simulate_formation_closed_loop(f->loop(), o);
@@ -57,7 +57,7 @@ TEST(FormationClosedLoop, ThreeCraftConvergeAndTheMomentumBudgetCloses) {
   FormationClosedLoopOptions o;
   // 2 h from a radial offset alone: the slowest designed mode (−5.0e-3 1/s) has decayed by e^-36. Longer runs spend
   // their steps on the outer craft's 17 rad/s nutation (60,000 to 110,000 steps for 10 h, depending on rounding).
-  o.initial_deviation = deviation_of(f->chart, 1.0, 0.0);
+  o.initial_deviation = radial_and_attitude_start(f->chart, 1.0, 0.0);
   o.horizon_s = 7200;
   const FormationClosedLoopResult r = simulate_formation_closed_loop(f->loop(), o);
   EXPECT_EQ(r.outcome.verdict, Verdict::kConverged);
@@ -70,7 +70,7 @@ TEST(FormationClosedLoop, WithThePairsWeightsTheCentreCraftsYawDiverges) {
   // verdict names the bound it crossed (a root of CVODE, not a sample).
   const auto f = designed_formation(paper_craft_on_a_line(3, 15.0), three_craft_weights(3.0), "reasonable");
   FormationClosedLoopOptions o;
-  o.initial_deviation = deviation_of(f->chart, 1.5, 0.01);
+  o.initial_deviation = radial_and_attitude_start(f->chart, 1.5, 0.01);
   const FormationClosedLoopResult r = simulate_formation_closed_loop(f->loop(), o);
   EXPECT_EQ(r.outcome.verdict, Verdict::kDiverged);
   EXPECT_EQ(r.outcome.first_failing_dof.rfind("sc2.", 0), 0u) << r.outcome.first_failing_dof;
@@ -85,7 +85,7 @@ TEST(FormationClosedLoop, NonlinearMinusLinearIsSecondOrder) {
   std::vector<double> difference;
   for (double epsilon : {0.01, 0.02}) {
     FormationClosedLoopOptions o;
-    o.initial_deviation = deviation_of(f->chart, epsilon, 1e-3 * epsilon);
+    o.initial_deviation = radial_and_attitude_start(f->chart, epsilon, 1e-3 * epsilon);
     o.perturbation_size = 0.0;
     o.horizon_s = 3600;
     o.integrator.relative_tolerance = 1e-12;
@@ -102,7 +102,7 @@ TEST(FormationClosedLoop, RefusesAStartOutsideTheBounds) {
   const auto f = designed_formation(paper_craft_on_a_line(2, 15.0), test_support::paper_weights_per_craft(2, 7.5), "reasonable");
   FormationClosedLoopOptions o;
   // 14 m outward moves the craft 7 m from the pair's centre of mass, beyond 0.9 × (15 m / 2) = 6.75 m.
-  o.initial_deviation = deviation_of(f->chart, 14.0, 0.0);
+  o.initial_deviation = radial_and_attitude_start(f->chart, 14.0, 0.0);
   EXPECT_THROW(simulate_formation_closed_loop(f->loop(), o), std::invalid_argument);
   o.initial_deviation.resize(3);
   EXPECT_THROW(simulate_formation_closed_loop(f->loop(), o), std::invalid_argument);

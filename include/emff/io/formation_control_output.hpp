@@ -6,11 +6,15 @@
 
 #include "emff/io/formation_scenario.hpp"
 #include "emff/sim/designed_formation.hpp"
+#include "emff/sim/formation_boundary.hpp"
 
 namespace emff::io {
 
 /// A chart coordinate's name with the craft's name from the scenario: "beta.theta_3", "alpha.drho_x".
 std::string formation_coordinate_name(const FormationScenario& scenario, const model::RotatingFrameChart& chart, int index);
+
+/// A divergence bound's name with the craft's name from the scenario: "sc2.body_rate" → "centre.body_rate".
+std::string formation_bound_label(const FormationScenario& scenario, const std::string& bound);
 
 /// The steady spin: spin, centre-of-mass shift, per craft its place, dipole (G and body), torque, wheel rates and
 /// momenta, motor torques; the residuals and how the least-norm search went.
@@ -25,6 +29,12 @@ nlohmann::json formation_design_to_json(const FormationScenario& scenario, const
 /// linear, the loop at the final state, the integrator's statistics.
 nlohmann::json formation_closed_loop_summary_json(const FormationScenario& scenario, const sim::DesignedFormation& f,
                                                   const sim::FormationClosedLoopResult& r);
+
+/// `emff boundary --json` for a formation: the direction and range, the reach of the bounds, the critical offset
+/// and its bracket, the failure there, the transitions and every trial.
+nlohmann::json formation_boundary_json(const FormationScenario& scenario, const sim::DesignedFormation& f,
+                                       const sim::FormationClosedLoopOptions& options,
+                                       const sim::FormationBoundaryScan& b);
 
 /// time_s, then every chart coordinate of the nonlinear run, then of the linear one ("linear." prefix), then the
 /// applied inputs ("<craft>.mu_1_Am2", …, "<craft>.motor_3_Nm").

@@ -21,6 +21,9 @@ Renderer find_renderer(const std::filesystem::path& python);
 /// exit status), and sim::Cancelled after passing SIGTERM on when the user interrupts the wait.
 void render(const Renderer& renderer, const std::filesystem::path& folder);
 
+/// A formation's report folder (reproduce_formation): figures and report.md/.html from
+/// python/emff_report/formation_report.py, started the same way.
+void render_formation_report(const Renderer& renderer, const std::filesystem::path& folder);
 /// The figure of an ensemble (roa, sweep, montecarlo) from its JSON: <out_stem>.png and <out_stem>.svg, written
 /// atomically by python/emff_report/ensemble_figures.py, started the same way.
 void render_ensemble_figure(const Renderer& renderer, const std::filesystem::path& json,

@@ -45,7 +45,8 @@ struct FormationClosedLoopOptions {
   double divergence_angle_rad = 1.0;
   double divergence_rate_per_s = 1.0;
   /// Converged: no divergence, the loop linearized at the final state is stable, and the largest scaled deviation
-  /// relative to the centre of mass has fallen below this fraction of its initial value.
+  /// relative to the centre of mass has fallen below this fraction of the requested start's (of 1 when the start is
+  /// the nominal itself: the seeded perturbation only breaks symmetry, as in the paper's runs).
   double convergence_fraction = 1e-3;
   bool linear = true;  ///< also propagate the linear closed loop
 };
@@ -83,6 +84,22 @@ struct FormationClosedLoopResult {
   IntegratorStatistics statistics;
   double wall_time_s = 0.0;
 };
+
+/// How far a start can be scaled before it leaves the divergence bounds: the largest s such that s z lies strictly
+/// inside every bound (judged, as the run judges, relative to the centre of mass), and the bound it meets first
+/// ("sc2.position"). Infinite, with no bound named, for a z that no bound sees (a move of the centre of mass).
+struct FormationBoundReach {
+  double factor = 0.0;
+  std::string bound;
+};
+FormationBoundReach formation_bound_reach(const FormationLoop& loop, const FormationClosedLoopOptions& options,
+                                          const Eigen::VectorXd& z);
+
+/// The chart deviation that expands the array about its centre of mass by `percent` %: every craft's position
+/// offset is percent/100 times its nominal place relative to the centre of mass, and nothing else moves (its velocity
+/// relative to the spinning frame stays 0, so it keeps the nominal spin rate at the larger radius). For the pair this
+/// is the paper's radial offset Δr(0) in percent of r0.
+Eigen::VectorXd formation_expansion(const model::RotatingFrameChart& chart, double percent);
 
 /// The closed loop as an ODE on the 16N states plus three that integrate the external torque: its right-hand side
 /// and exact Jacobian (forward AutoDiff, one direction per state). The loop must outlive the system.

@@ -2,13 +2,14 @@
 /// The stability boundary in the initial radial offset (paper Sec. V: 35 % converges, 40 % does not), found by a scan
 /// rather than one bisection: the offsets from which the loop converges need not form one interval from 0 (a lower
 /// RW-3 torque weight already gives converge, diverge, converge), so a grid over the whole physical range comes
-/// first and every change of verdict is then bisected. Beside it, the prediction from the final equilibrium.
+/// first and every change of verdict is then bisected (scan_verdicts). Beside it, the prediction from the final equilibrium.
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "emff/sim/closed_loop_simulation.hpp"
 #include "emff/sim/final_equilibrium.hpp"
+#include "emff/sim/verdict_scan.hpp"
 
 namespace emff::sim {
 
@@ -32,13 +33,6 @@ struct BoundaryTrial {
   std::string solver_message;           ///< for kStepLimit and kSolverFailure
   long steps = 0;
   [[nodiscard]] VerdictClass verdict_class() const { return classify(verdict); }
-};
-
-/// Where the verdict changes between two neighbouring trials, narrowed to precision_percent.
-struct BoundaryTransition {
-  double below_percent = 0.0, above_percent = 0.0;  ///< the bracketing offsets
-  VerdictClass below = VerdictClass::kPass, above = VerdictClass::kFail;
-  [[nodiscard]] double at_percent() const { return 0.5 * (below_percent + above_percent); }
 };
 
 struct BoundaryScan {

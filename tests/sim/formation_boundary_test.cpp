@@ -1,0 +1,148 @@
+// The formation's stability boundary (issue 14): the generic grid-and-bisection search against known thresholds,
+// the expansion family against the paper's radial offset, and the pair's boundary against the paper's Sec. V.
+#include "emff/sim/formation_boundary.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <stdexcept>
+
+#include "support/formation_setup.hpp"
+
+namespace emff::sim {
+namespace {
+
+using test_support::designed_formation;
+using test_support::paper_craft_on_a_line;
+
+VerdictClass pass_if(bool pass) { return pass ? VerdictClass::kPass : VerdictClass::kFail; }
+
+TEST(VerdictScan, BracketsAKnownThresholdToThePrecision) {
+  int calls = 0;
+  const VerdictScan s = scan_verdicts({-50, 60, 2.5, 0.1}, [&](double p) {
+    ++calls;
+    return pass_if(p < 37.3);
+  });
+  ASSERT_EQ(s.transitions.size(), 1u);
+  EXPECT_LE(s.transitions[0].below_percent, 37.3);
+  EXPECT_GT(s.transitions[0].above_percent, 37.3);
+  EXPECT_LE(s.transitions[0].above_percent - s.transitions[0].below_percent, 0.1);
+  ASSERT_TRUE(s.critical_offset_percent);
+  EXPECT_NEAR(*s.critical_offset_percent, 37.3, 0.1);
+  EXPECT_EQ(static_cast<int>(s.offsets_percent.size()), calls);  // each offset run once
+  EXPECT_FALSE(s.nothing_fails);
+  EXPECT_EQ(s.unresolved, 0);
+}
+
+TEST(VerdictScan, FindsEveryChangeOfAConvergeDivergeConvergePattern) {
+  const VerdictScan s = scan_verdicts({0, 80, 5, 0.25}, [](double p) { return pass_if(p < 21.0 || p > 48.0); });
+  ASSERT_EQ(s.transitions.size(), 2u);
+  EXPECT_NEAR(s.transitions[0].at_percent(), 21.0, 0.25);
+  EXPECT_EQ(s.transitions[0].below, VerdictClass::kPass);
+  EXPECT_NEAR(s.transitions[1].at_percent(), 48.0, 0.25);
+  EXPECT_EQ(s.transitions[1].above, VerdictClass::kPass);
+  EXPECT_NEAR(*s.critical_offset_percent, 21.0, 0.25);
+}
+
+TEST(VerdictScan, AFailureAtZeroOrAtTheLowEndIsSaidSo) {
+  const VerdictScan at_zero = scan_verdicts({-10, 10, 2.5, 0.5}, [](double p) { return pass_if(p < -1.0); });
+  EXPECT_EQ(at_zero.critical_offset_percent, 0.0);
+  const VerdictScan above = scan_verdicts({5, 10, 2.5, 0.5}, [](double) { return VerdictClass::kFail; });
+  EXPECT_TRUE(above.fails_at_low_end);
+  EXPECT_FALSE(above.critical_offset_percent);
+  EXPECT_THROW(scan_verdicts({10, 5, 2.5, 0.5}, [](double) { return VerdictClass::kPass; }), std::invalid_argument);
+  EXPECT_THROW(scan_verdicts({0, 5, 0, 0.5}, [](double) { return VerdictClass::kPass; }), std::invalid_argument);
+}
+
+TEST(FormationExpansion, IsThePapersRadialOffsetForThePairAndReachesItsBound) {
+  const auto f = designed_formation(paper_craft_on_a_line(2, 15.0), test_support::paper_weights_per_craft(2, 7.5),
+                                    "expensive");
+  const Eigen::VectorXd z = formation_expansion(f->chart, 10.0);
+  // Each craft 10 % of r0 = 0.75 m outward along its own place (x), nothing else.
+  EXPECT_NEAR(z(f->chart.craft_offset(0)), -0.75, 1e-12);
+  EXPECT_NEAR(z(f->chart.craft_offset(1)), 0.75, 1e-12);
+  EXPECT_NEAR(z.norm(), 0.75 * std::sqrt(2.0), 1e-12);
+  // The position bound is 0.9 of half the separation, r0: the expansion meets it at 90 %, as the paper's scan does.
+  const FormationBoundReach reach = formation_bound_reach(f->loop(), {}, formation_expansion(f->chart, 1.0));
+  EXPECT_NEAR(reach.factor, 90.0, 1e-9);
+  EXPECT_NE(reach.bound.find(".position"), std::string::npos);
+
+  // Three craft 10 m apart: the end craft are 10 m out and the bound is 0.9 × 5 m, so 45 %.
+  const auto three = designed_formation(paper_craft_on_a_line(3, 10.0), test_support::paper_weights_per_craft(3, 10.0),
+                                        "reasonable");
+  EXPECT_NEAR(formation_bound_reach(three->loop(), {}, formation_expansion(three->chart, 1.0)).factor, 45.0, 1e-9);
+  // A move of the centre of mass alone is not seen by any bound.
+  Eigen::VectorXd drift = Eigen::VectorXd::Zero(three->chart.size());
+  for (int i = 0; i < 3; ++i) drift(three->chart.craft_offset(i) + 2) = 1.0;
+  EXPECT_TRUE(std::isinf(formation_bound_reach(three->loop(), {}, drift).factor));
+}
+
+TEST(FormationBoundary, RefusesWhatItCannotScan) {
+  const auto f = designed_formation(paper_craft_on_a_line(2, 15.0), test_support::paper_weights_per_craft(2, 7.5),
+                                    "expensive");
+  FormationBoundaryOptions scan;
+  scan.start = formation_expansion(f->chart, 5.0);
+  EXPECT_THROW(scan_formation_boundary(f->loop(), {}, scan), std::invalid_argument);  // expansion takes no start
+  scan.direction = FormationScanDirection::kScaledStart;
+  scan.start.setZero();
+  EXPECT_THROW(scan_formation_boundary(f->loop(), {}, scan), std::invalid_argument);  // nothing to scale
+  scan.direction = FormationScanDirection::kExpansion;
+  scan.start.resize(0);
+  scan.high_percent = 95.0;  // beyond the 90 % bound
+  EXPECT_THROW(scan_formation_boundary(f->loop(), {}, scan), std::invalid_argument);
+  FormationClosedLoopOptions with_start;
+  with_start.initial_deviation = formation_expansion(f->chart, 5.0);
+  scan.high_percent.reset();
+  EXPECT_THROW(scan_formation_boundary(f->loop(), with_start, scan), std::invalid_argument);  // the scan sets it
+}
+
+// The paper's Sec. V through the N-craft path: at the expensive level the pair converges from 35 % and not from 40 %.
+// Two hours suffice to tell them apart (the designed loop's slowest mode is −2.3e-3 1/s; at 40 % the RW-3s have given
+// up their momentum and the loop where the run ends is unstable), and a 10 h failing run takes 2 million steps.
+TEST(FormationBoundary, ThePairThroughTheNCraftPathConvergesFrom35PercentAndNotFrom40) {
+  const auto f = designed_formation(paper_craft_on_a_line(2, 15.0), test_support::paper_weights_per_craft(2, 7.5),
+                                    "expensive");
+  FormationClosedLoopOptions o;
+  o.horizon_s = 7200;
+  FormationBoundaryOptions scan;
+  scan.low_percent = 35;
+  scan.high_percent = 40;
+  scan.grid_step_percent = 5;
+  scan.precision_percent = 5;
+  const FormationBoundaryScan b = scan_formation_boundary(f->loop(), o, scan);
+  ASSERT_EQ(b.trials.size(), 2u);
+  EXPECT_EQ(b.trials[0].verdict, Verdict::kConverged);
+  EXPECT_EQ(b.trials[1].verdict_class(), VerdictClass::kFail) << to_string(b.trials[1].verdict);
+  ASSERT_TRUE(b.critical_offset_percent);
+  EXPECT_DOUBLE_EQ(*b.critical_offset_percent, 37.5);
+  EXPECT_NEAR(b.reach_percent, 90.0, 1e-9);
+}
+
+// Scaling the start: 100 % of a start is that start's own run.
+TEST(FormationBoundary, AScaledStartAtOneHundredPercentIsThatStartsRun) {
+  const auto f = designed_formation(paper_craft_on_a_line(2, 15.0), test_support::paper_weights_per_craft(2, 7.5),
+                                    "reasonable");
+  FormationClosedLoopOptions o;
+  o.horizon_s = 1800;
+  Eigen::VectorXd start = formation_expansion(f->chart, 20.0);
+  start(f->chart.craft_offset(0) + 6) = 0.02;  // and an attitude error
+  FormationBoundaryOptions scan;
+  scan.direction = FormationScanDirection::kScaledStart;
+  scan.start = start;
+  scan.low_percent = 50;
+  scan.high_percent = 100;
+  scan.grid_step_percent = 50;
+  scan.precision_percent = 50;
+  const FormationBoundaryScan b = scan_formation_boundary(f->loop(), o, scan);
+  ASSERT_EQ(b.trials.size(), 2u);
+  FormationClosedLoopOptions direct = o;
+  direct.initial_deviation = start;
+  direct.linear = false;
+  const FormationClosedLoopResult r = simulate_formation_closed_loop(f->loop(), direct);
+  EXPECT_EQ(b.trials[1].verdict, r.outcome.verdict);
+  EXPECT_EQ(b.trials[1].steps, r.statistics.steps);
+  EXPECT_DOUBLE_EQ(b.trials[1].final_scaled_deviation, r.outcome.final_scaled_deviation);
+}
+
+}  // namespace
+}  // namespace emff::sim
