@@ -37,10 +37,12 @@ install(FILES ${EMFF_PYTHON_PACKAGE_FILES} DESTINATION ${EMFF_PYTHON_INSTALL_DIR
 if(EMFF_BUILD_TESTS)
   add_test(NAME python.reference_model
            COMMAND ${EMFF_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests
-                   --ignore=${CMAKE_CURRENT_SOURCE_DIR}/tests/test_module.py)
+                   --ignore=${CMAKE_CURRENT_SOURCE_DIR}/tests/test_module.py
+                   --ignore=${CMAKE_CURRENT_SOURCE_DIR}/tests/test_formation_module.py)
   # The module against SciPy and the CLI, imported from the build tree as PYTHONPATH=<build>/python.
   add_test(NAME python.module
-           COMMAND ${EMFF_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_module.py)
+           COMMAND ${EMFF_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_module.py
+                   ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_formation_module.py)
   set_tests_properties(python.reference_model python.module PROPERTIES
     ENVIRONMENT "EMFF_EXE=$<TARGET_FILE:emff_cli>;PYTHONPATH=${PROJECT_BINARY_DIR}/python" TIMEOUT 300)
   set_tests_properties(python.reference_model PROPERTIES COST 65)  # seconds: started first (tests/cli/CMakeLists.txt)

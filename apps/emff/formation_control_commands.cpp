@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "emff/ensemble/parallel_for.hpp"
 #include "emff/io/atomic_file.hpp"
 #include "emff/io/formation_control_output.hpp"
 #include "emff/io/output_manifest.hpp"
@@ -99,7 +100,7 @@ std::unique_ptr<sim::DesignedFormation> design_formation_scenario_at(const io::F
   return design_from(scenario, cost);
 }
 
-void boundary_formation_scenario(const RunOptions& o, const std::string& along) {
+void boundary_formation_scenario(const RunOptions& o, const std::string& along, int threads) {
   refuse_paper_start_options(o);
   const io::FormationScenario scenario = io::load_formation_scenario(o.scenario.path, o.scenario.overrides());
   const auto f = design_from(scenario, o.cost);
@@ -118,6 +119,7 @@ void boundary_formation_scenario(const RunOptions& o, const std::string& along) 
   if (RunOptions::given(o.high_given)) scan.high_percent = o.high_percent;
   scan.grid_step_percent = o.step_percent;
   scan.precision_percent = o.precision_percent;
+  scan.run_tasks = ensemble::task_runner(threads);
   sim::FormationBoundaryScan b;
   try {
     b = sim::scan_formation_boundary(f->loop(), options, scan);

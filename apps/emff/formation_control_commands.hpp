@@ -19,8 +19,9 @@ void design_formation_scenario(const ScenarioOption& option, const std::string& 
 /// `emff simulate` on a closed-loop formation scenario.
 void simulate_formation_closed_loop_scenario(const RunOptions& o);
 
-/// `emff boundary` on a closed-loop formation scenario: `along` is "expansion" or "start".
-void boundary_formation_scenario(const RunOptions& o, const std::string& along);
+/// `emff boundary` on a closed-loop formation scenario: `along` is "expansion" or "start"; the trials run on
+/// `threads` threads (0: all cores).
+void boundary_formation_scenario(const RunOptions& o, const std::string& along, int threads);
 
 /// The scenario's closed-loop options with --horizon, --rtol, --method, --perturbation, --seed and the caps applied.
 sim::FormationClosedLoopOptions formation_run_options(const RunOptions& o, const io::FormationScenario& scenario);

@@ -46,7 +46,7 @@ void register_reproduce(CLI::App& app) {
   o->roa_grid_option = cmd->add_option("--roa-grid", o->roa_grid,
                   "Region-of-attraction grid NRxNA: NR initial Δr by NA initial Δα1 per design (default 9x5; "
                   "finer, e.g. 41x21, on request)");
-  o->threads_option = cmd->add_option("--threads", o->threads, "Threads of the region of attraction (default 0: all cores)")
+  o->threads_option = cmd->add_option("--threads", o->threads, "Threads of the region of attraction, and of a formation report's boundary scan (default 0: all cores)")
       ->check(CLI::Range(0, 4096));
   cmd->add_flag("--quiet", o->quiet, "No progress messages");
   cmd->add_flag("--no-render", o->no_render, "Write the data and summary.json only (no figures or report)");
@@ -57,10 +57,10 @@ void register_reproduce(CLI::App& app) {
       if (!std::isfinite(value)) throw std::invalid_argument(fmt::format("{} must be a finite number", name));
     }
     if (names_formation_scenario(o->scenario.path)) {
-      if (o->roa_grid_option->count() > 0 || o->threads_option->count() > 0) {
-        throw std::invalid_argument(fmt::format("{}: --roa-grid and --threads belong to the paper's report; a "
-                                                "formation's report scans its boundary instead (map its region of "
-                                                "attraction with emff roa)",
+      if (o->roa_grid_option->count() > 0) {
+        throw std::invalid_argument(fmt::format("{}: --roa-grid belongs to the paper's report; a formation's report "
+                                                "scans its boundary instead (map its region of attraction with emff "
+                                                "roa)",
                                                 o->scenario.path));
       }
       const io::FormationScenario scenario = io::load_formation_scenario(o->scenario.path, o->scenario.overrides());
@@ -71,6 +71,7 @@ void register_reproduce(CLI::App& app) {
       if (o->max_steps_option->count() > 0) options.max_steps_per_output = o->max_steps;
       if (o->max_wall_time->count() > 0) options.max_wall_time_s = o->max_wall_time_s;
       options.boundary_precision_percent = o->precision;
+      options.threads = o->threads;
       if (!o->no_render) options.renderer = reproduction::find_renderer(EMFF_PYTHON_EXECUTABLE);
       options.quiet = o->quiet;
       options.progress = [](const std::string& step) { fmt::print(stderr, "emff reproduce: {} ...\n", step); };

@@ -17,6 +17,7 @@
 #include "formation_control_commands.hpp"
 #include "run_options.hpp"
 #include "emff/control/steady_spin_lqr.hpp"
+#include "emff/ensemble/parallel_for.hpp"
 #include "emff/io/atomic_file.hpp"
 #include "emff/io/output_manifest.hpp"
 #include "emff/io/formation_output.hpp"
@@ -262,15 +263,20 @@ void register_boundary(CLI::App& app) {
                                  "Lowest offset, percent (default: just above the collision bound, -89.5)");
   o->high_given = cmd->add_option("--high", o->high_percent,
                                   "Highest offset, percent (default: just below the divergence bound, 89.5)");
+  auto threads = std::make_shared<int>(0);
+  cmd->add_option("--threads", *threads,
+                  "Threads of the scan's trials: the grid, then each round of bisection (default 0: all cores); the "
+                  "result does not depend on it")
+      ->check(CLI::Range(0, 4096));
   auto along = std::make_shared<std::string>();
   cmd->add_option("--along", *along,
                   "Formation scenarios: the family of starts scanned, 'expansion' (the array expanded about its centre "
                   "of mass by p %; for the pair, the paper's Δr) or 'start' (p % of the scenario's own start)")
       ->check(CLI::IsMember({"expansion", "start"}));
-  cmd->callback([o, along] {
+  cmd->callback([o, along, threads] {
     if (RunOptions::given(o->offset_given)) throw std::invalid_argument("boundary scans the offset: give --low/--high");
     if (names_formation_scenario(o->scenario.path)) {
-      boundary_formation_scenario(*o, along->empty() ? "expansion" : *along);
+      boundary_formation_scenario(*o, along->empty() ? "expansion" : *along, *threads);
       return;
     }
     if (!along->empty()) {
@@ -296,6 +302,7 @@ void register_boundary(CLI::App& app) {
     }
     scan.grid_step_percent = o->step_percent;
     scan.precision_percent = o->precision_percent;
+    scan.run_tasks = ensemble::task_runner(*threads);
     const sim::ClosedLoop loop(p.model, p.design.lqr.K, p.options.limits);
     const sim::BoundaryScan b = sim::scan_stability_boundary(loop, p.linearization, p.options, scan);
     nlohmann::json j = io::boundary_json(b, p.level, p.options.perturbation);

@@ -23,6 +23,7 @@ void bind_analysis(py::module_& m);
 void bind_simulation(py::module_& m);
 void bind_ensembles(py::module_& m);
 void bind_formations(py::module_& m);
+void bind_formation_control(py::module_& m);
 
 /// A JSON value as the Python object json.loads would give (dict, list, str, float, int, bool, None).
 py::object to_python(const nlohmann::json& value);

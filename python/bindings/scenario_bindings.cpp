@@ -97,6 +97,8 @@ void bind_scenarios(py::module_& m) {
                         "A validated formation scenario: N ≥ 2 free craft for the inertial N-craft model, their "
                         "initial states and constant inputs, and the open-loop run's settings")
       .def_property_readonly("kind", [](const Formation&) { return "formation"; })
+      .def_property_readonly("closed_loop", [](const Formation& f) { return f.scenario.control.has_value(); },
+                             "True for a closed-loop formation (a [spin] table): design_formation designs it")
       .def_property_readonly("source", [](const Formation& f) { return f.scenario.source; })
       .def_property_readonly("text", [](const Formation& f) { return f.scenario.text; }, "The TOML text as read")
       .def_property_readonly("name", [](const Formation& f) { return f.scenario.name; })

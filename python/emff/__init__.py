@@ -26,6 +26,8 @@ from ._core import (  # noqa: F401  (re-exported)
     ClosedLoop,
     Design,
     DesignError,
+    FormationClosedLoopRun,
+    FormationDesign,
     FormationRun,
     FormationScenario,
     Linearization,
@@ -41,6 +43,7 @@ from ._core import (  # noqa: F401  (re-exported)
     coil_dipole_Am2,
     ctrb,
     design,
+    design_formation,
     formation_model,
     linearize,
     load_scenario,
@@ -55,11 +58,13 @@ from . import _core
 
 __all__ = [
     "INITIAL_NAMES", "INPUT_NAMES", "PAPER_SCENARIO_TEXT", "PAPER_WIRE_TECHNOLOGY_A_m_per_kg", "STATE_NAMES",
-    "ClosedLoop", "Design", "DesignError", "FormationRun", "FormationScenario", "Linearization", "MonteCarloResult",
+    "ClosedLoop", "Design", "DesignError", "FormationClosedLoopRun", "FormationDesign", "FormationRun",
+    "FormationScenario", "Linearization", "MonteCarloResult",
     "NCraftModel", "RoaResult", "Scenario", "ScenarioError", "Simulation", "SteadySpin", "analyze", "axial_force_N",
-    "boundary", "closed_loop", "coil_dipole_Am2", "ctrb", "design", "formation_model", "linearize", "load_scenario",
+    "boundary", "closed_loop", "coil_dipole_Am2", "ctrb", "design", "design_formation", "formation_boundary",
+    "formation_model", "formation_roa", "linearize", "load_scenario",
     "lqr", "montecarlo", "paper_scenario", "parse_scenario", "roa", "separation_for_force_m", "simulate",
-    "simulate_formation", "trim",
+    "simulate_formation", "simulate_formation_closed_loop", "trim",
 ]
 
 Axis = Union[str, Sequence[Any]]
@@ -74,15 +79,16 @@ def closed_loop(scenario: Union[Scenario, Design], cost: Optional[str] = None) -
     return design(scenario, cost).closed_loop
 
 
-def simulate(scenario: Union[Scenario, Design, FormationScenario], cost: Optional[str] = None, *,
+def simulate(scenario: Union[Scenario, Design, FormationScenario, FormationDesign], cost: Optional[str] = None, *,
              initial: Optional[Mapping[str, float]] = None, offset_percent: Optional[float] = None,
              horizon_s: Optional[float] = None, t_eval: Optional[Sequence[float]] = None,
              rtol: Optional[float] = None, perturbation: Optional[float] = None, seed: Optional[int] = None,
-             linear: bool = True) -> Union[Simulation, FormationRun]:
+             linear: bool = True) -> Union[Simulation, FormationRun, FormationClosedLoopRun]:
     """Runs the closed loop from a start, nonlinear (CVODE BDF, exact Jacobian) beside linear (matrix exponential).
 
     ``scenario``: a paper-kind Scenario (designed at ``cost``, default its default_cost_level) or a Design. A
-    FormationScenario runs open loop instead (simulate_formation; only horizon_s and rtol apply).
+    FormationScenario runs open loop instead (simulate_formation; only horizon_s and rtol apply), unless it is a
+    closed-loop one (a [spin] table) or a FormationDesign: then simulate_formation_closed_loop runs it from its start.
     ``initial``: deviations from the steady spin by name (INITIAL_NAMES, SI units: m, rad, m/s, rad/s); with neither it
     nor ``offset_percent`` the start is the scenario's [simulation.initial], else Δr = 10 % of r0, as for
     ``emff simulate``. ``t_eval``: the output times (from 0 to the horizon; default the CLI's grid: 1 s for 600 s,
@@ -90,6 +96,14 @@ def simulate(scenario: Union[Scenario, Design, FormationScenario], cost: Optiona
     Returns a Simulation: .t, .x (18 × k, STATE_NAMES order), .u (12 × k), .wheel_momenta_Nms, .x_linear, .converged,
     .outcome, .peaks, .summary (the CLI's JSON).
     """
+    if isinstance(scenario, FormationDesign) or (isinstance(scenario, FormationScenario) and scenario.closed_loop):
+        given = [k for k, v in dict(initial=initial, offset_percent=offset_percent, t_eval=t_eval).items()
+                 if v is not None]
+        if given:
+            raise ValueError(f"a formation's start is each craft's initial_* keys (or start=, in "
+                             f"simulate_formation_closed_loop): {', '.join(given)} do not apply")
+        return simulate_formation_closed_loop(scenario, cost, horizon_s=horizon_s, rtol=rtol,
+                                              perturbation=perturbation, seed=seed, linear=linear)
     if isinstance(scenario, FormationScenario):
         closed_loop_only = dict(cost=cost, initial=initial, offset_percent=offset_percent, t_eval=t_eval,
                                 perturbation=perturbation, seed=seed)
@@ -144,6 +158,50 @@ def roa(scenario: Union[Scenario, Design], x: Axis, y: Optional[Axis] = None, co
         converged=np.array([p["converged"] for p in points], dtype=bool).reshape(shape),
         outcome=np.array([p["outcome"] for p in points], dtype=object).reshape(shape),
         settling_time_s=np.array(settling, dtype=float).reshape(shape), points=points, summary=summary)
+
+
+def simulate_formation_closed_loop(scenario: Union[FormationScenario, FormationDesign], cost: Optional[str] = None, *,
+                                   start: Optional[Sequence[float]] = None, horizon_s: Optional[float] = None,
+                                   rtol: Optional[float] = None, perturbation: Optional[float] = None,
+                                   seed: Optional[int] = None, linear: bool = True) -> FormationClosedLoopRun:
+    """Runs a closed-loop formation's nonlinear loop (CVODE BDF, exact Jacobian) beside the linear one.
+
+    ``scenario``: a closed-loop FormationScenario (designed at ``cost``) or a FormationDesign. ``start``: a deviation
+    in chart coordinates (FormationDesign.chart_names; default the scenario's initial_* keys). Returns .t, .z,
+    .z_linear, .u, .states, .converged, .outcome and .summary (``emff simulate --json``'s).
+    """
+    z0 = None if start is None else np.asarray(start, dtype=float).ravel()
+    return _core._simulate_formation_closed_loop(scenario, cost, z0, horizon_s, rtol, perturbation, seed, linear)
+
+
+def formation_boundary(scenario: Union[FormationScenario, FormationDesign], cost: Optional[str] = None, *,
+                       along: str = "expansion", low_percent: Optional[float] = None,
+                       high_percent: Optional[float] = None, step_percent: float = 2.5, precision_percent: float = 0.5,
+                       horizon_s: Optional[float] = None, rtol: Optional[float] = None,
+                       perturbation: Optional[float] = None, seed: Optional[int] = None, threads: int = 0) -> dict:
+    """The stability boundary of a formation (``emff boundary --json`` on it): along the expansion about the centre
+    of mass (for the pair, the paper's Δr) or along the scenario's own start scaled (``along="start"``). The trials
+    run on ``threads`` threads (0: all cores); the result does not depend on it."""
+    return _core._formation_boundary(scenario, cost, along, low_percent, high_percent, step_percent, precision_percent,
+                                     horizon_s, rtol, perturbation, seed, threads)
+
+
+def formation_roa(scenario: Union[FormationScenario, FormationDesign], x: Axis, y: Optional[Axis] = None,
+                  cost: Optional[str] = None, *, threads: int = 0, horizon_s: Optional[float] = None,
+                  rtol: Optional[float] = None, perturbation: Optional[float] = None,
+                  seed: Optional[int] = None) -> RoaResult:
+    """A formation's region of attraction over one or two start coordinates (``emff roa`` on it):
+    ``expansion_percent`` or ``<craft>.offset_x_m``, ``.velocity_y_m_s``, ``.attitude_z_rad``, ``.rate_x_rad_s``, …"""
+    summary = _core._formation_roa(scenario, x, y, cost, threads, horizon_s, rtol, perturbation, seed)
+    xs = np.asarray(summary["x"]["values"], dtype=float)
+    ys = np.asarray(summary["y"]["values"], dtype=float) if summary["y"] else np.zeros(1)
+    shape = (len(ys), len(xs))
+    points = summary["points"]
+    return RoaResult(
+        x_name=summary["x"]["name"], x_values=xs, y_name=summary["y"]["name"] if summary["y"] else None, y_values=ys,
+        converged=np.array([p["converged"] for p in points], dtype=bool).reshape(shape),
+        outcome=np.array([p["outcome"] for p in points], dtype=object).reshape(shape),
+        settling_time_s=np.full(shape, np.nan), points=points, summary=summary)
 
 
 @dataclass

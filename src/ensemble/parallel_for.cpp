@@ -4,6 +4,7 @@
 #include <atomic>
 #include <exception>
 #include <mutex>
+#include <numeric>
 #include <thread>
 #include <vector>
 
@@ -41,6 +42,14 @@ void parallel_for(std::span<const long> indices, int threads, const std::functio
     for (int i = 0; i < count; ++i) pool.emplace_back(work);
   }  // the jthreads join here
   if (failure) std::rethrow_exception(failure);
+}
+
+std::function<void(std::size_t, const std::function<void(std::size_t)>&)> task_runner(int threads) {
+  return [threads](std::size_t count, const std::function<void(std::size_t)>& task) {
+    std::vector<long> indices(count);
+    std::iota(indices.begin(), indices.end(), 0L);
+    parallel_for(indices, threads, [&task](long k) { task(static_cast<std::size_t>(k)); });
+  };
 }
 
 }  // namespace emff::ensemble

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "emff/control/riccati.hpp"
+#include "emff/ensemble/parallel_for.hpp"
 #include "emff/io/atomic_file.hpp"
 #include "emff/io/digest.hpp"
 #include "emff/io/formation_control_output.hpp"
@@ -107,6 +108,7 @@ FormationReportResult reproduce_formation(const io::FormationScenario& scenario,
     sim::FormationBoundaryOptions scan;
     scan.grid_step_percent = options.boundary_step_percent;
     scan.precision_percent = options.boundary_precision_percent;
+    scan.run_tasks = ensemble::task_runner(options.threads);
     const sim::FormationBoundaryScan b = sim::scan_formation_boundary(default_design->loop(), run_options, scan);
     result.critical_expansion_percent = b.critical_offset_percent;
     json boundary = io::formation_boundary_json(scenario, *default_design, run_options, b);

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <mutex>
 #include <stdexcept>
 
 namespace emff::sim {
@@ -43,10 +44,11 @@ FormationBoundaryScan scan_formation_boundary(const FormationLoop& loop, const F
   }
 
   const auto started = std::chrono::steady_clock::now();
-  FormationClosedLoopOptions o = options;
-  o.linear = false;
+  std::mutex trials_mutex;  // the trials may run on several threads (scan.run_tasks)
   std::map<double, FormationBoundaryTrial> trials;
   const VerdictScan found = scan_verdicts(range, [&](double percent) {
+    FormationClosedLoopOptions o = options;
+    o.linear = false;
     o.initial_deviation = percent * per_percent;
     const FormationClosedLoopResult r = simulate_formation_closed_loop(loop, o);
     FormationBoundaryTrial t;
@@ -60,8 +62,9 @@ FormationBoundaryScan scan_formation_boundary(const FormationLoop& loop, const F
     t.final_time_s = r.final_time_s;
     t.solver_message = r.outcome.solver_message;
     t.steps = r.statistics.steps;
+    const std::lock_guard lock(trials_mutex);
     return trials.emplace(percent, t).first->second.verdict_class();
-  });
+  }, scan.run_tasks);
 
   FormationBoundaryScan out;
   out.direction = scan.direction;

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <mutex>
 #include <stdexcept>
 
 namespace emff::sim {
@@ -28,10 +29,11 @@ BoundaryScan scan_stability_boundary(const ClosedLoop& loop, const linear::Linea
   }
   const auto start = std::chrono::steady_clock::now();
   const double r0 = loop.trim().radius_m;
-  SimulationOptions o = options;
-  o.linear = false;
+  std::mutex trials_mutex;  // the trials may run on several threads (scan.run_tasks)
   std::map<double, BoundaryTrial> trials;
   const VerdictScan found = scan_verdicts(range, [&](double percent) {
+    SimulationOptions o = options;
+    o.linear = false;
     o.initial = options.initial;
     o.initial.values(model::kR) = percent / 100.0 * r0;
     const SimulationResult r = simulate_closed_loop(loop, linearization, o);
@@ -44,8 +46,9 @@ BoundaryScan scan_stability_boundary(const ClosedLoop& loop, const linear::Linea
     t.final_wheel_momenta_Nms = r.final_wheel_momenta_Nms;
     t.solver_message = r.outcome.solver_message;
     t.steps = r.statistics.steps;
+    const std::lock_guard lock(trials_mutex);
     return trials.emplace(percent, t).first->second.verdict_class();
-  });
+  }, scan.run_tasks);
 
   BoundaryScan out;
   out.low_percent = low;

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <map>
 #include <stdexcept>
+#include <vector>
 
 namespace emff::sim {
 
@@ -19,13 +20,25 @@ void check_scan_range(const VerdictScanRange& range) {
   }
 }
 
-VerdictScan scan_verdicts(const VerdictScanRange& range, const std::function<VerdictClass(double)>& classify_at) {
+VerdictScan scan_verdicts(const VerdictScanRange& range, const std::function<VerdictClass(double)>& classify_at,
+                          const TaskRunner& run_tasks) {
   check_scan_range(range);
   const double low = range.low_percent, high = range.high_percent, step = range.grid_step_percent;
   std::map<double, VerdictClass> trials;
-  auto trial = [&](double percent) {
-    if (auto it = trials.find(percent); it != trials.end()) return it->second;
-    return trials.emplace(percent, classify_at(percent)).first->second;
+  // Runs the offsets not yet tried, as one batch; the map is only touched here, on the calling thread.
+  auto run = [&](std::vector<double> offsets) {
+    std::sort(offsets.begin(), offsets.end());
+    offsets.erase(std::unique(offsets.begin(), offsets.end()), offsets.end());
+    std::erase_if(offsets, [&](double p) { return trials.count(p) > 0; });
+    if (offsets.empty()) return;
+    std::vector<VerdictClass> classes(offsets.size(), VerdictClass::kUnresolved);
+    auto task = [&](std::size_t k) { classes[k] = classify_at(offsets[k]); };
+    if (run_tasks) {
+      run_tasks(offsets.size(), task);
+    } else {
+      for (std::size_t k = 0; k < offsets.size(); ++k) task(k);
+    }
+    for (std::size_t k = 0; k < offsets.size(); ++k) trials.emplace(offsets[k], classes[k]);
   };
 
   // The grid: both ends and every multiple k · step in between (integer k: no drift, 0 exactly when in range).
@@ -36,29 +49,38 @@ VerdictScan scan_verdicts(const VerdictScanRange& range, const std::function<Ver
     if (p > low) grid.push_back(p);
   }
   grid.push_back(high);
-  for (double p : grid) trial(p);
+  run(grid);
 
-  // Bisect every change of verdict class between neighbours; a third class at the midpoint splits the bracket in two.
+  // Bisect every change of verdict class between neighbours, all open brackets a round at a time; a third class at
+  // the midpoint splits the bracket in two.
   VerdictScan out;
   struct Bracket {
     double lo, hi;
   };
   std::vector<Bracket> open;
   for (std::size_t i = 0; i + 1 < grid.size(); ++i) {
-    if (trial(grid[i]) != trial(grid[i + 1])) open.push_back({grid[i], grid[i + 1]});
+    if (trials.at(grid[i]) != trials.at(grid[i + 1])) open.push_back({grid[i], grid[i + 1]});
   }
   while (!open.empty()) {
-    const Bracket b = open.back();
-    open.pop_back();
-    const VerdictClass lo = trial(b.lo), hi = trial(b.hi);
-    const double mid = 0.5 * (b.lo + b.hi);
-    if (b.hi - b.lo <= range.precision_percent || !(mid > b.lo && mid < b.hi)) {
-      out.transitions.push_back({b.lo, b.hi, lo, hi});
-      continue;
+    std::vector<Bracket> narrowing;
+    std::vector<double> midpoints;
+    for (const Bracket& b : open) {
+      const double mid = 0.5 * (b.lo + b.hi);
+      if (b.hi - b.lo <= range.precision_percent || !(mid > b.lo && mid < b.hi)) {
+        out.transitions.push_back({b.lo, b.hi, trials.at(b.lo), trials.at(b.hi)});
+      } else {
+        narrowing.push_back(b);
+        midpoints.push_back(mid);
+      }
     }
-    const VerdictClass m = trial(mid);
-    if (m != lo) open.push_back({b.lo, mid});
-    if (m != hi) open.push_back({mid, b.hi});
+    run(midpoints);
+    open.clear();
+    for (const Bracket& b : narrowing) {
+      const double mid = 0.5 * (b.lo + b.hi);
+      const VerdictClass m = trials.at(mid);
+      if (m != trials.at(b.lo)) open.push_back({b.lo, mid});
+      if (m != trials.at(b.hi)) open.push_back({mid, b.hi});
+    }
   }
   std::sort(out.transitions.begin(), out.transitions.end(),
             [](const auto& a, const auto& b) { return a.below_percent < b.below_percent; });

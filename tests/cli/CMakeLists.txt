@@ -16,6 +16,11 @@ set(EMFF_CLI_COST_test_formation_control_runs 12)
 # test_reliability is the longest file (about five minutes under the sanitizers): its tests that render a report run
 # as a test of their own, so that the two halves (about 160 s and 120 s there) share the two jobs.
 set(EMFF_RELIABILITY_REPORTS "render")
+# Its tests that run the whole reproduction two or three times to check the report folder's replacement (about 85 s
+# of the file's 100 s under the sanitizers) run as a third test, which the sanitize preset leaves out: the folder's
+# C++ (io::ReportFolder) runs under the sanitizers in tests/io/report_folder_test.cpp, and the file's other tests run
+# the CLI's output paths there.
+set(EMFF_RELIABILITY_FOLDERS "replaced_whole or interrupted_reproduce or empty_folder_may or symlink_to_report")
 # test_formation_control's closed-loop runs and SciPy searches (about 13 s here, 190 s under the sanitizers) run as a
 # test of their own, which the sanitize preset leaves out; its parsing and refusal tests run in both suites.
 set(EMFF_FORMATION_RUNS "converge or least_norm or spectrum or sec_v or agrees_with_the_paper or report_of_the_pair")
@@ -23,16 +28,18 @@ foreach(test_file IN LISTS EMFF_CLI_TESTS)
   get_filename_component(test_name ${test_file} NAME_WE)
   set(parts ${test_name})
   if(test_name STREQUAL "test_reliability")
-    set(parts test_reliability test_reliability_renders)
+    set(parts test_reliability test_reliability_renders test_reliability_folders)
   elseif(test_name STREQUAL "test_formation_control")
     set(parts test_formation_control test_formation_control_runs)
   endif()
   foreach(part IN LISTS parts)
     set(selection "")
     if(part STREQUAL "test_reliability")
-      set(selection -k "not (${EMFF_RELIABILITY_REPORTS})")
+      set(selection -k "not (${EMFF_RELIABILITY_REPORTS} or ${EMFF_RELIABILITY_FOLDERS})")
     elseif(part STREQUAL "test_reliability_renders")
       set(selection -k "${EMFF_RELIABILITY_REPORTS}")
+    elseif(part STREQUAL "test_reliability_folders")
+      set(selection -k "(${EMFF_RELIABILITY_FOLDERS}) and not (${EMFF_RELIABILITY_REPORTS})")
     elseif(part STREQUAL "test_formation_control")
       set(selection -k "not (${EMFF_FORMATION_RUNS})")
     elseif(part STREQUAL "test_formation_control_runs")

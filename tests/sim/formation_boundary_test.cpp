@@ -7,6 +7,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "emff/ensemble/parallel_for.hpp"
 #include "support/formation_setup.hpp"
 
 namespace emff::sim {
@@ -52,6 +53,51 @@ TEST(VerdictScan, AFailureAtZeroOrAtTheLowEndIsSaidSo) {
   EXPECT_FALSE(above.critical_offset_percent);
   EXPECT_THROW(scan_verdicts({10, 5, 2.5, 0.5}, [](double) { return VerdictClass::kPass; }), std::invalid_argument);
   EXPECT_THROW(scan_verdicts({0, 5, 0, 0.5}, [](double) { return VerdictClass::kPass; }), std::invalid_argument);
+}
+
+// Batches may run in any order and on any thread: the trials, and so the result, are those of one after another.
+TEST(VerdictScan, ABatchRunnerGivesTheSameTrialsAsOneAfterAnother) {
+  auto classify = [](double p) { return pass_if(p < 21.0 || (p > 33.3 && p < 48.0)); };
+  const VerdictScan serial = scan_verdicts({-20, 80, 5, 0.25}, classify);
+  int batches = 0;
+  const TaskRunner backwards = [&batches](std::size_t count, const std::function<void(std::size_t)>& task) {
+    ++batches;
+    for (std::size_t k = count; k-- > 0;) task(k);
+  };
+  const VerdictScan batched = scan_verdicts({-20, 80, 5, 0.25}, classify, backwards);
+  EXPECT_EQ(batched.offsets_percent, serial.offsets_percent);
+  EXPECT_EQ(batched.classes, serial.classes);
+  ASSERT_EQ(batched.transitions.size(), serial.transitions.size());
+  for (std::size_t i = 0; i < serial.transitions.size(); ++i) {
+    EXPECT_EQ(batched.transitions[i].below_percent, serial.transitions[i].below_percent);
+    EXPECT_EQ(batched.transitions[i].above_percent, serial.transitions[i].above_percent);
+  }
+  EXPECT_EQ(batched.critical_offset_percent, serial.critical_offset_percent);
+  // The grid, then one batch per round of bisection: 5 % to 0.25 % is five halvings, for all three brackets at once.
+  EXPECT_EQ(batches, 1 + 5);
+}
+
+TEST(FormationBoundary, TwoThreadsGiveTheSameTrialsAsOne) {
+  const auto f = designed_formation(paper_craft_on_a_line(2, 15.0), test_support::paper_weights_per_craft(2, 7.5),
+                                    "reasonable");
+  FormationClosedLoopOptions o;
+  o.horizon_s = 1800;
+  FormationBoundaryOptions scan;
+  scan.low_percent = 20;
+  scan.high_percent = 40;
+  scan.grid_step_percent = 10;
+  scan.precision_percent = 5;
+  const FormationBoundaryScan serial = scan_formation_boundary(f->loop(), o, scan);
+  scan.run_tasks = ensemble::task_runner(2);
+  const FormationBoundaryScan threaded = scan_formation_boundary(f->loop(), o, scan);
+  ASSERT_EQ(threaded.trials.size(), serial.trials.size());
+  for (std::size_t i = 0; i < serial.trials.size(); ++i) {
+    EXPECT_EQ(threaded.trials[i].offset_percent, serial.trials[i].offset_percent);
+    EXPECT_EQ(threaded.trials[i].verdict, serial.trials[i].verdict);
+    EXPECT_EQ(threaded.trials[i].steps, serial.trials[i].steps);
+    EXPECT_EQ(threaded.trials[i].final_scaled_deviation, serial.trials[i].final_scaled_deviation);
+  }
+  EXPECT_EQ(threaded.critical_offset_percent, serial.critical_offset_percent);
 }
 
 TEST(FormationExpansion, IsThePapersRadialOffsetForThePairAndReachesItsBound) {

@@ -28,7 +28,7 @@ namespace emff::ensemble {
 /// A closed-loop formation scenario designed at one cost level.
 struct FormationCase {
   io::FormationScenario scenario;
-  std::unique_ptr<sim::DesignedFormation> formation;
+  std::shared_ptr<const sim::DesignedFormation> formation;
   sim::FormationClosedLoopOptions options;  ///< the run's settings; initial_deviation is set per point
 };
 

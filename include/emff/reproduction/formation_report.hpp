@@ -21,6 +21,7 @@ struct FormationReportOptions {
   std::optional<double> max_wall_time_s;       ///< per run
   double boundary_precision_percent = 0.5;
   double boundary_step_percent = 2.5;
+  int threads = 0;  ///< of the boundary scan's trials (0: all cores)
   std::optional<Renderer> renderer;  ///< unset: data and summary.json only
   bool quiet = false;
   std::function<void(const std::string&)> progress;

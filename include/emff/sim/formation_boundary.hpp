@@ -29,6 +29,7 @@ struct FormationBoundaryOptions {
   std::optional<double> low_percent, high_percent;  ///< unset: ±(reach − 0.5) %
   double grid_step_percent = 2.5;
   double precision_percent = 0.5;
+  TaskRunner run_tasks;  ///< runs each batch of trials (the grid, a round of bisection) on threads; unset: serially
 };
 
 struct FormationBoundaryTrial {

@@ -19,6 +19,7 @@ struct BoundaryScanOptions {
   std::optional<double> low_percent, high_percent;
   double grid_step_percent = 2.5;  ///< spacing of the first scan
   double precision_percent = 0.5;  ///< every transition is bisected to this width
+  TaskRunner run_tasks;  ///< runs each batch of trials (the grid, a round of bisection) on threads; unset: serially
 };
 
 /// One simulated start.

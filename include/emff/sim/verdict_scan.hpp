@@ -41,11 +41,19 @@ struct VerdictScan {
   int unresolved = 0;          ///< trials that could not be decided
 };
 
+/// Runs task(k) for every k < count, in any order and on any threads, and returns when all have finished (rethrowing
+/// a task's exception). Unset: one after another on the calling thread. (The ensemble layer's parallel_for is one.)
+using TaskRunner = std::function<void(std::size_t count, const std::function<void(std::size_t)>& task)>;
+
 /// Throws std::invalid_argument for a bad range (low ≥ high, a step or precision ≤ 0, anything non-finite).
 void check_scan_range(const VerdictScanRange& range);
 
 /// Runs the grid (both ends and every whole multiple of the step between them, so that 0 is a trial when in range)
 /// and the bisections. `classify_at` is called once per distinct offset. Checks the range first (check_scan_range).
-VerdictScan scan_verdicts(const VerdictScanRange& range, const std::function<VerdictClass(double)>& classify_at);
+/// With `run_tasks`, the grid's trials run as one batch and each round of bisection (the midpoints of every open
+/// bracket) as another, so `classify_at` must be safe to call from several threads; the trials, and so the result,
+/// are the same as one after another, since each bracket is narrowed on its own.
+VerdictScan scan_verdicts(const VerdictScanRange& range, const std::function<VerdictClass(double)>& classify_at,
+                          const TaskRunner& run_tasks = {});
 
 }  // namespace emff::sim
