@@ -60,6 +60,36 @@ char map_symbol(const nlohmann::json& record) {
   return '?';
 }
 
+/// A map's counts: converged, and each outcome's.
+struct RoaCounts {
+  long converged = 0;
+  std::map<std::string, long> outcomes;
+};
+
+RoaCounts count_outcomes(const std::vector<nlohmann::json>& records) {
+  RoaCounts counts;
+  for (const auto& r : records) {
+    counts.converged += r["converged"].get<bool>() ? 1 : 0;
+    ++counts.outcomes[r["outcome"].get<std::string>()];
+  }
+  return counts;
+}
+
+/// The map in characters (at most 100 points across), y up.
+void print_roa_map(const std::vector<nlohmann::json>& records, const ensemble::GridAxis& x,
+                   const std::optional<ensemble::GridAxis>& y) {
+  if (x.points > 100) return;
+  const std::vector<double> ys = y ? y->values() : std::vector<double>{0.0};
+  fmt::print("  map (# converged, x diverged, u unstable equilibrium, ? unresolved); {} across{}:\n", x.name,
+             y ? ", " + y->name + " up" : std::string());
+  for (long j = (y ? y->points : 1) - 1; j >= 0; --j) {
+    std::string row;
+    for (long i = 0; i < x.points; ++i) row += map_symbol(records[static_cast<std::size_t>(j * x.points + i)]);
+    fmt::print("    {:>10.4g} |{}|\n", ys[static_cast<std::size_t>(j)], row);
+  }
+  fmt::print("    {:>10} {:<{}.4g}{:>.4g}\n", "", x.low, std::max<long>(1, x.points - 4), x.high);
+}
+
 /// `emff roa` on a closed-loop formation scenario: the map's axes are start coordinates of the formation
 /// (ensemble/formation_roa.hpp), the start is the scenario's own, and the records name the craft.
 void run_formation_roa(const RoaOptions& o) {
@@ -112,12 +142,7 @@ void run_formation_roa(const RoaOptions& o) {
                 [&](long index) { return ensemble::formation_roa_point_record(c, grid, index); }, stats);
   if (process_group().rank() != 0) return;
 
-  long converged = 0;
-  std::map<std::string, long> outcomes;
-  for (const auto& r : records) {
-    converged += r["converged"].get<bool>() ? 1 : 0;
-    ++outcomes[r["outcome"].get<std::string>()];
-  }
+  const auto [converged, outcomes] = count_outcomes(records);
   nlohmann::json summary = header;
   summary.erase("emff_version");
   summary["scenario"] = c.scenario.source;
@@ -149,16 +174,7 @@ void run_formation_roa(const RoaOptions& o) {
   fmt::print("  converged {} of {}", converged, total);
   for (const auto& [name, count] : outcomes) fmt::print("; {} {}", name, count);
   fmt::print("\n");
-  if (grid.x.points <= 100) {
-    const std::vector<double> ys = grid.y ? grid.y->values() : std::vector<double>{0.0};
-    fmt::print("  map (# converged, x diverged, u unstable equilibrium, ? unresolved); {} across{}:\n", grid.x.name,
-               grid.y ? ", " + grid.y->name + " up" : std::string());
-    for (long j = (grid.y ? grid.y->points : 1) - 1; j >= 0; --j) {
-      std::string row;
-      for (long i = 0; i < grid.x.points; ++i) row += map_symbol(records[static_cast<std::size_t>(j * grid.x.points + i)]);
-      fmt::print("    {:>10.4g} |{}|\n", ys[static_cast<std::size_t>(j)], row);
-    }
-  }
+  print_roa_map(records, grid.x, grid.y);
   fmt::print("  {}\n", run_line(stats, "points"));
   fmt::print("  wrote {}\n", summary["files"]["json"].get<std::string>());
 }
@@ -185,7 +201,6 @@ void run_roa(const RoaOptions& o) {
   }
   const int ix = *sim::initial_deviation_index(x.name);
   const int iy = y ? *sim::initial_deviation_index(y->name) : -1;
-  const std::vector<double> ys = y ? y->values() : std::vector<double>{0.0};
   const long total = x.points * (y ? y->points : 1);
   options.initial = base;
   const std::string unit_x(sim::initial_deviation_unit(ix));
@@ -209,12 +224,7 @@ void run_roa(const RoaOptions& o) {
       stats);
   if (process_group().rank() != 0) return;
 
-  long converged = 0;
-  std::map<std::string, long> outcomes;
-  for (const auto& r : records) {
-    converged += r["converged"].get<bool>() ? 1 : 0;
-    ++outcomes[r["outcome"].get<std::string>()];
-  }
+  const auto [converged, outcomes] = count_outcomes(records);
   nlohmann::json summary = summary_from(header, c.scenario, o.e.run);
   summary["points"] = records;
   summary["points_count"] = total;
@@ -243,16 +253,7 @@ void run_roa(const RoaOptions& o) {
   fmt::print("  converged {} of {}", converged, total);
   for (const auto& [name, count] : outcomes) fmt::print("; {} {}", name, count);
   fmt::print("\n");
-  if (x.points <= 100) {
-    fmt::print("  map (# converged, x diverged, u unstable equilibrium, ? unresolved); {} across{}:\n", x.name,
-               y ? ", " + y->name + " up" : std::string());
-    for (long j = (y ? y->points : 1) - 1; j >= 0; --j) {
-      std::string row;
-      for (long i = 0; i < x.points; ++i) row += map_symbol(records[static_cast<std::size_t>(j * x.points + i)]);
-      fmt::print("    {:>10.4g} |{}|\n", ys[static_cast<std::size_t>(j)], row);
-    }
-    fmt::print("    {:>10} {:<{}.4g}{:>.4g}\n", "", x.low, std::max<long>(1, x.points - 4), x.high);
-  }
+  print_roa_map(records, x, y);
   fmt::print("  {}\n", run_line(stats, "points"));
   fmt::print("  wrote {}\n", summary["files"]["json"].get<std::string>());
 }

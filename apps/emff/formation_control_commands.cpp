@@ -159,12 +159,7 @@ void boundary_formation_scenario(const RunOptions& o, const std::string& along, 
     }
     return std::string(sim::to_string(t.verdict));
   };
-  fmt::print("  {} trials, {} unresolved; verdict changes:\n", b.trials.size(), b.unresolved);
-  for (const auto& t : b.transitions) {
-    fmt::print("    {:8.3f} %  {} → {} (between {:.3f} % and {:.3f} %)\n", t.at_percent(), sim::to_string(t.below),
-               sim::to_string(t.above), t.below_percent, t.above_percent);
-  }
-  if (b.transitions.empty()) fmt::print("    none: one verdict over the whole range\n");
+  print_verdict_changes(b.trials.size(), b.unresolved, b.transitions);
   if (b.critical_offset_percent) {
     fmt::print("  critical offset: {:.3f} % (the smallest outward offset from which the loop fails; {} at {:.3f} %, "
                "fails at {:.3f} %: {})\n",

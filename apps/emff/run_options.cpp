@@ -147,4 +147,13 @@ void add_common(CLI::App* cmd, RunOptions& o, bool with_perturbation_seed) {
 }
 
 
+void print_verdict_changes(std::size_t trials, int unresolved, const std::vector<sim::BoundaryTransition>& transitions) {
+  fmt::print("  {} trials, {} unresolved; verdict changes:\n", trials, unresolved);
+  for (const auto& t : transitions) {
+    fmt::print("    {:8.3f} %  {} → {} (between {:.3f} % and {:.3f} %)\n", t.at_percent(), sim::to_string(t.below),
+               sim::to_string(t.above), t.below_percent, t.above_percent);
+  }
+  if (transitions.empty()) fmt::print("    none: one verdict over the whole range\n");
+}
+
 }  // namespace emff::cli

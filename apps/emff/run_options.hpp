@@ -14,6 +14,7 @@
 #include "emff/linear/linearize.hpp"
 #include "emff/model/two_craft_model.hpp"
 #include "emff/sim/closed_loop_simulation.hpp"
+#include "emff/sim/verdict_scan.hpp"
 
 namespace emff::cli {
 
@@ -56,6 +57,9 @@ void apply_caps(const RunOptions& o, sim::IntegratorOptions& integrator);
 std::optional<sim::InitialDeviation> command_line_initial(const RunOptions& o, double r0);
 /// The command-line overrides of the scenario's [simulation] settings (horizon, tolerances, caps, perturbation).
 void apply_simulation_options(const RunOptions& o, sim::SimulationOptions& options);
+/// What `emff boundary` prints of a scan's verdict changes: the trial count, then one line per change.
+void print_verdict_changes(std::size_t trials, int unresolved, const std::vector<sim::BoundaryTransition>& transitions);
+
 /// Loads the scenario (with --set), designs at --cost and applies the simulation options.
 Prepared prepare(const RunOptions& o);
 /// --scenario, --set, --cost, --horizon, --rtol, --method, --jacobian, --initial, --perturbation, --seed,

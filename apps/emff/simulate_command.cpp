@@ -324,12 +324,7 @@ void register_boundary(CLI::App& app) {
         default: return std::string(sim::to_string(t.verdict));
       }
     };
-    fmt::print("  {} trials, {} unresolved; verdict changes:\n", b.trials.size(), b.unresolved);
-    for (const auto& t : b.transitions) {
-      fmt::print("    {:8.3f} %  {} → {} (between {:.3f} % and {:.3f} %)\n", t.at_percent(), sim::to_string(t.below),
-                 sim::to_string(t.above), t.below_percent, t.above_percent);
-    }
-    if (b.transitions.empty()) fmt::print("    none: one verdict over the whole range\n");
+    print_verdict_changes(b.trials.size(), b.unresolved, b.transitions);
     if (b.critical_offset_percent) {
       fmt::print("  critical offset: {:.3f} % of r0 (the smallest outward offset from which the loop fails; {} at "
                  "{:.3f} %, fails at {:.3f} %: {})\n",

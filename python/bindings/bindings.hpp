@@ -40,6 +40,9 @@ sim::InitialDeviation initial_from(const py::object& initial, const std::optiona
 /// The deviation as {name: value} over the names whose value is not zero (all names with `all`).
 py::dict initial_to_dict(const sim::InitialDeviation& deviation, bool all = false);
 
+/// A map's axis given as "NAME:LO:HI:N" or as a tuple or list (name, low, high, points), as the CLI's text.
+std::string axis_spec(const py::object& axis, const char* argument);
+
 /// Refuses (ValueError naming `argument`) a value that is not finite or lies outside [low, high].
 double checked(double value, const char* argument, double low, double high);
 

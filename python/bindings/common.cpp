@@ -141,6 +141,18 @@ py::dict initial_to_dict(const sim::InitialDeviation& deviation, bool all) {
   return out;
 }
 
+std::string axis_spec(const py::object& axis, const char* argument) {
+  if (py::isinstance<py::str>(axis)) return axis.cast<std::string>();
+  if (py::isinstance<py::tuple>(axis) || py::isinstance<py::list>(axis)) {
+    const py::sequence s = axis.cast<py::sequence>();
+    if (s.size() == 4) {
+      return fmt::format("{}:{:.17g}:{:.17g}:{}", s[0].cast<std::string>(), s[1].cast<double>(), s[2].cast<double>(),
+                         s[3].cast<long>());
+    }
+  }
+  throw py::type_error(fmt::format("{}: expected (name, low, high, points) or \"NAME:LO:HI:N\"", argument));
+}
+
 double checked(double value, const char* argument, double low, double high) {
   if (!(std::isfinite(value) && value >= low && value <= high)) {
     throw py::value_error(fmt::format("{}: {} is outside [{:g}, {:g}]", argument, value, low, high));

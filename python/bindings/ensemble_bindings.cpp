@@ -17,19 +17,6 @@
 namespace emff::python {
 namespace {
 
-/// An axis given as "NAME:LO:HI:N" or as a tuple (name, low, high, points).
-std::string axis_spec(const py::object& axis, const char* argument) {
-  if (py::isinstance<py::str>(axis)) return axis.cast<std::string>();
-  if (py::isinstance<py::tuple>(axis) || py::isinstance<py::list>(axis)) {
-    const py::sequence s = axis.cast<py::sequence>();
-    if (s.size() == 4) {
-      return fmt::format("{}:{:.17g}:{:.17g}:{}", s[0].cast<std::string>(), s[1].cast<double>(), s[2].cast<double>(),
-                         s[3].cast<long>());
-    }
-  }
-  throw py::type_error(fmt::format("{}: expected (name, low, high, points) or \"NAME:LO:HI:N\"", argument));
-}
-
 nlohmann::json axis_json(const ensemble::GridAxis& a) {
   const int index = *sim::initial_deviation_index(a.name);
   return {{"name", a.name}, {"low", a.low}, {"high", a.high}, {"points", a.points},

@@ -80,18 +80,6 @@ std::vector<std::string> formation_chart_names(const FormationDesign& d) {
   return names;
 }
 
-std::string formation_axis_text(const py::object& axis, const char* argument) {
-  if (py::isinstance<py::str>(axis)) return axis.cast<std::string>();
-  if (py::isinstance<py::tuple>(axis) || py::isinstance<py::list>(axis)) {
-    const py::sequence s = axis.cast<py::sequence>();
-    if (s.size() == 4) {
-      return fmt::format("{}:{:.17g}:{:.17g}:{}", s[0].cast<std::string>(), s[1].cast<double>(), s[2].cast<double>(),
-                         s[3].cast<long>());
-    }
-  }
-  throw py::type_error(fmt::format("{}: expected (name, low, high, points) or \"NAME:LO:HI:N\"", argument));
-}
-
 }  // namespace
 
 void bind_formation_control(py::module_& m) {
@@ -233,7 +221,7 @@ void bind_formation_control(py::module_& m) {
         c.formation = d.formation;
         c.options = formation_run_options(d, horizon_s, rtol, perturbation, seed);
         const ensemble::FormationRoaGrid grid =
-            ensemble::formation_roa_grid(c, formation_axis_text(x, "x"), y.is_none() ? std::string() : formation_axis_text(y, "y"));
+            ensemble::formation_roa_grid(c, axis_spec(x, "x"), y.is_none() ? std::string() : axis_spec(y, "y"));
         std::vector<long> indices(static_cast<std::size_t>(grid.size()));
         std::iota(indices.begin(), indices.end(), 0L);
         std::vector<nlohmann::json> records(indices.size());

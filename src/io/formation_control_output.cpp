@@ -8,6 +8,7 @@
 
 #include "emff/io/digest.hpp"
 #include "emff/io/json.hpp"
+#include "emff/io/simulation_output.hpp"
 
 namespace emff::io {
 namespace {
@@ -203,14 +204,7 @@ nlohmann::json formation_boundary_json(const FormationScenario& scenario, const 
   };
   nlohmann::json trials = nlohmann::json::array();
   for (const auto& t : b.trials) trials.push_back(trial_json(t));
-  nlohmann::json transitions = nlohmann::json::array();
-  for (const auto& t : b.transitions) {
-    transitions.push_back({{"below_percent", t.below_percent},
-                           {"above_percent", t.above_percent},
-                           {"at_percent", t.at_percent()},
-                           {"below", sim::to_string(t.below)},
-                           {"above", sim::to_string(t.above)}});
-  }
+  const nlohmann::json transitions = boundary_transitions_json(b.transitions);
   return {{"kind", "formation_boundary"},
           {"scenario", scenario.source},
           {"scenario_sha256", sha256_hex(scenario.text)},

@@ -147,6 +147,18 @@ json simulation_summary_json(const sim::SimulationResult& r, const std::string& 
       {"statistics", integrator_statistics_to_json(r.statistics)}};
 }
 
+json boundary_transitions_json(const std::vector<sim::BoundaryTransition>& transitions) {
+  json out = json::array();
+  for (const auto& t : transitions) {
+    out.push_back({{"below_percent", t.below_percent},
+                   {"above_percent", t.above_percent},
+                   {"at_percent", t.at_percent()},
+                   {"below", sim::to_string(t.below)},
+                   {"above", sim::to_string(t.above)}});
+  }
+  return out;
+}
+
 json boundary_json(const sim::BoundaryScan& b, const std::string& cost_level, const sim::Perturbation& perturbation) {
   json trials = json::array();
   for (const auto& t : b.trials) {
@@ -161,14 +173,7 @@ json boundary_json(const sim::BoundaryScan& b, const std::string& cost_level, co
                       {"solver_message", optional_text(t.solver_message)},
                       {"steps", t.steps}});
   }
-  json transitions = json::array();
-  for (const auto& t : b.transitions) {
-    transitions.push_back({{"below_percent", t.below_percent},
-                           {"above_percent", t.above_percent},
-                           {"at_percent", t.at_percent()},
-                           {"below", sim::to_string(t.below)},
-                           {"above", sim::to_string(t.above)}});
-  }
+  const json transitions = boundary_transitions_json(b.transitions);
   json intervals = json::array();
   for (const auto& i : b.prediction.stable) intervals.push_back({i.from_percent, i.to_percent});
   const sim::BoundaryTrial* failure = b.critical_failure ? &*b.critical_failure : nullptr;

@@ -68,20 +68,9 @@ FormationBoundaryScan scan_formation_boundary(const FormationLoop& loop, const F
 
   FormationBoundaryScan out;
   out.direction = scan.direction;
-  out.low_percent = range.low_percent;
-  out.high_percent = range.high_percent;
-  out.grid_step_percent = range.grid_step_percent;
-  out.precision_percent = range.precision_percent;
+  copy_verdict_scan(range, found, trials, out);
   out.reach_percent = reach.factor;
   out.reach_bound = reach.bound;
-  for (const double p : found.offsets_percent) out.trials.push_back(trials.at(p));
-  out.transitions = found.transitions;
-  out.critical_offset_percent = found.critical_offset_percent;
-  out.critical_bracket = found.critical_bracket;
-  if (found.critical_failure) out.critical_failure = out.trials[*found.critical_failure];
-  out.fails_at_low_end = found.fails_at_low_end;
-  out.nothing_fails = found.nothing_fails;
-  out.unresolved = found.unresolved;
   out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return out;
 }

@@ -51,18 +51,7 @@ BoundaryScan scan_stability_boundary(const ClosedLoop& loop, const linear::Linea
   }, scan.run_tasks);
 
   BoundaryScan out;
-  out.low_percent = low;
-  out.high_percent = high;
-  out.grid_step_percent = scan.grid_step_percent;
-  out.precision_percent = scan.precision_percent;
-  for (const double p : found.offsets_percent) out.trials.push_back(trials.at(p));
-  out.transitions = found.transitions;
-  out.critical_offset_percent = found.critical_offset_percent;
-  out.critical_bracket = found.critical_bracket;
-  if (found.critical_failure) out.critical_failure = out.trials[*found.critical_failure];
-  out.fails_at_low_end = found.fails_at_low_end;
-  out.nothing_fails = found.nothing_fails;
-  out.unresolved = found.unresolved;
+  copy_verdict_scan(range, found, trials, out);
   out.prediction = predict_stable_offsets(loop, linearization, low, high, std::min(0.01, scan.precision_percent));
   out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;

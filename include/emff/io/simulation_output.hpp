@@ -24,6 +24,9 @@ nlohmann::json equilibrium_to_json(const sim::EquilibriumStability& equilibrium)
 /// and statistics.
 nlohmann::json simulation_summary_json(const sim::SimulationResult& result, const std::string& cost_level);
 
+/// A scan's verdict changes: below_percent, above_percent, at_percent, below, above (classes).
+nlohmann::json boundary_transitions_json(const std::vector<sim::BoundaryTransition>& transitions);
+
 /// The boundary scan: critical offset and its bracket, every transition and trial, the final-equilibrium prediction.
 nlohmann::json boundary_json(const sim::BoundaryScan& scan, const std::string& cost_level,
                              const sim::Perturbation& perturbation);

@@ -6,6 +6,7 @@
 /// trial runs is the caller's.
 #include <cstddef>
 #include <functional>
+#include <map>
 #include <optional>
 #include <vector>
 
@@ -55,5 +56,25 @@ void check_scan_range(const VerdictScanRange& range);
 /// are the same as one after another, since each bracket is narrowed on its own.
 VerdictScan scan_verdicts(const VerdictScanRange& range, const std::function<VerdictClass(double)>& classify_at,
                           const TaskRunner& run_tasks = {});
+
+/// Fills the fields every boundary scan shares (range, trials by offset, transitions, the critical offset and its
+/// failure, the flags) from `found`, taking each trial's record from `trials` by its offset.
+template <class Scan, class Trial>
+void copy_verdict_scan(const VerdictScanRange& range, const VerdictScan& found, const std::map<double, Trial>& trials,
+                       Scan& out) {
+  out.low_percent = range.low_percent;
+  out.high_percent = range.high_percent;
+  out.grid_step_percent = range.grid_step_percent;
+  out.precision_percent = range.precision_percent;
+  out.trials.clear();
+  for (const double p : found.offsets_percent) out.trials.push_back(trials.at(p));
+  out.transitions = found.transitions;
+  out.critical_offset_percent = found.critical_offset_percent;
+  out.critical_bracket = found.critical_bracket;
+  if (found.critical_failure) out.critical_failure = out.trials[*found.critical_failure];
+  out.fails_at_low_end = found.fails_at_low_end;
+  out.nothing_fails = found.nothing_fails;
+  out.unresolved = found.unresolved;
+}
 
 }  // namespace emff::sim
