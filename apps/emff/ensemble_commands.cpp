@@ -673,9 +673,11 @@ void register_ensembles(CLI::App& app) {
   auto roa = std::make_shared<RoaOptions>();
   CLI::App* r = app.add_subcommand(
       "roa", "Region of attraction: the closed loop's verdict and settling time over a grid of one or two initial "
-             "deviations (on all cores; across machines with emff-mpi)");
+             "deviations (on all cores; across machines with emff-mpi); on a closed-loop formation scenario, over its "
+             "start coordinates (expansion_percent, <craft>.offset_x_m, ...)");
   add_ensemble_options(r, roa->e, "out/roa");
-  r->add_option("--x", roa->x, "First axis NAME:LO:HI:N, NAME as in --initial, values in SI units")->required();
+  r->add_option("--x", roa->x, "First axis NAME:LO:HI:N, NAME as in --initial (a formation's: expansion_percent or "
+                "<craft>.offset_x_m, .velocity_x_m_s, .attitude_x_rad, .rate_x_rad_s), values in SI units")->required();
   r->add_option("--y", roa->y, "Second axis NAME:LO:HI:N (omit for a 1-D scan)");
   r->callback([roa] { run_roa(*roa); });
 

@@ -26,7 +26,8 @@ void register_reproduce(CLI::App& app) {
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("reproduce", "Run the whole paper and write a report folder (report.md/.html, "
-                                                  "figures, CSV data, summary.json)");
+                                                  "figures, CSV data, summary.json); a closed-loop formation "
+                                                  "scenario gets a report of its own (trim, designs, runs, boundary)");
   add_scenario_option(cmd, o->scenario);
   o->out_option = cmd->add_option("--out", o->out,
                   "Report folder (default out/paper, or out/<name> for a formation); replaced only when the new one is complete, and only if emff "

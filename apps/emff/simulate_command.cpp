@@ -253,7 +253,9 @@ void register_boundary(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("boundary",
                                      "Scan of the initial radial offset, inward to the collision bound and outward to "
                                      "the divergence bound, with every change of verdict bisected (paper Sec. V: 35 % "
-                                     "converges, 40 % does not), beside the final-equilibrium prediction");
+                                     "converges, 40 % does not), beside the final-equilibrium prediction; on a "
+                                     "closed-loop formation scenario, along the array's expansion or its own start "
+                                     "(--along)");
   add_common(cmd, *o);
   cmd->add_option("--precision", o->precision_percent, "Width each transition is bisected to, percent of r0 (0.5)")
       ->check(CLI::Range(1e-6, 50.0));
