@@ -44,6 +44,11 @@ if(EMFF_BUILD_TESTS)
            COMMAND ${EMFF_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_module.py
                    ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_formation_module.py)
   set_tests_properties(python.reference_model python.module PROPERTIES
-    ENVIRONMENT "EMFF_EXE=$<TARGET_FILE:emff_cli>;PYTHONPATH=${PROJECT_BINARY_DIR}/python" TIMEOUT 300)
+    ENVIRONMENT "EMFF_EXE=$<TARGET_FILE:emff_cli>;PYTHONPATH=${PROJECT_BINARY_DIR}/python")
+  # Timeouts about five times the measured 58 s and 5 s (docs/performance.md).
+  math(EXPR EMFF_REFERENCE_TIMEOUT "300 * ${EMFF_TEST_TIME_SCALE}")
+  math(EXPR EMFF_MODULE_TIMEOUT "60 * ${EMFF_TEST_TIME_SCALE}")
+  set_tests_properties(python.reference_model PROPERTIES TIMEOUT ${EMFF_REFERENCE_TIMEOUT} LABELS "integration;render")
+  set_tests_properties(python.module PROPERTIES TIMEOUT ${EMFF_MODULE_TIMEOUT} LABELS integration)
   set_tests_properties(python.reference_model PROPERTIES COST 65)  # seconds: started first (tests/cli/CMakeLists.txt)
 endif()

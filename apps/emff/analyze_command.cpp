@@ -37,7 +37,8 @@ void print_text(const io::Scenario& scenario, const linear::OpenLoopAnalysis& a)
   int index = 1;
   for (const auto& m : a.modes.modes) {
     std::string dofs;
-    for (const auto& p : m.dominant) dofs += fmt::format("{}{} {:.0f}%", dofs.empty() ? "" : ", ", p.dof, 100 * p.share);
+    for (const auto& p : m.dominant)
+      dofs += fmt::format("{}{} {:.0f}%", dofs.empty() ? "" : ", ", p.dof, 100 * p.share);
     fmt::print("  {:>3}  {:>14.6e}  {:>14.6e}  {:>10.5g}  {:<16}  {}\n", index++, m.eigenvalue.real(),
                m.eigenvalue.imag(), std::abs(m.eigenvalue) / std::abs(spin), linear::to_string(m.classification), dofs);
   }
@@ -64,11 +65,13 @@ void print_text(const io::Scenario& scenario, const linear::OpenLoopAnalysis& a)
       at = t.eigenvalue;
     }
   }
-  fmt::print("  PBH test: {} of {} eigenvalues controllable (smallest relative margin {:.3e} at λ = {:.4e}{:+.4e}i; "
-             "tolerance {:.0e})\n",
-             c.pbh.size() - c.uncontrollable_eigenvalues.size(), c.pbh.size(), smallest, at.real(), at.imag(),
-             c.pbh_relative_tolerance);
-  for (const auto& e : c.uncontrollable_eigenvalues) fmt::print("  uncontrollable: λ = {:.6e}{:+.6e}i\n", e.real(), e.imag());
+  fmt::print(
+      "  PBH test: {} of {} eigenvalues controllable (smallest relative margin {:.3e} at λ = {:.4e}{:+.4e}i; "
+      "tolerance {:.0e})\n",
+      c.pbh.size() - c.uncontrollable_eigenvalues.size(), c.pbh.size(), smallest, at.real(), at.imag(),
+      c.pbh_relative_tolerance);
+  for (const auto& e : c.uncontrollable_eigenvalues)
+    fmt::print("  uncontrollable: λ = {:.6e}{:+.6e}i\n", e.real(), e.imag());
   fmt::print("  controllable: {}; stabilizable: {}\n", c.controllable ? "yes" : "no", c.stabilizable ? "yes" : "no");
 }
 
@@ -76,7 +79,8 @@ void print_text(const io::Scenario& scenario, const linear::OpenLoopAnalysis& a)
 
 void register_analyze(CLI::App& app) {
   auto options = std::make_shared<AnalyzeOptions>();
-  CLI::App* cmd = app.add_subcommand("analyze", "Trim, open-loop eigenvalues and controllability (paper Sec. III-IV.B)");
+  CLI::App* cmd =
+      app.add_subcommand("analyze", "Trim, open-loop eigenvalues and controllability (paper Sec. III-IV.B)");
   add_scenario_option(cmd, options->scenario);
   cmd->add_flag("--json", options->json, "Print one JSON object on stdout instead of the text report");
   cmd->callback([options] {

@@ -5,11 +5,11 @@
 #include <iostream>
 
 #include "commands.hpp"
-#include "formation_control_commands.hpp"
 #include "emff/control/steady_spin_lqr.hpp"
 #include "emff/io/json.hpp"
 #include "emff/linear/linearize.hpp"
 #include "emff/model/two_craft_model.hpp"
+#include "formation_control_commands.hpp"
 
 namespace emff::cli {
 namespace {
@@ -35,7 +35,8 @@ void print_text(const io::Scenario& scenario, const control::SteadySpinLqr& d) {
   }
   std::vector<std::complex<double>> e(d.lqr.closed_loop_eigenvalues.data(),
                                       d.lqr.closed_loop_eigenvalues.data() + d.lqr.closed_loop_eigenvalues.size());
-  std::sort(e.begin(), e.end(), [](auto a, auto b) { return a.real() > b.real() || (a.real() == b.real() && a.imag() > b.imag()); });
+  std::sort(e.begin(), e.end(),
+            [](auto a, auto b) { return a.real() > b.real() || (a.real() == b.real() && a.imag() > b.imag()); });
   fmt::print("\nClosed-loop eigenvalues of A − BK (1/s), slowest first\n");
   for (const auto& v : e) fmt::print("  {:>14.6e} {:+14.6e}i\n", v.real(), v.imag());
   fmt::print("  stable: {} (slowest real part {:.3e} 1/s)\n", e.front().real() < 0 ? "yes" : "no", e.front().real());
@@ -46,11 +47,13 @@ void print_text(const io::Scenario& scenario, const control::SteadySpinLqr& d) {
 void register_design(CLI::App& app) {
   auto options = std::make_shared<DesignOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "design", "LQR design at a cost level (paper Sec. IV.C-D, Tables 3-4); on a closed-loop formation scenario (a [spin] "
-                "table) the N-craft trim, reduced design and its mode accounting");
+      "design",
+      "LQR design at a cost level (paper Sec. IV.C-D, Tables 3-4); on a closed-loop formation scenario (a [spin] "
+      "table) the N-craft trim, reduced design and its mode accounting");
   add_scenario_option(cmd, options->scenario);
-  cmd->add_option("--cost", options->cost, "Cost level: cheap, reasonable, expensive, or one the scenario defines "
-                                           "(default: the scenario's default_cost_level)");
+  cmd->add_option("--cost", options->cost,
+                  "Cost level: cheap, reasonable, expensive, or one the scenario defines "
+                  "(default: the scenario's default_cost_level)");
   cmd->add_flag("--json", options->json, "Print one JSON object on stdout instead of the text report");
   cmd->callback([options] {
     if (options->scenario.given() && names_formation_scenario(options->scenario.path)) {

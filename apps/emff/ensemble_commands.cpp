@@ -30,8 +30,8 @@ namespace emff::cli {
 namespace {
 
 nlohmann::json axis_json(const ensemble::GridAxis& a, const std::string& unit) {
-  return {{"name", a.name}, {"low", a.low}, {"high", a.high}, {"points", a.points}, {"geometric", a.geometric},
-          {"unit", unit}, {"values", a.values()}};
+  return {{"name", a.name},           {"low", a.low}, {"high", a.high},      {"points", a.points},
+          {"geometric", a.geometric}, {"unit", unit}, {"values", a.values()}};
 }
 
 /// An ensemble's JSON output starts from its journal header (what names the run), without the emff version (so that
@@ -95,9 +95,10 @@ void print_roa_map(const std::vector<nlohmann::json>& records, const ensemble::G
 void run_formation_roa(const RoaOptions& o) {
   const RunOptions& run = o.e.run;
   if (RunOptions::given(run.offset_given) || !run.initial.empty() || !run.jacobian.empty()) {
-    throw std::invalid_argument(fmt::format("{}: --offset, --initial and --jacobian apply to the paper's closed loop; a "
-                                            "formation's start is each craft's initial_* keys (use --set)",
-                                            run.scenario.path));
+    throw std::invalid_argument(
+        fmt::format("{}: --offset, --initial and --jacobian apply to the paper's closed loop; a "
+                    "formation's start is each craft's initial_* keys (use --set)",
+                    run.scenario.path));
   }
   require_finite_options(run);
   ensemble::FormationCase c;
@@ -116,8 +117,9 @@ void run_formation_roa(const RoaOptions& o) {
       {"x", axis_json(grid.x, grid.x_coordinate.unit())},
       {"y", grid.y ? axis_json(*grid.y, grid.y_coordinate.unit()) : nlohmann::json()},
       {"simulation",
-       {{"start", "the scenario's initial_* keys with the axes' coordinates replaced (expansion_percent replaces every craft's "
-                  "position offset)"},
+       {{"start",
+         "the scenario's initial_* keys with the axes' coordinates replaced (expansion_percent replaces every craft's "
+         "position offset)"},
         {"perturbation", {{"size", c.options.perturbation_size}, {"seed", c.options.perturbation_seed}}},
         {"horizon_s", c.options.horizon_s},
         {"output_interval_s", c.options.output_interval_s},
@@ -126,20 +128,21 @@ void run_formation_roa(const RoaOptions& o) {
         {"jacobian", "exact"},
         {"max_steps_per_output", c.options.integrator.max_steps},
         {"max_wall_time_s", c.options.integrator.max_wall_time_s},
-        {"divergence", {{"separation_fraction", c.options.divergence_separation_fraction},
-                        {"angle_rad", c.options.divergence_angle_rad},
-                        {"rate_per_s", c.options.divergence_rate_per_s}}},
+        {"divergence",
+         {{"separation_fraction", c.options.divergence_separation_fraction},
+          {"angle_rad", c.options.divergence_angle_rad},
+          {"rate_per_s", c.options.divergence_rate_per_s}}},
         {"convergence_fraction", c.options.convergence_fraction}}}};
   // The file names come from the scenario's name (checked like a craft name) and the axes' (start coordinates).
-  const std::string stem_name = fmt::format("roa_{}_{}_{}{}", c.scenario.name, level, grid.x.name,
-                                            grid.y ? "_" + grid.y->name : std::string());
+  const std::string stem_name =
+      fmt::format("roa_{}_{}_{}{}", c.scenario.name, level, grid.x.name, grid.y ? "_" + grid.y->name : std::string());
   const std::filesystem::path stem = std::filesystem::path(run.out) / stem_name;
   if (process_group().rank() == 0) require_replaceable_outputs(stem, "roa");
 
   ensemble::EnsembleRunStatistics stats;
-  const std::vector<nlohmann::json> records =
-      run_tasks(o.e, stem.string() + ".journal.jsonl", header, total, "points",
-                [&](long index) { return ensemble::formation_roa_point_record(c, grid, index); }, stats);
+  const std::vector<nlohmann::json> records = run_tasks(
+      o.e, stem.string() + ".journal.jsonl", header, total, "points",
+      [&](long index) { return ensemble::formation_roa_point_record(c, grid, index); }, stats);
   if (process_group().rank() != 0) return;
 
   const auto [converged, outcomes] = count_outcomes(records);
@@ -151,9 +154,17 @@ void run_formation_roa(const RoaOptions& o) {
   summary["points_count"] = total;
   summary["converged_count"] = converged;
   summary["outcome_counts"] = outcomes;
-  const char* const keys[] = {"converged", "outcome", "class", "diverged_at_s", "first_failing_bound",
-                              "final_spectral_abscissa", "initial_scaled_deviation", "final_scaled_deviation",
-                              "final_time_s", "peak_dipole_Am2", "steps"};
+  const char* const keys[] = {"converged",
+                              "outcome",
+                              "class",
+                              "diverged_at_s",
+                              "first_failing_bound",
+                              "final_spectral_abscissa",
+                              "initial_scaled_deviation",
+                              "final_scaled_deviation",
+                              "final_time_s",
+                              "peak_dipole_Am2",
+                              "steps"};
   std::string csv = "index," + grid.x.name + (grid.y ? "," + grid.y->name : std::string());
   for (const char* key : keys) csv += std::string(",") + key;
   csv += "\n";
@@ -211,8 +222,7 @@ void run_roa(const RoaOptions& o) {
                            {"x", axis_json(x, unit_x)},
                            {"y", y ? axis_json(*y, std::string(sim::initial_deviation_unit(iy))) : nlohmann::json()},
                            {"simulation", simulation_identity(options)}};
-  const std::string stem_name =
-      fmt::format("roa_{}_{}{}", c.level, x.name, y ? "_" + y->name : std::string());
+  const std::string stem_name = fmt::format("roa_{}_{}{}", c.level, x.name, y ? "_" + y->name : std::string());
   const std::filesystem::path stem = std::filesystem::path(o.e.run.out) / stem_name;
   if (process_group().rank() == 0) require_replaceable_outputs(stem, "roa");
 
@@ -220,8 +230,7 @@ void run_roa(const RoaOptions& o) {
   ensemble::EnsembleRunStatistics stats;
   const std::vector<nlohmann::json> records = run_tasks(
       o.e, stem.string() + ".journal.jsonl", header, total, "points",
-      [&](long index) { return ensemble::roa_point_record(c, options, grid, index); },
-      stats);
+      [&](long index) { return ensemble::roa_point_record(c, options, grid, index); }, stats);
   if (process_group().rank() != 0) return;
 
   const auto [converged, outcomes] = count_outcomes(records);
@@ -236,9 +245,9 @@ void run_roa(const RoaOptions& o) {
   for (const auto& r : records) {
     csv += fmt::format("{},{}", r["index"].get<long>(), csv_cell(r[x.name]));
     if (y) csv += "," + csv_cell(r[y->name]);
-    for (const char* key : {"converged", "outcome", "class", "diverged_at_s", "first_failing_dof", "unstable_mode_dofs",
-                            "settling_time_s", "final_scaled_deviation", "final_time_s", "peak_dipole_Am2",
-                            "peak_torque_Nm", "steps"}) {
+    for (const char* key :
+         {"converged", "outcome", "class", "diverged_at_s", "first_failing_dof", "unstable_mode_dofs",
+          "settling_time_s", "final_scaled_deviation", "final_time_s", "peak_dipole_Am2", "peak_torque_Nm", "steps"}) {
       csv += "," + csv_cell(r[key]);
     }
     csv += "\n";
@@ -287,8 +296,8 @@ nlohmann::json sweep_record(const io::Scenario& scenario, const SweepOptions& o,
   auto optional_number = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(); };
   return {{"design", "ok"},
           {"critical_offset_percent", optional_number(b.critical_offset_percent)},
-          {"critical_failure", b.critical_failure ? nlohmann::json(sim::to_string(b.critical_failure->verdict))
-                                                  : nlohmann::json()},
+          {"critical_failure",
+           b.critical_failure ? nlohmann::json(sim::to_string(b.critical_failure->verdict)) : nlohmann::json()},
           {"fails_at_low_end", b.fails_at_low_end},
           {"nothing_fails", b.nothing_fails},
           {"transitions", transitions},
@@ -301,7 +310,8 @@ nlohmann::json sweep_record(const io::Scenario& scenario, const SweepOptions& o,
 
 void run_sweep(const SweepOptions& o) {
   require_finite_options(o.e.run);
-  if (RunOptions::given(o.e.run.offset_given)) throw std::invalid_argument("sweep scans the offset itself: no --offset");
+  if (RunOptions::given(o.e.run.offset_given))
+    throw std::invalid_argument("sweep scans the offset itself: no --offset");
   const io::Scenario scenario = load_scenario_option(o.e.run.scenario);
   const ensemble::GridAxis axis = ensemble::parse_grid_axis(o.param, "--param", o.geometric);
   // KEY or KEY,KEY,...: several keys set to the same value (the RW-3 torque weights of both craft).
@@ -315,9 +325,10 @@ void run_sweep(const SweepOptions& o) {
   for (const std::string& key : keys) {
     (void)io::parse_override_path(key, "--param " + o.param);
     if (key.rfind("simulation.initial", 0) == 0 || key.rfind("montecarlo", 0) == 0) {
-      throw std::invalid_argument(fmt::format("--param {}: sweep scans the boundary from --initial; map starts with "
-                                              "emff roa instead",
-                                              key));
+      throw std::invalid_argument(
+          fmt::format("--param {}: sweep scans the boundary from --initial; map starts with "
+                      "emff roa instead",
+                      key));
     }
     if (std::count(keys.begin(), keys.end(), key) > 1) {
       throw std::invalid_argument(fmt::format("--param {}: {} is given twice", o.param, key));
@@ -333,7 +344,8 @@ void run_sweep(const SweepOptions& o) {
   if (!scenario.lqr.cost_levels.count(chosen_level)) {  // before any file name is built from it
     std::string levels;
     for (const auto& [name, factor] : scenario.lqr.cost_levels) levels += (levels.empty() ? "" : ", ") + name;
-    throw std::invalid_argument(fmt::format("--cost {}: unknown cost level; the scenario has {}", chosen_level, levels));
+    throw std::invalid_argument(
+        fmt::format("--cost {}: unknown cost level; the scenario has {}", chosen_level, levels));
   }
   // Every value checked like the file before any work, so that no value refused half-way stops the sweep.
   for (const double v : axis.values()) {
@@ -344,7 +356,8 @@ void run_sweep(const SweepOptions& o) {
   if (RunOptions::given(o.e.run.high_given)) scan.high_percent = o.e.run.high_percent;
   scan.grid_step_percent = o.e.run.step_percent;
   scan.precision_percent = o.e.run.precision_percent;
-  if (auto initial = command_line_initial(o.e.run, scenario.parameters.radius_m); initial && initial->values(model::kR) != 0.0) {
+  if (auto initial = command_line_initial(o.e.run, scenario.parameters.radius_m);
+      initial && initial->values(model::kR) != 0.0) {
     throw std::invalid_argument("sweep scans Δr itself: --initial may set the other deviations only");
   }
   sim::SimulationOptions identity_options = scenario.simulation;
@@ -358,10 +371,11 @@ void run_sweep(const SweepOptions& o) {
       {"scenario_sha256", io::sha256_hex(scenario.text)},
       {"cost", level},
       {"parameter", axis_json(axis, "")},
-      {"scan", {{"low_percent", scan.low_percent ? nlohmann::json(*scan.low_percent) : nlohmann::json()},
-                {"high_percent", scan.high_percent ? nlohmann::json(*scan.high_percent) : nlohmann::json()},
-                {"grid_step_percent", scan.grid_step_percent},
-                {"precision_percent", scan.precision_percent}}},
+      {"scan",
+       {{"low_percent", scan.low_percent ? nlohmann::json(*scan.low_percent) : nlohmann::json()},
+        {"high_percent", scan.high_percent ? nlohmann::json(*scan.high_percent) : nlohmann::json()},
+        {"grid_step_percent", scan.grid_step_percent},
+        {"precision_percent", scan.precision_percent}}},
       {"simulation", simulation_identity(identity_options)}};
   std::string safe_name;
   for (const char ch : keys.front()) safe_name += (ch == '[' || ch == ']' || ch == '.') ? '_' : ch;
@@ -375,8 +389,7 @@ void run_sweep(const SweepOptions& o) {
       o.e, stem.string() + ".journal.jsonl", header, axis.points, "values",
       [&](long index) {
         const double v = values[static_cast<std::size_t>(index)];
-        const io::Scenario s = io::reparse_scenario(
-            scenario, overrides_for(v, fmt::format("--param value {}", index)));
+        const io::Scenario s = io::reparse_scenario(scenario, overrides_for(v, fmt::format("--param value {}", index)));
         nlohmann::json record;
         try {
           record = sweep_record(s, o, scan);
@@ -419,7 +432,8 @@ void run_sweep(const SweepOptions& o) {
   }
   fmt::print("emff sweep: {} — cost \"{}\", {} from {:g} to {:g} ({} values{})\n", scenario.source, level, axis.name,
              axis.low, axis.high, axis.points, axis.geometric ? ", geometric" : "");
-  fmt::print("  {:>14}  {:>16}  {}\n", axis.name.size() > 14 ? "value" : axis.name, "critical offset", "verdict changes at (% of r0)");
+  fmt::print("  {:>14}  {:>16}  {}\n", axis.name.size() > 14 ? "value" : axis.name, "critical offset",
+             "verdict changes at (% of r0)");
   for (const auto& r : records) {
     std::string critical = "design failed";
     std::string changes;
@@ -467,15 +481,16 @@ void require_trajectory_folder(const std::filesystem::path& folder) {
     }
   }
   if (!ours) {
-    throw std::invalid_argument(fmt::format("--trajectories: {} exists and holds more than emff's sample_<i>.csv files; "
-                                            "choose another --out, or move it away",
-                                            folder.string()));
+    throw std::invalid_argument(
+        fmt::format("--trajectories: {} exists and holds more than emff's sample_<i>.csv files; "
+                    "choose another --out, or move it away",
+                    folder.string()));
   }
 }
 
 /// A histogram of `values` over [low, high] in `bins` equal bins, split by converged or not.
-nlohmann::json histogram(const std::vector<double>& values, const std::vector<bool>& converged, double low,
-                         double high, int bins) {
+nlohmann::json histogram(const std::vector<double>& values, const std::vector<bool>& converged, double low, double high,
+                         int bins) {
   std::vector<long> pass(static_cast<std::size_t>(bins), 0), fail(static_cast<std::size_t>(bins), 0);
   std::vector<double> edges(static_cast<std::size_t>(bins + 1));
   if (!(high > low)) high = low + 1.0;
@@ -504,8 +519,9 @@ double sample_variance(const std::vector<double>& v) {
 void run_montecarlo(const MonteCarloOptions& o) {
   require_finite_options(o.e.run);
   if (RunOptions::given(o.e.run.offset_given)) {
-    throw std::invalid_argument("montecarlo draws the start from [montecarlo.dispersions]; set a fixed part of it with "
-                                "--set simulation.initial.NAME=VALUE");
+    throw std::invalid_argument(
+        "montecarlo draws the start from [montecarlo.dispersions]; set a fixed part of it with "
+        "--set simulation.initial.NAME=VALUE");
   }
   const io::Scenario scenario = load_scenario_option(o.e.run.scenario);
   ensemble::check_dispersions(scenario);
@@ -590,7 +606,9 @@ void run_montecarlo(const MonteCarloOptions& o) {
   nlohmann::json worst = nlohmann::json::array();
   for (std::size_t k = 0; k < std::min<std::size_t>(order.size(), static_cast<std::size_t>(o.worst)); ++k) {
     const auto& r = records[order[k]];
-    worst.push_back({{"index", r["index"]}, {"outcome", r["outcome"]}, {"values", r["values"]},
+    worst.push_back({{"index", r["index"]},
+                     {"outcome", r["outcome"]},
+                     {"values", r["values"]},
                      {"final_to_initial_scaled_deviation", ratio(r)}});
   }
   nlohmann::json statistics = nlohmann::json::array();
@@ -613,23 +631,23 @@ void run_montecarlo(const MonteCarloOptions& o) {
     }
   }
   if (!settling.empty()) {
-    histograms["settling_time_s"] =
-        histogram(settling, std::vector<bool>(settling.size(), true), 0.0,
-                  *std::max_element(settling.begin(), settling.end()), 20);
+    histograms["settling_time_s"] = histogram(settling, std::vector<bool>(settling.size(), true), 0.0,
+                                              *std::max_element(settling.begin(), settling.end()), 20);
   }
   nlohmann::json summary = summary_from(header, scenario, o.e.run);
   summary["samples"] = records;
   summary["sample_count"] = samples;
   summary["converged_count"] = converged;
   summary["converged_fraction"] = static_cast<double>(converged) / static_cast<double>(samples);
-  summary["converged_fraction_interval"] = {{"low", ci.low}, {"high", ci.high}, {"confidence", 0.95},
-                                            {"method", "Wilson score"}};
+  summary["converged_fraction_interval"] = {
+      {"low", ci.low}, {"high", ci.high}, {"confidence", 0.95}, {"method", "Wilson score"}};
   summary["outcome_counts"] = outcomes;
   summary["worst_samples"] = worst;
   summary["dispersion_statistics"] = statistics;
   summary["histograms"] = histograms;
-  std::string csv = "index,converged,outcome,class,diverged_at_s,first_failing_dof,settling_time_s,"
-                    "final_scaled_deviation,peak_dipole_Am2,peak_torque_Nm,steps";
+  std::string csv =
+      "index,converged,outcome,class,diverged_at_s,first_failing_dof,settling_time_s,"
+      "final_scaled_deviation,peak_dipole_Am2,peak_torque_Nm,steps";
   for (const auto& d : spec.dispersions) csv += "," + d.key;
   csv += "\n";
   for (const auto& r : records) {
@@ -672,19 +690,23 @@ void run_montecarlo(const MonteCarloOptions& o) {
 void register_ensembles(CLI::App& app) {
   auto roa = std::make_shared<RoaOptions>();
   CLI::App* r = app.add_subcommand(
-      "roa", "Region of attraction: the closed loop's verdict and settling time over a grid of one or two initial "
-             "deviations (on all cores; across machines with emff-mpi); on a closed-loop formation scenario, over its "
-             "start coordinates (expansion_percent, <craft>.offset_x_m, ...)");
+      "roa",
+      "Region of attraction: the closed loop's verdict and settling time over a grid of one or two initial "
+      "deviations (on all cores; across machines with emff-mpi); on a closed-loop formation scenario, over its "
+      "start coordinates (expansion_percent, <craft>.offset_x_m, ...)");
   add_ensemble_options(r, roa->e, "out/roa");
-  r->add_option("--x", roa->x, "First axis NAME:LO:HI:N, NAME as in --initial (a formation's: expansion_percent or "
-                "<craft>.offset_x_m, .velocity_x_m_s, .attitude_x_rad, .rate_x_rad_s), values in SI units")->required();
+  r->add_option("--x", roa->x,
+                "First axis NAME:LO:HI:N, NAME as in --initial (a formation's: expansion_percent or "
+                "<craft>.offset_x_m, .velocity_x_m_s, .attitude_x_rad, .rate_x_rad_s), values in SI units")
+      ->required();
   r->add_option("--y", roa->y, "Second axis NAME:LO:HI:N (omit for a 1-D scan)");
   r->callback([roa] { run_roa(*roa); });
 
   auto sweep = std::make_shared<SweepOptions>();
   CLI::App* s = app.add_subcommand(
-      "sweep", "The critical offset (emff boundary's scan) against one scenario parameter, KEY:LO:HI:N with KEY a "
-               "dotted key as for --set (lqr.input_weights[8], spacecraft.body_inertia_kg_m2[2], array.spin_period_s)");
+      "sweep",
+      "The critical offset (emff boundary's scan) against one scenario parameter, KEY:LO:HI:N with KEY a "
+      "dotted key as for --set (lqr.input_weights[8], spacecraft.body_inertia_kg_m2[2], array.spin_period_s)");
   add_ensemble_options(s, sweep->e, "out/sweep");
   s->add_option("--param", sweep->param, "The parameter and its range, KEY:LO:HI:N")->required();
   s->add_flag("--log", sweep->geometric, "Space the values geometrically (LO and HI of one sign)");
@@ -698,8 +720,9 @@ void register_ensembles(CLI::App& app) {
 
   auto mc = std::make_shared<MonteCarloOptions>();
   CLI::App* m = app.add_subcommand(
-      "montecarlo", "Seeded Monte Carlo over the scenario's [montecarlo] dispersions (the paper scenario ships a "
-                    "documented default): the converged fraction with its interval, the worst samples, histograms");
+      "montecarlo",
+      "Seeded Monte Carlo over the scenario's [montecarlo] dispersions (the paper scenario ships a "
+      "documented default): the converged fraction with its interval, the worst samples, histograms");
   add_ensemble_options(m, mc->e, "out/montecarlo", false);
   m->remove_option(m->get_option("--initial"));  // the start is drawn: --set simulation.initial.NAME fixes a part
   mc->samples_given = m->add_option("--samples", mc->samples, "Number of samples (default: [montecarlo] samples)")

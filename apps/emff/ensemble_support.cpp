@@ -18,7 +18,8 @@ void add_ensemble_options(CLI::App* cmd, EnsembleOptions& o, const std::string& 
                           bool with_perturbation_seed) {
   add_common(cmd, o.run, with_perturbation_seed);
   o.run.out = default_out;
-  cmd->add_option("--out", o.run.out, fmt::format("Folder of the journal, JSON, CSV and figure (default {})", default_out));
+  cmd->add_option("--out", o.run.out,
+                  fmt::format("Folder of the journal, JSON, CSV and figure (default {})", default_out));
   cmd->add_option("--threads", o.threads, "Threads per process (default 0: all cores)")->check(CLI::Range(0, 4096));
   cmd->add_flag("--resume", o.resume, "Continue the journal of an interrupted run of the same command");
   cmd->add_flag("--fresh", o.fresh, "Discard an unfinished journal of an earlier run and start again");
@@ -27,9 +28,11 @@ void add_ensemble_options(CLI::App* cmd, EnsembleOptions& o, const std::string& 
 }
 
 ensemble::Journal::Mode journal_mode(const EnsembleOptions& o) {
-  if (o.resume && o.fresh) throw std::invalid_argument("--resume continues a journal and --fresh discards it: give one");
-  return o.resume ? ensemble::Journal::Mode::kResume
-                  : o.fresh ? ensemble::Journal::Mode::kFresh : ensemble::Journal::Mode::kNew;
+  if (o.resume && o.fresh)
+    throw std::invalid_argument("--resume continues a journal and --fresh discards it: give one");
+  return o.resume  ? ensemble::Journal::Mode::kResume
+         : o.fresh ? ensemble::Journal::Mode::kFresh
+                   : ensemble::Journal::Mode::kNew;
 }
 
 nlohmann::json simulation_identity(const sim::SimulationOptions& s) {
@@ -48,9 +51,10 @@ nlohmann::json simulation_identity(const sim::SimulationOptions& s) {
       {"max_wall_time_s", i.max_wall_time_s},
       {"dipole_limit_Am2", s.limits.dipole_Am2 ? nlohmann::json(*s.limits.dipole_Am2) : nlohmann::json()},
       {"torque_limit_Nm", s.limits.torque_Nm ? nlohmann::json(*s.limits.torque_Nm) : nlohmann::json()},
-      {"divergence", {{"radius_fraction", s.bounds.radius_fraction},
-                      {"angle_rad", s.bounds.angle_rad},
-                      {"rate_per_s", s.bounds.rate_per_s}}},
+      {"divergence",
+       {{"radius_fraction", s.bounds.radius_fraction},
+        {"angle_rad", s.bounds.angle_rad},
+        {"rate_per_s", s.bounds.rate_per_s}}},
       {"convergence_fraction", s.convergence_fraction},
       {"settling_fraction", s.settling_fraction},
   };
@@ -108,9 +112,10 @@ void refuse_option_conflicts(const RunOptions& o, const std::vector<std::string>
   for (const std::string& key : keys) {
     for (const auto& [option_key, given] : options) {
       if (given && key == option_key) {
-        throw std::invalid_argument(fmt::format("{} {} is also set by a command-line option, which would win over it; "
-                                                "give one of the two",
-                                                what, key));
+        throw std::invalid_argument(
+            fmt::format("{} {} is also set by a command-line option, which would win over it; "
+                        "give one of the two",
+                        what, key));
       }
     }
   }

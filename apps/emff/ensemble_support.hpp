@@ -2,9 +2,8 @@
 // What roa, sweep and montecarlo share: their options (threads, journal, progress, figures), the identity that names
 // a run in its journal, and the writing of the final outputs (JSON, CSV and the figure) on rank 0.
 #include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
-
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "emff/ensemble/ensemble_run.hpp"

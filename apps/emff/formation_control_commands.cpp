@@ -1,5 +1,7 @@
 // `emff design` and `emff simulate` on a closed-loop formation scenario (a [spin] table; issue 14): the trim, the
 // design with its mode accounting, and the nonlinear closed loop beside the linear one (docs/n-craft-control.md).
+#include "formation_control_commands.hpp"
+
 #include <fmt/format.h>
 
 #include <filesystem>
@@ -11,7 +13,6 @@
 #include "emff/io/formation_control_output.hpp"
 #include "emff/io/output_manifest.hpp"
 #include "emff/sim/cancellation.hpp"
-#include "formation_control_commands.hpp"
 
 namespace emff::cli {
 namespace {
@@ -57,15 +58,17 @@ void print_design(const io::FormationScenario& scenario, const sim::DesignedForm
   fmt::print("Steady spin at {:.6g} rad/s (least-norm dipoles, {} of {} starts at the minimum)\n", t.spin_rate_rad_s,
              t.starts_at_minimum, t.starts);
   for (std::size_t i = 0; i < scenario.craft.size(); ++i) {
-    fmt::print("  {:<10} at ({:8.3f}, {:8.3f}, {:8.3f}) m  |μ| {:10.4e} A·m²  RW rates ({:.4g}, {:.4g}, {:.4g}) rad/s\n",
-               scenario.craft[i].name, t.positions_m[i].x(), t.positions_m[i].y(), t.positions_m[i].z(),
-               t.dipole_G_Am2[i].norm(), t.wheel_rate_rad_s[i].x(), t.wheel_rate_rad_s[i].y(), t.wheel_rate_rad_s[i].z());
+    fmt::print(
+        "  {:<10} at ({:8.3f}, {:8.3f}, {:8.3f}) m  |μ| {:10.4e} A·m²  RW rates ({:.4g}, {:.4g}, {:.4g}) rad/s\n",
+        scenario.craft[i].name, t.positions_m[i].x(), t.positions_m[i].y(), t.positions_m[i].z(),
+        t.dipole_G_Am2[i].norm(), t.wheel_rate_rad_s[i].x(), t.wheel_rate_rad_s[i].y(), t.wheel_rate_rad_s[i].z());
   }
   fmt::print("  force residual {:.2e}, relative-equilibrium residual {:.2e}\n\n", t.force_residual,
              f.linearization.full.equilibrium_residual);
   const auto& lin = f.linearization;
-  fmt::print("Linearization: {} chart coordinates = {} designed + 6 centre of mass + {} wheel rates nothing depends on\n",
-             f.chart.size(), lin.A.rows(), lin.dropped.size());
+  fmt::print(
+      "Linearization: {} chart coordinates = {} designed + 6 centre of mass + {} wheel rates nothing depends on\n",
+      f.chart.size(), lin.A.rows(), lin.dropped.size());
   fmt::print("  scaled PBH: {} ({} uncontrollable), Kalman rank {} of {}\n",
              lin.controllability.controllable ? "controllable" : "NOT controllable",
              lin.controllability.uncontrollable_eigenvalues.size(), lin.controllability.rank,
@@ -75,9 +78,10 @@ void print_design(const io::FormationScenario& scenario, const sim::DesignedForm
   const Eigen::VectorXcd& e = f.design.lqr.closed_loop_eigenvalues;
   double slowest = -std::numeric_limits<double>::infinity();
   for (Eigen::Index i = 0; i < e.size(); ++i) slowest = std::max(slowest, e(i).real());
-  fmt::print("Closed loop: {} designed eigenvalues, slowest real part {:.4e} 1/s; the centre of mass keeps 0, 0, ±iΩ, "
-             "±iΩ and each dropped wheel rate 0\n",
-             e.size(), slowest);
+  fmt::print(
+      "Closed loop: {} designed eigenvalues, slowest real part {:.4e} 1/s; the centre of mass keeps 0, 0, ±iΩ, "
+      "±iΩ and each dropped wheel rate 0\n",
+      e.size(), slowest);
 }
 
 }  // namespace
@@ -96,7 +100,7 @@ sim::FormationClosedLoopOptions formation_run_options(const RunOptions& o, const
 }
 
 std::unique_ptr<sim::DesignedFormation> design_formation_scenario_at(const io::FormationScenario& scenario,
-                                                                   const std::string& cost) {
+                                                                     const std::string& cost) {
   return design_from(scenario, cost);
 }
 
@@ -110,9 +114,10 @@ void boundary_formation_scenario(const RunOptions& o, const std::string& along, 
     scan.direction = sim::FormationScanDirection::kScaledStart;
     scan.start = scenario.initial_deviation(f->chart);
     if (scan.start.isZero(0.0)) {
-      throw std::invalid_argument(fmt::format("{}: --along start scales the scenario's start, and its initial_* keys "
-                                              "are all zero; give one, or scan --along expansion",
-                                              scenario.source));
+      throw std::invalid_argument(
+          fmt::format("{}: --along start scales the scenario's start, and its initial_* keys "
+                      "are all zero; give one, or scan --along expansion",
+                      scenario.source));
     }
   }
   if (RunOptions::given(o.low_given)) scan.low_percent = o.low_percent;
@@ -143,28 +148,31 @@ void boundary_formation_scenario(const RunOptions& o, const std::string& along, 
   const bool expansion = b.direction == sim::FormationScanDirection::kExpansion;
   fmt::print("emff boundary: {} — formation \"{}\", {} spacecraft, cost \"{}\"\n", scenario.source, scenario.name,
              scenario.craft.size(), f->design.cost_level);
-  fmt::print("  start: {}, from {:g} % to {:g} % (the first divergence bound, {}, is at ±{:.4g} %); grid {:g} %, "
-             "precision {:g} %, perturbation {:g} (seed {})\n",
-             expansion ? "the array expanded about its centre of mass by p % of each craft's distance from it"
-                       : "p % of the scenario's start (its initial_* keys)",
-             b.low_percent, b.high_percent, io::formation_bound_label(scenario, b.reach_bound), b.reach_percent,
-             b.grid_step_percent, b.precision_percent, options.perturbation_size, options.perturbation_seed);
+  fmt::print(
+      "  start: {}, from {:g} % to {:g} % (the first divergence bound, {}, is at ±{:.4g} %); grid {:g} %, "
+      "precision {:g} %, perturbation {:g} (seed {})\n",
+      expansion ? "the array expanded about its centre of mass by p % of each craft's distance from it"
+                : "p % of the scenario's start (its initial_* keys)",
+      b.low_percent, b.high_percent, io::formation_bound_label(scenario, b.reach_bound), b.reach_percent,
+      b.grid_step_percent, b.precision_percent, options.perturbation_size, options.perturbation_seed);
   auto describe = [&scenario](const sim::FormationBoundaryTrial& t) {
     if (t.verdict == sim::Verdict::kDiverged) {
       return fmt::format("diverged at t = {:.5g} s in {}", *t.diverged_at_s,
                          io::formation_bound_label(scenario, t.first_failing_dof));
     }
     if (t.verdict == sim::Verdict::kUnstableEquilibrium) {
-      return fmt::format("ended where the loop is unstable (max Re λ {:.3e} 1/s)", t.final_spectral_abscissa.value_or(0.0));
+      return fmt::format("ended where the loop is unstable (max Re λ {:.3e} 1/s)",
+                         t.final_spectral_abscissa.value_or(0.0));
     }
     return std::string(sim::to_string(t.verdict));
   };
   print_verdict_changes(b.trials.size(), b.unresolved, b.transitions);
   if (b.critical_offset_percent) {
-    fmt::print("  critical offset: {:.3f} % (the smallest outward offset from which the loop fails; {} at {:.3f} %, "
-               "fails at {:.3f} %: {})\n",
-               *b.critical_offset_percent, sim::to_string(b.critical_bracket->below), b.critical_bracket->below_percent,
-               b.critical_bracket->above_percent, describe(*b.critical_failure));
+    fmt::print(
+        "  critical offset: {:.3f} % (the smallest outward offset from which the loop fails; {} at {:.3f} %, "
+        "fails at {:.3f} %: {})\n",
+        *b.critical_offset_percent, sim::to_string(b.critical_bracket->below), b.critical_bracket->below_percent,
+        b.critical_bracket->above_percent, describe(*b.critical_failure));
   } else if (b.fails_at_low_end) {
     fmt::print("  critical offset: at or below the lowest offset scanned, {:.3f} %, which already fails: {}\n",
                b.low_percent, describe(*b.critical_failure));

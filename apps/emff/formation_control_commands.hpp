@@ -3,10 +3,9 @@
 #include <memory>
 #include <string>
 
+#include "commands.hpp"
 #include "emff/io/formation_scenario.hpp"
 #include "emff/sim/designed_formation.hpp"
-
-#include "commands.hpp"
 #include "run_options.hpp"
 
 namespace emff::cli {
@@ -27,6 +26,6 @@ void boundary_formation_scenario(const RunOptions& o, const std::string& along, 
 sim::FormationClosedLoopOptions formation_run_options(const RunOptions& o, const io::FormationScenario& scenario);
 /// Trim, linearize and design at `cost` (empty: the scenario's default); the refusals name the file.
 std::unique_ptr<sim::DesignedFormation> design_formation_scenario_at(const io::FormationScenario& scenario,
-                                                                   const std::string& cost);
+                                                                     const std::string& cost);
 
 }  // namespace emff::cli

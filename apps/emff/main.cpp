@@ -1,7 +1,7 @@
 // emff: dynamics and control of electromagnetic formation flight. Thin front end over the library.
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <CLI/CLI.hpp>
 #include <csignal>
 #include <filesystem>
 #include <iostream>
@@ -10,10 +10,10 @@
 #include <string>
 
 #include "commands.hpp"
-#include "emff/model/formation_trim.hpp"
 #include "emff/control/riccati.hpp"
 #include "emff/ensemble/journal.hpp"
 #include "emff/io/output_error.hpp"
+#include "emff/model/formation_trim.hpp"
 #include "emff/sim/cancellation.hpp"
 #include "emff/sim/cvode_integrator.hpp"
 #include "emff/version.hpp"
@@ -88,8 +88,9 @@ bool refuse_outside_ensembles(int argc, char** argv) {
   const std::string command = argv[1];
   if (command == "roa" || command == "sweep" || command == "montecarlo" || command.rfind("-", 0) == 0) return false;
   if (!g_silent_rank) {
-    fmt::print(stderr, "{}: invalid input: under mpirun only roa, sweep and montecarlo run (split across the {} ranks); "
-                       "run \"{}\" with emff\n",
+    fmt::print(stderr,
+               "{}: invalid input: under mpirun only roa, sweep and montecarlo run (split across the {} ranks); "
+               "run \"{}\" with emff\n",
                emff::cli::executable_name(), emff::cli::process_group().size(), command);
   }
   return true;
@@ -109,9 +110,10 @@ int main(int argc, char** argv) {
   g_process_group = group.get();
   g_silent_rank = group->rank() != 0;
   if (refuse_outside_ensembles(argc, argv)) return kExitBadInput;
-  CLI::App app{"emff: electromagnetic formation flight dynamics, linearization and control.\n"
-               "Without --scenario every command runs the paper's parameters (scenarios/paper.toml).",
-               "emff"};
+  CLI::App app{
+      "emff: electromagnetic formation flight dynamics, linearization and control.\n"
+      "Without --scenario every command runs the paper's parameters (scenarios/paper.toml).",
+      "emff"};
   app.set_version_flag("--version", std::string(executable_name()) + " " + emff::kVersion);
   app.require_subcommand(1);
   app.footer(

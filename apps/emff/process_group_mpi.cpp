@@ -1,9 +1,8 @@
 // emff-mpi: the ranks of an MPI job (mpirun, srun). Rank 0 keeps the journal and writes every output; the other ranks
 // send it their records as they finish. Only the main thread of each rank calls MPI (MPI_THREAD_FUNNELED); the tasks
 // run on a thread pool beside it.
-#include <mpi.h>
-
 #include <fmt/format.h>
+#include <mpi.h>
 
 #include <chrono>
 #include <condition_variable>
@@ -122,12 +121,18 @@ class MpiProcessGroup final : public ensemble::ProcessGroup {
     if (local_failure) std::rethrow_exception(local_failure);
     if (sink_failure) std::rethrow_exception(sink_failure);
     switch (remote_kind) {
-      case 0: return;
-      case 'C': throw sim::Cancelled(remote_failure);
-      case 'B': throw std::invalid_argument(remote_failure);
-      case 'O': throw io::OutputError(remote_failure);
-      case 'N': throw NumericalFailure(remote_failure);
-      default: throw std::runtime_error(remote_failure);
+      case 0:
+        return;
+      case 'C':
+        throw sim::Cancelled(remote_failure);
+      case 'B':
+        throw std::invalid_argument(remote_failure);
+      case 'O':
+        throw io::OutputError(remote_failure);
+      case 'N':
+        throw NumericalFailure(remote_failure);
+      default:
+        throw std::runtime_error(remote_failure);
     }
   }
 

@@ -1,14 +1,14 @@
 // Options shared by the closed-loop commands.
 #include "run_options.hpp"
 
-#include "emff/ensemble/closed_loop_case.hpp"
-
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <stdexcept>
+
+#include "emff/ensemble/closed_loop_case.hpp"
 
 namespace emff::cli {
 
@@ -66,7 +66,8 @@ std::optional<sim::InitialDeviation> command_line_initial(const RunOptions& o, d
     }
     const std::string name = item.substr(0, eq);
     const std::optional<int> index = sim::initial_deviation_index(name);
-    if (!index) throw std::invalid_argument(fmt::format("--initial {}: unknown name \"{}\"; use one of {}", item, name, names));
+    if (!index)
+      throw std::invalid_argument(fmt::format("--initial {}: unknown name \"{}\"; use one of {}", item, name, names));
     const std::optional<double> value = parse_finite(std::string_view(item).substr(eq + 1));
     if (!value) {
       throw std::invalid_argument(fmt::format("--initial {}: the value must be a finite number in {}", item,
@@ -132,9 +133,10 @@ void add_common(CLI::App* cmd, RunOptions& o, bool with_perturbation_seed) {
                       "Size of the seeded perturbation added to every state, as a fraction of its natural scale; "
                       "0 switches it off (default: [simulation] perturbation_size, 1e-6)")
           ->check(CLI::Range(0.0, 1e-3));
-  if (with_perturbation_seed) o.seed_given = cmd->add_option("--seed", o.seed,
-                                 "Seed of the perturbation, a whole number in [0, 2^53] (default: [simulation] "
-                                 "perturbation_seed, 1)");
+  if (with_perturbation_seed)
+    o.seed_given = cmd->add_option("--seed", o.seed,
+                                   "Seed of the perturbation, a whole number in [0, 2^53] (default: [simulation] "
+                                   "perturbation_seed, 1)");
   o.max_steps_given = cmd->add_option("--max-steps", o.max_steps,
                                       "CVODE steps allowed between two output times (default: [simulation] "
                                       "max_steps_per_output)")
@@ -146,8 +148,8 @@ void add_common(CLI::App* cmd, RunOptions& o, bool with_perturbation_seed) {
   cmd->add_flag("--json", o.json, "Print the summary as one JSON object on stdout");
 }
 
-
-void print_verdict_changes(std::size_t trials, int unresolved, const std::vector<sim::BoundaryTransition>& transitions) {
+void print_verdict_changes(std::size_t trials, int unresolved,
+                           const std::vector<sim::BoundaryTransition>& transitions) {
   fmt::print("  {} trials, {} unresolved; verdict changes:\n", trials, unresolved);
   for (const auto& t : transitions) {
     fmt::print("    {:8.3f} %  {} → {} (between {:.3f} % and {:.3f} %)\n", t.at_percent(), sim::to_string(t.below),

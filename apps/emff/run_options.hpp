@@ -2,7 +2,6 @@
 // Options shared by the closed-loop commands (simulate, boundary, roa, sweep, montecarlo) and how they become a
 // prepared design and simulation options.
 #include <CLI/CLI.hpp>
-
 #include <cstdint>
 #include <optional>
 #include <string>

@@ -8,20 +8,18 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
-#include <optional>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
 #include "commands.hpp"
-#include "formation_control_commands.hpp"
-#include "run_options.hpp"
 #include "emff/control/steady_spin_lqr.hpp"
 #include "emff/ensemble/parallel_for.hpp"
 #include "emff/io/atomic_file.hpp"
-#include "emff/io/output_manifest.hpp"
 #include "emff/io/formation_output.hpp"
 #include "emff/io/formation_scenario.hpp"
+#include "emff/io/output_manifest.hpp"
 #include "emff/io/simulation_output.hpp"
 #include "emff/linear/linearize.hpp"
 #include "emff/model/two_craft_model.hpp"
@@ -29,6 +27,8 @@
 #include "emff/sim/closed_loop_simulation.hpp"
 #include "emff/sim/formation_simulation.hpp"
 #include "emff/sim/stability_boundary.hpp"
+#include "formation_control_commands.hpp"
+#include "run_options.hpp"
 
 namespace emff::cli {
 namespace {
@@ -126,7 +126,7 @@ void simulate_formation_scenario(const RunOptions& o) {
   }
   if (r.solver_failed) {
     throw NumericalFailure(fmt::format("{}: integrator failed at t = {:.6g} s ({}): {}", scenario.source,
-                                         r.final_time_s, r.solver_flag, r.solver_message));
+                                       r.final_time_s, r.solver_flag, r.solver_message));
   }
 }
 
@@ -147,9 +147,10 @@ std::string verdict_line(const sim::SimulationResult& r) {
         dofs += fmt::format("{}λ = {:.3e}{:+.3e}i in {}", dofs.empty() ? "" : "; ", m.eigenvalue.real(),
                             m.eigenvalue.imag(), mode);
       }
-      return fmt::format("NOT converged: settled near an equilibrium whose closed loop is unstable ({}); final scaled "
-                         "deviation {:.2e}",
-                         dofs, o.final_scaled_deviation);
+      return fmt::format(
+          "NOT converged: settled near an equilibrium whose closed loop is unstable ({}); final scaled "
+          "deviation {:.2e}",
+          dofs, o.final_scaled_deviation);
     }
     case sim::Verdict::kNotSettled:
       return fmt::format("did not settle within the horizon (final scaled deviation {:.2e}, equilibrium stable)",
@@ -188,8 +189,8 @@ void register_simulate(CLI::App& app) {
     }
     Prepared p = prepare(*o);
     const double r0 = p.scenario.parameters.radius_m;
-    p.options.initial = command_line_initial(*o, r0)
-                            .value_or(p.scenario.initial_deviation.value_or(sim::InitialDeviation::radial(0.10 * r0)));
+    p.options.initial = command_line_initial(*o, r0).value_or(
+        p.scenario.initial_deviation.value_or(sim::InitialDeviation::radial(0.10 * r0)));
     const sim::ClosedLoop loop(p.model, p.design.lqr.K, p.options.limits);
     const sim::SimulationResult r = sim::simulate_closed_loop(loop, p.linearization, p.options);
     nlohmann::json summary = io::simulation_summary_json(r, p.level);
@@ -224,18 +225,18 @@ void register_simulate(CLI::App& app) {
                p.options.perturbation.seed, p.options.perturbation.size == 0 ? " (off)" : "");
     fmt::print("  nonlinear closed loop: {}\n", verdict_line(r));
     if (r.wheel_momenta_Nms.cols() > 0) {
-      fmt::print("  RW-3 momenta h_A, h_B: {:.6g}, {:.6g} N·m·s at the start, {:.6g}, {:.6g} at the end; conservation "
-                 "predicts {:.6g}, {:.6g}\n",
-                 r.wheel_momenta_Nms(0, 0), r.wheel_momenta_Nms(1, 0), r.final_wheel_momenta_Nms(0),
-                 r.final_wheel_momenta_Nms(1), r.predicted_wheel_momenta.each_Nms(0),
-                 r.predicted_wheel_momenta.each_Nms(1));
+      fmt::print(
+          "  RW-3 momenta h_A, h_B: {:.6g}, {:.6g} N·m·s at the start, {:.6g}, {:.6g} at the end; conservation "
+          "predicts {:.6g}, {:.6g}\n",
+          r.wheel_momenta_Nms(0, 0), r.wheel_momenta_Nms(1, 0), r.final_wheel_momenta_Nms(0),
+          r.final_wheel_momenta_Nms(1), r.predicted_wheel_momenta.each_Nms(0), r.predicted_wheel_momenta.each_Nms(1));
     }
-    fmt::print("  angular momentum: start ({:.6g}, {:.6g}, {:.6g}), end ({:.6g}, {:.6g}, {:.6g}) N·m·s, RW-1/2 impulse "
-               "{:.3e}; budget residual {:.2e} of {:.4g}\n",
-               r.angular_momentum.initial_Nms(0), r.angular_momentum.initial_Nms(1), r.angular_momentum.initial_Nms(2),
-               r.angular_momentum.final_Nms(0), r.angular_momentum.final_Nms(1), r.angular_momentum.final_Nms(2),
-               r.angular_momentum.external_impulse_Nms.norm(), r.angular_momentum.residual_Nms,
-               r.angular_momentum.scale_Nms);
+    fmt::print(
+        "  angular momentum: start ({:.6g}, {:.6g}, {:.6g}), end ({:.6g}, {:.6g}, {:.6g}) N·m·s, RW-1/2 impulse "
+        "{:.3e}; budget residual {:.2e} of {:.4g}\n",
+        r.angular_momentum.initial_Nms(0), r.angular_momentum.initial_Nms(1), r.angular_momentum.initial_Nms(2),
+        r.angular_momentum.final_Nms(0), r.angular_momentum.final_Nms(1), r.angular_momentum.final_Nms(2),
+        r.angular_momentum.external_impulse_Nms.norm(), r.angular_momentum.residual_Nms, r.angular_momentum.scale_Nms);
     fmt::print("  predicted final equilibrium: closed loop {} (max Re λ {:.3e} 1/s)\n",
                r.predicted_equilibrium.stable ? "stable" : "UNSTABLE", r.predicted_equilibrium.max_real_part);
     fmt::print("  peak |dipole| {:.4e} A·m², peak |wheel torque| {:.4e} N·m (over every internal step)\n",
@@ -282,8 +283,8 @@ void register_boundary(CLI::App& app) {
       return;
     }
     if (!along->empty()) {
-      throw std::invalid_argument(fmt::format("--along is for formation scenarios; {} scans the paper's radial offset",
-                                              o->scenario.path));
+      throw std::invalid_argument(
+          fmt::format("--along is for formation scenarios; {} scans the paper's radial offset", o->scenario.path));
     }
     Prepared p = prepare(*o);
     const double r0 = p.scenario.parameters.radius_m;
@@ -313,36 +314,42 @@ void register_boundary(CLI::App& app) {
       std::cout << j.dump(2) << "\n";
       return;
     }
-    fmt::print("emff boundary: {} — cost \"{}\", offsets {:g} % to {:g} % of r0, grid {:g} %, precision {:g} %, "
-               "perturbation {:g} (seed {})\n",
-               p.scenario.source, p.level, b.low_percent, b.high_percent, b.grid_step_percent, b.precision_percent,
-               p.options.perturbation.size, p.options.perturbation.seed);
+    fmt::print(
+        "emff boundary: {} — cost \"{}\", offsets {:g} % to {:g} % of r0, grid {:g} %, precision {:g} %, "
+        "perturbation {:g} (seed {})\n",
+        p.scenario.source, p.level, b.low_percent, b.high_percent, b.grid_step_percent, b.precision_percent,
+        p.options.perturbation.size, p.options.perturbation.seed);
     auto describe = [](const sim::BoundaryTrial& t) {
       switch (t.verdict) {
-        case sim::Verdict::kDiverged: return fmt::format("diverged at t = {:.5g} s in {}", *t.diverged_at_s, t.first_failing_dof);
+        case sim::Verdict::kDiverged:
+          return fmt::format("diverged at t = {:.5g} s in {}", *t.diverged_at_s, t.first_failing_dof);
         case sim::Verdict::kUnstableEquilibrium:
           return fmt::format("settled on an unstable equilibrium (h = {:.3g} N·m·s; unstable in {})",
                              t.final_wheel_momenta_Nms(0), t.unstable_mode_dofs);
-        default: return std::string(sim::to_string(t.verdict));
+        default:
+          return std::string(sim::to_string(t.verdict));
       }
     };
     print_verdict_changes(b.trials.size(), b.unresolved, b.transitions);
     if (b.critical_offset_percent) {
-      fmt::print("  critical offset: {:.3f} % of r0 (the smallest outward offset from which the loop fails; {} at "
-                 "{:.3f} %, fails at {:.3f} %: {})\n",
-                 *b.critical_offset_percent, sim::to_string(b.critical_bracket->below), b.critical_bracket->below_percent,
-                 b.critical_bracket->above_percent, describe(*b.critical_failure));
+      fmt::print(
+          "  critical offset: {:.3f} % of r0 (the smallest outward offset from which the loop fails; {} at "
+          "{:.3f} %, fails at {:.3f} %: {})\n",
+          *b.critical_offset_percent, sim::to_string(b.critical_bracket->below), b.critical_bracket->below_percent,
+          b.critical_bracket->above_percent, describe(*b.critical_failure));
     } else if (b.fails_at_low_end) {
-      fmt::print("  critical offset: at or below the lowest offset scanned, {:.3f} %, which already fails: {}; scan "
-                 "from 0 (--low 0) to bracket it\n",
-                 b.low_percent, describe(*b.critical_failure));
+      fmt::print(
+          "  critical offset: at or below the lowest offset scanned, {:.3f} %, which already fails: {}; scan "
+          "from 0 (--low 0) to bracket it\n",
+          b.low_percent, describe(*b.critical_failure));
     } else {
       fmt::print("  critical offset: none — no outward offset up to {:.3f} % fails{}\n", b.high_percent,
                  b.nothing_fails ? " (nothing fails anywhere in the range)" : "");
     }
     const sim::StableOffsetPrediction& pr = b.prediction;
     std::string intervals;
-    for (const auto& i : pr.stable) intervals += fmt::format("{}[{:.2f}, {:.2f}] %", intervals.empty() ? "" : ", ", i.from_percent, i.to_percent);
+    for (const auto& i : pr.stable)
+      intervals += fmt::format("{}[{:.2f}, {:.2f}] %", intervals.empty() ? "" : ", ", i.from_percent, i.to_percent);
     fmt::print("  predicted (final equilibrium closed-loop stable): {}\n", intervals.empty() ? "nowhere" : intervals);
     if (pr.first_unstable_outward_percent) {
       fmt::print("    first predicted failure outward: {:.2f} %\n", *pr.first_unstable_outward_percent);

@@ -1,15 +1,14 @@
 // A small analysis with emff's C++ library: the steady spin of a scenario (the paper's, or a file given as the first
 // argument), its open-loop spectrum and controllability, the LQR design at each cost level, and a closed-loop run from
 // an attitude error. Exit status 0 when every design converges from it.
+#include <algorithm>
+#include <cstdio>
 #include <emff/control/steady_spin_lqr.hpp>
 #include <emff/io/scenario.hpp>
 #include <emff/linear/open_loop.hpp>
 #include <emff/model/steady_spin.hpp>
 #include <emff/sim/closed_loop_simulation.hpp>
 #include <emff/version.hpp>
-
-#include <algorithm>
-#include <cstdio>
 #include <exception>
 
 int main(int argc, char** argv) {

@@ -1,11 +1,10 @@
 // Trim, linearization, open-loop analysis, LQR (python-control's lqr and ctrb) and the paper's design, and the coil
 // sizing law of Sec. VI.
+#include <fmt/format.h>
 #include <pybind11/complex.h>
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
-
-#include <fmt/format.h>
 
 #include "bindings.hpp"
 #include "emff/control/lqr.hpp"
@@ -49,9 +48,11 @@ void bind_analysis(py::module_& m) {
       .def_property_readonly("wheel_rate_rpm", &model::SteadySpin::wheel_rate_rpm)
       .def_readonly("centripetal_force_N", &model::SteadySpin::centripetal_force_N, "m r0 φ̇0² (Eq. 48)")
       .def_readonly("em_torque_stiffness_Nm", &model::SteadySpin::em_torque_stiffness_Nm, "|c0| (Eq. 63)")
-      .def("state", [](const model::SteadySpin& s, double t) { return s.state(t); }, py::arg("time_s") = 0.0,
-           "The nominal model state x0(t) (22: q then q̇, Eqs. 39-40)")
-      .def("input", [](const model::SteadySpin& s) { return s.input(); }, "The nominal input u0 (12, Eq. 54)")
+      .def(
+          "state", [](const model::SteadySpin& s, double t) { return s.state(t); }, py::arg("time_s") = 0.0,
+          "The nominal model state x0(t) (22: q then q̇, Eqs. 39-40)")
+      .def(
+          "input", [](const model::SteadySpin& s) { return s.input(); }, "The nominal input u0 (12, Eq. 54)")
       .def("__repr__", [](const model::SteadySpin& s) {
         return fmt::format("<emff.SteadySpin r0 {:g} m, φ̇0 {:.6g} rad/s, μ0 {:.6g} A·m², RW-3 {:.6g} rpm>", s.radius_m,
                            s.spin_rate_rad_s, s.dipole_Am2, s.wheel_rate_rpm());
@@ -64,35 +65,41 @@ void bind_analysis(py::module_& m) {
                                     "The exact (AutoDiff) linearization about the steady spin (Sec. III.B.4)")
       .def_readonly("time_s", &linear::Linearization::time_s)
       .def_readonly("trim", &linear::Linearization::trim)
-      .def_property_readonly("A", [](const linear::Linearization& l) { return Eigen::MatrixXd(l.A); },
-                             "18×18 (Eq. 67), rows and columns in STATE_NAMES order")
-      .def_property_readonly("B", [](const linear::Linearization& l) { return Eigen::MatrixXd(l.B); },
-                             "18×12 (Eq. 68), columns in INPUT_NAMES order")
-      .def_property_readonly("M", [](const linear::Linearization& l) { return Eigen::MatrixXd(l.second_order.M); },
-                             "9×9 of M Δq̈ + C Δq̇ + K Δq = F Δu (Eq. 58)")
+      .def_property_readonly(
+          "A", [](const linear::Linearization& l) { return Eigen::MatrixXd(l.A); },
+          "18×18 (Eq. 67), rows and columns in STATE_NAMES order")
+      .def_property_readonly(
+          "B", [](const linear::Linearization& l) { return Eigen::MatrixXd(l.B); },
+          "18×12 (Eq. 68), columns in INPUT_NAMES order")
+      .def_property_readonly(
+          "M", [](const linear::Linearization& l) { return Eigen::MatrixXd(l.second_order.M); },
+          "9×9 of M Δq̈ + C Δq̇ + K Δq = F Δu (Eq. 58)")
       .def_property_readonly("C", [](const linear::Linearization& l) { return Eigen::MatrixXd(l.second_order.C); })
       .def_property_readonly("K", [](const linear::Linearization& l) { return Eigen::MatrixXd(l.second_order.K); })
-      .def_property_readonly("F", [](const linear::Linearization& l) { return Eigen::MatrixXd(l.second_order.F); },
-                             "9×12")
-      .def_property_readonly("full_A", [](const linear::Linearization& l) { return Eigen::MatrixXd(l.full.A); },
-                             "22×22 in the model's own order (with the wheel angles and rates)")
+      .def_property_readonly(
+          "F", [](const linear::Linearization& l) { return Eigen::MatrixXd(l.second_order.F); }, "9×12")
+      .def_property_readonly(
+          "full_A", [](const linear::Linearization& l) { return Eigen::MatrixXd(l.full.A); },
+          "22×22 in the model's own order (with the wheel angles and rates)")
       .def_property_readonly("full_B", [](const linear::Linearization& l) { return Eigen::MatrixXd(l.full.B); })
-      .def_property_readonly("wheel_inertia", [](const linear::Linearization& l) { return Eigen::MatrixXd(l.wheels.inertia); },
-                             "The RW-3 subsystem of Eq. 70: diag(I3D, I3D)")
-      .def_property_readonly("wheel_stiffness",
-                             [](const linear::Linearization& l) { return Eigen::MatrixXd(l.wheels.stiffness); }, "K_w (2×3)")
-      .def_property_readonly("wheel_input", [](const linear::Linearization& l) { return Eigen::MatrixXd(l.wheels.input); },
-                             "F_w (2×4)")
+      .def_property_readonly(
+          "wheel_inertia", [](const linear::Linearization& l) { return Eigen::MatrixXd(l.wheels.inertia); },
+          "The RW-3 subsystem of Eq. 70: diag(I3D, I3D)")
+      .def_property_readonly(
+          "wheel_stiffness", [](const linear::Linearization& l) { return Eigen::MatrixXd(l.wheels.stiffness); },
+          "K_w (2×3)")
+      .def_property_readonly(
+          "wheel_input", [](const linear::Linearization& l) { return Eigen::MatrixXd(l.wheels.input); }, "F_w (2×4)")
       .def_readonly("wheel_to_spacecraft_coupling", &linear::Linearization::wheel_to_spacecraft_coupling,
                     "Largest |∂(spacecraft rows)/∂(wheel states)|; the paper's claim is 0")
       .def_property_readonly("state_names", [](const linear::Linearization&) { return state_names(); })
       .def_property_readonly("input_names", [](const linear::Linearization&) { return input_names(); })
-      .def_property_readonly("state_scale",
-                             [](const linear::Linearization& l) { return linear::physical_scales(l.trim).state; },
-                             "The natural size of each state (r0, 1 rad, r0|φ̇0|, |φ̇0|): scale before comparing")
-      .def_property_readonly("input_scale",
-                             [](const linear::Linearization& l) { return linear::physical_scales(l.trim).input; },
-                             "The natural size of each input (μ0 for dipoles, |c0| for torques)");
+      .def_property_readonly(
+          "state_scale", [](const linear::Linearization& l) { return linear::physical_scales(l.trim).state; },
+          "The natural size of each state (r0, 1 rad, r0|φ̇0|, |φ̇0|): scale before comparing")
+      .def_property_readonly(
+          "input_scale", [](const linear::Linearization& l) { return linear::physical_scales(l.trim).input; },
+          "The natural size of each input (μ0 for dipoles, |c0| for torques)");
   m.def(
       "linearize",
       [](const io::Scenario& s, double time_s) {
@@ -138,21 +145,21 @@ void bind_analysis(py::module_& m) {
       .def_readonly("cost", &ensemble::ClosedLoopCase::level)
       .def_readonly("linearization", &ensemble::ClosedLoopCase::linearization)
       .def_property_readonly("trim", [](const ensemble::ClosedLoopCase& c) { return c.linearization.trim; })
-      .def_property_readonly("K", [](const ensemble::ClosedLoopCase& c) { return c.design.lqr.K; },
-                             "12×18: Δu = -K Δx, states in STATE_NAMES, inputs in INPUT_NAMES order")
-      .def_property_readonly("S", [](const ensemble::ClosedLoopCase& c) { return c.design.lqr.P; },
-                             "18×18 Riccati solution")
-      .def_property_readonly("E",
-                             [](const ensemble::ClosedLoopCase& c) {
-                               return Eigen::VectorXcd(c.design.lqr.closed_loop_eigenvalues);
-                             },
-                             "The 18 closed-loop eigenvalues of A - BK (1/s)")
+      .def_property_readonly(
+          "K", [](const ensemble::ClosedLoopCase& c) { return c.design.lqr.K; },
+          "12×18: Δu = -K Δx, states in STATE_NAMES, inputs in INPUT_NAMES order")
+      .def_property_readonly(
+          "S", [](const ensemble::ClosedLoopCase& c) { return c.design.lqr.P; }, "18×18 Riccati solution")
+      .def_property_readonly(
+          "E", [](const ensemble::ClosedLoopCase& c) { return Eigen::VectorXcd(c.design.lqr.closed_loop_eigenvalues); },
+          "The 18 closed-loop eigenvalues of A - BK (1/s)")
       .def_property_readonly("Q", [](const ensemble::ClosedLoopCase& c) { return c.design.Q; })
-      .def_property_readonly("R", [](const ensemble::ClosedLoopCase& c) { return c.design.R; },
-                             "The input weight at this level (the factor applied)")
-      .def_property_readonly("relative_residual",
-                             [](const ensemble::ClosedLoopCase& c) { return c.design.lqr.relative_residual; },
-                             "Riccati residual in the original units, relative")
+      .def_property_readonly(
+          "R", [](const ensemble::ClosedLoopCase& c) { return c.design.R; },
+          "The input weight at this level (the factor applied)")
+      .def_property_readonly(
+          "relative_residual", [](const ensemble::ClosedLoopCase& c) { return c.design.lqr.relative_residual; },
+          "Riccati residual in the original units, relative")
       .def_property_readonly("symmetry_error",
                              [](const ensemble::ClosedLoopCase& c) { return c.design.lqr.symmetry_error; })
       .def_property_readonly("reciprocal_condition",

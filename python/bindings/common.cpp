@@ -1,8 +1,8 @@
 // Conversions shared by the module's packages, and the exceptions emff raises in Python.
+#include <fmt/format.h>
 #include <pybind11/stl.h>
 
 #include <cmath>
-#include <fmt/format.h>
 
 #include "bindings.hpp"
 #include "emff/control/riccati.hpp"
@@ -22,11 +22,13 @@ void bind_errors(py::module_& m) {
   // ValueError: a refused scenario is bad input, as a wrong argument is.
   g_scenario_error = new py::exception<io::ScenarioError>(m, "ScenarioError", PyExc_ValueError);
   g_design_error = new py::exception<control::SlicotError>(m, "DesignError", PyExc_RuntimeError);
-  g_scenario_error->doc() = "A scenario refused: .source (= .file: the file or the override's origin), .line (0 when "
-                         "unknown), .key and .allowed; str() is the whole message";
+  g_scenario_error->doc() =
+      "A scenario refused: .source (= .file: the file or the override's origin), .line (0 when "
+      "unknown), .key and .allowed; str() is the whole message";
   // RuntimeError: the Riccati solve failed numerically (SLICOT, or a solution above the residual bar).
-  g_design_error->doc() = "The LQR design failed numerically (SLICOT SB02OD, or a Riccati solution that fails its "
-                       "residual or stability check); an unstabilizable system or bad weights raise ValueError";
+  g_design_error->doc() =
+      "The LQR design failed numerically (SLICOT SB02OD, or a Riccati solution that fails its "
+      "residual or stability check); an unstabilizable system or bad weights raise ValueError";
   py::register_exception_translator([](std::exception_ptr p) {
     const py::handle scenario_error(g_scenario_error->ptr()), design_error(g_design_error->ptr());
     try {
@@ -111,8 +113,8 @@ sim::InitialDeviation initial_from(const py::object& initial, const std::optiona
       const std::string name = py::str(k).cast<std::string>();
       const std::optional<int> index = sim::initial_deviation_index(name);
       if (!index) {
-        throw py::value_error(fmt::format("initial: unknown name \"{}\"; use one of {}", name,
-                                          sim::initial_deviation_name_list()));
+        throw py::value_error(
+            fmt::format("initial: unknown name \"{}\"; use one of {}", name, sim::initial_deviation_name_list()));
       }
       if (!py::isinstance<py::float_>(v) && !py::isinstance<py::int_>(v) && !py::hasattr(v, "__float__")) {
         throw py::type_error(fmt::format("initial[\"{}\"]: expected a number, got {}", name,
@@ -173,9 +175,10 @@ void apply_run_arguments(const RunArguments& a, sim::SimulationOptions& options)
     if (t.empty()) throw py::value_error("t_eval: no output times");
     if (!a.horizon_s) options.horizon_s = checked(t.back(), "t_eval[-1] (the horizon)", 1e-3, 1e8);
     if (t.back() != options.horizon_s) {
-      throw py::value_error(fmt::format("t_eval ends at {:g} s but horizon_s is {:g} s; end it on the horizon (or "
-                                        "leave horizon_s out)",
-                                        t.back(), options.horizon_s));
+      throw py::value_error(
+          fmt::format("t_eval ends at {:g} s but horizon_s is {:g} s; end it on the horizon (or "
+                      "leave horizon_s out)",
+                      t.back(), options.horizon_s));
     }
     if (t.front() != 0.0) throw py::value_error("t_eval must start at 0: every run starts there");
     options.output_times_s = t;

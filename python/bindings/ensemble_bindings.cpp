@@ -1,8 +1,7 @@
 // Region-of-attraction maps and Monte Carlo runs on threads, with the same records as `emff roa` and
 // `emff montecarlo` (no journal: the results come back as Python objects; the CLI keeps journals and files).
-#include <pybind11/stl.h>
-
 #include <fmt/format.h>
+#include <pybind11/stl.h>
 
 #include <map>
 #include <numeric>
@@ -19,8 +18,12 @@ namespace {
 
 nlohmann::json axis_json(const ensemble::GridAxis& a) {
   const int index = *sim::initial_deviation_index(a.name);
-  return {{"name", a.name}, {"low", a.low}, {"high", a.high}, {"points", a.points},
-          {"unit", std::string(sim::initial_deviation_unit(index))}, {"values", a.values()}};
+  return {{"name", a.name},
+          {"low", a.low},
+          {"high", a.high},
+          {"points", a.points},
+          {"unit", std::string(sim::initial_deviation_unit(index))},
+          {"values", a.values()}};
 }
 
 /// Runs `task(i)` for i < total on `threads` threads (0: all cores); the records come back by index, each with it.
@@ -53,10 +56,12 @@ const ensemble::ClosedLoopCase& design_of(const py::object& target, const std::o
                                           std::optional<ensemble::ClosedLoopCase>& storage) {
   if (py::isinstance<ensemble::ClosedLoopCase>(target)) {
     const auto& c = target.cast<const ensemble::ClosedLoopCase&>();
-    if (cost && *cost != c.level) throw py::value_error(fmt::format("cost \"{}\" given with a design at \"{}\"", *cost, c.level));
+    if (cost && *cost != c.level)
+      throw py::value_error(fmt::format("cost \"{}\" given with a design at \"{}\"", *cost, c.level));
     return c;
   }
-  if (!py::isinstance<io::Scenario>(target)) throw py::type_error("expected an emff.Scenario (paper kind) or an emff.Design");
+  if (!py::isinstance<io::Scenario>(target))
+    throw py::type_error("expected an emff.Scenario (paper kind) or an emff.Design");
   const auto& scenario = target.cast<const io::Scenario&>();
   {
     py::gil_scoped_release release;
@@ -90,12 +95,9 @@ void bind_ensembles(py::module_& m) {
         const std::vector<nlohmann::json> records =
             run_all(grid.size(), threads, [&](long i) { return ensemble::roa_point_record(c, options, grid, i); });
         long converged = 0;
-        nlohmann::json summary = {{"kind", "roa"},
-                                  {"scenario", c.scenario.source},
-                                  {"scenario_sha256", io::sha256_hex(c.scenario.text)},
-                                  {"cost", c.level},
-                                  {"x", axis_json(grid.x)},
-                                  {"y", grid.y ? axis_json(*grid.y) : nlohmann::json()}};
+        nlohmann::json summary = {
+            {"kind", "roa"},   {"scenario", c.scenario.source}, {"scenario_sha256", io::sha256_hex(c.scenario.text)},
+            {"cost", c.level}, {"x", axis_json(grid.x)},        {"y", grid.y ? axis_json(*grid.y) : nlohmann::json()}};
         summary["outcome_counts"] = outcome_counts(records, converged);
         summary["points"] = records;
         summary["points_count"] = grid.size();
@@ -139,8 +141,10 @@ void bind_ensembles(py::module_& m) {
         long converged = 0;
         nlohmann::json dispersions = nlohmann::json::array();
         for (const auto& d : spec.dispersions) {
-          nlohmann::json j = {{"key", d.key}, {"distribution", ensemble::to_string(d.distribution)},
-                              {"expected_mean", d.expected_mean()}, {"expected_variance", d.expected_variance()},
+          nlohmann::json j = {{"key", d.key},
+                              {"distribution", ensemble::to_string(d.distribution)},
+                              {"expected_mean", d.expected_mean()},
+                              {"expected_variance", d.expected_variance()},
                               {"support", {d.support_low(), d.support_high()}}};
           dispersions.push_back(j);
         }
@@ -157,8 +161,8 @@ void bind_ensembles(py::module_& m) {
         summary["sample_count"] = count;
         summary["converged_count"] = converged;
         summary["converged_fraction"] = static_cast<double>(converged) / static_cast<double>(count);
-        summary["converged_fraction_interval"] = {{"low", ci.low}, {"high", ci.high}, {"confidence", 0.95},
-                                                  {"method", "Wilson score"}};
+        summary["converged_fraction_interval"] = {
+            {"low", ci.low}, {"high", ci.high}, {"confidence", 0.95}, {"method", "Wilson score"}};
         return to_python(summary);
       },
       py::arg("scenario"), py::arg("cost"), py::arg("samples"), py::arg("seed"), py::arg("threads"),

@@ -1,8 +1,7 @@
 // The N-craft inertial model (issue 6) and its open-loop formation runs, as `emff simulate` runs a formation scenario.
+#include <fmt/format.h>
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
-
-#include <fmt/format.h>
 
 #include "bindings.hpp"
 #include "emff/io/formation_output.hpp"
@@ -69,25 +68,25 @@ void bind_formations(py::module_& m) {
 
   py::class_<FormationRun>(m, "FormationRun", "An open-loop run of a formation scenario, with its conservation checks")
       .def_property_readonly("t", [](const FormationRun& r) { return r.result.times_s; })
-      .def_property_readonly("states", [](const FormationRun& r) { return r.result.states; },
-                             "16N × k, the model's order")
+      .def_property_readonly(
+          "states", [](const FormationRun& r) { return r.result.states; }, "16N × k, the model's order")
       .def_property_readonly("linear_momentum_Ns", [](const FormationRun& r) { return r.result.linear_momentum_Ns; })
       .def_property_readonly("angular_momentum_kg_m2_s",
                              [](const FormationRun& r) { return r.result.angular_momentum_kg_m2_s; })
       .def_property_readonly("energy_J", [](const FormationRun& r) { return r.result.energy_J; })
       .def_property_readonly("quaternion_norms", [](const FormationRun& r) { return r.result.quaternion_norms; })
       .def_property_readonly("solver_failed", [](const FormationRun& r) { return r.result.solver_failed; })
-      .def_property_readonly("close_approach",
-                             [](const FormationRun& r) -> py::object {
-                               if (!r.result.close_approach) return py::none();
-                               const auto& c = *r.result.close_approach;
-                               return py::make_tuple(c.time_s, r.scenario.craft[static_cast<std::size_t>(c.craft_a)].name,
-                                                     r.scenario.craft[static_cast<std::size_t>(c.craft_b)].name);
-                             },
-                             "(time_s, craft, craft) when two craft came closer than close_approach_m, else None")
       .def_property_readonly(
-          "summary",
-          [](const FormationRun& r) { return to_python(io::formation_summary_json(r.scenario, r.result)); },
+          "close_approach",
+          [](const FormationRun& r) -> py::object {
+            if (!r.result.close_approach) return py::none();
+            const auto& c = *r.result.close_approach;
+            return py::make_tuple(c.time_s, r.scenario.craft[static_cast<std::size_t>(c.craft_a)].name,
+                                  r.scenario.craft[static_cast<std::size_t>(c.craft_b)].name);
+          },
+          "(time_s, craft, craft) when two craft came closer than close_approach_m, else None")
+      .def_property_readonly(
+          "summary", [](const FormationRun& r) { return to_python(io::formation_summary_json(r.scenario, r.result)); },
           "`emff simulate --json` on the formation as a dict (without the files it wrote)")
       .def("states_csv", [](const FormationRun& r) { return io::formation_states_csv(r.scenario, r.result); })
       .def("invariants_csv", [](const FormationRun& r) { return io::formation_invariants_csv(r.scenario, r.result); });

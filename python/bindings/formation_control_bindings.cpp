@@ -1,11 +1,10 @@
 // Closed-loop formations (issue 14): the trim and design of a closed-loop formation scenario, its nonlinear closed
 // loop beside the linear one, the stability boundary and region-of-attraction maps, with the same JSON as
 // `emff design`, `emff simulate`, `emff boundary` and `emff roa` give on the scenario.
+#include <fmt/format.h>
 #include <pybind11/complex.h>
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
-
-#include <fmt/format.h>
 
 #include <memory>
 #include <numeric>
@@ -34,9 +33,10 @@ struct FormationClosedLoopRun {
 
 FormationDesign formation_design_of(const Formation& f, const std::optional<std::string>& cost) {
   if (!f.scenario.control) {
-    throw py::value_error(fmt::format("{}: an open-loop formation has nothing to design; give it a [spin] and a "
-                                      "[control] table (docs/n-craft-control.md)",
-                                      f.scenario.source));
+    throw py::value_error(
+        fmt::format("{}: an open-loop formation has nothing to design; give it a [spin] and a "
+                    "[control] table (docs/n-craft-control.md)",
+                    f.scenario.source));
   }
   const std::string level = cost.value_or(f.scenario.control->default_cost_level);
   std::unique_ptr<sim::DesignedFormation> designed;
@@ -52,7 +52,8 @@ FormationDesign formation_target(const py::object& target, const std::optional<s
   if (py::isinstance<FormationDesign>(target)) {
     const auto& d = target.cast<const FormationDesign&>();
     if (cost && *cost != d.formation->design.cost_level) {
-      throw py::value_error(fmt::format("cost \"{}\" given with a design at \"{}\"", *cost, d.formation->design.cost_level));
+      throw py::value_error(
+          fmt::format("cost \"{}\" given with a design at \"{}\"", *cost, d.formation->design.cost_level));
     }
     return d;
   }
@@ -63,20 +64,24 @@ FormationDesign formation_target(const py::object& target, const std::optional<s
 }
 
 sim::FormationClosedLoopOptions formation_run_options(const FormationDesign& d, const std::optional<double>& horizon_s,
-                                            const std::optional<double>& rtol, const std::optional<double>& perturbation,
-                                            const std::optional<long long>& seed) {
+                                                      const std::optional<double>& rtol,
+                                                      const std::optional<double>& perturbation,
+                                                      const std::optional<long long>& seed) {
   sim::FormationClosedLoopOptions o = d.scenario.control->closed_loop;
   if (horizon_s) o.horizon_s = checked(*horizon_s, "horizon_s", 1e-3, 1e8);
   if (rtol) o.integrator.relative_tolerance = checked(*rtol, "rtol", 1e-14, 1e-2);
   if (perturbation) o.perturbation_size = checked(*perturbation, "perturbation", 0.0, 1e-2);
-  if (seed) o.perturbation_seed = static_cast<std::uint64_t>(checked(static_cast<double>(*seed), "seed", 0.0, 9007199254740992.0));
+  if (seed)
+    o.perturbation_seed =
+        static_cast<std::uint64_t>(checked(static_cast<double>(*seed), "seed", 0.0, 9007199254740992.0));
   if (o.output_interval_s > o.horizon_s) o.output_interval_s = o.horizon_s;
   return o;
 }
 
 std::vector<std::string> formation_chart_names(const FormationDesign& d) {
   std::vector<std::string> names;
-  for (int i = 0; i < d.formation->chart.size(); ++i) names.push_back(io::formation_coordinate_name(d.scenario, d.formation->chart, i));
+  for (int i = 0; i < d.formation->chart.size(); ++i)
+    names.push_back(io::formation_coordinate_name(d.scenario, d.formation->chart, i));
   return names;
 }
 
@@ -87,42 +92,46 @@ void bind_formation_control(py::module_& m) {
                               "A closed-loop formation trimmed, linearized (the centre of mass and the wheel rates "
                               "nothing depends on set apart) and designed at one cost level (docs/n-craft-control.md)")
       .def_property_readonly("cost", [](const FormationDesign& d) { return d.formation->design.cost_level; })
-      .def_property_readonly("summary",
-                             [](const FormationDesign& d) {
-                               return to_python(io::formation_design_to_json(d.scenario, *d.formation));
-                             },
-                             "`emff design --json` on the scenario as a dict")
-      .def_property_readonly("trim",
-                             [](const FormationDesign& d) {
-                               return to_python(io::formation_trim_to_json(d.scenario, *d.formation));
-                             },
-                             "The steady spin: per craft its place, dipoles, torques, wheel rates and motor torques")
-      .def_property_readonly("A", [](const FormationDesign& d) { return d.formation->linearization.A; },
-                             "Reduced ẏ = A y + B Δu (y relative to the centre of mass, SI units)")
+      .def_property_readonly(
+          "summary",
+          [](const FormationDesign& d) { return to_python(io::formation_design_to_json(d.scenario, *d.formation)); },
+          "`emff design --json` on the scenario as a dict")
+      .def_property_readonly(
+          "trim",
+          [](const FormationDesign& d) { return to_python(io::formation_trim_to_json(d.scenario, *d.formation)); },
+          "The steady spin: per craft its place, dipoles, torques, wheel rates and motor torques")
+      .def_property_readonly(
+          "A", [](const FormationDesign& d) { return d.formation->linearization.A; },
+          "Reduced ẏ = A y + B Δu (y relative to the centre of mass, SI units)")
       .def_property_readonly("B", [](const FormationDesign& d) { return d.formation->linearization.B; })
-      .def_property_readonly("Q", [](const FormationDesign& d) { return d.formation->design.Q; }, "On y")
-      .def_property_readonly("R", [](const FormationDesign& d) { return d.formation->design.R; },
-                             "On Δu, with the level's factor")
-      .def_property_readonly("K", [](const FormationDesign& d) { return d.formation->design.lqr.K; }, "Δu = −K y")
-      .def_property_readonly("S", [](const FormationDesign& d) { return d.formation->design.lqr.P; },
-                             "The stabilizing Riccati solution")
-      .def_property_readonly("state_names",
-                             [](const FormationDesign& d) { return d.formation->linearization.reduced_names; },
-                             "y's names")
-      .def_property_readonly("state_scale", [](const FormationDesign& d) { return d.formation->linearization.reduced_scale; },
-                             "Natural size of each y")
-      .def_property_readonly("input_scale", [](const FormationDesign& d) { return d.formation->linearization.input_scale; })
-      .def_property_readonly("readout", [](const FormationDesign& d) { return d.formation->linearization.readout; },
-                             "W: y = W z")
-      .def_property_readonly("A_chart", [](const FormationDesign& d) { return d.formation->linearization.full.A; },
-                             "ż = A z + B Δu on every chart coordinate")
+      .def_property_readonly(
+          "Q", [](const FormationDesign& d) { return d.formation->design.Q; }, "On y")
+      .def_property_readonly(
+          "R", [](const FormationDesign& d) { return d.formation->design.R; }, "On Δu, with the level's factor")
+      .def_property_readonly(
+          "K", [](const FormationDesign& d) { return d.formation->design.lqr.K; }, "Δu = −K y")
+      .def_property_readonly(
+          "S", [](const FormationDesign& d) { return d.formation->design.lqr.P; }, "The stabilizing Riccati solution")
+      .def_property_readonly(
+          "state_names", [](const FormationDesign& d) { return d.formation->linearization.reduced_names; }, "y's names")
+      .def_property_readonly(
+          "state_scale", [](const FormationDesign& d) { return d.formation->linearization.reduced_scale; },
+          "Natural size of each y")
+      .def_property_readonly("input_scale",
+                             [](const FormationDesign& d) { return d.formation->linearization.input_scale; })
+      .def_property_readonly(
+          "readout", [](const FormationDesign& d) { return d.formation->linearization.readout; }, "W: y = W z")
+      .def_property_readonly(
+          "A_chart", [](const FormationDesign& d) { return d.formation->linearization.full.A; },
+          "ż = A z + B Δu on every chart coordinate")
       .def_property_readonly("B_chart", [](const FormationDesign& d) { return d.formation->linearization.full.B; })
-      .def_property_readonly("chart_gain", [](const FormationDesign& d) { return d.formation->design.chart_gain; },
-                             "Δu = −K W z")
+      .def_property_readonly(
+          "chart_gain", [](const FormationDesign& d) { return d.formation->design.chart_gain; }, "Δu = −K W z")
       .def_property_readonly("chart_names", &formation_chart_names)
-      .def_property_readonly("closed_loop_eigenvalues",
-                             [](const FormationDesign& d) { return d.formation->design.closed_loop_eigenvalues; },
-                             "Every chart coordinate's: the designed ones, the centre of mass's six, a 0 per dropped one")
+      .def_property_readonly(
+          "closed_loop_eigenvalues",
+          [](const FormationDesign& d) { return d.formation->design.closed_loop_eigenvalues; },
+          "Every chart coordinate's: the designed ones, the centre of mass's six, a 0 per dropped one")
       .def_property_readonly("designed_eigenvalues",
                              [](const FormationDesign& d) { return d.formation->design.lqr.closed_loop_eigenvalues; })
       .def_property_readonly(
@@ -137,24 +146,29 @@ void bind_formation_control(py::module_& m) {
   py::class_<FormationClosedLoopRun>(m, "FormationClosedLoopRun",
                                      "A formation's nonlinear closed loop beside the linear one, with the verdict")
       .def_property_readonly("t", [](const FormationClosedLoopRun& r) { return r.result.times_s; })
-      .def_property_readonly("z", [](const FormationClosedLoopRun& r) { return r.result.deviation; },
-                             "chart deviation, n × k (FormationDesign.chart_names order)")
+      .def_property_readonly(
+          "z", [](const FormationClosedLoopRun& r) { return r.result.deviation; },
+          "chart deviation, n × k (FormationDesign.chart_names order)")
       .def_property_readonly("z_linear", [](const FormationClosedLoopRun& r) { return r.result.linear_deviation; })
-      .def_property_readonly("u", [](const FormationClosedLoopRun& r) { return r.result.inputs; }, "6N × k, applied")
+      .def_property_readonly(
+          "u", [](const FormationClosedLoopRun& r) { return r.result.inputs; }, "6N × k, applied")
       .def_property_readonly("u_linear", [](const FormationClosedLoopRun& r) { return r.result.linear_inputs; })
-      .def_property_readonly("states", [](const FormationClosedLoopRun& r) { return r.result.states; },
-                             "16N × k, the N-craft model's order")
-      .def_property_readonly("initial_deviation", [](const FormationClosedLoopRun& r) { return r.result.initial_deviation; },
-                             "The start used: the one asked for plus the seeded perturbation")
+      .def_property_readonly(
+          "states", [](const FormationClosedLoopRun& r) { return r.result.states; },
+          "16N × k, the N-craft model's order")
+      .def_property_readonly(
+          "initial_deviation", [](const FormationClosedLoopRun& r) { return r.result.initial_deviation; },
+          "The start used: the one asked for plus the seeded perturbation")
       .def_property_readonly("converged", [](const FormationClosedLoopRun& r) { return r.result.outcome.converged(); })
-      .def_property_readonly("outcome", [](const FormationClosedLoopRun& r) { return sim::to_string(r.result.outcome.verdict); })
-      .def_property_readonly("summary",
-                             [](const FormationClosedLoopRun& r) {
-                               nlohmann::json s = io::formation_closed_loop_summary_json(r.design.scenario,
-                                                                                         *r.design.formation, r.result);
-                               return to_python(s);
-                             },
-                             "`emff simulate --json` on the scenario as a dict (without the files it wrote)")
+      .def_property_readonly("outcome",
+                             [](const FormationClosedLoopRun& r) { return sim::to_string(r.result.outcome.verdict); })
+      .def_property_readonly(
+          "summary",
+          [](const FormationClosedLoopRun& r) {
+            nlohmann::json s = io::formation_closed_loop_summary_json(r.design.scenario, *r.design.formation, r.result);
+            return to_python(s);
+          },
+          "`emff simulate --json` on the scenario as a dict (without the files it wrote)")
       .def("csv", [](const FormationClosedLoopRun& r) {
         return io::formation_closed_loop_csv(r.design.scenario, *r.design.formation, r.result);
       });
@@ -234,8 +248,8 @@ void bind_formation_control(py::module_& m) {
           });
         }
         auto axis_json = [](const ensemble::GridAxis& a, const char* unit) {
-          return nlohmann::json{{"name", a.name}, {"low", a.low}, {"high", a.high}, {"points", a.points},
-                                {"unit", unit}, {"values", a.values()}};
+          return nlohmann::json{{"name", a.name},     {"low", a.low}, {"high", a.high},
+                                {"points", a.points}, {"unit", unit}, {"values", a.values()}};
         };
         std::map<std::string, long> counts;
         long converged = 0;

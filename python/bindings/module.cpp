@@ -3,8 +3,9 @@
 #include "emff/version.hpp"
 
 PYBIND11_MODULE(_core, m) {
-  m.doc() = "emff's C++ library: scenarios, trim, linearization, LQR design, closed-loop and formation runs, "
-            "ensembles and coil sizing (import emff, not this module)";
+  m.doc() =
+      "emff's C++ library: scenarios, trim, linearization, LQR design, closed-loop and formation runs, "
+      "ensembles and coil sizing (import emff, not this module)";
   m.attr("__version__") = emff::kVersion;
   emff::python::bind_errors(m);
   emff::python::bind_scenarios(m);

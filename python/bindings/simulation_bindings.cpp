@@ -1,9 +1,8 @@
 // The nonlinear closed loop as an ODE (for SciPy), closed-loop runs with the linear response beside them, and the
 // stability boundary scan: the same functions and the same JSON as `emff simulate` and `emff boundary`.
+#include <fmt/format.h>
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
-
-#include <fmt/format.h>
 
 #include "bindings.hpp"
 #include "emff/ensemble/closed_loop_case.hpp"
@@ -34,7 +33,8 @@ struct Run {
 py::dict peaks_dict(const sim::Peaks& p) {
   auto entry = [](const sim::Peak& peak) { return py::make_tuple(peak.value, peak.time_s); };
   py::dict inputs, deviations;
-  for (int i = 0; i < model::kNumInputs; ++i) inputs[model::input_name(i)] = entry(p.input[static_cast<std::size_t>(i)]);
+  for (int i = 0; i < model::kNumInputs; ++i)
+    inputs[model::input_name(i)] = entry(p.input[static_cast<std::size_t>(i)]);
   for (int i = 0; i < linear::kPaperStates; ++i) {
     deviations[py::str(linear::paper_state_name(i))] = entry(p.deviation[static_cast<std::size_t>(i)]);
   }
@@ -72,22 +72,26 @@ void bind_simulation(py::module_& m) {
                               "The nonlinear closed loop u = u0 - K (x - x0(t)) on the two-craft model (22 states: q "
                               "then q̇, the model's order), for any ODE solver")
       .def(
-          "rhs", [](const sim::ClosedLoop& l, double t, const Eigen::VectorXd& x) {
+          "rhs",
+          [](const sim::ClosedLoop& l, double t, const Eigen::VectorXd& x) {
             return Eigen::VectorXd(l.state_derivative<double>(t, state_argument(x)));
           },
           py::arg("t"), py::arg("x"), "ẋ = f(t, x)")
       .def(
-          "jacobian", [](const sim::ClosedLoop& l, double t, const Eigen::VectorXd& x) {
+          "jacobian",
+          [](const sim::ClosedLoop& l, double t, const Eigen::VectorXd& x) {
             return Eigen::MatrixXd(l.jacobian(t, state_argument(x)));
           },
           py::arg("t"), py::arg("x"), "∂f/∂x (22×22), exact (AutoDiff)")
       .def(
-          "input", [](const sim::ClosedLoop& l, double t, const Eigen::VectorXd& x) {
+          "input",
+          [](const sim::ClosedLoop& l, double t, const Eigen::VectorXd& x) {
             return Eigen::VectorXd(l.input<double>(t, state_argument(x)));
           },
           py::arg("t"), py::arg("x"), "The applied u (12, after any saturation)")
       .def(
-          "deviation", [](const sim::ClosedLoop& l, double t, const Eigen::VectorXd& x) {
+          "deviation",
+          [](const sim::ClosedLoop& l, double t, const Eigen::VectorXd& x) {
             return Eigen::VectorXd(l.deviation<double>(t, state_argument(x)));
           },
           py::arg("t"), py::arg("x"), "Δx on the 18 paper states (STATE_NAMES order)")
@@ -106,51 +110,60 @@ void bind_simulation(py::module_& m) {
           "The natural size of each of the 22 states: emff's absolute tolerances are rtol times these");
 
   py::class_<Run>(m, "Simulation", "A closed-loop run from one start (Sec. V): nonlinear beside linear")
-      .def_property_readonly("t", [](const Run& r) { return r.result.times_s; }, "Output times (s)")
-      .def_property_readonly("x", [](const Run& r) { return r.result.nonlinear_deviation; },
-                             "18 × k nonlinear deviations, STATE_NAMES order (m, rad, m/s, rad/s)")
-      .def_property_readonly("u", [](const Run& r) { return r.result.nonlinear_input; },
-                             "12 × k applied inputs (A·m², N·m), INPUT_NAMES order")
-      .def_property_readonly("wheel_momenta_Nms", [](const Run& r) { return r.result.wheel_momenta_Nms; },
-                             "2 × k RW-3 momenta h_A, h_B (N·m·s)")
-      .def_property_readonly("state", [](const Run& r) { return r.result.nonlinear_state; },
-                             "22 × k full model state")
-      .def_property_readonly("x_linear",
-                             [](const Run& r) -> py::object {
-                               if (r.result.linear_deviation.size() == 0) return py::none();
-                               return py::cast(r.result.linear_deviation);
-                             },
-                             "18 × k deviations of the linear closed loop (matrix exponential), or None")
-      .def_property_readonly("u_linear",
-                             [](const Run& r) -> py::object {
-                               if (r.result.linear_input.size() == 0) return py::none();
-                               return py::cast(r.result.linear_input);
-                             },
-                             "12 × k, u0 - K Δx_linear, or None")
+      .def_property_readonly(
+          "t", [](const Run& r) { return r.result.times_s; }, "Output times (s)")
+      .def_property_readonly(
+          "x", [](const Run& r) { return r.result.nonlinear_deviation; },
+          "18 × k nonlinear deviations, STATE_NAMES order (m, rad, m/s, rad/s)")
+      .def_property_readonly(
+          "u", [](const Run& r) { return r.result.nonlinear_input; },
+          "12 × k applied inputs (A·m², N·m), INPUT_NAMES order")
+      .def_property_readonly(
+          "wheel_momenta_Nms", [](const Run& r) { return r.result.wheel_momenta_Nms; },
+          "2 × k RW-3 momenta h_A, h_B (N·m·s)")
+      .def_property_readonly(
+          "state", [](const Run& r) { return r.result.nonlinear_state; }, "22 × k full model state")
+      .def_property_readonly(
+          "x_linear",
+          [](const Run& r) -> py::object {
+            if (r.result.linear_deviation.size() == 0) return py::none();
+            return py::cast(r.result.linear_deviation);
+          },
+          "18 × k deviations of the linear closed loop (matrix exponential), or None")
+      .def_property_readonly(
+          "u_linear",
+          [](const Run& r) -> py::object {
+            if (r.result.linear_input.size() == 0) return py::none();
+            return py::cast(r.result.linear_input);
+          },
+          "12 × k, u0 - K Δx_linear, or None")
       .def_property_readonly("converged", [](const Run& r) { return r.result.outcome.converged(); })
-      .def_property_readonly("outcome", [](const Run& r) { return sim::to_string(r.result.outcome.verdict); },
-                             "converged, diverged, unstable_equilibrium, not_settled, step_limit, time_limit or "
-                             "solver_failure")
-      .def_property_readonly("verdict_class",
-                             [](const Run& r) { return sim::to_string(sim::classify(r.result.outcome.verdict)); },
-                             "pass, fail or unresolved")
+      .def_property_readonly(
+          "outcome", [](const Run& r) { return sim::to_string(r.result.outcome.verdict); },
+          "converged, diverged, unstable_equilibrium, not_settled, step_limit, time_limit or "
+          "solver_failure")
+      .def_property_readonly(
+          "verdict_class", [](const Run& r) { return sim::to_string(sim::classify(r.result.outcome.verdict)); },
+          "pass, fail or unresolved")
       .def_property_readonly("diverged_at_s", [](const Run& r) { return r.result.outcome.diverged_at_s; })
       .def_property_readonly("first_failing_dof",
                              [](const Run& r) -> py::object {
                                if (r.result.outcome.first_failing_dof.empty()) return py::none();
                                return py::str(r.result.outcome.first_failing_dof);
                              })
-      .def_property_readonly("settling_time_s", [](const Run& r) { return r.result.outcome.settling_time_s; },
-                             "2 % settling time over the dense output, or None")
+      .def_property_readonly(
+          "settling_time_s", [](const Run& r) { return r.result.outcome.settling_time_s; },
+          "2 % settling time over the dense output, or None")
       .def_property_readonly("final_time_s", [](const Run& r) { return r.result.final_time_s; })
-      .def_property_readonly("final_deviation",
-                             [](const Run& r) { return Eigen::VectorXd(r.result.final_deviation); })
+      .def_property_readonly("final_deviation", [](const Run& r) { return Eigen::VectorXd(r.result.final_deviation); })
       .def_property_readonly("final_wheel_momenta_Nms",
                              [](const Run& r) { return Eigen::VectorXd(r.result.final_wheel_momenta_Nms); })
-      .def_property_readonly("initial", [](const Run& r) { return initial_to_dict(r.result.initial); },
-                             "The start used (with the seeded perturbation), non-zero entries")
-      .def_property_readonly("peaks", [](const Run& r) { return peaks_dict(r.result.peaks); },
-                             "Peaks over the dense output of every step: {name: (value, time_s)}")
+      .def_property_readonly(
+          "initial", [](const Run& r) { return initial_to_dict(r.result.initial); },
+          "The start used (with the seeded perturbation), non-zero entries")
+      .def_property_readonly(
+          "peaks", [](const Run& r) { return peaks_dict(r.result.peaks); },
+          "Peaks over the dense output of every step: {name: (value, time_s)}")
       .def_property_readonly("wall_time_s", [](const Run& r) { return r.result.wall_time_s; })
       .def_property_readonly("cost", [](const Run& r) { return r.cost; })
       .def_property_readonly(
@@ -162,8 +175,9 @@ void bind_simulation(py::module_& m) {
             return to_python(j);
           },
           "`emff simulate --json` as a dict (without the files it wrote)")
-      .def("csv", [](const Run& r) { return io::simulation_csv(r.result); },
-           "The time series as `emff simulate` writes them (CSV text)")
+      .def(
+          "csv", [](const Run& r) { return io::simulation_csv(r.result); },
+          "The time series as `emff simulate` writes them (CSV text)")
       .def("__repr__", [](const Run& r) {
         return fmt::format("<emff.Simulation {} after {:g} s, {} outputs, cost \"{}\">",
                            sim::to_string(r.result.outcome.verdict), r.result.final_time_s, r.result.times_s.size(),

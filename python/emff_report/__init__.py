@@ -21,9 +21,13 @@ def main(argv=None):
                     "OUT/report.md and OUT/report.html.")
     parser.add_argument("out", metavar="OUT", help="data folder, e.g. out/paper")
     parser.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    parser.add_argument("--jobs", type=int, default=None,
+                        help="processes drawing the figures (default: the cores available, or EMFF_REPORT_JOBS)")
     args = parser.parse_args(argv)
+    if args.jobs is not None and args.jobs < 1:
+        parser.error(f"--jobs {args.jobs}: give 1 or more")
     try:
-        render(args.out, log=(lambda *_: None) if args.quiet else print)
+        render(args.out, log=(lambda *_: None) if args.quiet else print, jobs=args.jobs)
     except InputError as e:
         print(f"emff_report: error: {e}", file=sys.stderr)
         return 2

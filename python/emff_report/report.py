@@ -4,6 +4,8 @@ Everything is drawn in memory first; files are written (atomically) only when ev
 be built, so a bad input leaves OUT as it was.
 """
 import math
+import multiprocessing
+import os
 import pathlib
 
 import numpy as np
@@ -461,8 +463,51 @@ def _needed_inputs(ctx):
     return needed
 
 
-def render(out, log=print):
-    """Render figures and reports into `out`; returns the list of files written. Raises InputError."""
+# The context the worker processes render from: set before they are forked, so that it is inherited, not pickled.
+_WORKER_CONTEXT = None
+
+
+def _render_one(spec):
+    """(PNG, SVG, None) of one figure, or (None, None, message) for bad input."""
+    try:
+        png, svg = render_figure(figure_draw(spec), _WORKER_CONTEXT)
+    except InputError as e:
+        return None, None, str(e)
+    return png, svg, None
+
+
+def default_jobs():
+    """The processes to render with: the cores this process may run on (EMFF_REPORT_JOBS overrides)."""
+    given = os.environ.get("EMFF_REPORT_JOBS", "")
+    if given:
+        if not given.isdigit() or int(given) < 1:
+            raise InputError(f"EMFF_REPORT_JOBS={given!r}: give a whole number of processes, 1 or more")
+        return int(given)
+    return max(1, len(os.sched_getaffinity(0)))
+
+
+def _render_figures(ctx, specs, jobs):
+    """Every figure's (PNG, SVG, error), in the order of `specs`. With jobs > 1 the figures are drawn by that many
+    forked processes, each with matplotlib already imported (by this module, before the fork); each figure's bytes
+    are the same whichever process draws it (fixed fonts, fixed SVG hash salt)."""
+    global _WORKER_CONTEXT
+    jobs = min(jobs, len(specs))
+    if jobs <= 1:
+        _WORKER_CONTEXT = ctx
+        return [_render_one(spec) for spec in specs]
+    _WORKER_CONTEXT = ctx
+    try:
+        with multiprocessing.get_context("fork").Pool(jobs) as pool:
+            return pool.map(_render_one, specs, chunksize=1)
+    finally:
+        _WORKER_CONTEXT = None
+
+
+def render(out, log=print, jobs=None):
+    """Render figures and reports into `out`; returns the list of files written. Raises InputError.
+    `jobs`: processes drawing the figures (default: default_jobs())."""
+    if jobs is None:
+        jobs = default_jobs()
     out = pathlib.Path(out)
     if not out.is_dir():
         raise InputError(f"missing input folder: {out}")
@@ -477,11 +522,9 @@ def render(out, log=print):
         raise InputError("missing input file(s):\n  " + "\n  ".join(missing))
 
     figures, files, errors = [], {}, []
-    for spec in summary["figures"]:
-        try:
-            png, svg = render_figure(figure_draw(spec), ctx)
-        except InputError as e:
-            errors.append(f"{spec['name']}: {e}")
+    for spec, (png, svg, error) in zip(summary["figures"], _render_figures(ctx, summary["figures"], jobs)):
+        if error is not None:
+            errors.append(f"{spec['name']}: {error}")
             continue
         figures.append((spec, png))
         files[out / "figures" / f"{spec['name']}.png"] = png

@@ -214,7 +214,7 @@ def run_module(out, *extra):
 @pytest.fixture(scope="module")
 def rendered(tmp_path_factory):
     out = make_out(tmp_path_factory.mktemp("emff_report"))
-    proc = run_module(out)
+    proc = run_module(out, "--jobs", "2")
     assert proc.returncode == 0, proc.stderr
     return out
 
@@ -292,14 +292,22 @@ def test_report_html_is_self_contained(rendered):
         assert page.count(f"<code>{cid}</code>") == 1, cid
 
 
-def test_output_is_deterministic(rendered, tmp_path):
+def test_output_is_deterministic_and_the_same_from_one_process_as_from_several(rendered, tmp_path):
+    # The fixture drew the figures in parallel processes (one per core, at least two: --jobs 2 there); this draws
+    # them all in one process.
     first = {p.name: p.read_bytes() for p in (rendered / "figures").iterdir()}
     first["report.md"] = (rendered / "report.md").read_bytes()
     out = make_out(tmp_path)
-    assert run_module(out).returncode == 0
+    assert run_module(out, "--jobs", "1").returncode == 0
     for name, data in first.items():
         path = out / ("figures" if name != "report.md" else "") / name
         assert path.read_bytes() == data, f"{name} differs between two renderings"
+
+
+@pytest.mark.parametrize("jobs", ["0", "-1", "two"])
+def test_a_number_of_processes_below_one_is_refused(tmp_path, jobs):
+    proc = run_module(make_out(tmp_path), "--jobs", jobs)
+    assert proc.returncode == 2 and "--jobs" in proc.stderr, proc.stderr
 
 
 def test_missing_input_file_exits_2_and_names_it(tmp_path):

@@ -31,7 +31,8 @@ Eigen::MatrixXd chart_state_weight(const linear::FormationLinearization& lin, co
 
 void check_weights(const FormationLqrWeights& weights, int craft) {
   if (static_cast<int>(weights.craft.size()) != craft) {
-    throw std::invalid_argument(fmt::format("formation LQR: weights for {} craft, the formation has {}", weights.craft.size(), craft));
+    throw std::invalid_argument(
+        fmt::format("formation LQR: weights for {} craft, the formation has {}", weights.craft.size(), craft));
   }
   for (std::size_t i = 0; i < weights.craft.size(); ++i) {
     const CraftLqrWeights& w = weights.craft[i];
@@ -97,17 +98,19 @@ FormationLqr design_formation_lqr(const linear::FormationLinearization& lin, con
   T.leftCols(r) = lin.reconstruction * lin.reduced_scale.asDiagonal();
   Eigen::VectorXd com_scale = D.segment<6>(chart.craft_offset(0));
   T.middleCols(r, 6) = lin.centre_of_mass_basis * com_scale.asDiagonal();
-  for (int k = 0; k < d; ++k) T.col(r + 6 + k) = D(lin.dropped[static_cast<std::size_t>(k)]) * Eigen::VectorXd::Unit(n, lin.dropped[static_cast<std::size_t>(k)]);
+  for (int k = 0; k < d; ++k)
+    T.col(r + 6 + k) = D(lin.dropped[static_cast<std::size_t>(k)]) *
+                       Eigen::VectorXd::Unit(n, lin.dropped[static_cast<std::size_t>(k)]);
   const Eigen::MatrixXd blocks = T.partialPivLu().solve(closed * T);
   const double size = std::max(blocks.norm(), std::numeric_limits<double>::min());
   const double above = blocks.topRightCorner(r, n - r).norm() + blocks.block(r, r + 6, 6, d).norm();
-  const double diagonal = (blocks.topLeftCorner(r, r) - lin.reduced_scale.cwiseInverse().asDiagonal() *
-                                                            (lin.A - lin.B * out.lqr.K) * lin.reduced_scale.asDiagonal())
-                              .norm() +
-                          (blocks.block(r, r, 6, 6) - com_scale.cwiseInverse().asDiagonal() * lin.centre_of_mass_A *
-                                                          com_scale.asDiagonal())
-                              .norm() +
-                          blocks.bottomRightCorner(d, d).norm();
+  const double diagonal =
+      (blocks.topLeftCorner(r, r) -
+       lin.reduced_scale.cwiseInverse().asDiagonal() * (lin.A - lin.B * out.lqr.K) * lin.reduced_scale.asDiagonal())
+          .norm() +
+      (blocks.block(r, r, 6, 6) - com_scale.cwiseInverse().asDiagonal() * lin.centre_of_mass_A * com_scale.asDiagonal())
+          .norm() +
+      blocks.bottomRightCorner(d, d).norm();
   out.accounting_error = (above + diagonal) / size;
   // A_com's eigenvalues in closed form (a numerical eigensolver moves its Jordan blocks by √ε): the axial drift 0, 0
   // and the in-plane drift ±iΩ twice, (d/dt + iΩ)² w = 0 for w = x + iy.

@@ -1,6 +1,7 @@
 #include "emff/control/steady_spin_lqr.hpp"
 
 #include <fmt/format.h>
+
 #include <stdexcept>
 
 #include "emff/linear/physical_scales.hpp"

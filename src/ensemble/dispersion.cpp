@@ -18,9 +18,7 @@ double Dispersion::support_high() const {
   return distribution == Distribution::kNormal ? mean + truncate_sigma * sigma : high;
 }
 
-double Dispersion::expected_mean() const {
-  return distribution == Distribution::kNormal ? mean : 0.5 * (low + high);
-}
+double Dispersion::expected_mean() const { return distribution == Distribution::kNormal ? mean : 0.5 * (low + high); }
 
 double Dispersion::expected_variance() const {
   if (distribution == Distribution::kUniform) return (high - low) * (high - low) / 12.0;

@@ -39,9 +39,10 @@ class ProgressLine {
     last_ = now;
     const double elapsed = std::chrono::duration<double>(now - start_).count();
     const long computed = done_ - resumed_;
-    const std::string eta = computed > 0 ? fmt::format("ETA {:.0f} s", elapsed / static_cast<double>(computed) *
-                                                                            static_cast<double>(total_ - done_))
-                                         : std::string("ETA --");
+    const std::string eta =
+        computed > 0
+            ? fmt::format("ETA {:.0f} s", elapsed / static_cast<double>(computed) * static_cast<double>(total_ - done_))
+            : std::string("ETA --");
     constexpr int kWidth = 30;
     const int filled = total_ > 0 ? static_cast<int>(kWidth * done_ / total_) : kWidth;
     fmt::print(stderr, "\r  {} {}/{} [{}{}] {:.0f} s, {}   ", label_, done_, total_, std::string(filled, '#'),
@@ -91,7 +92,8 @@ std::vector<nlohmann::json> run_ensemble(ProcessGroup& group, const EnsembleRunO
   for (std::size_t j = 0; j < pending->size(); ++j) {
     if (static_cast<int>(j % static_cast<std::size_t>(group.size())) == group.rank()) share.push_back((*pending)[j]);
   }
-  ProgressLine progress(root && options.progress && ::isatty(STDERR_FILENO) == 1, options.label, options.total, resumed);
+  ProgressLine progress(root && options.progress && ::isatty(STDERR_FILENO) == 1, options.label, options.total,
+                        resumed);
   try {
     group.run(
         share, options.threads,
@@ -122,7 +124,8 @@ std::vector<nlohmann::json> run_ensemble(ProcessGroup& group, const EnsembleRunO
   records.reserve(lines.size());
   for (long i = 0; i < options.total; ++i) {
     const auto it = lines.find(i);
-    if (it == lines.end()) throw std::runtime_error(fmt::format("the journal {} lacks task {}", options.journal.string(), i));
+    if (it == lines.end())
+      throw std::runtime_error(fmt::format("the journal {} lacks task {}", options.journal.string(), i));
     records.push_back(nlohmann::json::parse(it->second));
   }
   return records;

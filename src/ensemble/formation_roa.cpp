@@ -16,8 +16,8 @@ using Kind = FormationStartCoordinate::Kind;
 
 struct QuantityName {
   Kind kind;
-  const char* stem;   // "offset"
-  const char* unit;   // "_m"
+  const char* stem;  // "offset"
+  const char* unit;  // "_m"
 };
 constexpr std::array<QuantityName, 4> kQuantities = {{{Kind::kOffset, "offset", "_m"},
                                                       {Kind::kVelocity, "velocity", "_m_s"},
@@ -27,16 +27,21 @@ constexpr const char* kExpansionName = "expansion_percent";
 
 Eigen::Vector3d& component_of(io::FormationCraftStart& s, Kind kind) {
   switch (kind) {
-    case Kind::kOffset: return s.offset_m;
-    case Kind::kVelocity: return s.velocity_offset_m_s;
-    case Kind::kAttitude: return s.attitude_error_rad;
-    default: return s.rate_offset_rad_s;
+    case Kind::kOffset:
+      return s.offset_m;
+    case Kind::kVelocity:
+      return s.velocity_offset_m_s;
+    case Kind::kAttitude:
+      return s.attitude_error_rad;
+    default:
+      return s.rate_offset_rad_s;
   }
 }
 
 /// The start with the coordinates set to the values, replacing the scenario's (an expansion replaces every craft's
 /// position offset).
-Eigen::VectorXd start_with(const FormationCase& c, const std::vector<std::pair<FormationStartCoordinate, double>>& set) {
+Eigen::VectorXd start_with(const FormationCase& c,
+                           const std::vector<std::pair<FormationStartCoordinate, double>>& set) {
   io::FormationScenario s = c.scenario;
   double expansion = 0.0;
   for (const auto& [coordinate, value] : set) {
@@ -44,14 +49,16 @@ Eigen::VectorXd start_with(const FormationCase& c, const std::vector<std::pair<F
       for (auto& craft : s.craft) craft.start.offset_m.setZero();
       expansion = value;
     } else {
-      component_of(s.craft[static_cast<std::size_t>(coordinate.craft)].start, coordinate.kind)(coordinate.component) = value;
+      component_of(s.craft[static_cast<std::size_t>(coordinate.craft)].start, coordinate.kind)(coordinate.component) =
+          value;
     }
   }
   for (const auto& craft : s.craft) {
     if (!(craft.start.attitude_error_rad.norm() < 3.0)) {
-      throw std::invalid_argument(fmt::format("{}'s attitude error would be {:g} rad; a rotation vector must be "
-                                              "shorter than 3 rad",
-                                              craft.name, craft.start.attitude_error_rad.norm()));
+      throw std::invalid_argument(
+          fmt::format("{}'s attitude error would be {:g} rad; a rotation vector must be "
+                      "shorter than 3 rad",
+                      craft.name, craft.start.attitude_error_rad.norm()));
     }
   }
   return s.initial_deviation(c.formation->chart) + sim::formation_expansion(c.formation->chart, expansion);
@@ -64,19 +71,25 @@ nlohmann::json record_text(const std::string& v) { return v.empty() ? nlohmann::
 
 const char* FormationStartCoordinate::unit() const {
   switch (kind) {
-    case Kind::kExpansion: return "%";
-    case Kind::kOffset: return "m";
-    case Kind::kVelocity: return "m/s";
-    case Kind::kAttitude: return "rad";
-    default: return "rad/s";
+    case Kind::kExpansion:
+      return "%";
+    case Kind::kOffset:
+      return "m";
+    case Kind::kVelocity:
+      return "m/s";
+    case Kind::kAttitude:
+      return "rad";
+    default:
+      return "rad/s";
   }
 }
 
 std::string formation_start_name_list(const io::FormationScenario& scenario) {
   const std::string& craft = scenario.craft.front().name;
-  return fmt::format("{}, or <craft>.offset_{{x,y,z}}_m, .velocity_{{x,y,z}}_m_s, .attitude_{{x,y,z}}_rad or "
-                     ".rate_{{x,y,z}}_rad_s with <craft> one of the scenario's spacecraft (e.g. {}.offset_x_m)",
-                     kExpansionName, craft);
+  return fmt::format(
+      "{}, or <craft>.offset_{{x,y,z}}_m, .velocity_{{x,y,z}}_m_s, .attitude_{{x,y,z}}_rad or "
+      ".rate_{{x,y,z}}_rad_s with <craft> one of the scenario's spacecraft (e.g. {}.offset_x_m)",
+      kExpansionName, craft);
 }
 
 std::optional<FormationStartCoordinate> formation_start_coordinate(const io::FormationScenario& scenario,
@@ -118,9 +131,10 @@ FormationRoaGrid formation_roa_grid(const FormationCase& c, const std::string& x
     if (grid.y->name == grid.x.name) throw std::invalid_argument(fmt::format("--x and --y both map {}", grid.x.name));
     const Kind kx = grid.x_coordinate.kind, ky = grid.y_coordinate.kind;
     if ((kx == Kind::kExpansion && ky == Kind::kOffset) || (kx == Kind::kOffset && ky == Kind::kExpansion)) {
-      throw std::invalid_argument(fmt::format("--x {} and --y {}: expansion_percent sets every craft's position offset, "
-                                              "so it cannot be mapped against one of them",
-                                              grid.x.name, grid.y->name));
+      throw std::invalid_argument(
+          fmt::format("--x {} and --y {}: expansion_percent sets every craft's position offset, "
+                      "so it cannot be mapped against one of them",
+                      grid.x.name, grid.y->name));
     }
   }
   // The corners: every bound is convex in the axes, so inside at the corners is inside everywhere.
@@ -139,10 +153,10 @@ FormationRoaGrid formation_roa_grid(const FormationCase& c, const std::string& x
       const sim::FormationBoundReach reach = sim::formation_bound_reach(c.formation->loop(), c.options, start);
       // The run adds a perturbation of 1e-6 of each scale: keep the corners a little inside.
       if (!(reach.factor > 1.0 + 1e-3)) {
-        throw std::invalid_argument(fmt::format(
-            "the map's corner {} = {:g}{} starts {} the divergence bound on {}; narrow the range", grid.x.name, xv,
-            grid.y ? fmt::format(", {} = {:g}", grid.y->name, yv) : "", reach.factor <= 1.0 ? "beyond" : "at",
-            io::formation_bound_label(c.scenario, reach.bound)));
+        throw std::invalid_argument(
+            fmt::format("the map's corner {} = {:g}{} starts {} the divergence bound on {}; narrow the range",
+                        grid.x.name, xv, grid.y ? fmt::format(", {} = {:g}", grid.y->name, yv) : "",
+                        reach.factor <= 1.0 ? "beyond" : "at", io::formation_bound_label(c.scenario, reach.bound)));
       }
     }
   }
@@ -166,7 +180,9 @@ nlohmann::json formation_run_record(const FormationCase& c, const Eigen::VectorX
   const int craft = c.formation->model.craft_count();
   for (Eigen::Index j = 0; j < r.inputs.cols(); ++j) {
     for (int i = 0; i < craft; ++i) {
-      peak_dipole = std::max(peak_dipole, r.inputs.col(j).segment<3>(model::CraftInputLayout::start(i) + model::CraftInputLayout::kDipole).norm());
+      peak_dipole = std::max(
+          peak_dipole,
+          r.inputs.col(j).segment<3>(model::CraftInputLayout::start(i) + model::CraftInputLayout::kDipole).norm());
     }
   }
   const bool reached_the_end = !o.diverged_at_s && !o.solver_failed();

@@ -14,7 +14,8 @@ std::optional<double> finite_number(std::string_view text) {
   if (text.size() > 1 && text.front() == '+' && text[1] != '-') text.remove_prefix(1);
   double value = 0.0;
   const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (text.empty() || ec != std::errc() || ptr != text.data() + text.size() || !std::isfinite(value)) return std::nullopt;
+  if (text.empty() || ec != std::errc() || ptr != text.data() + text.size() || !std::isfinite(value))
+    return std::nullopt;
   return value;
 }
 
@@ -59,7 +60,8 @@ GridAxis parse_grid_axis(std::string_view spec, const std::string& option, bool 
   if (n == 1 && *low != *high) throw std::invalid_argument(fmt::format("{}: one point needs LO = HI", usage));
   if (n > 1 && *low == *high) throw std::invalid_argument(fmt::format("{}: {} points need LO < HI", usage, n));
   if (geometric && !(*low * *high > 0.0)) {
-    throw std::invalid_argument(fmt::format("{}: a geometric (--log) axis needs LO and HI of one sign, not zero", usage));
+    throw std::invalid_argument(
+        fmt::format("{}: a geometric (--log) axis needs LO and HI of one sign, not zero", usage));
   }
   axis.low = *low;
   axis.high = *high;

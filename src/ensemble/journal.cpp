@@ -1,8 +1,8 @@
 #include "emff/ensemble/journal.hpp"
 
 #include <fcntl.h>
-#include <sys/types.h>
 #include <fmt/format.h>
+#include <sys/types.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -78,16 +78,18 @@ Journal::Journal(const std::filesystem::path& path, const nlohmann::json& header
     }
     const Contents c = read_contents(path);
     if (!c.is_journal) {
-      throw JournalRefused(fmt::format("{} exists and is not an emff journal: emff does not replace it (choose another "
-                                       "--out, or remove it yourself)",
-                                       path.string()));
+      throw JournalRefused(
+          fmt::format("{} exists and is not an emff journal: emff does not replace it (choose another "
+                      "--out, or remove it yourself)",
+                      path.string()));
     }
     const bool same_run = first_difference(c.header, head).empty();
     if (mode == Mode::kResume) {
       if (!same_run) {
-        throw JournalRefused(fmt::format("--resume: {} belongs to another run (its {} differs from this command's); "
-                                         "run the same command as before, or --fresh to discard it",
-                                         path.string(), first_difference(c.header, head)));
+        throw JournalRefused(
+            fmt::format("--resume: {} belongs to another run (its {} differs from this command's); "
+                        "run the same command as before, or --fresh to discard it",
+                        path.string(), first_difference(c.header, head)));
       }
       resumed_ = c.records;
       start_afresh = false;
@@ -96,22 +98,22 @@ Journal::Journal(const std::filesystem::path& path, const nlohmann::json& header
       if (ec) throw io::OutputError(fmt::format("cannot trim the journal {}: {}", path.string(), ec.message()));
     } else if (mode == Mode::kNew) {
       // Complete means complete for the run that wrote it: its own total, every index 0 .. total-1 present.
-      const long old_total = c.header.contains("total") && c.header["total"].is_number_integer()
-                                 ? c.header["total"].get<long>()
-                                 : -1;
+      const long old_total =
+          c.header.contains("total") && c.header["total"].is_number_integer() ? c.header["total"].get<long>() : -1;
       long present = 0;
       for (long i = 0; i < old_total; ++i) present += c.records.count(i) ? 1 : 0;
       if (old_total < 0 || present < old_total) {
-        throw JournalRefused(fmt::format("{} holds {} finished task(s) of an unfinished run{}: --resume continues it "
-                                         "(the same command), --fresh discards it",
-                                         path.string(), c.records.size(),
-                                         old_total >= 0 ? fmt::format(" of {}", old_total) : std::string()));
+        throw JournalRefused(fmt::format(
+            "{} holds {} finished task(s) of an unfinished run{}: --resume continues it "
+            "(the same command), --fresh discards it",
+            path.string(), c.records.size(), old_total >= 0 ? fmt::format(" of {}", old_total) : std::string()));
       }
     }
   }
   if (start_afresh) io::write_file_atomically(path, head.dump() + "\n");  // replaces only an emff journal
   fd_ = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
-  if (fd_ < 0) throw io::OutputError(fmt::format("cannot open the journal {}: {}", path.string(), std::strerror(errno)));
+  if (fd_ < 0)
+    throw io::OutputError(fmt::format("cannot open the journal {}: {}", path.string(), std::strerror(errno)));
 }
 
 Journal::~Journal() {

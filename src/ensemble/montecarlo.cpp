@@ -23,11 +23,10 @@ void check_dispersions(const io::Scenario& scenario) {
       try {
         (void)io::reparse_scenario(scenario, std::vector<io::Override>{io::number_override(d.key, value, origin)});
       } catch (const io::ScenarioError& e) {
-        throw io::ScenarioError(
-            scenario.source, 0, "montecarlo.dispersions." + d.key,
-            fmt::format("{} {} can draw {:g}, which the scenario refuses: {}", to_string(d.distribution), d.key, value,
-                        e.what()),
-            "a support inside the key's range (narrow sigma or truncate_sigma, or low/high)");
+        throw io::ScenarioError(scenario.source, 0, "montecarlo.dispersions." + d.key,
+                                fmt::format("{} {} can draw {:g}, which the scenario refuses: {}",
+                                            to_string(d.distribution), d.key, value, e.what()),
+                                "a support inside the key's range (narrow sigma or truncate_sigma, or low/high)");
       }
     }
   }

@@ -18,14 +18,15 @@ GridAxis roa_axis(const std::string& spec, const std::string& option, const std:
                                             axis.name, sim::initial_deviation_name_list()));
   }
   if (fixed && fixed->values(*index) != 0.0) {
-    throw std::invalid_argument(fmt::format("{} {}: the start also sets {}; the map sets it itself", option, spec,
-                                            axis.name));
+    throw std::invalid_argument(
+        fmt::format("{} {}: the start also sets {}; the map sets it itself", option, spec, axis.name));
   }
   const double bound = sim::initial_deviation_bounds(options.bounds, r0)(*index);
   if (!(std::abs(axis.low) < bound && std::abs(axis.high) < bound)) {
-    throw std::invalid_argument(fmt::format("{} {}: the range must lie strictly inside ±{:g} {} (the divergence bound "
-                                            "of {})",
-                                            option, spec, bound, sim::initial_deviation_unit(*index), axis.name));
+    throw std::invalid_argument(
+        fmt::format("{} {}: the range must lie strictly inside ±{:g} {} (the divergence bound "
+                    "of {})",
+                    option, spec, bound, sim::initial_deviation_unit(*index), axis.name));
   }
   return axis;
 }

@@ -1,12 +1,12 @@
 #include "emff/io/atomic_file.hpp"
 
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
-#include <fmt/format.h>
 #include <stdexcept>
 
 #include "emff/io/output_error.hpp"
@@ -21,7 +21,8 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view c
   // mkstemp replaces the six trailing placeholder characters with a unique suffix.
   std::string temporary = (parent / fmt::format(".{}.{}", path.filename().string(), std::string(6, 'X'))).string();
   const int fd = ::mkstemp(temporary.data());
-  if (fd < 0) throw OutputError(fmt::format("cannot create a temporary file in {}: {}", parent.string(), std::strerror(errno)));
+  if (fd < 0)
+    throw OutputError(fmt::format("cannot create a temporary file in {}: {}", parent.string(), std::strerror(errno)));
   auto fail = [&](const char* what) {
     const std::string reason = std::strerror(errno);
     ::close(fd);

@@ -1,8 +1,8 @@
 #include "emff/io/digest.hpp"
 
+#include <fmt/format.h>
 #include <openssl/evp.h>
 
-#include <fmt/format.h>
 #include <stdexcept>
 
 namespace emff::io {

@@ -5,7 +5,9 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <limits>
+#include <span>
 
+#include "emff/io/csv_text.hpp"
 #include "emff/io/digest.hpp"
 #include "emff/io/json.hpp"
 #include "emff/io/simulation_output.hpp"
@@ -32,11 +34,13 @@ std::string input_name(const FormationScenario& s, int index) {
 
 }  // namespace
 
-std::string formation_coordinate_name(const FormationScenario& scenario, const model::RotatingFrameChart& chart, int index) {
+std::string formation_coordinate_name(const FormationScenario& scenario, const model::RotatingFrameChart& chart,
+                                      int index) {
   const std::string generic = chart.coordinate_name(index);  // "sc<k>.<coordinate>"
   const std::size_t dot = generic.find('.');
   const int craft = std::stoi(generic.substr(2, dot - 2)) - 1;
-  return fmt::format("{}{}", scenario.craft[static_cast<std::size_t>(craft)].name, std::string_view(generic).substr(dot));
+  return fmt::format("{}{}", scenario.craft[static_cast<std::size_t>(craft)].name,
+                     std::string_view(generic).substr(dot));
 }
 
 std::string formation_bound_label(const FormationScenario& scenario, const std::string& bound) {
@@ -161,8 +165,7 @@ nlohmann::json formation_closed_loop_summary_json(const FormationScenario& scena
         {"initial_scaled_deviation", o.initial_scaled_deviation},
         {"final_scaled_deviation", finite_or_null(o.final_scaled_deviation)},
         {"convergence_fraction", r.options.convergence_fraction}}},
-      {"final_equilibrium",
-       {{"spectral_abscissa", r.final_spectral_abscissa}, {"stable", r.final_equilibrium_stable}}},
+      {"final_equilibrium", {{"spectral_abscissa", r.final_spectral_abscissa}, {"stable", r.final_equilibrium_stable}}},
       {"horizon_s", r.options.horizon_s},
       {"final_time_s", r.final_time_s},
       {"max_nonlinear_minus_linear", r.max_nonlinear_minus_linear},
@@ -187,7 +190,9 @@ nlohmann::json formation_closed_loop_summary_json(const FormationScenario& scena
 nlohmann::json formation_boundary_json(const FormationScenario& scenario, const sim::DesignedFormation& f,
                                        const sim::FormationClosedLoopOptions& options,
                                        const sim::FormationBoundaryScan& b) {
-  auto optional_number = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
+  auto optional_number = [](const std::optional<double>& v) {
+    return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+  };
   auto optional_text = [](const std::string& v) { return v.empty() ? nlohmann::json(nullptr) : nlohmann::json(v); };
   auto trial_json = [&](const sim::FormationBoundaryTrial& t) {
     return nlohmann::json{{"offset_percent", t.offset_percent},
@@ -245,19 +250,21 @@ std::string formation_closed_loop_csv(const FormationScenario& scenario, const s
   if (linear) {
     for (int i = 0; i < n; ++i) out += fmt::format(",linear.{}", formation_coordinate_name(scenario, f.chart, i));
   }
-  for (Eigen::Index i = 0; i < r.inputs.rows(); ++i) out += fmt::format(",{}", input_name(scenario, static_cast<int>(i)));
-  out += "\n";
+  for (Eigen::Index i = 0; i < r.inputs.rows(); ++i)
+    out += fmt::format(",{}", input_name(scenario, static_cast<int>(i)));
+  CsvText csv(out, r.times_s.size(), static_cast<std::size_t>((linear ? 2 : 1) * n + r.inputs.rows() + 1));
+  auto column = [](const Eigen::MatrixXd& m, Eigen::Index c) {
+    return std::span<const double>(m.col(c).data(), static_cast<std::size_t>(m.rows()));
+  };
   for (std::size_t j = 0; j < r.times_s.size(); ++j) {
     const auto c = static_cast<Eigen::Index>(j);
-    out += fmt::format("{:.17g}", r.times_s[j]);
-    for (int i = 0; i < n; ++i) out += fmt::format(",{:.17g}", r.deviation(i, c));
-    if (linear) {
-      for (int i = 0; i < n; ++i) out += fmt::format(",{:.17g}", r.linear_deviation(i, c));
-    }
-    for (Eigen::Index i = 0; i < r.inputs.rows(); ++i) out += fmt::format(",{:.17g}", r.inputs(i, c));
-    out += "\n";
+    csv.number(r.times_s[j]);
+    csv.numbers(column(r.deviation, c));
+    if (linear) csv.numbers(column(r.linear_deviation, c));
+    csv.numbers(column(r.inputs, c));
+    csv.end_row();
   }
-  return out;
+  return csv.take();
 }
 
 }  // namespace emff::io

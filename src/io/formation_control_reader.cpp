@@ -12,7 +12,8 @@ namespace {
 constexpr double kMinSpinPeriod_s = 60.0, kMaxSpinPeriod_s = 1e8;  // as the paper scenario: a minute to three years
 constexpr double kMaxStateWeight = 1e30, kMinInputWeight = 1e-30, kMaxInputWeight = 1e30;
 
-Eigen::Vector3d triple_or(TableReader& t, const std::string& key, const NumberRule& rule, const Eigen::Vector3d& fallback) {
+Eigen::Vector3d triple_or(TableReader& t, const std::string& key, const NumberRule& rule,
+                          const Eigen::Vector3d& fallback) {
   if (!t.has(key)) return fallback;
   const auto v = t.triple(key, rule);
   return {v[0], v[1], v[2]};
@@ -36,10 +37,11 @@ FormationControl read_formation_control(TableReader& root) {
   FormationControl c;
   auto spin = root.table("spin");
   const std::string period_key = "period_s", rate_key = "rate_rad_s";
-  const std::string allowed = fmt::format("exactly one of {} (in [{:g}, {:g}] s, counterclockwise) and {} (nonzero, "
-                                          "|value| in [{:.3g}, {:.3g}] rad/s; negative is clockwise)",
-                                          period_key, kMinSpinPeriod_s, kMaxSpinPeriod_s, rate_key,
-                                          2 * std::numbers::pi / kMaxSpinPeriod_s, 2 * std::numbers::pi / kMinSpinPeriod_s);
+  const std::string allowed = fmt::format(
+      "exactly one of {} (in [{:g}, {:g}] s, counterclockwise) and {} (nonzero, "
+      "|value| in [{:.3g}, {:.3g}] rad/s; negative is clockwise)",
+      period_key, kMinSpinPeriod_s, kMaxSpinPeriod_s, rate_key, 2 * std::numbers::pi / kMaxSpinPeriod_s,
+      2 * std::numbers::pi / kMinSpinPeriod_s);
   if (spin->has(period_key) == spin->has(rate_key)) {
     throw spin->error(spin->has(period_key) ? rate_key : period_key,
                       spin->has(period_key) ? "the spin is given twice" : "the spin is missing", allowed);
@@ -52,8 +54,8 @@ FormationControl read_formation_control(TableReader& root) {
                                                   return std::isfinite(v) && std::abs(v) >= low && std::abs(v) <= high;
                                                 }});
   }
-  c.wheel_momentum = spin->string("wheel_momentum", {"cancel_own_share", "rest_relative_to_body"}, "cancel_own_share") ==
-                             "cancel_own_share"
+  c.wheel_momentum = spin->string("wheel_momentum", {"cancel_own_share", "rest_relative_to_body"},
+                                  "cancel_own_share") == "cancel_own_share"
                          ? model::WheelMomentumRule::kCancelOwnShare
                          : model::WheelMomentumRule::kRestRelativeToBody;
   spin->reject_unknown_keys();
@@ -81,9 +83,9 @@ FormationControl read_formation_control(TableReader& root) {
 }
 
 void read_closed_loop_simulation(TableReader& t, sim::FormationClosedLoopOptions& o) {
-  for (const char* open_loop_only : {"absolute_tolerance_position_m", "absolute_tolerance_velocity_m_s",
-                                     "absolute_tolerance_quaternion", "absolute_tolerance_body_rate_rad_s",
-                                     "absolute_tolerance_wheel_rate_rad_s", "close_approach_m"}) {
+  for (const char* open_loop_only :
+       {"absolute_tolerance_position_m", "absolute_tolerance_velocity_m_s", "absolute_tolerance_quaternion",
+        "absolute_tolerance_body_rate_rad_s", "absolute_tolerance_wheel_rate_rad_s", "close_approach_m"}) {
     if (t.has(open_loop_only)) {
       throw t.error(open_loop_only, "an open-loop key in a closed-loop formation",
                     "the closed loop's absolute tolerances are rtol × each state's natural size, and its divergence "
@@ -99,7 +101,8 @@ void read_closed_loop_simulation(TableReader& t, sim::FormationClosedLoopOptions
   }
   if (auto v = t.optional_number("relative_tolerance", in_range(1e-14, 1e-2))) o.integrator.relative_tolerance = *v;
   o.integrator.method = t.string("method", {"bdf", "adams"}, "bdf") == "bdf" ? sim::Method::kBdf : sim::Method::kAdams;
-  if (auto v = t.optional_number("max_steps_per_output", whole_number(1, 1e9))) o.integrator.max_steps = static_cast<long>(*v);
+  if (auto v = t.optional_number("max_steps_per_output", whole_number(1, 1e9)))
+    o.integrator.max_steps = static_cast<long>(*v);
   if (auto v = t.optional_number("convergence_fraction", in_range(1e-12, 0.5))) o.convergence_fraction = *v;
   if (auto v = t.optional_number("divergence_separation_fraction", in_range(1e-3, 1.0))) {
     o.divergence_separation_fraction = *v;

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "emff/io/csv_text.hpp"
 #include "emff/io/digest.hpp"
 #include "emff/io/json.hpp"
 
@@ -27,36 +28,34 @@ const std::vector<std::string>& formation_state_column_suffixes() {
 }
 
 std::string formation_states_csv(const FormationScenario& scenario, const sim::FormationSimulationResult& result) {
-  std::string out = "time_s";
+  std::string header = "time_s";
   for (const auto& c : scenario.craft) {
-    for (const auto& suffix : formation_state_column_suffixes()) out += "," + c.name + "." + suffix;
+    for (const auto& suffix : formation_state_column_suffixes()) header += "," + c.name + "." + suffix;
   }
-  out += "\n";
+  CsvText csv(header, result.times_s.size(), static_cast<std::size_t>(result.states.rows() + 1));
   for (std::size_t j = 0; j < result.times_s.size(); ++j) {
-    out += fmt::format("{:.17g}", result.times_s[j]);
     const auto column = static_cast<Eigen::Index>(j);
-    for (Eigen::Index i = 0; i < result.states.rows(); ++i) out += fmt::format(",{:.17g}", result.states(i, column));
-    out += "\n";
+    csv.number(result.times_s[j]);
+    csv.numbers({result.states.col(column).data(), static_cast<std::size_t>(result.states.rows())});
+    csv.end_row();
   }
-  return out;
+  return csv.take();
 }
 
 std::string formation_invariants_csv(const FormationScenario& scenario, const sim::FormationSimulationResult& result) {
-  std::string out = "time_s,P_x_Ns,P_y_Ns,P_z_Ns,H_x_kg_m2_s,H_y_kg_m2_s,H_z_kg_m2_s,E_J";
-  for (const auto& c : scenario.craft) out += "," + c.name + ".q_norm";
-  out += "\n";
+  std::string header = "time_s,P_x_Ns,P_y_Ns,P_z_Ns,H_x_kg_m2_s,H_y_kg_m2_s,H_z_kg_m2_s,E_J";
+  for (const auto& c : scenario.craft) header += "," + c.name + ".q_norm";
+  CsvText csv(header, result.times_s.size(), static_cast<std::size_t>(8 + result.quaternion_norms.rows()));
   for (std::size_t j = 0; j < result.times_s.size(); ++j) {
     const auto column = static_cast<Eigen::Index>(j);
-    out += fmt::format("{:.17g}", result.times_s[j]);
-    for (int k = 0; k < 3; ++k) out += fmt::format(",{:.17g}", result.linear_momentum_Ns(k, column));
-    for (int k = 0; k < 3; ++k) out += fmt::format(",{:.17g}", result.angular_momentum_kg_m2_s(k, column));
-    out += fmt::format(",{:.17g}", result.energy_J(column));
-    for (Eigen::Index i = 0; i < result.quaternion_norms.rows(); ++i) {
-      out += fmt::format(",{:.17g}", result.quaternion_norms(i, column));
-    }
-    out += "\n";
+    csv.number(result.times_s[j]);
+    for (int k = 0; k < 3; ++k) csv.number(result.linear_momentum_Ns(k, column));
+    for (int k = 0; k < 3; ++k) csv.number(result.angular_momentum_kg_m2_s(k, column));
+    csv.number(result.energy_J(column));
+    for (Eigen::Index i = 0; i < result.quaternion_norms.rows(); ++i) csv.number(result.quaternion_norms(i, column));
+    csv.end_row();
   }
-  return out;
+  return csv.take();
 }
 
 nlohmann::json formation_summary_json(const FormationScenario& scenario, const sim::FormationSimulationResult& r) {

@@ -33,7 +33,7 @@ NumberRule finite() {
 // (∝ μ²/d⁴), momenta and tolerances derived from them stay finite doubles.
 constexpr double kMinMass_kg = 0.1, kMaxMass_kg = 1e5;
 constexpr double kMinInertia_kg_m2 = 1e-4, kMaxInertia_kg_m2 = 1e8, kMaxFreeCraftWheelInertia_kg_m2 = 1e4;
-constexpr double kMaxPosition_m = 1e6, kMaxVelocity_m_s = 1e3;      // 1000 km from the origin; 1 km/s relative
+constexpr double kMaxPosition_m = 1e6, kMaxVelocity_m_s = 1e3;          // 1000 km from the origin; 1 km/s relative
 constexpr double kMaxBodyRate_rad_s = 10.0, kMaxWheelRate_rad_s = 1e4;  // ~1.6 rev/s body; ~95,000 rpm wheel
 constexpr double kMaxDipole_Am2 = 1e12, kMaxTorque_Nm = 1e6, kMaxEulerAngle_rad = 1e3;
 
@@ -49,7 +49,6 @@ std::string node_type_name(const toml::node& n) {
   if (n.is_boolean()) return "a boolean";
   return "a date/time";
 }
-
 
 /// An optional name-like string. TableReader only reads strings from a fixed set, so the value is checked here and
 /// then passed through TableReader::string with itself as the only choice, which marks the key as read.
@@ -114,7 +113,8 @@ void check_triangle_inequality(TableReader& t, const std::array<double, 3>& J) {
 
 /// The keys of a closed-loop craft that the trim computes instead.
 void refuse_trimmed_keys(const TableReader& t) {
-  for (const char* key : {"velocity_m_s", "body_rate_rad_s", "wheel_rate_rad_s", "dipole_Am2", "wheel_motor_torque_Nm"}) {
+  for (const char* key :
+       {"velocity_m_s", "body_rate_rad_s", "wheel_rate_rad_s", "dipole_Am2", "wheel_motor_torque_Nm"}) {
     if (t.has(key)) {
       throw t.error(key, "set by the trim in a closed-loop formation ([spin] given)",
                     "position_m (the nominal place), an optional nominal attitude, the initial_* deviations and "
@@ -146,7 +146,8 @@ FormationCraft read_craft(const toml::table& table, std::size_t index, const std
   p.mass_kg = t.number("mass_kg", detail::in_range(kMinMass_kg, kMaxMass_kg));
   p.inertia_kg_m2 = t.triple("inertia_kg_m2", detail::in_range(kMinInertia_kg_m2, kMaxInertia_kg_m2));
   check_triangle_inequality(t, p.inertia_kg_m2);
-  p.wheel_axial_inertia_kg_m2 = t.triple("wheel_axial_inertia_kg_m2", detail::in_range(0.0, kMaxFreeCraftWheelInertia_kg_m2));
+  p.wheel_axial_inertia_kg_m2 =
+      t.triple("wheel_axial_inertia_kg_m2", detail::in_range(0.0, kMaxFreeCraftWheelInertia_kg_m2));
   c.position_m = vector3(t.triple("position_m", symmetric(kMaxPosition_m)));
   if (control) {
     refuse_trimmed_keys(t);
@@ -178,8 +179,7 @@ void read_simulation(TableReader& t, sim::FormationSimulationOptions& o) {
   if (auto v = t.optional_number("relative_tolerance", detail::in_range(1e-14, 1e-2))) {
     o.integrator.relative_tolerance = *v;
   }
-  o.integrator.method =
-      t.string("method", {"bdf", "adams"}, "bdf") == "bdf" ? sim::Method::kBdf : sim::Method::kAdams;
+  o.integrator.method = t.string("method", {"bdf", "adams"}, "bdf") == "bdf" ? sim::Method::kBdf : sim::Method::kAdams;
   sim::FormationAbsoluteTolerances& a = o.absolute_tolerances;
   a.position_m = t.optional_number("absolute_tolerance_position_m", detail::in_range(1e-15, 1e6));
   a.velocity_m_s = t.optional_number("absolute_tolerance_velocity_m_s", detail::in_range(1e-15, 1e6));
@@ -368,7 +368,8 @@ FormationScenario parse_formation_scenario(std::string_view text, const std::str
   const std::vector<const toml::table*> tables = craft_tables(document, root);
   std::vector<control::CraftLqrWeights> weights(tables.size());
   for (std::size_t i = 0; i < tables.size(); ++i) {
-    scenario.craft.push_back(read_craft(*tables[i], i, source, scenario.control ? &*scenario.control : nullptr, &weights[i]));
+    scenario.craft.push_back(
+        read_craft(*tables[i], i, source, scenario.control ? &*scenario.control : nullptr, &weights[i]));
   }
   if (scenario.control) scenario.control->weights.craft = std::move(weights);
   check_names_and_separations(scenario.craft, tables, source);

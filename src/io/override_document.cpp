@@ -101,7 +101,9 @@ std::optional<double> number_at(const toml::table& document, const std::string& 
   const toml::node* n = table->get(path.components.back());
   if (n != nullptr && path.index >= 0) {
     const toml::array* array = n->as_array();
-    n = array != nullptr && static_cast<std::size_t>(path.index) < array->size() ? array->get(static_cast<std::size_t>(path.index)) : nullptr;
+    n = array != nullptr && static_cast<std::size_t>(path.index) < array->size()
+            ? array->get(static_cast<std::size_t>(path.index))
+            : nullptr;
   }
   if (n == nullptr) return std::nullopt;
   if (n->is_floating_point()) return n->as_floating_point()->get();

@@ -1,10 +1,11 @@
 #pragma once
 // Applying --set overrides to a parsed TOML document (before validation), and reading values at dotted paths.
+#include <toml++/toml.h>
+
 #include <map>
 #include <optional>
 #include <span>
 #include <string>
-#include <toml++/toml.h>
 
 #include "emff/io/scenario_overrides.hpp"
 

@@ -1,12 +1,11 @@
 #include "emff/io/report_folder.hpp"
 
 #include <fcntl.h>
-#include <signal.h>
-#include <sys/stat.h>
-#include <stdio.h>  // renameat2 (glibc 2.28+, _GNU_SOURCE)
-#include <unistd.h>
-
 #include <fmt/format.h>
+#include <signal.h>
+#include <stdio.h>  // renameat2 (glibc 2.28+, _GNU_SOURCE)
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
@@ -103,19 +102,21 @@ ReportFolder::ReportFolder(fs::path target) : target_(std::move(target)) {
   remove_stale_siblings(target_);
   // A new folder of our own: mkdir fails on anything already there (a folder, a file, a symbolic link), which is
   // then left alone and the next name tried. Nothing is removed or followed here.
-  const std::string base = fmt::format(".{}{}{}", target_.filename().string(), kStagingTag, static_cast<long>(::getpid()));
+  const std::string base =
+      fmt::format(".{}{}{}", target_.filename().string(), kStagingTag, static_cast<long>(::getpid()));
   for (int attempt = 0; attempt < 100 && staging_.empty(); ++attempt) {
     const fs::path candidate = parent / (attempt == 0 ? base : fmt::format("{}-{}", base, attempt));
     if (::mkdir(candidate.c_str(), 0777) == 0) {
       staging_ = candidate;
       staging_identity_ = identity_of(candidate);
     } else if (errno != EEXIST) {
-      throw OutputError(fmt::format("cannot create the staging folder {}: {}", candidate.string(), std::strerror(errno)));
+      throw OutputError(
+          fmt::format("cannot create the staging folder {}: {}", candidate.string(), std::strerror(errno)));
     }
   }
   if (staging_.empty()) {
-    throw OutputError(fmt::format("cannot create a staging folder beside {}: 100 names like {} are taken",
-                                  target_.string(), base));
+    throw OutputError(
+        fmt::format("cannot create a staging folder beside {}: 100 names like {} are taken", target_.string(), base));
   }
   write_file_atomically(staging_ / kReportMarker, "emff report folder: emff replaces this folder as a whole\n");
 }
@@ -137,7 +138,8 @@ void ReportFolder::commit() {
   if (!checked.exists()) {
     // RENAME_NOREPLACE: if something appeared at the target since the check, it is not replaced.
     if (::renameat2(AT_FDCWD, staging_.c_str(), AT_FDCWD, target_.c_str(), RENAME_NOREPLACE) != 0) {
-      throw OutputError(fmt::format("cannot move {} to {}: {}", staging_.string(), target_.string(), std::strerror(errno)));
+      throw OutputError(
+          fmt::format("cannot move {} to {}: {}", staging_.string(), target_.string(), std::strerror(errno)));
     }
     committed_ = true;
     return;
@@ -158,10 +160,11 @@ void exchange_checked(const fs::path& staging, const fs::path& target, FolderIde
   // the check and the exchange, it is swapped back, untouched, and the report is refused.
   if (identity_of(staging) == checked) return;
   const bool restored = ::renameat2(AT_FDCWD, staging.c_str(), AT_FDCWD, target.c_str(), RENAME_EXCHANGE) == 0;
-  throw OutputError(fmt::format("--out {} was replaced by something else while the report was written; {}", target.string(),
-                                restored ? "it was put back untouched and no report was written"
-                                         : fmt::format("it could not be put back ({}) and is now at {}",
-                                                       std::strerror(errno), staging.string())));
+  throw OutputError(fmt::format(
+      "--out {} was replaced by something else while the report was written; {}", target.string(),
+      restored
+          ? "it was put back untouched and no report was written"
+          : fmt::format("it could not be put back ({}) and is now at {}", std::strerror(errno), staging.string())));
 }
 
 }  // namespace emff::io

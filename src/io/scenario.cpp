@@ -5,9 +5,9 @@
 #include <Eigen/Eigenvalues>
 #include <cctype>
 #include <cmath>
-#include <set>
 #include <fstream>
 #include <numbers>
+#include <set>
 #include <sstream>
 
 #include "emff/io/embedded_scenario.hpp"
@@ -63,7 +63,7 @@ constexpr double kMinBodyMass_kg = 0.1, kMaxBodyMass_kg = 1e5;     // a small cu
 constexpr double kMinBodyInertia_kg_m2 = 1e-4, kMaxBodyInertia_kg_m2 = 1e8;
 constexpr double kMinWheelMass_kg = 1e-3, kMaxWheelMass_kg = 1e3;
 constexpr double kMinWheelInertia_kg_m2 = 1e-7, kMaxWheelInertia_kg_m2 = 1e4;
-constexpr std::size_t kMaxOffsets = 16;  // emff reproduce runs levels × offsets × 2 starts
+constexpr std::size_t kMaxOffsets = 16;        // emff reproduce runs levels × offsets × 2 starts
 constexpr double kMaxMonteCarloSamples = 1e7;  // a day of 10 h runs on a thousand cores; the journal's size
 constexpr std::size_t kMaxDispersions = 64;
 constexpr double kMaxStateWeight = 1e15, kMinInputWeight = 1e-30, kMaxInputWeight = 1e15;  // Q, R entries
@@ -71,8 +71,7 @@ constexpr double kMaxStateWeight = 1e15, kMinInputWeight = 1e-30, kMaxInputWeigh
 model::CraftParameters read_craft(TableReader& t) {
   model::CraftParameters c;
   c.body_mass_kg = t.number("body_mass_kg", detail::in_range(kMinBodyMass_kg, kMaxBodyMass_kg));
-  c.body_inertia_kg_m2 =
-      t.triple("body_inertia_kg_m2", detail::in_range(kMinBodyInertia_kg_m2, kMaxBodyInertia_kg_m2));
+  c.body_inertia_kg_m2 = t.triple("body_inertia_kg_m2", detail::in_range(kMinBodyInertia_kg_m2, kMaxBodyInertia_kg_m2));
   c.wheel_mass_kg = t.number("wheel_mass_kg", detail::in_range(kMinWheelMass_kg, kMaxWheelMass_kg));
   c.wheel_inertia_kg_m2 =
       t.triple("wheel_inertia_kg_m2", detail::in_range(kMinWheelInertia_kg_m2, kMaxWheelInertia_kg_m2));
@@ -106,8 +105,7 @@ Eigen::MatrixXd read_weight(TableReader& t, const std::string& name, std::size_t
                             const Eigen::MatrixXd& default_value) {
   const std::string diagonal_key = name + "s", matrix_key = name + "_matrix";
   if (t.has(diagonal_key) && t.has(matrix_key)) {
-    throw t.error(matrix_key, fmt::format("give {} or {}, not both", diagonal_key, matrix_key),
-                  "one of the two keys");
+    throw t.error(matrix_key, fmt::format("give {} or {}, not both", diagonal_key, matrix_key), "one of the two keys");
   }
   if (t.has(diagonal_key)) {
     const auto v = t.numbers(diagonal_key, size, rule);
@@ -148,11 +146,13 @@ Eigen::MatrixXd read_weight(TableReader& t, const std::string& name, std::size_t
 void read_lqr(TableReader& t, Scenario& scenario) {
   control::LqrWeights& w = scenario.lqr;
   w.state_weight = read_weight(t, "state_weight", 18, detail::in_range(0.0, kMaxStateWeight), w.state_weight);
-  w.input_weight = read_weight(t, "input_weight", 12, detail::in_range(kMinInputWeight, kMaxInputWeight), w.input_weight);
+  w.input_weight =
+      read_weight(t, "input_weight", 12, detail::in_range(kMinInputWeight, kMaxInputWeight), w.input_weight);
   detail::read_cost_levels(t, w.cost_levels);
   std::set<std::string> names;
   for (const auto& [name, factor] : w.cost_levels) names.insert(name);
-  scenario.default_cost_level = t.string("default_cost_level", names, names.count("reasonable") ? "reasonable" : *names.begin());
+  scenario.default_cost_level =
+      t.string("default_cost_level", names, names.count("reasonable") ? "reasonable" : *names.begin());
   t.reject_unknown_keys();
 }
 
@@ -187,7 +187,8 @@ void read_simulation(TableReader& t, Scenario& scenario) {
   if (auto v = t.optional_number("max_wall_time_s", detail::in_range(0.0, 1e6))) o.integrator.max_wall_time_s = *v;
   if (auto v = t.optional_number("dipole_limit_Am2", detail::in_range(1e-3, 1e12))) o.limits.dipole_Am2 = *v;
   if (auto v = t.optional_number("torque_limit_Nm", detail::in_range(1e-9, 1e6))) o.limits.torque_Nm = *v;
-  if (auto v = t.optional_number("divergence_radius_fraction", detail::in_range(1e-3, 0.99))) o.bounds.radius_fraction = *v;
+  if (auto v = t.optional_number("divergence_radius_fraction", detail::in_range(1e-3, 0.99)))
+    o.bounds.radius_fraction = *v;
   if (auto v = t.optional_number("divergence_angle_rad", detail::in_range(1e-3, 1.5))) o.bounds.angle_rad = *v;
   if (auto v = t.optional_number("divergence_rate_per_s", detail::in_range(1e-3, 1e3))) o.bounds.rate_per_s = *v;
   if (auto v = t.optional_number("convergence_fraction", detail::in_range(1e-12, 1.0))) o.convergence_fraction = *v;
@@ -198,8 +199,7 @@ void read_simulation(TableReader& t, Scenario& scenario) {
   const std::string method = t.string("method", {"bdf", "adams"}, "bdf");
   o.integrator.method = method == "bdf" ? sim::Method::kBdf : sim::Method::kAdams;
   const std::string jacobian = t.string("jacobian", {"exact", "difference-quotient"}, "exact");
-  o.integrator.jacobian =
-      jacobian == "exact" ? sim::JacobianSource::kExact : sim::JacobianSource::kDifferenceQuotient;
+  o.integrator.jacobian = jacobian == "exact" ? sim::JacobianSource::kExact : sim::JacobianSource::kDifferenceQuotient;
   const double r0 = scenario.parameters.radius_m;
   const double bound_percent = 100.0 * o.bounds.radius_fraction;
   if (t.has("offsets_percent")) {
@@ -236,7 +236,8 @@ void read_montecarlo(TableReader& t, const toml::table& document, ensemble::Mont
   if (auto dispersions = t.table("dispersions")) {
     const std::vector<std::string> keys = dispersions->all_keys();
     if (keys.size() > kMaxDispersions) {
-      throw t.error("dispersions", fmt::format("{} dispersions", keys.size()), fmt::format("at most {}", kMaxDispersions));
+      throw t.error("dispersions", fmt::format("{} dispersions", keys.size()),
+                    fmt::format("at most {}", kMaxDispersions));
     }
     for (const std::string& key : keys) {
       auto d = dispersions->table(key);
@@ -258,9 +259,9 @@ void read_montecarlo(TableReader& t, const toml::table& document, ensemble::Mont
         dispersion.distribution = ensemble::Distribution::kNormal;
         dispersion.sigma = d->number("sigma", detail::in_range(0.0, 1e12));
         dispersion.truncate_sigma = d->optional_number("truncate_sigma", detail::in_range(0.5, 10.0)).value_or(3.0);
-        const std::optional<double> nominal =
-            key.rfind("simulation.initial.", 0) == 0 ? detail::number_at(document, key).value_or(0.0)
-                                                      : detail::number_at(document, key);
+        const std::optional<double> nominal = key.rfind("simulation.initial.", 0) == 0
+                                                  ? detail::number_at(document, key).value_or(0.0)
+                                                  : detail::number_at(document, key);
         const std::optional<double> mean = d->optional_number("mean", finite);
         if (!mean && !nominal) {
           throw d->error("mean", fmt::format("{} has no number in the scenario to disperse about", key),

@@ -27,7 +27,8 @@ bool is_bare_key(const std::string& s) {
 }  // namespace
 
 OverridePath parse_override_path(const std::string& key, const std::string& origin) {
-  if (key.size() > 256) throw ScenarioError(origin, 0, "(override)", "the key is longer than 256 characters", kPathRule);
+  if (key.size() > 256)
+    throw ScenarioError(origin, 0, "(override)", "the key is longer than 256 characters", kPathRule);
   OverridePath path;
   std::string rest = key;
   if (!rest.empty() && rest.back() == ']') {

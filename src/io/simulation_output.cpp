@@ -2,6 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <span>
+
+#include "emff/io/csv_text.hpp"
 #include "emff/io/json.hpp"
 #include "emff/linear/linearize.hpp"
 
@@ -34,26 +37,30 @@ std::string simulation_csv(const sim::SimulationResult& r) {
     for (int i = 0; i < linear::kPaperStates; ++i) out += ",lin_d_" + linear::paper_state_name(i);
     for (int i = 0; i < model::kNumInputs; ++i) out += fmt::format(",lin_u_{}", model::input_name(i));
   }
-  out += "\n";
+  io::CsvText csv(out, r.times_s.size(), linear ? 70 : 34);
+  auto column = [](const Eigen::MatrixXd& m, Eigen::Index c) {
+    return std::span<const double>(m.col(c).data(), static_cast<std::size_t>(m.rows()));
+  };
   for (std::size_t j = 0; j < r.times_s.size(); ++j) {
     const auto c = static_cast<Eigen::Index>(j);
-    out += fmt::format("{:.17g}", r.times_s[j]);
-    for (int i = 0; i < linear::kPaperStates; ++i) out += fmt::format(",{:.17g}", r.nonlinear_deviation(i, c));
-    for (int i = 0; i < model::kNumInputs; ++i) out += fmt::format(",{:.17g}", r.nonlinear_input(i, c));
-    out += fmt::format(",{:.17g},{:.17g}", r.wheel_momenta_Nms(0, c), r.wheel_momenta_Nms(1, c));
+    csv.number(r.times_s[j]);
+    csv.numbers(column(r.nonlinear_deviation, c));
+    csv.numbers(column(r.nonlinear_input, c));
+    csv.numbers(column(r.wheel_momenta_Nms, c));
     if (linear) {
-      for (int i = 0; i < linear::kPaperStates; ++i) out += fmt::format(",{:.17g}", r.linear_deviation(i, c));
-      for (int i = 0; i < model::kNumInputs; ++i) out += fmt::format(",{:.17g}", r.linear_input(i, c));
+      csv.numbers(column(r.linear_deviation, c));
+      csv.numbers(column(r.linear_input, c));
     }
-    out += "\n";
+    csv.end_row();
   }
-  return out;
+  return csv.take();
 }
 
 json initial_deviation_to_json(const sim::InitialDeviation& deviation) {
   json j = json::object();
   const auto& names = sim::initial_deviation_names();
-  for (int i = 0; i < sim::kInitialDeviations; ++i) j[std::string(names[static_cast<std::size_t>(i)])] = deviation.values(i);
+  for (int i = 0; i < sim::kInitialDeviations; ++i)
+    j[std::string(names[static_cast<std::size_t>(i)])] = deviation.values(i);
   return j;
 }
 
@@ -93,58 +100,60 @@ json simulation_summary_json(const sim::SimulationResult& r, const std::string& 
   const bool any = !r.times_s.empty();
   const sim::AngularMomentumBudget& H = r.angular_momentum;
   const sim::IntegratorOptions& integrator = r.options.integrator;
-  return {
-      {"cost_level", cost_level},
-      {"outcome", sim::to_string(r.outcome.verdict)},
-      {"verdict_class", sim::to_string(sim::classify(r.outcome.verdict))},
-      {"converged", r.outcome.converged()},
-      {"diverged_at_s", optional_number(r.outcome.diverged_at_s)},
-      {"first_failing_dof", optional_text(r.outcome.first_failing_dof)},
-      {"solver_failed", r.outcome.solver_failed()},
-      {"solver_flag", optional_text(r.outcome.solver_flag)},
-      {"solver_message", r.outcome.solver_message},
-      {"horizon_s", r.options.horizon_s},
-      {"radial_offset_m", r.options.initial.values(model::kR)},
-      {"initial_deviation", initial_deviation_to_json(r.options.initial)},
-      {"perturbation", {{"size", r.options.perturbation.size},
-                        {"seed", r.options.perturbation.seed},
-                        {"values", initial_deviation_to_json(r.perturbation)}}},
-      {"initial_scaled_deviation", r.outcome.initial_scaled_deviation},
-      {"final_scaled_deviation", r.outcome.final_scaled_deviation},
-      {"settling_time_s", optional_number(r.outcome.settling_time_s)},
-      {"settling_fraction", r.options.settling_fraction},
-      {"final_time_s", r.final_time_s},
-      {"final_deviation", final_deviation},
-      {"peak_dipole_Am2", r.peaks.max_dipole_Am2()},
-      {"peak_torque_Nm", r.peaks.max_torque_Nm()},
-      {"peak_dipole_per_coil_Am2", peaks_dipole},
-      {"peak_torque_per_wheel_Nm", peaks_torque},
-      {"peaks", {{"inputs", inputs},
-                 {"deviations", deviations},
-                 {"rw3_momentum_Nms", {{"A", peak_json(r.peaks.wheel_momentum[0])},
-                                       {"B", peak_json(r.peaks.wheel_momentum[1])}}},
-                 {"dense_samples", r.peaks.samples},
-                 {"taken_over", "the dense output of every internal step"}}},
-      {"rw3_momentum_Nms",
-       {{"initial", any ? vector_json(r.wheel_momenta_Nms.col(0)) : json(nullptr)},
-        {"final", vector_json(r.final_wheel_momenta_Nms)},
-        {"predicted", vector_json(r.predicted_wheel_momenta.each_Nms)},
-        {"predicted_total", r.predicted_wheel_momenta.total_Nms},
-        {"predicted_by_linear_loop", vector_json(r.predicted_wheel_momenta.linear_Nms)}}},
-      {"angular_momentum_Nms", {{"initial", vector_json(H.initial_Nms)},
-                                {"final", vector_json(H.final_Nms)},
-                                {"external_impulse", vector_json(H.external_impulse_Nms)},
-                                {"residual", H.residual_Nms},
-                                {"relative_residual", H.scale_Nms > 0 ? H.residual_Nms / H.scale_Nms : 0.0},
-                                {"scale", H.scale_Nms}}},
-      {"predicted_equilibrium", equilibrium_to_json(r.predicted_equilibrium)},
-      {"final_equilibrium", r.final_equilibrium ? equilibrium_to_json(*r.final_equilibrium) : json(nullptr)},
-      {"wall_time_s", r.wall_time_s},
-      {"relative_tolerance", integrator.relative_tolerance},
-      {"max_steps_per_output", integrator.max_steps},
-      {"method", method_name(integrator)},
-      {"jacobian", jacobian_name(integrator)},
-      {"statistics", integrator_statistics_to_json(r.statistics)}};
+  return {{"cost_level", cost_level},
+          {"outcome", sim::to_string(r.outcome.verdict)},
+          {"verdict_class", sim::to_string(sim::classify(r.outcome.verdict))},
+          {"converged", r.outcome.converged()},
+          {"diverged_at_s", optional_number(r.outcome.diverged_at_s)},
+          {"first_failing_dof", optional_text(r.outcome.first_failing_dof)},
+          {"solver_failed", r.outcome.solver_failed()},
+          {"solver_flag", optional_text(r.outcome.solver_flag)},
+          {"solver_message", r.outcome.solver_message},
+          {"horizon_s", r.options.horizon_s},
+          {"radial_offset_m", r.options.initial.values(model::kR)},
+          {"initial_deviation", initial_deviation_to_json(r.options.initial)},
+          {"perturbation",
+           {{"size", r.options.perturbation.size},
+            {"seed", r.options.perturbation.seed},
+            {"values", initial_deviation_to_json(r.perturbation)}}},
+          {"initial_scaled_deviation", r.outcome.initial_scaled_deviation},
+          {"final_scaled_deviation", r.outcome.final_scaled_deviation},
+          {"settling_time_s", optional_number(r.outcome.settling_time_s)},
+          {"settling_fraction", r.options.settling_fraction},
+          {"final_time_s", r.final_time_s},
+          {"final_deviation", final_deviation},
+          {"peak_dipole_Am2", r.peaks.max_dipole_Am2()},
+          {"peak_torque_Nm", r.peaks.max_torque_Nm()},
+          {"peak_dipole_per_coil_Am2", peaks_dipole},
+          {"peak_torque_per_wheel_Nm", peaks_torque},
+          {"peaks",
+           {{"inputs", inputs},
+            {"deviations", deviations},
+            {"rw3_momentum_Nms",
+             {{"A", peak_json(r.peaks.wheel_momentum[0])}, {"B", peak_json(r.peaks.wheel_momentum[1])}}},
+            {"dense_samples", r.peaks.samples},
+            {"taken_over", "the dense output of every internal step"}}},
+          {"rw3_momentum_Nms",
+           {{"initial", any ? vector_json(r.wheel_momenta_Nms.col(0)) : json(nullptr)},
+            {"final", vector_json(r.final_wheel_momenta_Nms)},
+            {"predicted", vector_json(r.predicted_wheel_momenta.each_Nms)},
+            {"predicted_total", r.predicted_wheel_momenta.total_Nms},
+            {"predicted_by_linear_loop", vector_json(r.predicted_wheel_momenta.linear_Nms)}}},
+          {"angular_momentum_Nms",
+           {{"initial", vector_json(H.initial_Nms)},
+            {"final", vector_json(H.final_Nms)},
+            {"external_impulse", vector_json(H.external_impulse_Nms)},
+            {"residual", H.residual_Nms},
+            {"relative_residual", H.scale_Nms > 0 ? H.residual_Nms / H.scale_Nms : 0.0},
+            {"scale", H.scale_Nms}}},
+          {"predicted_equilibrium", equilibrium_to_json(r.predicted_equilibrium)},
+          {"final_equilibrium", r.final_equilibrium ? equilibrium_to_json(*r.final_equilibrium) : json(nullptr)},
+          {"wall_time_s", r.wall_time_s},
+          {"relative_tolerance", integrator.relative_tolerance},
+          {"max_steps_per_output", integrator.max_steps},
+          {"method", method_name(integrator)},
+          {"jacobian", jacobian_name(integrator)},
+          {"statistics", integrator_statistics_to_json(r.statistics)}};
 }
 
 json boundary_transitions_json(const std::vector<sim::BoundaryTransition>& transitions) {
@@ -177,34 +186,35 @@ json boundary_json(const sim::BoundaryScan& b, const std::string& cost_level, co
   json intervals = json::array();
   for (const auto& i : b.prediction.stable) intervals.push_back({i.from_percent, i.to_percent});
   const sim::BoundaryTrial* failure = b.critical_failure ? &*b.critical_failure : nullptr;
-  return {{"cost_level", cost_level},
-          {"low_percent", b.low_percent},
-          {"high_percent", b.high_percent},
-          {"grid_step_percent", b.grid_step_percent},
-          {"precision_percent", b.precision_percent},
-          {"critical_offset_percent", optional_number(b.critical_offset_percent)},
-          {"critical_bracket_percent",
-           b.critical_bracket ? json({b.critical_bracket->below_percent, b.critical_bracket->above_percent})
-                              : json(nullptr)},
-          {"critical_bracket_below", b.critical_bracket ? json(sim::to_string(b.critical_bracket->below)) : json(nullptr)},
-          {"failure_outcome", failure ? json(sim::to_string(failure->verdict)) : json(nullptr)},
-          {"first_failing_dof", failure ? optional_text(failure->first_failing_dof) : json(nullptr)},
-          {"diverged_at_s", failure ? optional_number(failure->diverged_at_s) : json(nullptr)},
-          {"unstable_mode_dofs", failure ? optional_text(failure->unstable_mode_dofs) : json(nullptr)},
-          {"failure_rw3_momentum_Nms", failure ? vector_json(failure->final_wheel_momenta_Nms) : json(nullptr)},
-          {"fails_at_low_end", b.fails_at_low_end},
-          {"nothing_fails", b.nothing_fails},
-          {"unresolved_trials", b.unresolved},
-          {"transitions", transitions},
-          {"prediction",
-           {{"stable_intervals_percent", intervals},
-            {"transitions_percent", b.prediction.transitions_percent},
-            {"first_unstable_outward_percent", optional_number(b.prediction.first_unstable_outward_percent)},
-            {"equilibrium_there",
-             b.prediction.at_first_unstable ? equilibrium_to_json(*b.prediction.at_first_unstable) : json(nullptr)}}},
-          {"perturbation", {{"size", perturbation.size}, {"seed", perturbation.seed}}},
-          {"trials", trials},
-          {"wall_time_s", b.wall_time_s}};
+  return {
+      {"cost_level", cost_level},
+      {"low_percent", b.low_percent},
+      {"high_percent", b.high_percent},
+      {"grid_step_percent", b.grid_step_percent},
+      {"precision_percent", b.precision_percent},
+      {"critical_offset_percent", optional_number(b.critical_offset_percent)},
+      {"critical_bracket_percent", b.critical_bracket
+                                       ? json({b.critical_bracket->below_percent, b.critical_bracket->above_percent})
+                                       : json(nullptr)},
+      {"critical_bracket_below", b.critical_bracket ? json(sim::to_string(b.critical_bracket->below)) : json(nullptr)},
+      {"failure_outcome", failure ? json(sim::to_string(failure->verdict)) : json(nullptr)},
+      {"first_failing_dof", failure ? optional_text(failure->first_failing_dof) : json(nullptr)},
+      {"diverged_at_s", failure ? optional_number(failure->diverged_at_s) : json(nullptr)},
+      {"unstable_mode_dofs", failure ? optional_text(failure->unstable_mode_dofs) : json(nullptr)},
+      {"failure_rw3_momentum_Nms", failure ? vector_json(failure->final_wheel_momenta_Nms) : json(nullptr)},
+      {"fails_at_low_end", b.fails_at_low_end},
+      {"nothing_fails", b.nothing_fails},
+      {"unresolved_trials", b.unresolved},
+      {"transitions", transitions},
+      {"prediction",
+       {{"stable_intervals_percent", intervals},
+        {"transitions_percent", b.prediction.transitions_percent},
+        {"first_unstable_outward_percent", optional_number(b.prediction.first_unstable_outward_percent)},
+        {"equilibrium_there",
+         b.prediction.at_first_unstable ? equilibrium_to_json(*b.prediction.at_first_unstable) : json(nullptr)}}},
+      {"perturbation", {{"size", perturbation.size}, {"seed", perturbation.seed}}},
+      {"trials", trials},
+      {"wall_time_s", b.wall_time_s}};
 }
 
 std::string boundary_csv(const sim::BoundaryScan& b) {

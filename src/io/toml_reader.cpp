@@ -1,6 +1,7 @@
 #include "toml_reader.hpp"
 
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -8,7 +9,6 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
-#include <fmt/format.h>
 #include <limits>
 
 namespace emff::io::detail {
@@ -64,9 +64,10 @@ std::string read_scenario_file(const std::filesystem::path& path) {
     throw ScenarioError(source, 0, "(file)", fmt::format("cannot stat: {}", std::strerror(errno)), allowed);
   }
   if (!S_ISREG(info.st_mode)) {
-    const char* kind = S_ISDIR(info.st_mode) ? "a directory" : S_ISCHR(info.st_mode) || S_ISBLK(info.st_mode) ? "a device"
-                       : S_ISFIFO(info.st_mode)                                                            ? "a FIFO"
-                                                                                                          : "not a regular file";
+    const char* kind = S_ISDIR(info.st_mode)                            ? "a directory"
+                       : S_ISCHR(info.st_mode) || S_ISBLK(info.st_mode) ? "a device"
+                       : S_ISFIFO(info.st_mode)                         ? "a FIFO"
+                                                                        : "not a regular file";
     throw ScenarioError(source, 0, "(file)", fmt::format("is {}", kind), allowed);
   }
   if (info.st_size > kMaxScenarioBytes) {
@@ -90,13 +91,20 @@ int line_of(const toml::node& n) { return static_cast<int>(n.source().begin.line
 
 std::string type_name(const toml::node& n) {
   switch (n.type()) {
-    case toml::node_type::table: return "a table";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a number";
-    case toml::node_type::boolean: return "a boolean";
-    default: return "a date/time";
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a number";
+    case toml::node_type::boolean:
+      return "a boolean";
+    default:
+      return "a date/time";
   }
 }
 }  // namespace
@@ -108,7 +116,8 @@ TableReader::TableReader(const toml::table& table, std::string prefix, std::stri
 std::string TableReader::dotted(const std::string& key) const { return prefix_.empty() ? key : prefix_ + "." + key; }
 
 ScenarioError TableReader::error(const std::string& key, const std::string& problem, const std::string& allowed) const {
-  if (const std::string* origin = origin_of(dotted(key))) return ScenarioError(*origin, 0, dotted(key), problem, allowed);
+  if (const std::string* origin = origin_of(dotted(key)))
+    return ScenarioError(*origin, 0, dotted(key), problem, allowed);
   const toml::node* n = table_.get(key);
   const int line = n ? line_of(*n) : line_of(table_);
   return ScenarioError(source_, line, dotted(key), problem, allowed);
@@ -128,8 +137,8 @@ const std::string* TableReader::origin_of(const std::string& dotted_key) const {
   return nullptr;
 }
 
-ScenarioError TableReader::element_error(const std::string& key, const std::string& element,
-                                         const std::string& problem, const std::string& allowed) const {
+ScenarioError TableReader::element_error(const std::string& key, const std::string& element, const std::string& problem,
+                                         const std::string& allowed) const {
   if (origins_ != nullptr) {
     const std::string parent = prefix_.empty() ? element : prefix_ + "." + element;
     if (const auto o = origins_->find(parent); o != origins_->end()) {
@@ -205,11 +214,12 @@ std::vector<double> number_array(const TableReader& reader, const toml::node& n,
     if (element.is_integer()) value = static_cast<double>(element.as_integer()->get());
     const std::string element_key = fmt::format("{}[{}]", label, i);
     if (!value) {
-      throw reader.element_error(key, element_key,
-                                 fmt::format("{}: expected a number, got {}", element_key, type_name(element)), allowed);
+      throw reader.element_error(
+          key, element_key, fmt::format("{}: expected a number, got {}", element_key, type_name(element)), allowed);
     }
     if (!rule.accepts(*value)) {
-      throw reader.element_error(key, element_key, fmt::format("{} = {} is out of range", element_key, *value), allowed);
+      throw reader.element_error(key, element_key, fmt::format("{} = {} is out of range", element_key, *value),
+                                 allowed);
     }
     out[i] = *value;
   }
@@ -280,7 +290,8 @@ void TableReader::reject_unknown_keys() const {
       std::string known;
       for (const auto& k : read_) known += (known.empty() ? "" : ", ") + k;
       const std::string allowed = known.empty() ? "no keys here" : "one of: " + known;
-      if (const std::string* origin = origin_of(dotted(name))) throw ScenarioError(*origin, 0, dotted(name), "unknown key", allowed);
+      if (const std::string* origin = origin_of(dotted(name)))
+        throw ScenarioError(*origin, 0, dotted(name), "unknown key", allowed);
       throw ScenarioError(source_, line_of(value), dotted(name), "unknown key", allowed);
     }
   }
@@ -294,9 +305,9 @@ void read_cost_levels(TableReader& t, std::map<std::string, double>& cost_levels
   cost_levels.clear();
   const std::vector<std::string> keys = levels->all_keys();
   if (keys.size() > kMaxCostLevels) {
-    throw t.error("cost_levels", fmt::format("{} cost levels", keys.size()),
-                  fmt::format("at most {} (each is a design, its runs and a boundary scan in emff reproduce)",
-                              kMaxCostLevels));
+    throw t.error(
+        "cost_levels", fmt::format("{} cost levels", keys.size()),
+        fmt::format("at most {} (each is a design, its runs and a boundary scan in emff reproduce)", kMaxCostLevels));
   }
   for (const auto& name : keys) {
     // A level's name is also a CSV cell and part of file names: it starts with a letter, so that no reader takes

@@ -1,15 +1,16 @@
 #pragma once
 // Strict reading of one TOML table: every key read is recorded, every value checked against a stated rule, and
 // whatever was not read is an unknown key. Errors carry file, line, dotted key and the allowed range.
+#include <toml++/toml.h>
+
 #include <array>
 #include <filesystem>
 #include <functional>
 #include <map>
 #include <optional>
 #include <set>
-#include <vector>
 #include <string>
-#include <toml++/toml.h>
+#include <vector>
 
 #include "emff/io/scenario.hpp"
 #include "override_document.hpp"
@@ -73,11 +74,12 @@ class TableReader {
   void reject_unknown_keys() const;
 
   /// A ScenarioError located at `key` (its line if present, else the table's).
-  [[nodiscard]] ScenarioError error(const std::string& key, const std::string& problem, const std::string& allowed) const;
+  [[nodiscard]] ScenarioError error(const std::string& key, const std::string& problem,
+                                    const std::string& allowed) const;
   [[nodiscard]] std::string dotted(const std::string& key) const;
   /// The same for entry `index` of the array at `key`: an overridden entry is named by its override.
-  [[nodiscard]] ScenarioError element_error(const std::string& key, const std::string& element, const std::string& problem,
-                                            const std::string& allowed) const;
+  [[nodiscard]] ScenarioError element_error(const std::string& key, const std::string& element,
+                                            const std::string& problem, const std::string& allowed) const;
 
  private:
   const toml::node* node(const std::string& key);

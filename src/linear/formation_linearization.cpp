@@ -43,7 +43,8 @@ Eigen::VectorXd formation_input_scale(const model::NCraftModel& model, const mod
   const double torque = mass * reach * reach * trim.spin_rate_rad_s * trim.spin_rate_rad_s / 3.0;
   Eigen::VectorXd scale(model.input_size());
   for (int i = 0; i < model.craft_count(); ++i) {
-    scale.segment<3>(model::CraftInputLayout::start(i) + model::CraftInputLayout::kDipole).setConstant(dipole > 0 ? dipole : 1.0);
+    scale.segment<3>(model::CraftInputLayout::start(i) + model::CraftInputLayout::kDipole)
+        .setConstant(dipole > 0 ? dipole : 1.0);
     scale.segment<3>(model::CraftInputLayout::start(i) + model::CraftInputLayout::kMotorTorque).setConstant(torque);
   }
   return scale;
@@ -105,7 +106,8 @@ FormationLinearization linearize_formation(const model::RotatingFrameChart& char
   com_scale << D.segment<6>(chart.craft_offset(0));
   const Eigen::MatrixXd V_hat = D.cwiseInverse().asDiagonal() * out.centre_of_mass_basis * com_scale.asDiagonal();
   const Eigen::MatrixXd L_hat = com_scale.cwiseInverse().asDiagonal() * out.centre_of_mass_readout * D.asDiagonal();
-  const Eigen::MatrixXd A_com_hat = com_scale.cwiseInverse().asDiagonal() * out.centre_of_mass_A * com_scale.asDiagonal();
+  const Eigen::MatrixXd A_com_hat =
+      com_scale.cwiseInverse().asDiagonal() * out.centre_of_mass_A * com_scale.asDiagonal();
   out.centre_of_mass_residual = (kept_rows_norm(A_hat * V_hat - V_hat * A_com_hat, kept) +
                                  (L_hat * A_hat - A_com_hat * L_hat).norm() + (L_hat * B_hat).norm()) /
                                 a_norm;
@@ -141,7 +143,8 @@ FormationLinearization linearize_formation(const model::RotatingFrameChart& char
     out.reduced_names.push_back(chart.coordinate_name(j));
   }
   const Eigen::MatrixXd Y_hat = D.cwiseInverse().asDiagonal() * out.reconstruction * out.reduced_scale.asDiagonal();
-  const Eigen::MatrixXd A_r_hat = out.reduced_scale.cwiseInverse().asDiagonal() * out.A * out.reduced_scale.asDiagonal();
+  const Eigen::MatrixXd A_r_hat =
+      out.reduced_scale.cwiseInverse().asDiagonal() * out.A * out.reduced_scale.asDiagonal();
   out.invariance_residual = kept_rows_norm(A_hat * Y_hat - Y_hat * A_r_hat, kept) / a_norm;
   if (!(out.centre_of_mass_residual <= kStructureBar && out.invariance_residual <= kStructureBar &&
         out.dropped_coupling <= kStructureBar)) {

@@ -1,7 +1,8 @@
 #include "emff/linear/linearize.hpp"
 
-#include <cmath>
 #include <fmt/format.h>
+
+#include <cmath>
 #include <stdexcept>
 
 namespace emff::linear {
@@ -25,7 +26,7 @@ AutoDiffStateInput constant(double value) { return AutoDiffStateInput(value, Der
 std::array<int, kPaperStates> paper_state_indices() {
   std::array<int, kPaperStates> index{};
   for (int i = 0; i < kPaperDofs; ++i) {
-    index[i] = i;                             // r … β3
+    index[i] = i;                                 // r … β3
     index[kPaperDofs + i] = kNumCoordinates + i;  // ṙ … β̇3
   }
   return index;
@@ -99,9 +100,10 @@ void require_relative_equilibrium(const model::TwoCraftModel& model, const model
   const double acceleration_bar = relative_bar * rate_scale * rate_scale * (1.0 + std::abs(x(model::kR)));
   const double worst = xdot.tail<kNumCoordinates>().cwiseAbs().maxCoeff();
   if (!(worst <= acceleration_bar)) {
-    throw std::domain_error(fmt::format("not a relative equilibrium: largest generalized acceleration {:.3e} exceeds "
-                                        "{:.3e}; linearizing here would be meaningless",
-                                        worst, acceleration_bar));
+    throw std::domain_error(
+        fmt::format("not a relative equilibrium: largest generalized acceleration {:.3e} exceeds "
+                    "{:.3e}; linearizing here would be meaningless",
+                    worst, acceleration_bar));
   }
 }
 
@@ -128,9 +130,8 @@ Linearization linearize_about_steady_spin(const model::TwoCraftModel& model, dou
     }
   }
 
-  const ResidualJacobians rj =
-      residual_jacobians(model, x0.head<kNumCoordinates>(), x0.tail<kNumCoordinates>(),
-                         model::CoordinateVector<double>::Zero(), u0);
+  const ResidualJacobians rj = residual_jacobians(model, x0.head<kNumCoordinates>(), x0.tail<kNumCoordinates>(),
+                                                  model::CoordinateVector<double>::Zero(), u0);
   lin.second_order.M = rj.M.topLeftCorner<kPaperDofs, kPaperDofs>();
   lin.second_order.C = rj.C.topLeftCorner<kPaperDofs, kPaperDofs>();
   lin.second_order.K = rj.K.topLeftCorner<kPaperDofs, kPaperDofs>();

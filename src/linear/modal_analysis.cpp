@@ -8,18 +8,25 @@ namespace emff::linear {
 
 const char* to_string(ModeClass c) {
   switch (c) {
-    case ModeClass::kZero: return "zero";
-    case ModeClass::kStableReal: return "stable real";
-    case ModeClass::kUnstableReal: return "unstable real";
-    case ModeClass::kOscillatory: return "imaginary axis";
-    case ModeClass::kStableOscillatory: return "stable complex";
-    case ModeClass::kUnstableOscillatory: return "unstable complex";
+    case ModeClass::kZero:
+      return "zero";
+    case ModeClass::kStableReal:
+      return "stable real";
+    case ModeClass::kUnstableReal:
+      return "unstable real";
+    case ModeClass::kOscillatory:
+      return "imaginary axis";
+    case ModeClass::kStableOscillatory:
+      return "stable complex";
+    case ModeClass::kUnstableOscillatory:
+      return "unstable complex";
   }
   return "unknown";
 }
 
 int ModalAnalysis::count(ModeClass c) const {
-  return static_cast<int>(std::count_if(modes.begin(), modes.end(), [c](const Mode& m) { return m.classification == c; }));
+  return static_cast<int>(
+      std::count_if(modes.begin(), modes.end(), [c](const Mode& m) { return m.classification == c; }));
 }
 
 ModalAnalysis analyze_modes(const Eigen::MatrixXd& A, const std::vector<std::string>& dof_names,
@@ -44,11 +51,13 @@ ModalAnalysis analyze_modes(const Eigen::MatrixXd& A, const std::vector<std::str
       // A Jordan block at 0 splits as √(ε·‖A‖): allow a wider band for the origin than for the axis.
       mode.classification = ModeClass::kZero;
     } else if (std::abs(im) <= tol) {
-      mode.classification = std::abs(re) <= tol ? ModeClass::kZero : re < 0 ? ModeClass::kStableReal : ModeClass::kUnstableReal;
+      mode.classification = std::abs(re) <= tol ? ModeClass::kZero
+                            : re < 0            ? ModeClass::kStableReal
+                                                : ModeClass::kUnstableReal;
     } else {
       mode.classification = std::abs(re) <= tol ? ModeClass::kOscillatory
-                            : re < 0           ? ModeClass::kStableOscillatory
-                                               : ModeClass::kUnstableOscillatory;
+                            : re < 0            ? ModeClass::kStableOscillatory
+                                                : ModeClass::kUnstableOscillatory;
     }
     // Participation from the position part of the (scaled) eigenvector.
     const Eigen::VectorXcd v = solver.eigenvectors().col(k).head(n);

@@ -23,8 +23,8 @@ using physics::Vector3;
 /// kept: the last craft's force is minus their sum for any dipoles (the pairwise forces are equal and opposite).
 class ForceEquations {
  public:
-  ForceEquations(std::vector<Eigen::Vector3d> positions, const std::vector<Eigen::Vector3d>& required, double force_scale,
-                 double dipole_scale)
+  ForceEquations(std::vector<Eigen::Vector3d> positions, const std::vector<Eigen::Vector3d>& required,
+                 double force_scale, double dipole_scale)
       : positions_(std::move(positions)), force_scale_(force_scale), dipole_scale_(dipole_scale) {
     const int n = craft();
     target_.resize(3 * (n - 1));
@@ -201,8 +201,7 @@ LocalMinimum least_norm_from(const ForceEquations& eq, Eigen::VectorXd x) {
       Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> jtt(Jt.transpose());
       jtt.setThreshold(1e-12);
       const Eigen::VectorXd trial_gradient = trial + Jt.transpose() * jtt.solve(Eigen::VectorXd(-trial));
-      if (trial.squaredNorm() < x.squaredNorm() - 1e-15 * x.squaredNorm() ||
-          trial_gradient.norm() < gradient.norm()) {
+      if (trial.squaredNorm() < x.squaredNorm() - 1e-15 * x.squaredNorm() || trial_gradient.norm() < gradient.norm()) {
         x = trial;
         moved = true;
       }
@@ -279,13 +278,16 @@ FormationTrim trim_formation(const FormationTrimRequest& request) {
   const std::size_t n = request.craft.size();
   const NCraftModel model(request.craft);  // validates the craft
   if (request.positions_m.size() != n) {
-    throw std::invalid_argument(fmt::format("trim_formation: {} positions for {} craft", request.positions_m.size(), n));
+    throw std::invalid_argument(
+        fmt::format("trim_formation: {} positions for {} craft", request.positions_m.size(), n));
   }
   if (!request.attitudes_GB.empty() && request.attitudes_GB.size() != n) {
-    throw std::invalid_argument(fmt::format("trim_formation: {} attitudes for {} craft", request.attitudes_GB.size(), n));
+    throw std::invalid_argument(
+        fmt::format("trim_formation: {} attitudes for {} craft", request.attitudes_GB.size(), n));
   }
   const double spin = request.spin_rate_rad_s;
-  if (!(std::isfinite(spin) && spin != 0.0)) throw std::invalid_argument("trim_formation: the spin rate must be finite and nonzero");
+  if (!(std::isfinite(spin) && spin != 0.0))
+    throw std::invalid_argument("trim_formation: the spin rate must be finite and nonzero");
 
   FormationTrim out;
   out.spin_rate_rad_s = spin;
@@ -305,7 +307,8 @@ FormationTrim trim_formation(const FormationTrimRequest& request) {
     for (std::size_t j = 0; j < i; ++j) closest = std::min(closest, (out.positions_m[i] - out.positions_m[j]).norm());
   }
   if (!(closest > 1e-6 * reach)) {
-    throw std::invalid_argument(fmt::format("trim_formation: two craft are {:g} m apart (the array spans {:g} m)", closest, reach));
+    throw std::invalid_argument(
+        fmt::format("trim_formation: two craft are {:g} m apart (the array spans {:g} m)", closest, reach));
   }
 
   // The centripetal forces, and the scales: F_s the largest, μ_s the coaxial pair dipole that gives F_s at the
@@ -339,8 +342,9 @@ FormationTrim trim_formation(const FormationTrimRequest& request) {
           spin, out.starts, best_residual, force_scale,
           best_residual < 1e-6 ? " (feasible points were found, but none is a least-norm minimum)" : ""));
     }
-    const auto best = std::min_element(minima.begin(), minima.end(),
-                                       [](const auto& a, const auto& b) { return a.x.squaredNorm() < b.x.squaredNorm(); });
+    const auto best = std::min_element(minima.begin(), minima.end(), [](const auto& a, const auto& b) {
+      return a.x.squaredNorm() < b.x.squaredNorm();
+    });
     out.starts_converged = static_cast<int>(minima.size());
     for (const auto& m : minima) {
       if (std::abs(m.x.norm() - best->x.norm()) <= 1e-6 * best->x.norm()) ++out.starts_at_minimum;
@@ -379,7 +383,8 @@ FormationTrim trim_formation(const FormationTrimRequest& request) {
   out.input.resize(kCraftInputs * count);
   for (std::size_t i = 0; i < n; ++i) {
     const FreeCraftParameters& p = request.craft[i];
-    const Eigen::Vector4d q = request.attitudes_GB.empty() ? Eigen::Vector4d(1, 0, 0, 0) : request.attitudes_GB[i].normalized();
+    const Eigen::Vector4d q =
+        request.attitudes_GB.empty() ? Eigen::Vector4d(1, 0, 0, 0) : request.attitudes_GB[i].normalized();
     const Eigen::Matrix3d C_GB = dcm(q);
     const Eigen::Vector3d omega = C_GB.transpose() * (spin * axis);
     const Eigen::Vector3d J(p.inertia_kg_m2[0], p.inertia_kg_m2[1], p.inertia_kg_m2[2]);
@@ -404,7 +409,8 @@ FormationTrim trim_formation(const FormationTrimRequest& request) {
           i + 1, balance * torque_scale, torque_B.norm(), torque_B(0), torque_B(1), torque_B(2)));
     }
     // The free part: nearest the momentum rule's target on the storing axes.
-    const Eigen::Vector3d orbital = p.mass_kg * out.positions_m[i].cross(Eigen::Vector3d(spin * axis).cross(out.positions_m[i]));
+    const Eigen::Vector3d orbital =
+        p.mass_kg * out.positions_m[i].cross(Eigen::Vector3d(spin * axis).cross(out.positions_m[i]));
     Eigen::Vector3d target = Eigen::Vector3d::Zero();
     for (int k = 0; k < 3; ++k) {
       if (request.wheel_momentum == WheelMomentumRule::kCancelOwnShare) {
@@ -414,7 +420,8 @@ FormationTrim trim_formation(const FormationTrimRequest& request) {
       }
     }
     const Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullV);
-    const int rank = static_cast<int>((svd.singularValues().array() > 1e-10 * std::max(svd.singularValues()(0), 1e-300)).count());
+    const int rank =
+        static_cast<int>((svd.singularValues().array() > 1e-10 * std::max(svd.singularValues()(0), 1e-300)).count());
     Eigen::Vector3d v = particular;
     if (rank < 3) {
       const Eigen::MatrixXd Z = svd.matrixV().rightCols(3 - rank);

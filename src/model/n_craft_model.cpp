@@ -94,8 +94,7 @@ NCraftJacobianWorkspace::NCraftJacobianWorkspace(const NCraftModel& model)
 template <class S>
 void NCraftModel::state_derivative(Eigen::Ref<const Eigen::Matrix<S, Eigen::Dynamic, 1>> x,
                                    Eigen::Ref<const Eigen::Matrix<S, Eigen::Dynamic, 1>> u,
-                                   Eigen::Ref<Eigen::Matrix<S, Eigen::Dynamic, 1>> xdot,
-                                   NCraftWorkspace<S>& ws) const {
+                                   Eigen::Ref<Eigen::Matrix<S, Eigen::Dynamic, 1>> xdot, NCraftWorkspace<S>& ws) const {
   using L = CraftStateLayout;
   using I = CraftInputLayout;
   const int n = craft_count();
@@ -215,19 +214,18 @@ S NCraftModel::energy(const Eigen::Matrix<S, Eigen::Dynamic, 1>& x,
   return E;
 }
 
-#define EMFF_N_CRAFT_INSTANTIATE(S)                                                                       \
-  template struct NCraftWorkspace<S>;                                                                     \
-  template void NCraftModel::state_derivative<S>(Eigen::Ref<const Eigen::Matrix<S, Eigen::Dynamic, 1>>,   \
-                                                 Eigen::Ref<const Eigen::Matrix<S, Eigen::Dynamic, 1>>,   \
-                                                 Eigen::Ref<Eigen::Matrix<S, Eigen::Dynamic, 1>>,         \
-                                                 NCraftWorkspace<S>&) const;                              \
-  template Matrix3<S> dcm_from_quaternion<S>(const Eigen::Matrix<S, 4, 1>&);                              \
-  template void NCraftModel::state_derivative<S>(const Eigen::Matrix<S, Eigen::Dynamic, 1>&,              \
-                                                 const Eigen::Matrix<S, Eigen::Dynamic, 1>&,              \
-                                                 Eigen::Matrix<S, Eigen::Dynamic, 1>&) const;             \
-  template Vector3<S> NCraftModel::linear_momentum<S>(const Eigen::Matrix<S, Eigen::Dynamic, 1>&) const;  \
-  template Vector3<S> NCraftModel::angular_momentum<S>(const Eigen::Matrix<S, Eigen::Dynamic, 1>&) const; \
-  template S NCraftModel::energy<S>(const Eigen::Matrix<S, Eigen::Dynamic, 1>&,                           \
+#define EMFF_N_CRAFT_INSTANTIATE(S)                                                                                 \
+  template struct NCraftWorkspace<S>;                                                                               \
+  template void NCraftModel::state_derivative<S>(                                                                   \
+      Eigen::Ref<const Eigen::Matrix<S, Eigen::Dynamic, 1>>, Eigen::Ref<const Eigen::Matrix<S, Eigen::Dynamic, 1>>, \
+      Eigen::Ref<Eigen::Matrix<S, Eigen::Dynamic, 1>>, NCraftWorkspace<S>&) const;                                  \
+  template Matrix3<S> dcm_from_quaternion<S>(const Eigen::Matrix<S, 4, 1>&);                                        \
+  template void NCraftModel::state_derivative<S>(const Eigen::Matrix<S, Eigen::Dynamic, 1>&,                        \
+                                                 const Eigen::Matrix<S, Eigen::Dynamic, 1>&,                        \
+                                                 Eigen::Matrix<S, Eigen::Dynamic, 1>&) const;                       \
+  template Vector3<S> NCraftModel::linear_momentum<S>(const Eigen::Matrix<S, Eigen::Dynamic, 1>&) const;            \
+  template Vector3<S> NCraftModel::angular_momentum<S>(const Eigen::Matrix<S, Eigen::Dynamic, 1>&) const;           \
+  template S NCraftModel::energy<S>(const Eigen::Matrix<S, Eigen::Dynamic, 1>&,                                     \
                                     const Eigen::Matrix<S, Eigen::Dynamic, 1>&) const;
 EMFF_N_CRAFT_INSTANTIATE(double)
 EMFF_N_CRAFT_INSTANTIATE(AutoDiffDirectional)

@@ -1,7 +1,8 @@
 #include "emff/model/parameters.hpp"
 
-#include <cmath>
 #include <fmt/format.h>
+
+#include <cmath>
 #include <stdexcept>
 
 namespace emff::model {

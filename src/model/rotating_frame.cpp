@@ -65,7 +65,8 @@ RotatingFrameChart::RotatingFrameChart(NCraftModel model, Eigen::VectorXd nomina
   }
   for (int i = 0; i < model_.craft_count(); ++i) {
     nominal_.push_back(craft_kinematics<double>(nominal_state, i));
-    nominal_quaternion_.push_back(nominal_state.segment<4>(CraftStateLayout::start(i) + CraftStateLayout::kQuaternion).normalized());
+    nominal_quaternion_.push_back(
+        nominal_state.segment<4>(CraftStateLayout::start(i) + CraftStateLayout::kQuaternion).normalized());
     offsets_.push_back(size_);
     size_ += 12;
     for (int k = 0; k < 3; ++k) size_ += model_.craft()[static_cast<std::size_t>(i)].wheel_stores_momentum(k) ? 1 : 0;
@@ -159,7 +160,8 @@ Eigen::Matrix<S, Eigen::Dynamic, 1> RotatingFrameChart::state(const Eigen::Matri
                                                   cayley_quaternion<S>(z.template segment<3>(o + 6)));
     const Vector4<S> q = quaternion_product<S>(q_NG, q_GB);
     x.template segment<4>(s + CraftStateLayout::kQuaternion) = q / S(sqrt(q.squaredNorm()));
-    x.template segment<3>(s + CraftStateLayout::kBodyRate) = nominal.body_rate_B_rad_s.cast<S>() + z.template segment<3>(o + 9);
+    x.template segment<3>(s + CraftStateLayout::kBodyRate) =
+        nominal.body_rate_B_rad_s.cast<S>() + z.template segment<3>(o + 9);
     int w = o + 12;
     for (int axis = 0; axis < 3; ++axis) {
       const bool stores = model_.craft()[static_cast<std::size_t>(i)].wheel_stores_momentum(axis);

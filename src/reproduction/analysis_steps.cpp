@@ -156,10 +156,9 @@ NCraftStep n_craft_step(const Context& context, const SpectrumStep& spectrum, co
       step.comparisons.push_back(not_computed(reference("n_craft_run10", design->cost_level), cause));
       return step;
     }
-    const sim::FormulationComparison run = sim::compare_with_n_craft_model(loop, paper_run.times_s,
-                                                                           paper_run.nonlinear_state,
-                                                                           o.integrator.relative_tolerance,
-                                                                           o.integrator.max_wall_time_s);
+    const sim::FormulationComparison run =
+        sim::compare_with_n_craft_model(loop, paper_run.times_s, paper_run.nonlinear_state,
+                                        o.integrator.relative_tolerance, o.integrator.max_wall_time_s);
     step.runs.push_back({o.integrator.relative_tolerance, run.ok, run.max_scaled_difference,
                          run.max_dependent_b_offset_m, run.wall_time_s, run.statistics.steps});
     if (!run.ok) {  // the free model's run could not be finished (a step or wall-time cap): it decides nothing

@@ -5,7 +5,12 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <deque>
+#include <future>
+#include <map>
+#include <optional>
 
+#include "emff/ensemble/parallel_for.hpp"
 #include "emff/reproduction/reference_values.hpp"
 #include "emff/reproduction/steps.hpp"
 #include "emff/sim/cancellation.hpp"
@@ -17,9 +22,12 @@ namespace {
 /// "converged", "diverged at 89.2 s in alpha3_dot", "settled on an unstable equilibrium", ...
 std::string verdict_text(const sim::Outcome& o) {
   switch (o.verdict) {
-    case sim::Verdict::kDiverged: return fmt::format("diverged at {:.4g} s in {}", *o.diverged_at_s, o.first_failing_dof);
-    case sim::Verdict::kUnstableEquilibrium: return "settled on an unstable equilibrium";
-    default: return sim::to_string(o.verdict);
+    case sim::Verdict::kDiverged:
+      return fmt::format("diverged at {:.4g} s in {}", *o.diverged_at_s, o.first_failing_dof);
+    case sim::Verdict::kUnstableEquilibrium:
+      return "settled on an unstable equilibrium";
+    default:
+      return sim::to_string(o.verdict);
   }
 }
 
@@ -51,25 +59,52 @@ RunsStep runs_step(const Context& context, const linear::Linearization& lineariz
   RunsStep step;
   const double r0 = context.scenario.parameters.radius_m;
   const sim::InitialDeviation attitude = report_attitude_error();
+  // Every run is independent: they run on the context's threads, each into its own slot, and are gathered in the
+  // order of the loops below, so the step's records and failures are the same for any thread count.
+  struct Task {
+    std::string level;
+    const sim::ClosedLoop* loop;
+    double offset;
+    std::string start;
+    std::optional<sim::SimulationResult> result;
+    std::string error;
+  };
+  std::deque<sim::ClosedLoop> loops;  // stable addresses for the tasks
+  for (const auto& [level, design] : designs) loops.emplace_back(context.model, design.lqr.K, context.base.limits);
+  std::vector<Task> tasks;
+  std::size_t design_index = 0;
   for (const auto& [level, design] : designs) {
-    const sim::ClosedLoop loop(context.model, design.lqr.K, context.base.limits);
     for (double offset : context.scenario.offsets_percent) {
       for (const std::string start : {"radial", "attitude"}) {
-        sim::SimulationOptions o = context.base;
-        o.initial = sim::InitialDeviation::radial(offset / 100.0 * r0);
-        if (start == "attitude") o.initial.values += attitude.values;
-        try {
-          step.runs.push_back({level, offset, start, sim::simulate_closed_loop(loop, linearization, o)});
-          // A run the solver could not finish is kept (its series up to there are shown) and marked as a failure.
-          if (const sim::Outcome& out = step.runs.back().result.outcome; out.solver_failed()) {
-            step.failures.push_back({"closed-loop runs", level, offset, start, solver_cause(out)});
-          }
-        } catch (const sim::Cancelled&) {
-          throw;
-        } catch (const std::exception& e) {  // this run only: the others still tell their story
-          step.failures.push_back({"closed-loop runs", level, offset, start, e.what()});
-        }
+        tasks.push_back({level, &loops[design_index], offset, start, std::nullopt, ""});
       }
+    }
+    ++design_index;
+  }
+  std::vector<long> indices(tasks.size());
+  for (std::size_t k = 0; k < tasks.size(); ++k) indices[k] = static_cast<long>(k);
+  ensemble::parallel_for(indices, context.threads, [&](long index) {
+    Task& t = tasks[static_cast<std::size_t>(index)];
+    sim::SimulationOptions o = context.base;
+    o.initial = sim::InitialDeviation::radial(t.offset / 100.0 * r0);
+    if (t.start == "attitude") o.initial.values += attitude.values;
+    try {
+      t.result = sim::simulate_closed_loop(*t.loop, linearization, o);
+    } catch (const sim::Cancelled&) {
+      throw;
+    } catch (const std::exception& e) {  // this run only: the others still tell their story
+      t.error = e.what();
+    }
+  });
+  for (Task& t : tasks) {
+    if (!t.result) {
+      step.failures.push_back({"closed-loop runs", t.level, t.offset, t.start, t.error});
+      continue;
+    }
+    step.runs.push_back({t.level, t.offset, t.start, std::move(*t.result)});
+    // A run the solver could not finish is kept (its series up to there are shown) and marked as a failure.
+    if (const sim::Outcome& out = step.runs.back().result.outcome; out.solver_failed()) {
+      step.failures.push_back({"closed-loop runs", t.level, t.offset, t.start, solver_cause(out)});
     }
   }
 
@@ -116,13 +151,14 @@ RunsStep runs_step(const Context& context, const linear::Linearization& lineariz
       const sim::Outcome& o = step.find(level, 40.0, "radial")->result.outcome;
       step.comparisons.push_back(compare_claim(reference("run40_diverges", level), verdict_text(o),
                                                sim::classify(o.verdict) == sim::VerdictClass::kFail));
-      step.comparisons.push_back(compare_claim(reference("run40_failing_dof", level),
-                                               o.first_failing_dof.empty() ? nlohmann::json(nullptr)
-                                                                           : nlohmann::json(o.first_failing_dof),
-                                               is_yaw(o.first_failing_dof)));
+      step.comparisons.push_back(
+          compare_claim(reference("run40_failing_dof", level),
+                        o.first_failing_dof.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.first_failing_dof),
+                        is_yaw(o.first_failing_dof)));
     }
   }
-  if (!has35 || !has40 || !std::count(context.scenario.offsets_percent.begin(), context.scenario.offsets_percent.end(), 10.0)) {
+  if (!has35 || !has40 ||
+      !std::count(context.scenario.offsets_percent.begin(), context.scenario.offsets_percent.end(), 10.0)) {
     return step;  // the Sec. V verdict rows need the paper's three offsets
   }
   for (const auto& [name, design] : designs) {
@@ -141,9 +177,9 @@ RunsStep runs_step(const Context& context, const linear::Linearization& lineariz
     const bool agrees = sim::classify(a.verdict) == VerdictClass::kPass &&
                         sim::classify(b.verdict) == VerdictClass::kPass &&
                         sim::classify(c.verdict) == VerdictClass::kFail;
-    step.comparisons.push_back(compare_claim(
-        reference("sec5_verdicts_{level}", name),
-        fmt::format("{} / {} / {}", verdict_text(a), verdict_text(b), verdict_text(c)), agrees));
+    step.comparisons.push_back(
+        compare_claim(reference("sec5_verdicts_{level}", name),
+                      fmt::format("{} / {} / {}", verdict_text(a), verdict_text(b), verdict_text(c)), agrees));
   }
   return step;
 }
@@ -166,7 +202,18 @@ StiffeningStep stiffening_step(const Context& context, const linear::Linearizati
     const linear::Linearization* lin;
     const control::SteadySpinLqr* design;
   };
-  for (const Variant& v : {Variant{&context.model, &linearization, &design}, Variant{&other, &other_lin, &other_design}}) {
+  // The four runs are independent: they run on the context's threads and are gathered in this order.
+  struct Task {
+    std::string momentum, loop_kind;
+    const Variant* variant;
+    double fastest_open = 0.0;
+    std::complex<double> fastest_closed;
+    std::optional<sim::SimulationResult> result;
+  };
+  const Variant variants[] = {Variant{&context.model, &linearization, &design},
+                              Variant{&other, &other_lin, &other_design}};
+  std::vector<Task> tasks;
+  for (const Variant& v : variants) {
     const std::string momentum = v.model->parameters().wheel_stores_momentum ? "stored" : "lumped";
     const double fastest_open =
         Eigen::EigenSolver<Eigen::MatrixXd>(v.lin->A, false).eigenvalues().imag().cwiseAbs().maxCoeff();
@@ -174,22 +221,33 @@ StiffeningStep stiffening_step(const Context& context, const linear::Linearizati
     Eigen::Index fastest = 0;
     closed.imag().cwiseAbs().maxCoeff(&fastest);
     for (const std::string loop_kind : {"open", "closed"}) {
-      const bool feedback = loop_kind == "closed";
-      const sim::ClosedLoop loop(*v.model, feedback ? sim::ClosedLoop::Gain(v.design->lqr.K) : sim::ClosedLoop::Gain::Zero(),
-                                 context.base.limits);
-      sim::SimulationOptions o = context.base;
-      o.initial = step.initial;
-      o.horizon_s = feedback ? 600.0 : 7200.0;  // open loop: before the radial divergence (e-folding 1146 s) shows
-      o.initial_output_interval_s = 0.05;       // 30 samples per nutation period
-      o.initial_output_until_s = 60.0;
-      o.output_interval_s = feedback ? 5.0 : 20.0;
-      step.runs.push_back({momentum, loop_kind, sim::simulate_closed_loop(loop, *v.lin, o), fastest_open,
-                           std::complex<double>(closed(fastest).real(), std::abs(closed(fastest).imag()))});
-      if (const sim::Outcome& out = step.runs.back().result.outcome; out.solver_failed()) {
-        step.failures.push_back({"gyroscopic stiffening", design.cost_level, 0.0, "attitude",
-                                 fmt::format("{} momentum, controller {}: {}", momentum, feedback ? "on" : "off",
-                                             solver_cause(out))});
-      }
+      tasks.push_back({momentum, loop_kind, &v, fastest_open,
+                       std::complex<double>(closed(fastest).real(), std::abs(closed(fastest).imag())), std::nullopt});
+    }
+  }
+  std::vector<long> indices(tasks.size());
+  for (std::size_t k = 0; k < tasks.size(); ++k) indices[k] = static_cast<long>(k);
+  ensemble::parallel_for(indices, context.threads, [&](long index) {
+    Task& t = tasks[static_cast<std::size_t>(index)];
+    const bool feedback = t.loop_kind == "closed";
+    const Variant& v = *t.variant;
+    const sim::ClosedLoop loop(*v.model,
+                               feedback ? sim::ClosedLoop::Gain(v.design->lqr.K) : sim::ClosedLoop::Gain::Zero(),
+                               context.base.limits);
+    sim::SimulationOptions o = context.base;
+    o.initial = step.initial;
+    o.horizon_s = feedback ? 600.0 : 7200.0;  // open loop: before the radial divergence (e-folding 1146 s) shows
+    o.initial_output_interval_s = 0.05;       // 30 samples per nutation period
+    o.initial_output_until_s = 60.0;
+    o.output_interval_s = feedback ? 5.0 : 20.0;
+    t.result = sim::simulate_closed_loop(loop, *v.lin, o);
+  });
+  for (Task& t : tasks) {
+    step.runs.push_back({t.momentum, t.loop_kind, std::move(*t.result), t.fastest_open, t.fastest_closed});
+    if (const sim::Outcome& out = step.runs.back().result.outcome; out.solver_failed()) {
+      step.failures.push_back({"gyroscopic stiffening", design.cost_level, 0.0, "attitude",
+                               fmt::format("{} momentum, controller {}: {}", t.momentum,
+                                           t.loop_kind == "closed" ? "on" : "off", solver_cause(out))});
     }
   }
   return step;
@@ -198,13 +256,22 @@ StiffeningStep stiffening_step(const Context& context, const linear::Linearizati
 BoundaryStep boundary_step(const Context& context, const linear::Linearization& linearization,
                            const std::map<std::string, control::SteadySpinLqr>& designs) {
   BoundaryStep step;
+  // The levels' scans run together, each spreading its batches of trials (the grid, each round of bisection) over
+  // the threads: the step waits for its slowest level, not for their sum. A scan's trials do not depend on timing.
+  std::map<std::string, std::future<sim::BoundaryScan>> started;
+  for (const auto& entry : designs) {
+    const control::SteadySpinLqr* design = &entry.second;
+    started.emplace(entry.first, std::async(std::launch::async, [&context, &linearization, design] {
+                      const sim::ClosedLoop loop(context.model, design->lqr.K, context.base.limits);
+                      sim::BoundaryScanOptions scan;
+                      scan.precision_percent = context.boundary_precision_percent;
+                      scan.run_tasks = ensemble::task_runner(context.threads);
+                      return sim::scan_stability_boundary(loop, linearization, context.base, scan);
+                    }));
+  }
   for (const auto& [level, design] : designs) {
-    const sim::ClosedLoop loop(context.model, design.lqr.K, context.base.limits);
-    sim::BoundaryScanOptions scan;
-    scan.precision_percent = context.boundary_precision_percent;
     try {
-      const sim::BoundaryScan& b =
-          step.scans.emplace(level, sim::scan_stability_boundary(loop, linearization, context.base, scan)).first->second;
+      const sim::BoundaryScan& b = step.scans.emplace(level, started.at(level).get()).first->second;
       // Trials the solver could not finish: one failure per design, at the first such offset, naming them all.
       std::vector<const sim::BoundaryTrial*> unfinished;
       for (const sim::BoundaryTrial& t : b.trials) {
@@ -228,9 +295,9 @@ BoundaryStep boundary_step(const Context& context, const linear::Linearization& 
           b.critical_offset_percent && *b.critical_offset_percent >= 35.0 && *b.critical_offset_percent <= 40.0;
       std::string mechanism;
       if (!b.critical_offset_percent) {
-        mechanism = b.fails_at_low_end ? fmt::format("The loop already fails at the lowest offset scanned, {:g} %.",
-                                                     b.low_percent)
-                                       : fmt::format("Nothing fails outward up to {:g} %.", b.high_percent);
+        mechanism = b.fails_at_low_end
+                        ? fmt::format("The loop already fails at the lowest offset scanned, {:g} %.", b.low_percent)
+                        : fmt::format("Nothing fails outward up to {:g} %.", b.high_percent);
       } else {
         const sim::BoundaryTrial& f = *b.critical_failure;
         mechanism = f.verdict == sim::Verdict::kDiverged
@@ -242,9 +309,10 @@ BoundaryStep boundary_step(const Context& context, const linear::Linearization& 
       const auto& predicted = b.prediction.first_unstable_outward_percent;
       const std::string modes =
           b.prediction.at_first_unstable ? sim::unstable_dofs(*b.prediction.at_first_unstable) : std::string();
-      mechanism += predicted ? fmt::format(" The final RW-3 momentum (conservation) makes the equilibrium closed-loop "
-                                           "unstable from {:.3g} % on, in {} (the out-of-plane stiffening is lost).",
-                                           *predicted, modes)
+      mechanism += predicted ? fmt::format(
+                                   " The final RW-3 momentum (conservation) makes the equilibrium closed-loop "
+                                   "unstable from {:.3g} % on, in {} (the out-of-plane stiffening is lost).",
+                                   *predicted, modes)
                              : " The final equilibrium stays closed-loop stable over the whole range, so any failure "
                                "is a transient.";
       // An unfinished trial between 0 and the first failure (or the end of the scan) could have been the failure.

@@ -6,27 +6,42 @@ namespace emff::reproduction {
 
 const char* to_string(Section section) {
   switch (section) {
-    case Section::kParameters: return "parameters";
-    case Section::kTrim: return "trim";
-    case Section::kOpenLoop: return "open_loop";
-    case Section::kControllability: return "controllability";
-    case Section::kLqr: return "lqr";
-    case Section::kRuns: return "runs";
-    case Section::kBoundary: return "boundary";
-    case Section::kRoa: return "roa";
-    case Section::kStiffening: return "stiffening";
-    case Section::kCoil: return "coil";
-    case Section::kNCraft: return "n_craft";
+    case Section::kParameters:
+      return "parameters";
+    case Section::kTrim:
+      return "trim";
+    case Section::kOpenLoop:
+      return "open_loop";
+    case Section::kControllability:
+      return "controllability";
+    case Section::kLqr:
+      return "lqr";
+    case Section::kRuns:
+      return "runs";
+    case Section::kBoundary:
+      return "boundary";
+    case Section::kRoa:
+      return "roa";
+    case Section::kStiffening:
+      return "stiffening";
+    case Section::kCoil:
+      return "coil";
+    case Section::kNCraft:
+      return "n_craft";
   }
   return "unknown";
 }
 
 const char* to_string(ComparisonKind kind) {
   switch (kind) {
-    case ComparisonKind::kInput: return "input";
-    case ComparisonKind::kIdentity: return "identity";
-    case ComparisonKind::kOwnBar: return "own_bar";
-    case ComparisonKind::kIndependent: return "independent";
+    case ComparisonKind::kInput:
+      return "input";
+    case ComparisonKind::kIdentity:
+      return "identity";
+    case ComparisonKind::kOwnBar:
+      return "own_bar";
+    case ComparisonKind::kIndependent:
+      return "independent";
   }
   return "unknown";
 }
@@ -34,7 +49,8 @@ const char* to_string(ComparisonKind kind) {
 nlohmann::json to_json(const Comparison& c) {
   using nlohmann::json;
   std::optional<double> difference;
-  if (c.paper && c.ours.is_number() && *c.paper != 0.0) difference = (c.ours.get<double>() - *c.paper) / std::abs(*c.paper);
+  if (c.paper && c.ours.is_number() && *c.paper != 0.0)
+    difference = (c.ours.get<double>() - *c.paper) / std::abs(*c.paper);
   return {{"id", c.id},
           {"section", to_string(c.section)},
           {"kind", to_string(c.kind)},

@@ -40,11 +40,13 @@ std::vector<std::string> levels_by_factor(const control::FormationLqrWeights& we
 
 }  // namespace
 
-FormationReportResult reproduce_formation(const io::FormationScenario& scenario, const FormationReportOptions& options) {
+FormationReportResult reproduce_formation(const io::FormationScenario& scenario,
+                                          const FormationReportOptions& options) {
   if (!scenario.control) {
-    throw std::invalid_argument(fmt::format("{}: an open-loop formation has no closed loop to report; give it a [spin] "
-                                            "and a [control] table (docs/n-craft-control.md)",
-                                            scenario.source));
+    throw std::invalid_argument(
+        fmt::format("{}: an open-loop formation has no closed loop to report; give it a [spin] "
+                    "and a [control] table (docs/n-craft-control.md)",
+                    scenario.source));
   }
   const auto start = Clock::now();
   FormationReportResult result;
@@ -80,7 +82,7 @@ FormationReportResult reproduce_formation(const io::FormationScenario& scenario,
     try {
       f = sim::design_formation(scenario.trim_request(), scenario.control->weights, level);
     } catch (const model::FormationTrimError&) {
-      throw;  // no steady spin: nothing in the report could be computed
+      throw;                             // no steady spin: nothing in the report could be computed
     } catch (const std::exception& e) {  // the design of this level (Riccati, stabilizability): the others go on
       failures.push_back({{"part", fmt::format("design at cost \"{}\"", level)}, {"message", e.what()}});
       continue;

@@ -21,14 +21,14 @@ std::vector<ReferenceValue> make_table() {
   const double rev_per_2h = 2.0 * std::numbers::pi / 7200.0;
   return {
       // Parameters: the paper's inputs (Tables 2-4, the offsets of Sec. V), echoed beside the scenario's.
-      {"table2_r0", S::kParameters, K::kInput, "nominal array radius r0", "m", 7.5, "7.5 m", "Table 2",
-       Rule::kRelative, 1e-12, kInputNote},
-      {"table2_mA", S::kParameters, K::kInput, "spacecraft mass m_A", "kg", 600.0, "600 kg", "Table 2",
-       Rule::kRelative, 1e-12, kInputNote},
+      {"table2_r0", S::kParameters, K::kInput, "nominal array radius r0", "m", 7.5, "7.5 m", "Table 2", Rule::kRelative,
+       1e-12, kInputNote},
+      {"table2_mA", S::kParameters, K::kInput, "spacecraft mass m_A", "kg", 600.0, "600 kg", "Table 2", Rule::kRelative,
+       1e-12, kInputNote},
       {"table2_mD", S::kParameters, K::kInput, "reaction wheel mass m_D", "kg", 8.9, "8.9 kg", "Table 2",
        Rule::kRelative, 1e-12, kInputNote},
-      {"table2_I3A", S::kParameters, K::kInput, "spacecraft inertia about z, I3A", "kg·m²", 10.0, "10 kg·m²",
-       "Table 2", Rule::kRelative, 1e-12, kInputNote},
+      {"table2_I3A", S::kParameters, K::kInput, "spacecraft inertia about z, I3A", "kg·m²", 10.0, "10 kg·m²", "Table 2",
+       Rule::kRelative, 1e-12, kInputNote},
       {"table2_I1A", S::kParameters, K::kInput, "spacecraft inertia about the radial axis, I1A = I2A", "kg·m²", 7.0,
        "7 kg·m²", "Table 2", Rule::kRelative, 1e-12, kInputNote},
       {"table2_I3D", S::kParameters, K::kInput, "wheel inertia about z, I3D", "kg·m²", 0.1, "0.1 kg·m²", "Table 2",
@@ -72,8 +72,8 @@ std::vector<ReferenceValue> make_table() {
        "Eq. 76", Rule::kRelative, 0.0,
        "Rank of the physically scaled, column-normalized matrix; PBH confirms every eigenvalue."},
       // LQR designs.
-      {"closed_loop_stable_{level}", S::kLqr, K::kIndependent, "closed loop \"{level}\" stable (slowest Re λ, 1/s)",
-       "", std::nullopt, "stable (Fig. 5)", "Sec. IV.D, Fig. 5", Rule::kClaim, std::nullopt, ""},
+      {"closed_loop_stable_{level}", S::kLqr, K::kIndependent, "closed loop \"{level}\" stable (slowest Re λ, 1/s)", "",
+       std::nullopt, "stable (Fig. 5)", "Sec. IV.D, Fig. 5", Rule::kClaim, std::nullopt, ""},
       {"riccati_residual_{level}", S::kLqr, K::kOwnBar, "relative Riccati residual \"{level}\"", "", std::nullopt,
        "≤ 1e-10 (emff's bar)", "not in the paper", Rule::kClaim, std::nullopt,
        "The paper reports no residual; the bar is emff's."},
@@ -97,26 +97,25 @@ std::vector<ReferenceValue> make_table() {
       {"run40_failing_dof", S::kRuns, K::kIndependent, "first failing DOF, 40 % run ({level})", "", std::nullopt,
        "Δα3 and Δβ3", "Sec. V, Figs. 10-11", Rule::kClaim, std::nullopt,
        "A and B run away together; the bound crossed first is reported (a rate bound crosses before the angle's)."},
-      {"sec5_verdicts_{level}", S::kRuns, K::kIndependent,
-       "verdicts at 10 % / 35 % / 40 % (\"{level}\", radial start)", "", std::nullopt,
-       "converges / converges / unstable (Figs. 6-11)", "Sec. V", Rule::kClaim, std::nullopt,
+      {"sec5_verdicts_{level}", S::kRuns, K::kIndependent, "verdicts at 10 % / 35 % / 40 % (\"{level}\", radial start)",
+       "", std::nullopt, "converges / converges / unstable (Figs. 6-11)", "Sec. V", Rule::kClaim, std::nullopt,
        "Every run starts with the seeded perturbation, and converged requires the equilibrium it ends on to be "
        "closed-loop stable (docs/simulation.md)."},
       // The independent N-craft model (not in the paper: the paper's numbers from emff's second formulation).
       {"n_craft_eq73", S::kNCraft, K::kIndependent, "unstable eigenvalue of the N-craft model (rotating frame)", "1/s",
        std::nullopt, "Eq. 73 evaluated for the scenario", "Eq. 73", Rule::kRelative, 1e-8, ""},
-      {"n_craft_eq74", S::kNCraft, K::kIndependent, "in-plane oscillation of the N-craft model", "rad/s",
-       std::nullopt, "Eq. 74 evaluated for the scenario", "Eq. 74", Rule::kRelative, 1e-8, ""},
-      {"n_craft_extra_modes", S::kNCraft, K::kIndependent,
-       "eigenvalues at 0, +iφ̇0, −iφ̇0 (N-craft model, 26 states)", "", std::nullopt,
+      {"n_craft_eq74", S::kNCraft, K::kIndependent, "in-plane oscillation of the N-craft model", "rad/s", std::nullopt,
+       "Eq. 74 evaluated for the scenario", "Eq. 74", Rule::kRelative, 1e-8, ""},
+      {"n_craft_extra_modes", S::kNCraft, K::kIndependent, "eigenvalues at 0, +iφ̇0, −iφ̇0 (N-craft model, 26 states)",
+       "", std::nullopt,
        "6, 4, 4: the paper's 2, 2, 2 plus the RW-3 rates (0, 0) and the free centre of mass (0, 0, ±iφ̇0 twice)",
        "Eq. 71 and docs/n-craft-model.md §4", Rule::kClaim, std::nullopt,
        "The paper's linearization embeds exactly in the N-craft model's; the rest is the centre of mass, which the "
        "paper fixes (docs/n-craft-model.md §4)."},
       {"n_craft_run10", S::kNCraft, K::kIndependent,
-       "10 % run ({level}) on the N-craft model: max scaled difference from the paper model, at rtol and rtol/100",
-       "", std::nullopt, "≤ 1e-6 and shrinking with the tolerance", "docs/n-craft-model.md", Rule::kClaim,
-       std::nullopt, ""},
+       "10 % run ({level}) on the N-craft model: max scaled difference from the paper model, at rtol and rtol/100", "",
+       std::nullopt, "≤ 1e-6 and shrinking with the tolerance", "docs/n-craft-model.md", Rule::kClaim, std::nullopt,
+       ""},
       // Stability boundary (Sec. V).
       {"boundary_{level}", S::kBoundary, K::kIndependent, "critical radial offset (\"{level}\")", "%", 37.5,
        "between 35 % (stable) and 40 % (unstable)", "Sec. V, Figs. 8-11", Rule::kRelative, 2.5 / 37.5, ""},
@@ -149,7 +148,9 @@ Comparison row(const ReferenceValue& ref) {
   c.paper = ref.value;
   c.paper_text = ref.text;
   c.provenance = ref.provenance;
-  c.rule = ref.rule == Rule::kRelative ? "relative" : ref.rule == Rule::kOrderOfMagnitude ? "order_of_magnitude" : "claim";
+  c.rule = ref.rule == Rule::kRelative           ? "relative"
+           : ref.rule == Rule::kOrderOfMagnitude ? "order_of_magnitude"
+                                                 : "claim";
   c.tolerance = ref.rule == Rule::kRelative ? ref.tolerance : std::nullopt;
   c.note = ref.note;
   return c;

@@ -1,11 +1,10 @@
 #include "emff/reproduction/renderer.hpp"
 
+#include <fmt/format.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
-
-#include <fmt/format.h>
 
 #include <cerrno>
 #include <cstring>
@@ -27,14 +26,16 @@ Renderer find_renderer(const fs::path& python) {
   if (ec) throw io::OutputError(fmt::format("cannot find the running executable (/proc/self/exe): {}", ec.message()));
   const fs::path package_dir = exe.parent_path().parent_path() / "share" / "emff" / "python";
   if (!fs::is_regular_file(package_dir / "emff_report" / "__init__.py", ec)) {
-    throw io::OutputError(fmt::format("the report renderer is not installed: {} holds no emff_report package (build "
-                                      "the project, or install it; or run with --no-render)",
-                                      package_dir.string()));
+    throw io::OutputError(
+        fmt::format("the report renderer is not installed: {} holds no emff_report package (build "
+                    "the project, or install it; or run with --no-render)",
+                    package_dir.string()));
   }
   if (::access(python.c_str(), X_OK) != 0) {
-    throw io::OutputError(fmt::format("the Python interpreter {} is not executable ({}); install Debian's python3 "
-                                      "with python3-numpy, python3-matplotlib and python3-jsonschema (scripts/setup)",
-                                      python.string(), std::strerror(errno)));
+    throw io::OutputError(
+        fmt::format("the Python interpreter {} is not executable ({}); install Debian's python3 "
+                    "with python3-numpy, python3-matplotlib and python3-jsonschema (scripts/setup)",
+                    python.string(), std::strerror(errno)));
   }
   return {python, package_dir};
 }
@@ -49,8 +50,8 @@ void run_module(const Renderer& renderer, const char* module, const std::vector<
   static constexpr const char* kBootstrap =
       "import runpy, sys; sys.path.insert(0, sys.argv.pop(1)); "
       "runpy.run_module(sys.argv.pop(1), run_name='__main__', alter_sys=True)";
-  std::vector<std::string> args = {renderer.python.string(), "-I", "-c", kBootstrap, renderer.package_dir.string(),
-                                   module};
+  std::vector<std::string> args = {renderer.python.string(),      "-I",  "-c", kBootstrap,
+                                   renderer.package_dir.string(), module};
   args.insert(args.end(), module_args.begin(), module_args.end());
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
@@ -73,8 +74,8 @@ void run_module(const Renderer& renderer, const char* module, const std::vector<
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     const std::string how = WIFEXITED(status) ? fmt::format("exit status {}", WEXITSTATUS(status))
                                               : fmt::format("killed by signal {}", WTERMSIG(status));
-    throw io::OutputError(fmt::format("the report renderer ({} -m {}) failed ({}); its message is above", args[0],
-                                      module, how));
+    throw io::OutputError(
+        fmt::format("the report renderer ({} -m {}) failed ({}); its message is above", args[0], module, how));
   }
 }
 

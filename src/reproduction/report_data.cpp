@@ -81,7 +81,8 @@ json write_stiffening(const fs::path& folder, const StiffeningStep& step) {
                     {"fastest_closed_loop_eigenvalue",
                      {r.fastest_closed_loop_eigenvalue.real(), r.fastest_closed_loop_eigenvalue.imag()}}});
   }
-  return {{"level", step.cost_level}, {"initial_deviation", io::initial_deviation_to_json(step.initial)}, {"runs", runs}};
+  return {
+      {"level", step.cost_level}, {"initial_deviation", io::initial_deviation_to_json(step.initial)}, {"runs", runs}};
 }
 
 json n_craft_json(const NCraftStep& step) {
@@ -161,7 +162,10 @@ json write_roa(const fs::path& folder, const RoaStep& step) {
     for (const json& p : map.points) {
       auto cell = [&p](const char* key) {
         const json& v = p.at(key);
-        return v.is_null() ? std::string() : v.is_number_float() ? fmt::format("{:.10g}", v.get<double>()) : v.is_string() ? v.get<std::string>() : v.dump();
+        return v.is_null()           ? std::string()
+               : v.is_number_float() ? fmt::format("{:.10g}", v.get<double>())
+               : v.is_string()       ? v.get<std::string>()
+                                     : v.dump();
       };
       converged += p.at("converged").get<bool>() ? 1 : 0;
       csv += fmt::format("{},{:.10g},{:.10g},{},{},{},{},{}\n", p.at("index").get<long>(), p.at("r").get<double>(),
@@ -173,12 +177,9 @@ json write_roa(const fs::path& folder, const RoaStep& step) {
     auto axis = [](const ensemble::GridAxis& g, const char* unit) {
       return json{{"name", g.name}, {"low", g.low}, {"high", g.high}, {"points", g.points}, {"unit", unit}};
     };
-    roa[map.cost_level] = {{"csv", "data/" + name},
-                           {"r0_m", map.r0_m},
-                           {"x", axis(map.r, "m")},
-                           {"y", axis(map.attitude, "rad")},
-                           {"points", map.points.size()},
-                           {"converged", converged}};
+    roa[map.cost_level] = {{"csv", "data/" + name},       {"r0_m", map.r0_m},
+                           {"x", axis(map.r, "m")},       {"y", axis(map.attitude, "rad")},
+                           {"points", map.points.size()}, {"converged", converged}};
   }
   return roa;
 }
@@ -219,20 +220,20 @@ json figure_specs(const RunsStep* runs, const std::string& paper_level, bool spe
                                          : fmt::format("run_{}_{:g}pct_{}_{}", paper_level, offsets[i], start, signals);
           const std::string what = signals == "states" ? "state response" : "actuator response";
           const std::string label = i < 3 ? fmt::format("Fig. {}{} — ", number, suffix) : std::string();
-          figures.push_back({{"name", name},
-                             {"section", "runs"},
-                             {"kind", "response"},
-                             {"signals", signals},
-                             {"cost_level", paper_level},
-                             {"offset_percent", offsets[i]},
-                             {"start", start},
-                             {"csv", run_csv_name(*r)},
-                             {"number", i < 3 ? json(fmt::format("{}{}", number, suffix)) : json(nullptr)},
-                             {"caption", fmt::format("{}{:g} % initial Δr{}, “{}” design: {} (nonlinear solid, "
-                                                     "linear dashed).",
-                                                     label, offsets[i],
-                                                     start == "attitude" ? " with the attitude error" : "",
-                                                     paper_level, what)}});
+          figures.push_back(
+              {{"name", name},
+               {"section", "runs"},
+               {"kind", "response"},
+               {"signals", signals},
+               {"cost_level", paper_level},
+               {"offset_percent", offsets[i]},
+               {"start", start},
+               {"csv", run_csv_name(*r)},
+               {"number", i < 3 ? json(fmt::format("{}{}", number, suffix)) : json(nullptr)},
+               {"caption", fmt::format("{}{:g} % initial Δr{}, “{}” design: {} (nonlinear solid, "
+                                       "linear dashed).",
+                                       label, offsets[i], start == "attitude" ? " with the attitude error" : "",
+                                       paper_level, what)}});
         }
       }
     }
@@ -241,30 +242,34 @@ json figure_specs(const RunsStep* runs, const std::string& paper_level, bool spe
     figures.push_back({{"name", "fig12_coil_force"},
                        {"section", "coil"},
                        {"kind", "coil_force"},
-                       {"caption", "Fig. 12 — axial force vs separation for today's wire (a) and 3× better wire (b); "
-                                   "the worked example is circled."}});
+                       {"caption",
+                        "Fig. 12 — axial force vs separation for today's wire (a) and 3× better wire (b); "
+                        "the worked example is circled."}});
   }
   if (boundary) {
     figures.push_back({{"name", "boundary"},
                        {"section", "boundary"},
                        {"kind", "boundary"},
-                       {"caption", "Stability boundary — every trial of each design's scan by verdict, the transitions "
-                                   "(dotted), the critical offset, and the offsets whose final equilibrium is "
-                                   "predicted stable (green band)."}});
+                       {"caption",
+                        "Stability boundary — every trial of each design's scan by verdict, the transitions "
+                        "(dotted), the critical offset, and the offsets whose final equilibrium is "
+                        "predicted stable (green band)."}});
   }
   if (roa) {
     figures.push_back({{"name", "roa"},
                        {"section", "roa"},
                        {"kind", "roa"},
-                       {"caption", "Region of attraction — the nonlinear closed loop's verdict over the initial Δr and "
-                                   "Δα1 (A's roll about the line of centres), one panel per design."}});
+                       {"caption",
+                        "Region of attraction — the nonlinear closed loop's verdict over the initial Δr and "
+                        "Δα1 (A's roll about the line of centres), one panel per design."}});
   }
   if (stiffening) {
     figures.push_back({{"name", "stiffening"},
                        {"section", "stiffening"},
                        {"kind", "stiffening"},
-                       {"caption", "Gyroscopic stiffening — the attitude-error start with and without the RW-3 "
-                                   "wheels' stored momentum, controller off and on."}});
+                       {"caption",
+                        "Gyroscopic stiffening — the attitude-error start with and without the RW-3 "
+                        "wheels' stored momentum, controller off and on."}});
   }
   return figures;
 }

@@ -4,10 +4,13 @@
 
 #include <algorithm>
 #include <chrono>
+#include <future>
 #include <initializer_list>
 #include <map>
 #include <new>
+#include <optional>
 #include <stdexcept>
+#include <utility>
 
 #include "emff/io/atomic_file.hpp"
 #include "emff/io/digest.hpp"
@@ -89,8 +92,12 @@ std::string level_of(const std::string& id, const io::Scenario& scenario) {
 
 ReproductionResult reproduce_paper(const io::Scenario& scenario, const ReproductionOptions& options) {
   const auto start = Clock::now();
-  Context context{scenario, model::TwoCraftModel(scenario.parameters), scenario.simulation,
-                  options.boundary_precision_percent, options.roa_points_r, options.roa_points_attitude,
+  Context context{scenario,
+                  model::TwoCraftModel(scenario.parameters),
+                  scenario.simulation,
+                  options.boundary_precision_percent,
+                  options.roa_points_r,
+                  options.roa_points_attitude,
                   options.threads};
   if (options.horizon_s) context.base.horizon_s = *options.horizon_s;
   if (options.max_steps_per_output) context.base.integrator.max_steps = *options.max_steps_per_output;
@@ -119,7 +126,9 @@ ReproductionResult reproduce_paper(const io::Scenario& scenario, const Reproduct
   std::vector<Comparison> comparisons;
   std::vector<StepFailure> failures;
   json steps = json::array();
-  auto add = [&](const std::vector<Comparison>& rows) { comparisons.insert(comparisons.end(), rows.begin(), rows.end()); };
+  auto add = [&](const std::vector<Comparison>& rows) {
+    comparisons.insert(comparisons.end(), rows.begin(), rows.end());
+  };
   auto add_failures = [&](const std::vector<StepFailure>& f) { failures.insert(failures.end(), f.begin(), f.end()); };
   auto section_names = [](std::initializer_list<Section> sections) {
     json names = json::array();
@@ -131,15 +140,21 @@ ReproductionResult reproduce_paper(const io::Scenario& scenario, const Reproduct
     const std::string cause = fmt::format("not run: it needs {}", needs);
     failures.push_back({name, "", std::nullopt, "", cause});
     add(rows_not_computed(sections, scenario, comparisons, cause));
-    steps.push_back({{"name", name}, {"sections", section_names(sections)}, {"ok", false}, {"ran", false},
+    steps.push_back({{"name", name},
+                     {"sections", section_names(sections)},
+                     {"ok", false},
+                     {"ran", false},
                      {"wall_time_s", nullptr}});
   };
   // Runs one step: timed, and a failure of the whole step is recorded, not thrown, unless it is an interruption or
   // the environment (a disk that cannot be written fails every later step too).
+  // A step computed on its own thread (below) reports its computation's wall time, not the time spent waiting for it.
+  std::optional<double> computed_in_s;
   auto step = [&](const std::string& name, std::initializer_list<Section> sections, auto&& body) -> bool {
     sim::throw_if_cancelled(fmt::format("before the step \"{}\"", name));
     if (options.progress && !options.quiet) options.progress(name);
     const auto t0 = Clock::now();
+    computed_in_s.reset();
     bool ok = true;
     try {
       body();
@@ -151,25 +166,40 @@ ReproductionResult reproduce_paper(const io::Scenario& scenario, const Reproduct
       throw;
     } catch (const std::exception& e) {
       failures.push_back({name, "", std::nullopt, "", e.what()});
-      add(rows_not_computed(sections, scenario, comparisons, fmt::format("the step \"{}\" failed: {}", name, e.what())));
+      add(rows_not_computed(sections, scenario, comparisons,
+                            fmt::format("the step \"{}\" failed: {}", name, e.what())));
       ok = false;
     }
-    steps.push_back({{"name", name},
-                     {"sections", section_names(sections)},
-                     {"ok", ok},
-                     {"ran", true},
-                     {"wall_time_s", std::chrono::duration<double>(Clock::now() - t0).count()}});
+    steps.push_back(
+        {{"name", name},
+         {"sections", section_names(sections)},
+         {"ok", ok},
+         {"ran", true},
+         {"wall_time_s", computed_in_s.value_or(std::chrono::duration<double>(Clock::now() - t0).count())}});
     return ok;
+  };
+  // Starts a step's computation on its own thread; `take` waits for it, rethrowing what it threw.
+  auto start_computing = [](auto&& compute) {
+    return std::async(std::launch::async, [compute = std::forward<decltype(compute)>(compute)] {
+      const auto t0 = Clock::now();
+      auto value = compute();
+      return std::make_pair(std::move(value), std::chrono::duration<double>(Clock::now() - t0).count());
+    });
+  };
+  auto take = [&computed_in_s](auto& started) {
+    auto [value, wall_time_s] = started.get();
+    computed_in_s = wall_time_s;
+    return std::move(value);
   };
 
   step("parameters", {Section::kParameters}, [&] { add(parameters_step(context).comparisons); });
   std::optional<SpectrumStep> spectrum;
-  step("trim, open-loop spectrum and controllability",
-       {Section::kTrim, Section::kOpenLoop, Section::kControllability}, [&] {
-    spectrum = spectrum_step(context);
-    summary.update(write_spectrum(staging, *spectrum));
-    add(spectrum->comparisons);
-  });
+  step("trim, open-loop spectrum and controllability", {Section::kTrim, Section::kOpenLoop, Section::kControllability},
+       [&] {
+         spectrum = spectrum_step(context);
+         summary.update(write_spectrum(staging, *spectrum));
+         add(spectrum->comparisons);
+       });
   std::optional<DesignsStep> designs;
   std::optional<RunsStep> runs;
   bool have_stiffening = false, have_boundary = false, have_roa = false;
@@ -188,9 +218,34 @@ ReproductionResult reproduce_paper(const io::Scenario& scenario, const Reproduct
     const bool any_design = designs && !designs->designs.empty();
     const control::SteadySpinLqr* paper_design =
         designs && designs->designs.count(level) ? &designs->designs.at(level) : nullptr;
+    // The steps after the designs need only the designs and the linearization, so their computations start together,
+    // each on its own thread (and each spreads its runs over the context's threads): the last long run of one step
+    // no longer leaves a core idle. Their results are taken, and written, in the order below, so the report is the
+    // same for any timing.
+    const auto* all_designs = any_design ? &designs->designs : nullptr;
+    std::future<std::pair<RunsStep, double>> runs_started;
+    std::future<std::pair<StiffeningStep, double>> stiffening_started;
+    std::future<std::pair<NCraftStep, double>> n_craft_started;
+    std::future<std::pair<BoundaryStep, double>> boundary_started;
+    std::future<std::pair<RoaStep, double>> roa_started;
+    if (any_design) {
+      runs_started = start_computing([&context, &lin, all_designs] { return runs_step(context, lin, *all_designs); });
+      boundary_started =
+          start_computing([&context, &lin, all_designs] { return boundary_step(context, lin, *all_designs); });
+      roa_started = start_computing([&context, &lin, all_designs] { return roa_step(context, lin, *all_designs); });
+    }
+    if (paper_design) {
+      stiffening_started =
+          start_computing([&context, &lin, paper_design] { return stiffening_step(context, lin, *paper_design); });
+    }
+    if (scenario.parameters.wheel_stores_momentum) {
+      const SpectrumStep* spectrum_done = &*spectrum;
+      n_craft_started = start_computing(
+          [&context, spectrum_done, paper_design] { return n_craft_step(context, *spectrum_done, paper_design); });
+    }
     if (any_design) {
       step("closed-loop runs", {Section::kRuns}, [&] {
-        runs = runs_step(context, lin, designs->designs);
+        runs = take(runs_started);
         summary["attitude_error"] = io::initial_deviation_to_json(report_attitude_error());
         summary["runs"] = write_runs(staging, *runs, scenario.parameters.radius_m);
         add(runs->comparisons);
@@ -201,7 +256,7 @@ ReproductionResult reproduce_paper(const io::Scenario& scenario, const Reproduct
     }
     if (paper_design) {
       have_stiffening = step("gyroscopic stiffening", {Section::kStiffening}, [&] {
-        const StiffeningStep stiffening = stiffening_step(context, lin, *paper_design);
+        const StiffeningStep stiffening = take(stiffening_started);
         summary["stiffening"] = write_stiffening(staging, stiffening);
         add_failures(stiffening.failures);
       });
@@ -213,7 +268,7 @@ ReproductionResult reproduce_paper(const io::Scenario& scenario, const Reproduct
       // The spectrum part needs no design; the 10 % cross-check needs the paper level's (a missing one is
       // reported by the final pass below, with the design's failure as its cause).
       step("independent N-craft model", {Section::kNCraft}, [&] {
-        const NCraftStep n = n_craft_step(context, *spectrum, paper_design);
+        const NCraftStep n = take(n_craft_started);
         summary["n_craft"] = n_craft_json(n);
         add(n.comparisons);
         add_failures(n.failures);
@@ -221,7 +276,7 @@ ReproductionResult reproduce_paper(const io::Scenario& scenario, const Reproduct
     }
     if (any_design) {
       have_boundary = step("stability boundary", {Section::kBoundary}, [&] {
-        const BoundaryStep b = boundary_step(context, lin, designs->designs);
+        const BoundaryStep b = take(boundary_started);
         summary["boundary"] = write_boundary(staging, b, context.base.perturbation);
         add(b.comparisons);
         add_failures(b.failures);
@@ -231,7 +286,7 @@ ReproductionResult reproduce_paper(const io::Scenario& scenario, const Reproduct
     }
     if (any_design) {
       step("region of attraction", {Section::kRoa}, [&] {
-        const RoaStep roa = roa_step(context, lin, designs->designs);
+        const RoaStep roa = take(roa_started);
         summary["roa"] = write_roa(staging, roa);
         add_failures(roa.failures);
         have_roa = !roa.maps.empty();
@@ -244,7 +299,8 @@ ReproductionResult reproduce_paper(const io::Scenario& scenario, const Reproduct
     skip(designs_name, {Section::kLqr}, needs_spectrum);
     skip("closed-loop runs", {Section::kRuns}, needs_spectrum);
     skip("gyroscopic stiffening", {Section::kStiffening}, needs_spectrum);
-    if (scenario.parameters.wheel_stores_momentum) skip("independent N-craft model", {Section::kNCraft}, needs_spectrum);
+    if (scenario.parameters.wheel_stores_momentum)
+      skip("independent N-craft model", {Section::kNCraft}, needs_spectrum);
     skip("stability boundary", {Section::kBoundary}, needs_spectrum);
     skip("region of attraction", {Section::kRoa}, needs_spectrum);
   }

@@ -22,9 +22,10 @@ RoaStep roa_step(const Context& context, const linear::Linearization& linearizat
   ensemble::GridAxis r{"r", -r_edge, r_edge, context.roa_points_r, false};
   ensemble::GridAxis attitude{kRoaAttitudeDof, -angle_edge, angle_edge, context.roa_points_attitude, false};
   if (r.points < 2 || attitude.points < 2 || r.points * attitude.points > 100'000) {
-    throw std::invalid_argument(fmt::format("the region-of-attraction grid {} × {} must have 2 to 100000 points, at "
-                                            "least 2 per axis",
-                                            r.points, attitude.points));
+    throw std::invalid_argument(
+        fmt::format("the region-of-attraction grid {} × {} must have 2 to 100000 points, at "
+                    "least 2 per axis",
+                    r.points, attitude.points));
   }
   const std::vector<double> rs = r.values(), as = attitude.values();
   const int attitude_index = *sim::initial_deviation_index(kRoaAttitudeDof);

@@ -53,9 +53,9 @@ Eigen::Matrix<double, model::kNumStates, model::kNumStates> ClosedLoop::jacobian
   return J;
 }
 
-#define EMFF_CLOSED_LOOP_INSTANTIATE(S)                                                                           \
-  template model::StateVector<S> ClosedLoop::state_derivative<S>(double, const model::StateVector<S>&) const;    \
-  template model::InputVector<S> ClosedLoop::input<S>(double, const model::StateVector<S>&) const;               \
+#define EMFF_CLOSED_LOOP_INSTANTIATE(S)                                                                             \
+  template model::StateVector<S> ClosedLoop::state_derivative<S>(double, const model::StateVector<S>&) const;       \
+  template model::InputVector<S> ClosedLoop::input<S>(double, const model::StateVector<S>&) const;                  \
   template Eigen::Matrix<S, linear::kPaperStates, 1> ClosedLoop::deviation<S>(double, const model::StateVector<S>&) \
       const;
 EMFF_CLOSED_LOOP_INSTANTIATE(double)

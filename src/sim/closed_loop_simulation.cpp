@@ -62,8 +62,9 @@ class StepMonitor {
       step.state(t, x_);
       at[static_cast<std::size_t>(j)] = sample(t, x_);
     }
-    impulse_ += h / 90.0 * (7.0 * at[0].torque + 32.0 * at[1].torque + 12.0 * at[2].torque + 32.0 * at[3].torque +
-                            7.0 * at[4].torque);
+    impulse_ +=
+        h / 90.0 *
+        (7.0 * at[0].torque + 32.0 * at[1].torque + 12.0 * at[2].torque + 32.0 * at[3].torque + 7.0 * at[4].torque);
     for (const Sample& s : at) update(s);
     for (int j = 1; j <= 4; ++j) track_settling(at[static_cast<std::size_t>(j)]);
     // A signal whose running peak now sits on one of this step's samples: evaluate the vertex of the parabola through
@@ -161,15 +162,17 @@ class StepMonitor {
 void validate(const SimulationOptions& o) {
   auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
   if (!positive(o.horizon_s) || !positive(o.output_interval_s)) {
-    throw std::invalid_argument(fmt::format("simulate_closed_loop: horizon_s ({}) and output_interval_s ({}) must be "
-                                            "finite and > 0",
-                                            o.horizon_s, o.output_interval_s));
+    throw std::invalid_argument(
+        fmt::format("simulate_closed_loop: horizon_s ({}) and output_interval_s ({}) must be "
+                    "finite and > 0",
+                    o.horizon_s, o.output_interval_s));
   }
   if (!(std::isfinite(o.initial_output_interval_s) && o.initial_output_interval_s >= 0.0) ||
       !(std::isfinite(o.initial_output_until_s) && o.initial_output_until_s >= 0.0)) {
     throw std::invalid_argument("simulate_closed_loop: the initial output grid must be finite and >= 0 (0: off)");
   }
-  if (!o.initial.values.allFinite()) throw std::invalid_argument("simulate_closed_loop: the initial deviation is not finite");
+  if (!o.initial.values.allFinite())
+    throw std::invalid_argument("simulate_closed_loop: the initial deviation is not finite");
   if (!positive(o.bounds.radius_fraction) || !positive(o.bounds.angle_rad) || !positive(o.bounds.rate_per_s)) {
     throw std::invalid_argument("simulate_closed_loop: the divergence bounds must be finite and > 0");
   }
@@ -221,35 +224,48 @@ IntegratorOptions closed_loop_integrator_defaults() {
 
 const char* to_string(Verdict verdict) {
   switch (verdict) {
-    case Verdict::kConverged: return "converged";
-    case Verdict::kDiverged: return "diverged";
-    case Verdict::kUnstableEquilibrium: return "unstable_equilibrium";
-    case Verdict::kNotSettled: return "not_settled";
-    case Verdict::kStepLimit: return "step_limit";
-    case Verdict::kTimeLimit: return "time_limit";
-    case Verdict::kSolverFailure: return "solver_failure";
+    case Verdict::kConverged:
+      return "converged";
+    case Verdict::kDiverged:
+      return "diverged";
+    case Verdict::kUnstableEquilibrium:
+      return "unstable_equilibrium";
+    case Verdict::kNotSettled:
+      return "not_settled";
+    case Verdict::kStepLimit:
+      return "step_limit";
+    case Verdict::kTimeLimit:
+      return "time_limit";
+    case Verdict::kSolverFailure:
+      return "solver_failure";
   }
   return "unknown";
 }
 
 VerdictClass classify(Verdict verdict) {
   switch (verdict) {
-    case Verdict::kConverged: return VerdictClass::kPass;
+    case Verdict::kConverged:
+      return VerdictClass::kPass;
     case Verdict::kDiverged:
-    case Verdict::kUnstableEquilibrium: return VerdictClass::kFail;
+    case Verdict::kUnstableEquilibrium:
+      return VerdictClass::kFail;
     case Verdict::kNotSettled:
     case Verdict::kStepLimit:
     case Verdict::kTimeLimit:
-    case Verdict::kSolverFailure: return VerdictClass::kUnresolved;
+    case Verdict::kSolverFailure:
+      return VerdictClass::kUnresolved;
   }
   return VerdictClass::kUnresolved;
 }
 
 const char* to_string(VerdictClass verdict_class) {
   switch (verdict_class) {
-    case VerdictClass::kPass: return "pass";
-    case VerdictClass::kFail: return "fail";
-    case VerdictClass::kUnresolved: return "unresolved";
+    case VerdictClass::kPass:
+      return "pass";
+    case VerdictClass::kFail:
+      return "fail";
+    case VerdictClass::kUnresolved:
+      return "unresolved";
   }
   return "unknown";
 }
@@ -283,15 +299,17 @@ std::vector<double> closed_loop_output_times(const SimulationOptions& options) {
     const std::vector<double>& t = options.output_times_s;
     require_output_count(static_cast<double>(t.size()), "the explicit output times");
     if (t.size() < 2 || t.front() != 0.0 || t.back() != options.horizon_s) {
-      throw std::invalid_argument(fmt::format("simulate_closed_loop: explicit output times must run from 0 to the "
-                                              "horizon {:g} s, at least two of them (given {} from {:g} to {:g} s)",
-                                              options.horizon_s, t.size(), t.front(), t.back()));
+      throw std::invalid_argument(
+          fmt::format("simulate_closed_loop: explicit output times must run from 0 to the "
+                      "horizon {:g} s, at least two of them (given {} from {:g} to {:g} s)",
+                      options.horizon_s, t.size(), t.front(), t.back()));
     }
     for (std::size_t i = 1; i < t.size(); ++i) {
       if (!(std::isfinite(t[i]) && t[i] > t[i - 1])) {
-        throw std::invalid_argument(fmt::format("simulate_closed_loop: explicit output times must be finite and "
-                                                "strictly increasing; entry {} ({:g}) follows {:g}",
-                                                i, t[i], t[i - 1]));
+        throw std::invalid_argument(
+            fmt::format("simulate_closed_loop: explicit output times must be finite and "
+                        "strictly increasing; entry {} ({:g}) follows {:g}",
+                        i, t[i], t[i - 1]));
       }
     }
     return t;

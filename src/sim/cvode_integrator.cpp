@@ -4,8 +4,6 @@
 
 #include "emff/sim/cvode_integrator.hpp"
 
-#include "emff/sim/cancellation.hpp"
-
 #include <cvode/cvode.h>
 #include <fmt/format.h>
 #include <nvector/nvector_serial.h>
@@ -24,6 +22,8 @@
 #include <limits>
 #include <string_view>
 #include <type_traits>
+
+#include "emff/sim/cancellation.hpp"
 
 namespace emff::sim {
 namespace {
@@ -397,10 +397,12 @@ class CvodeDenseStep final : public DenseStep {
     // CVODE's own slack (CVodeGetDky's tfuzz): start + (end − start)·j/n may round a few ulps past the end.
     const double fuzz = 100.0 * std::numeric_limits<double>::epsilon() * (std::abs(end_) + std::abs(end_ - start_));
     if (!(t >= start_ - fuzz && t <= end_ + fuzz)) {
-      throw std::invalid_argument(fmt::format("DenseStep::state: t = {} lies outside the step [{}, {}]", t, start_, end_));
+      throw std::invalid_argument(
+          fmt::format("DenseStep::state: t = {} lies outside the step [{}, {}]", t, start_, end_));
     }
     t = std::clamp(t, start_, end_);
-    if (x.size() != n_) throw std::invalid_argument(fmt::format("DenseStep::state: x has size {}, not {}", x.size(), n_));
+    if (x.size() != n_)
+      throw std::invalid_argument(fmt::format("DenseStep::state: x has size {}, not {}", x.size(), n_));
     if (CVodeGetDky(memory_, t, 0, work_) != CV_SUCCESS) {
       throw std::logic_error(fmt::format("DenseStep::state: CVodeGetDky refused t = {} in [{}, {}]", t, start_, end_));
     }
@@ -605,7 +607,8 @@ struct CvodeIntegrator::Impl {
       // Output times this step reached (within CVODE's own roundoff of the step end).
       double last_step = 0.0;
       CVodeGetLastStep(mem, &last_step);
-      const double roundoff = 100.0 * std::numeric_limits<double>::epsilon() * (std::abs(t_return) + std::abs(last_step));
+      const double roundoff =
+          100.0 * std::numeric_limits<double>::epsilon() * (std::abs(t_return) + std::abs(last_step));
       long steps = 0;
       CVodeGetNumSteps(mem, &steps);
       while (k < k_total && times[static_cast<std::size_t>(k)] <= t_return + roundoff) {

@@ -101,9 +101,10 @@ StableOffsetPrediction predict_stable_offsets(const ClosedLoop& loop, const line
                                               double low_percent, double high_percent, double precision_percent) {
   if (!(low_percent < high_percent) || !(low_percent > -100.0) || !std::isfinite(high_percent) ||
       !(precision_percent > 0.0)) {
-    throw std::invalid_argument(fmt::format("predict_stable_offsets: need -100 < low < high and precision > 0 (got "
-                                            "low {}, high {}, precision {})",
-                                            low_percent, high_percent, precision_percent));
+    throw std::invalid_argument(
+        fmt::format("predict_stable_offsets: need -100 < low < high and precision > 0 (got "
+                    "low {}, high {}, precision {})",
+                    low_percent, high_percent, precision_percent));
   }
   const double r0 = loop.trim().radius_m;
   auto equilibrium = [&](double percent) {

@@ -19,7 +19,7 @@ namespace {
 
 using model::AutoDiffDirectional;
 using model::CraftStateLayout;
-constexpr int kImpulseStates = 3;  // ∫ of the external torque, appended to the 16N states
+constexpr int kImpulseStates = 3;   // ∫ of the external torque, appended to the 16N states
 constexpr int kBoundsPerCraft = 4;  // position, attitude, body rate, velocity
 
 template <class S>
@@ -58,7 +58,8 @@ Eigen::VectorXd state_scales(const FormationLoop& loop, const FormationMomentumB
   const Eigen::VectorXd nominal = loop.chart.state<double>(Eigen::VectorXd::Zero(loop.chart.size()), 0.0);
   double wheel = spin;
   for (int i = 0; i < model.craft_count(); ++i) {
-    wheel = std::max(wheel, nominal.segment<3>(CraftStateLayout::start(i) + CraftStateLayout::kWheelRate).cwiseAbs().maxCoeff());
+    wheel = std::max(
+        wheel, nominal.segment<3>(CraftStateLayout::start(i) + CraftStateLayout::kWheelRate).cwiseAbs().maxCoeff());
   }
   Eigen::VectorXd s(model.state_size() + kImpulseStates);
   for (int i = 0; i < model.craft_count(); ++i) {
@@ -80,7 +81,8 @@ double closest_separation(const model::RotatingFrameChart& chart) {
   double closest = std::numeric_limits<double>::infinity();
   for (int i = 0; i < chart.model().craft_count(); ++i) {
     for (int j = 0; j < i; ++j) {
-      closest = std::min(closest, (x.segment<3>(CraftStateLayout::start(i)) - x.segment<3>(CraftStateLayout::start(j))).norm());
+      closest = std::min(closest,
+                         (x.segment<3>(CraftStateLayout::start(i)) - x.segment<3>(CraftStateLayout::start(j))).norm());
     }
   }
   return closest;
@@ -103,7 +105,8 @@ Eigen::VectorXd relative_to_centre_of_mass(const linear::FormationLinearization&
 }
 
 /// Margins to each bound (> 0 inside), kBoundsPerCraft per craft.
-void bound_margins(const FormationLoop& loop, const Bounds& b, const Eigen::VectorXd& z, Eigen::Ref<Eigen::VectorXd> g) {
+void bound_margins(const FormationLoop& loop, const Bounds& b, const Eigen::VectorXd& z,
+                   Eigen::Ref<Eigen::VectorXd> g) {
   const Eigen::VectorXd relative = relative_to_centre_of_mass(loop.linearization, z);
   for (int i = 0; i < loop.chart.model().craft_count(); ++i) {
     const int o = loop.chart.craft_offset(i);
@@ -159,17 +162,20 @@ FormationMomentumBudget momentum_scales(const FormationLoop& loop) {
 void check_options(const FormationLoop& loop, const FormationClosedLoopOptions& o) {
   auto bad = [](const std::string& what) { throw std::invalid_argument("formation closed loop: " + what); };
   if (o.initial_deviation.size() != 0 && o.initial_deviation.size() != loop.chart.size()) {
-    bad(fmt::format("the initial deviation has {} entries, the chart {}", o.initial_deviation.size(), loop.chart.size()));
+    bad(fmt::format("the initial deviation has {} entries, the chart {}", o.initial_deviation.size(),
+                    loop.chart.size()));
   }
   if (!o.initial_deviation.allFinite()) bad("the initial deviation is not finite");
   if (!(o.perturbation_size >= 0 && o.perturbation_size <= 1e-2)) bad("perturbation_size must be in [0, 1e-2]");
   if (!(o.horizon_s > 0 && std::isfinite(o.horizon_s))) bad("horizon_s must be finite and > 0");
-  if (!(o.output_interval_s > 0 && o.output_interval_s <= o.horizon_s)) bad("output_interval_s must be in (0, horizon_s]");
+  if (!(o.output_interval_s > 0 && o.output_interval_s <= o.horizon_s))
+    bad("output_interval_s must be in (0, horizon_s]");
   if (!(o.divergence_separation_fraction > 0 && o.divergence_separation_fraction <= 1)) {
     bad("divergence_separation_fraction must be in (0, 1]");
   }
   if (!(o.divergence_angle_rad > 0 && o.divergence_angle_rad < 3.0)) bad("divergence_angle_rad must be in (0, 3)");
-  if (!(o.divergence_rate_per_s > 0 && std::isfinite(o.divergence_rate_per_s))) bad("divergence_rate_per_s must be > 0");
+  if (!(o.divergence_rate_per_s > 0 && std::isfinite(o.divergence_rate_per_s)))
+    bad("divergence_rate_per_s must be > 0");
   if (!(o.convergence_fraction > 0 && o.convergence_fraction < 1)) bad("convergence_fraction must be in (0, 1)");
 }
 
@@ -179,8 +185,8 @@ FormationBoundReach formation_bound_reach(const FormationLoop& loop, const Forma
                                           const Eigen::VectorXd& z) {
   check_options(loop, options);
   if (z.size() != loop.chart.size() || !z.allFinite()) {
-    throw std::invalid_argument(fmt::format("formation bound reach: need {} finite chart coordinates, got {}",
-                                            loop.chart.size(), z.size()));
+    throw std::invalid_argument(
+        fmt::format("formation bound reach: need {} finite chart coordinates, got {}", loop.chart.size(), z.size()));
   }
   const Bounds b = divergence_bounds(loop, options);
   const Eigen::VectorXd relative = relative_to_centre_of_mass(loop.linearization, z);
@@ -234,7 +240,8 @@ OdeSystem formation_closed_loop_system(const FormationLoop& loop) {
       xdot.setConstant(std::numeric_limits<double>::quiet_NaN());
     }
   };
-  system.jacobian = [&loop, n](double t, Eigen::Ref<const Eigen::VectorXd> x_aug, Eigen::Ref<Eigen::MatrixXd> jacobian) {
+  system.jacobian = [&loop, n](double t, Eigen::Ref<const Eigen::VectorXd> x_aug,
+                               Eigen::Ref<Eigen::MatrixXd> jacobian) {
     const int states = n - kImpulseStates;
     try {
       for (int k = 0; k < states; ++k) {
@@ -253,7 +260,8 @@ OdeSystem formation_closed_loop_system(const FormationLoop& loop) {
   return system;
 }
 
-FormationClosedLoopResult simulate_formation_closed_loop(const FormationLoop& loop, const FormationClosedLoopOptions& options) {
+FormationClosedLoopResult simulate_formation_closed_loop(const FormationLoop& loop,
+                                                         const FormationClosedLoopOptions& options) {
   check_options(loop, options);
   const model::RotatingFrameChart& chart = loop.chart;
   const linear::FormationLinearization& lin = loop.linearization;
@@ -279,8 +287,8 @@ FormationClosedLoopResult simulate_formation_closed_loop(const FormationLoop& lo
     bound_margins(loop, bounds, out.initial_deviation, g);
     for (Eigen::Index k = 0; k < g.size(); ++k) {
       if (!(g(k) > 0)) {
-        throw std::invalid_argument(fmt::format("formation closed loop: the start is outside the divergence bound on {}",
-                                                bound_name(static_cast<int>(k))));
+        throw std::invalid_argument(fmt::format(
+            "formation closed loop: the start is outside the divergence bound on {}", bound_name(static_cast<int>(k))));
       }
     }
   }
@@ -291,7 +299,8 @@ FormationClosedLoopResult simulate_formation_closed_loop(const FormationLoop& lo
   out.momentum = momentum_scales(loop);
   OdeSystem system = formation_closed_loop_system(loop);
   system.root_count = kBoundsPerCraft * craft;
-  system.roots = [&loop, &bounds, states](double t, Eigen::Ref<const Eigen::VectorXd> x_aug, Eigen::Ref<Eigen::VectorXd> g) {
+  system.roots = [&loop, &bounds, states](double t, Eigen::Ref<const Eigen::VectorXd> x_aug,
+                                          Eigen::Ref<Eigen::VectorXd> g) {
     try {
       bound_margins(loop, bounds, loop.chart.deviation(Eigen::VectorXd(x_aug.head(states)), t), g);
     } catch (const std::domain_error&) {
@@ -350,9 +359,10 @@ FormationClosedLoopResult simulate_formation_closed_loop(const FormationLoop& lo
                                                            : Verdict::kSolverFailure;
   } else {
     const Eigen::MatrixXd J = reduced_loop_jacobian_at(loop, final_deviation);
-    const Eigen::VectorXcd e = Eigen::EigenSolver<Eigen::MatrixXd>(
-                                   lin.reduced_scale.cwiseInverse().asDiagonal() * J * lin.reduced_scale.asDiagonal(), false)
-                                   .eigenvalues();
+    const Eigen::VectorXcd e =
+        Eigen::EigenSolver<Eigen::MatrixXd>(
+            lin.reduced_scale.cwiseInverse().asDiagonal() * J * lin.reduced_scale.asDiagonal(), false)
+            .eigenvalues();
     out.final_spectral_abscissa = e.real().maxCoeff();
     out.final_equilibrium_stable = out.final_spectral_abscissa < 0.0;
     if (!out.final_equilibrium_stable) {

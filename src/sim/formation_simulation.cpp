@@ -1,7 +1,5 @@
 #include "emff/sim/formation_simulation.hpp"
 
-#include "emff/sim/output_grid.hpp"
-
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -12,6 +10,7 @@
 #include <stdexcept>
 
 #include "emff/physics/dipole.hpp"
+#include "emff/sim/output_grid.hpp"
 
 namespace emff::sim {
 namespace {
@@ -62,9 +61,12 @@ TermMagnitudes term_magnitudes(const model::NCraftModel& model, const Eigen::Vec
       t.energy += 0.5 * p.inertia_kg_m2[k] * w(k) * w(k) +
                   0.5 * p.wheel_axial_inertia_kg_m2[k] * (w(k) + wheel(k)) * (w(k) + wheel(k));
     }
-    const Eigen::Vector3d mu_i = body_to_inertial(x, i) * Eigen::Vector3d(u.segment<3>(CraftInputLayout::start(i) + CraftInputLayout::kDipole));
+    const Eigen::Vector3d mu_i =
+        body_to_inertial(x, i) * Eigen::Vector3d(u.segment<3>(CraftInputLayout::start(i) + CraftInputLayout::kDipole));
     for (int j = i + 1; j < n; ++j) {
-      const Eigen::Vector3d mu_j = body_to_inertial(x, j) * Eigen::Vector3d(u.segment<3>(CraftInputLayout::start(j) + CraftInputLayout::kDipole));
+      const Eigen::Vector3d mu_j =
+          body_to_inertial(x, j) *
+          Eigen::Vector3d(u.segment<3>(CraftInputLayout::start(j) + CraftInputLayout::kDipole));
       t.energy += std::abs(physics::interaction_energy(mu_i, mu_j, Eigen::Vector3d(r - segment3(x, j, kPosition))));
     }
   }
@@ -262,8 +264,7 @@ FormationSimulationResult simulate_formation(const model::NCraftModel& model, co
         "max_steps_per_output (or --max-steps).",
         run.diagnosis, options.integrator.max_steps);
   } else if (run.flag_name == "WALL_TIME_LIMIT") {
-    result.solver_message =
-        run.diagnosis + " If the run is merely long, raise the wall-time limit (--max-wall-time).";
+    result.solver_message = run.diagnosis + " If the run is merely long, raise the wall-time limit (--max-wall-time).";
   } else {
     result.solver_message = run.message;
   }

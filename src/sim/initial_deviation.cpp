@@ -13,9 +13,9 @@ namespace emff::sim {
 namespace {
 
 constexpr std::array<std::string_view, kInitialDeviations> kNames = {
-    "r",         "phi",        "psi",        "alpha1",     "alpha2",     "alpha3",     "beta1",
-    "beta2",     "beta3",      "r_dot",      "phi_dot",    "psi_dot",    "alpha1_dot", "alpha2_dot",
-    "alpha3_dot", "beta1_dot", "beta2_dot",  "beta3_dot",  "delta3_dot", "epsilon3_dot"};
+    "r",          "phi",       "psi",       "alpha1",    "alpha2",     "alpha3",      "beta1",
+    "beta2",      "beta3",     "r_dot",     "phi_dot",   "psi_dot",    "alpha1_dot",  "alpha2_dot",
+    "alpha3_dot", "beta1_dot", "beta2_dot", "beta3_dot", "delta3_dot", "epsilon3_dot"};
 
 /// Largest accepted perturbation size: beyond it the "perturbation" is an initial condition of its own.
 constexpr double kMaxPerturbationSize = 1e-3;
@@ -88,9 +88,10 @@ Eigen::Matrix<double, kInitialDeviations, 1> initial_deviation_scales(const mode
 
 InitialDeviation seeded_perturbation(const model::SteadySpin& trim, const Perturbation& perturbation) {
   if (!(perturbation.size >= 0.0 && perturbation.size <= kMaxPerturbationSize)) {
-    throw std::invalid_argument(fmt::format("the perturbation size {} is outside [0, {:g}] (a fraction of each "
-                                            "state's natural scale; 0 switches it off)",
-                                            perturbation.size, kMaxPerturbationSize));
+    throw std::invalid_argument(
+        fmt::format("the perturbation size {} is outside [0, {:g}] (a fraction of each "
+                    "state's natural scale; 0 switches it off)",
+                    perturbation.size, kMaxPerturbationSize));
   }
   InitialDeviation d;
   if (perturbation.size == 0.0) return d;

@@ -20,9 +20,10 @@ BoundaryScan scan_stability_boundary(const ClosedLoop& loop, const linear::Linea
   check_scan_range(range);
   const double limit = 100.0 * options.bounds.radius_fraction;
   if (!(std::abs(low) < limit && std::abs(high) < limit)) {
-    throw std::invalid_argument(fmt::format("boundary scan: the range [{}, {}] % must lie strictly inside the "
-                                            "divergence bound ±{} % of r0 (collision inward, escape outward)",
-                                            low, high, limit));
+    throw std::invalid_argument(
+        fmt::format("boundary scan: the range [{}, {}] % must lie strictly inside the "
+                    "divergence bound ±{} % of r0 (collision inward, escape outward)",
+                    low, high, limit));
   }
   if (options.initial.values(model::kR) != 0.0) {
     throw std::invalid_argument("boundary scan: the scan sets Δr itself; give the other initial deviations only");
@@ -31,24 +32,28 @@ BoundaryScan scan_stability_boundary(const ClosedLoop& loop, const linear::Linea
   const double r0 = loop.trim().radius_m;
   std::mutex trials_mutex;  // the trials may run on several threads (scan.run_tasks)
   std::map<double, BoundaryTrial> trials;
-  const VerdictScan found = scan_verdicts(range, [&](double percent) {
-    SimulationOptions o = options;
-    o.linear = false;
-    o.initial = options.initial;
-    o.initial.values(model::kR) = percent / 100.0 * r0;
-    const SimulationResult r = simulate_closed_loop(loop, linearization, o);
-    BoundaryTrial t;
-    t.offset_percent = percent;
-    t.verdict = r.outcome.verdict;
-    t.first_failing_dof = r.outcome.first_failing_dof;
-    t.diverged_at_s = r.outcome.diverged_at_s;
-    if (r.final_equilibrium && !r.final_equilibrium->stable) t.unstable_mode_dofs = unstable_dofs(*r.final_equilibrium);
-    t.final_wheel_momenta_Nms = r.final_wheel_momenta_Nms;
-    t.solver_message = r.outcome.solver_message;
-    t.steps = r.statistics.steps;
-    const std::lock_guard lock(trials_mutex);
-    return trials.emplace(percent, t).first->second.verdict_class();
-  }, scan.run_tasks);
+  const VerdictScan found = scan_verdicts(
+      range,
+      [&](double percent) {
+        SimulationOptions o = options;
+        o.linear = false;
+        o.initial = options.initial;
+        o.initial.values(model::kR) = percent / 100.0 * r0;
+        const SimulationResult r = simulate_closed_loop(loop, linearization, o);
+        BoundaryTrial t;
+        t.offset_percent = percent;
+        t.verdict = r.outcome.verdict;
+        t.first_failing_dof = r.outcome.first_failing_dof;
+        t.diverged_at_s = r.outcome.diverged_at_s;
+        if (r.final_equilibrium && !r.final_equilibrium->stable)
+          t.unstable_mode_dofs = unstable_dofs(*r.final_equilibrium);
+        t.final_wheel_momenta_Nms = r.final_wheel_momenta_Nms;
+        t.solver_message = r.outcome.solver_message;
+        t.steps = r.statistics.steps;
+        const std::lock_guard lock(trials_mutex);
+        return trials.emplace(percent, t).first->second.verdict_class();
+      },
+      scan.run_tasks);
 
   BoundaryScan out;
   copy_verdict_scan(range, found, trials, out);

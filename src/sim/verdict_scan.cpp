@@ -14,9 +14,10 @@ void check_scan_range(const VerdictScanRange& range) {
   const double low = range.low_percent, high = range.high_percent, step = range.grid_step_percent;
   if (!(std::isfinite(low) && std::isfinite(high) && low < high) || !(step > 0.0) || !std::isfinite(step) ||
       !(range.precision_percent > 0.0)) {
-    throw std::invalid_argument(fmt::format("boundary scan: need low < high, a grid step > 0 and a precision > 0 (got "
-                                            "low {}, high {}, step {}, precision {})",
-                                            low, high, step, range.precision_percent));
+    throw std::invalid_argument(
+        fmt::format("boundary scan: need low < high, a grid step > 0 and a precision > 0 (got "
+                    "low {}, high {}, step {}, precision {})",
+                    low, high, step, range.precision_percent));
   }
 }
 
@@ -90,8 +91,8 @@ VerdictScan scan_verdicts(const VerdictScanRange& range, const std::function<Ver
     out.classes.push_back(verdict_class);
     if (verdict_class == VerdictClass::kUnresolved) ++out.unresolved;
   }
-  out.nothing_fails = std::none_of(out.classes.begin(), out.classes.end(),
-                                   [](VerdictClass c) { return c == VerdictClass::kFail; });
+  out.nothing_fails =
+      std::none_of(out.classes.begin(), out.classes.end(), [](VerdictClass c) { return c == VerdictClass::kFail; });
 
   // The critical offset: the first failing trial at or above 0, bracketed by the trial just below it, which must be
   // at or above 0 too (and so not failing); a failure at 0 itself is a critical offset of 0.
@@ -105,8 +106,7 @@ VerdictScan scan_verdicts(const VerdictScanRange& range, const std::function<Ver
       out.critical_bracket = BoundaryTransition{i > 0 ? out.offsets_percent[i - 1] : 0.0, 0.0,
                                                 i > 0 ? out.classes[i - 1] : VerdictClass::kFail, VerdictClass::kFail};
     } else if (below_outward) {
-      out.critical_bracket =
-          BoundaryTransition{out.offsets_percent[i - 1], p, out.classes[i - 1], VerdictClass::kFail};
+      out.critical_bracket = BoundaryTransition{out.offsets_percent[i - 1], p, out.classes[i - 1], VerdictClass::kFail};
       out.critical_offset_percent = out.critical_bracket->at_percent();
     } else {
       out.fails_at_low_end = true;  // the range starts above 0 and the loop already fails there

@@ -1,7 +1,8 @@
 #include "emff/sizing/coil_sizing.hpp"
 
-#include <cmath>
 #include <fmt/format.h>
+
+#include <cmath>
 #include <numbers>
 #include <stdexcept>
 

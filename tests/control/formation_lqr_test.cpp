@@ -62,7 +62,8 @@ TEST(FormationLinearization, ThePairReducesToThePapersEighteenStates) {
     // ±8.73e-4i, docs/derivation.md §3.5) move by about √(ε ρ(A) |λ|) in either matrix, so they get 1e-7 ρ(A).
     const double radius = theirs.cwiseAbs().maxCoeff();
     bool multiple = false;
-    for (Eigen::Index j = 0; j < theirs.size(); ++j) multiple |= j != k && std::abs(theirs(j) - theirs(k)) < 1e-6 * radius;
+    for (Eigen::Index j = 0; j < theirs.size(); ++j)
+      multiple |= j != k && std::abs(theirs(j) - theirs(k)) < 1e-6 * radius;
     EXPECT_LE(nearest, multiple ? 1e-7 * radius : 1e-10 * std::max(std::abs(theirs(k)), spin)) << theirs(k);
   }
 }

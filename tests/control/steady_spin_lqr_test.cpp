@@ -80,15 +80,14 @@ TEST(SteadySpinLqr, OptimalCostEqualsTheCostIntegratedAlongTheClosedLoop) {
     // In physically scaled states x̂ = S⁻¹x (the cost is invariant), so the block exponential is well scaled.
     const Eigen::VectorXd scale = linear::physical_scales(lin.trim).state;
     const Eigen::MatrixXd Acl = scale.cwiseInverse().asDiagonal() * (lin.A - lin.B * d.lqr.K) * scale.asDiagonal();
-    const Eigen::MatrixXd W =
-        scale.asDiagonal() * (d.Q + d.lqr.K.transpose() * d.R * d.lqr.K) * scale.asDiagonal();
+    const Eigen::MatrixXd W = scale.asDiagonal() * (d.Q + d.lqr.K.transpose() * d.R * d.lqr.K) * scale.asDiagonal();
     const double h = 5.0;  // s
     Eigen::MatrixXd block = Eigen::MatrixXd::Zero(36, 36);
     block.topLeftCorner(18, 18) = -Acl.transpose() * h;
     block.topRightCorner(18, 18) = W * h;
     block.bottomRightCorner(18, 18) = Acl * h;
     const Eigen::MatrixXd E = block.exp();
-    const Eigen::MatrixXd step = E.bottomRightCorner(18, 18);                   // e^{A h}
+    const Eigen::MatrixXd step = E.bottomRightCorner(18, 18);                     // e^{A h}
     const Eigen::MatrixXd gramian = step.transpose() * E.topRightCorner(18, 18);  // ∫₀ʰ e^{Aᵀt}We^{At}dt
     Eigen::VectorXd x = Eigen::VectorXd::Zero(18);
     x(0) = 0.1 * lin.trim.radius_m / scale(0);
@@ -112,16 +111,19 @@ TEST(SteadySpinLqr, CheaperControlIsFasterAndUsesMoreGain) {
   const auto cheap = design_steady_spin_lqr(lin, paper_lqr_weights(), "cheap");
   const auto reasonable = design_steady_spin_lqr(lin, paper_lqr_weights(), "reasonable");
   const auto expensive = design_steady_spin_lqr(lin, paper_lqr_weights(), "expensive");
-  EXPECT_LT(cheap.lqr.closed_loop_eigenvalues.real().maxCoeff(), reasonable.lqr.closed_loop_eigenvalues.real().maxCoeff());
-  EXPECT_LT(reasonable.lqr.closed_loop_eigenvalues.real().maxCoeff(), expensive.lqr.closed_loop_eigenvalues.real().maxCoeff());
+  EXPECT_LT(cheap.lqr.closed_loop_eigenvalues.real().maxCoeff(),
+            reasonable.lqr.closed_loop_eigenvalues.real().maxCoeff());
+  EXPECT_LT(reasonable.lqr.closed_loop_eigenvalues.real().maxCoeff(),
+            expensive.lqr.closed_loop_eigenvalues.real().maxCoeff());
   EXPECT_GT(cheap.lqr.K.norm(), reasonable.lqr.K.norm());
   EXPECT_GT(reasonable.lqr.K.norm(), expensive.lqr.K.norm());
   // P decreases (Loewner order) as R decreases: P_expensive − P_cheap is positive semidefinite.
   const Eigen::MatrixXd difference = expensive.lqr.P - cheap.lqr.P;
   const Eigen::VectorXd s = linear::physical_scales(lin.trim).state;
   const Eigen::MatrixXd scaled = s.asDiagonal() * difference * s.asDiagonal();
-  EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(0.5 * (scaled + scaled.transpose())).eigenvalues().minCoeff(),
-            -1e-9 * scaled.norm());
+  EXPECT_GT(
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(0.5 * (scaled + scaled.transpose())).eigenvalues().minCoeff(),
+      -1e-9 * scaled.norm());
 }
 
 TEST(SteadySpinLqr, RefusesBadWeightsWithTheCause) {

@@ -69,7 +69,9 @@ TEST_F(JournalTest, AForeignCompleteLineIsSkippedNotAReasonToDropLaterRecords) {
     Journal j(path, header_, 3, Journal::Mode::kNew);
     j.append(R"({"index":0})");
   }
-  std::ofstream(path, std::ios::app) << "garbage\n" << R"({"index":2})" << "\n";
+  std::ofstream(path, std::ios::app) << "garbage\n"
+                                     << R"({"index":2})"
+                                     << "\n";
   Journal resumed(path, header_, 3, Journal::Mode::kResume);
   EXPECT_EQ(resumed.resumed().size(), 2u);
   EXPECT_TRUE(resumed.resumed().count(2));

@@ -5,8 +5,8 @@
 #include <atomic>
 #include <chrono>
 #include <numeric>
-#include <thread>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 namespace emff::ensemble {

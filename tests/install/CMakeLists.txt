@@ -4,4 +4,4 @@ add_test(NAME install.examples COMMAND ${EMFF_PYTHON} -m pytest -q -p no:cachepr
                                        ${CMAKE_CURRENT_SOURCE_DIR}/test_installed_tree.py)
 set_tests_properties(install.examples PROPERTIES
   ENVIRONMENT "EMFF_BUILD_DIR=${PROJECT_BINARY_DIR};EMFF_SOURCE_DIR=${PROJECT_SOURCE_DIR};EMFF_CXX=${CMAKE_CXX_COMPILER}"
-  TIMEOUT 600 COST 60 RUN_SERIAL FALSE)
+  TIMEOUT 330 COST 66 RUN_SERIAL FALSE LABELS integration)  # measured 66 s

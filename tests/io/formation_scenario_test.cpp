@@ -156,19 +156,26 @@ TEST(FormationScenario, EachRefusalNamesItsKey) {
 }
 
 TEST(FormationScenario, RefusesMissingTablesAndTooFewCraft) {
-  EXPECT_EQ(formation_refusal(replaced_in_formation(kValidFormation, "[simulation]\nhorizon_s = 100.0\noutput_interval_s = 10.0\n", "")).key(),
+  EXPECT_EQ(formation_refusal(replaced_in_formation(kValidFormation,
+                                                    "[simulation]\nhorizon_s = 100.0\noutput_interval_s = 10.0\n", ""))
+                .key(),
             "simulation");
-  const std::string one_craft = std::string(kValidFormation).substr(0, std::string(kValidFormation).rfind("[[spacecraft]]"));
+  const std::string one_craft =
+      std::string(kValidFormation).substr(0, std::string(kValidFormation).rfind("[[spacecraft]]"));
   EXPECT_EQ(formation_refusal(one_craft).key(), "spacecraft");
-  EXPECT_EQ(formation_refusal("[formation]\n[simulation]\nhorizon_s = 1.0\noutput_interval_s = 1.0\n").key(), "spacecraft");
-  EXPECT_EQ(formation_refusal("[formation]\n[simulation]\nhorizon_s = 1.0\noutput_interval_s = 1.0\n[spacecraft]\nx = 1\n").key(),
+  EXPECT_EQ(formation_refusal("[formation]\n[simulation]\nhorizon_s = 1.0\noutput_interval_s = 1.0\n").key(),
             "spacecraft");
+  EXPECT_EQ(
+      formation_refusal("[formation]\n[simulation]\nhorizon_s = 1.0\noutput_interval_s = 1.0\n[spacecraft]\nx = 1\n")
+          .key(),
+      "spacecraft");
   EXPECT_EQ(formation_refusal("[formation\n").key(), "(syntax)");
   EXPECT_THROW(load_formation_scenario("/nonexistent/f.toml"), ScenarioError);
 }
 
 TEST(FormationScenario, RefusedPositionsStateTheMinimumSeparation) {
-  const ScenarioError e = formation_refusal(replaced_in_formation(kValidFormation, "position_m = [7.5, 0.0, 0.0]", "position_m = [-7.5, 0.0, 0.0]"));
+  const ScenarioError e = formation_refusal(
+      replaced_in_formation(kValidFormation, "position_m = [7.5, 0.0, 0.0]", "position_m = [-7.5, 0.0, 0.0]"));
   EXPECT_NE(std::string(e.what()).find("0 m from sc1"), std::string::npos) << e.what();
   EXPECT_NE(e.allowed().find(fmt::format("more than {:g} m apart", kMinimumInitialSeparation_m)), std::string::npos);
 }

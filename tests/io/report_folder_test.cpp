@@ -1,4 +1,6 @@
 // The report folder (issue 11, defect 2): emff replaces only what it made, in one atomic exchange.
+#include "emff/io/report_folder.hpp"
+
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -9,7 +11,6 @@
 #include <string>
 
 #include "emff/io/output_error.hpp"
-#include "emff/io/report_folder.hpp"
 
 namespace emff::io {
 namespace {

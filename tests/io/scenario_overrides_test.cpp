@@ -106,14 +106,14 @@ TEST(ScenarioOverrides, ReplacingAWholeTableIsBlamedOnTheOverride) {
 }
 
 TEST(ScenarioOverrides, MalformedOverridesAreRefused) {
-  for (const char* bad : {"array.radius_m", "=3", "array..radius_m=3", "array.radius m=3", "a.b[x]=1", "a.b[-1]=1",
-                          "array.radius_m="}) {
+  for (const char* bad :
+       {"array.radius_m", "=3", "array..radius_m=3", "array.radius m=3", "a.b[x]=1", "a.b[-1]=1", "array.radius_m="}) {
     EXPECT_THROW(parse_override(bad), ScenarioError) << bad;
   }
-  EXPECT_THROW(with({"lqr.input_weights[12]=1"}), ScenarioError);      // index out of range
-  EXPECT_THROW(with({"array.radius_m.x=1"}), ScenarioError);           // through a number
-  EXPECT_THROW(with({"lqr.state_weight_matrix[0]=1"}), ScenarioError);  // no such array in the file
-  EXPECT_THROW(with({"array.radius_m=\"far\""}), ScenarioError);        // a string where a number goes
+  EXPECT_THROW(with({"lqr.input_weights[12]=1"}), ScenarioError);                  // index out of range
+  EXPECT_THROW(with({"array.radius_m.x=1"}), ScenarioError);                       // through a number
+  EXPECT_THROW(with({"lqr.state_weight_matrix[0]=1"}), ScenarioError);             // no such array in the file
+  EXPECT_THROW(with({"array.radius_m=\"far\""}), ScenarioError);                   // a string where a number goes
   EXPECT_THROW(with({"array.radius_m=7.5\nspin_rate_rad_s = 1"}), ScenarioError);  // no smuggled keys
 }
 

@@ -89,7 +89,7 @@ TEST(Scenario, NonPhysicalValuesAreRefusedWithTheAllowedRange) {
       {"radius_m = 7.5", "radius_m = inf", "array.radius_m"},
       {"radius_m = 7.5", "radius_m = 0", "array.radius_m"},
       {"[7.0, 7.0, 10.0]", "[7.0, -7.0, 10.0]", "spacecraft.body_inertia_kg_m2"},
-      {"[7.0, 7.0, 10.0]", "[1.0, 1.0, 10.0]", "spacecraft.body_inertia_kg_m2"},  // triangle inequality
+      {"[7.0, 7.0, 10.0]", "[1.0, 1.0, 10.0]", "spacecraft.body_inertia_kg_m2"},     // triangle inequality
       {"[0.08, 0.08, 0.1]", "[0.08, 0.07, 0.1]", "spacecraft.wheel_inertia_kg_m2"},  // wheel must be axisymmetric
       {"spin_period_s = 7200.0", "spin_period_s = -1.0", "array.spin_period_s"},
   };
@@ -239,13 +239,13 @@ TEST(ScenarioSimulation, BadInitialDeviationsAreRefusedWithKeyLineAndRange) {
     std::string line, key, allowed_part;
   };
   const std::vector<Case> cases = {
-      {"gamma = 0.1", "simulation.initial.gamma", "alpha1"},          // unknown name: the allowed names listed
-      {"r = 7.0", "simulation.initial.r", "6.75 m"},                   // beyond 0.9 r0: the collision/escape bound
+      {"gamma = 0.1", "simulation.initial.gamma", "alpha1"},  // unknown name: the allowed names listed
+      {"r = 7.0", "simulation.initial.r", "6.75 m"},          // beyond 0.9 r0: the collision/escape bound
       {"r = -7.0", "simulation.initial.r", "6.75 m"},
-      {"alpha2 = 1.2", "simulation.initial.alpha2", "1 rad"},          // beyond the divergence angle
-      {"psi_dot = 5.0", "simulation.initial.psi_dot", "1 rad/s"},      // beyond the divergence rate
+      {"alpha2 = 1.2", "simulation.initial.alpha2", "1 rad"},      // beyond the divergence angle
+      {"psi_dot = 5.0", "simulation.initial.psi_dot", "1 rad/s"},  // beyond the divergence rate
       {"delta3_dot = 5000.0", "simulation.initial.delta3_dot", "1000 rad/s"},
-      {"alpha1 = \"small\"", "simulation.initial.alpha1", "rad"},      // wrong type
+      {"alpha1 = \"small\"", "simulation.initial.alpha1", "rad"},  // wrong type
       {"alpha1 = nan", "simulation.initial.alpha1", "finite"},
   };
   for (const Case& c : cases) {

@@ -296,15 +296,17 @@ TEST(Linearize, PaperEqs73And74HoldAndEq72NeedsI3A) {
     std::vector<std::complex<double>> actual(solver.eigenvalues().data(), solver.eigenvalues().data() + kPaperStates);
     const double radius = solver.eigenvalues().cwiseAbs().maxCoeff();
     EXPECT_LE(worst_match({printed(2), printed(3), printed(4), printed(5)}, actual),
-              kEigenvalueAgreementRelativeToRadius * radius) << set.name;
-    const double corrected = std::abs(set.parameters.radius_m * set.parameters.spin_rate_rad_s) *
-                             std::sqrt(cf.mass_kg / (3.0 * cf.I3A));
+              kEigenvalueAgreementRelativeToRadius * radius)
+        << set.name;
+    const double corrected =
+        std::abs(set.parameters.radius_m * set.parameters.spin_rate_rad_s) * std::sqrt(cf.mass_kg / (3.0 * cf.I3A));
     EXPECT_LE(worst_match({{0, corrected}, {0, -corrected}}, actual), kEigenvalueAgreementRelativeToRadius * radius);
 
     auto stiffer = set.parameters;
     stiffer.craft_a.body_inertia_kg_m2[1] = stiffer.craft_b.body_inertia_kg_m2[1] *= 1.3;
     Eigen::EigenSolver<Eigen::MatrixXd> solver2(linearize_about_steady_spin(model::TwoCraftModel(stiffer), 0.0).A);
-    std::vector<std::complex<double>> actual2(solver2.eigenvalues().data(), solver2.eigenvalues().data() + kPaperStates);
+    std::vector<std::complex<double>> actual2(solver2.eigenvalues().data(),
+                                              solver2.eigenvalues().data() + kPaperStates);
     EXPECT_LE(worst_match({{0, corrected}}, actual2), kEigenvalueAgreementRelativeToRadius * radius);
   }
 }
@@ -359,7 +361,8 @@ TEST(Linearize, UnstableRateFallsTowardTheSpinRateAsTheRadiusGrows) {
     p.radius_m = radius;
     Eigen::EigenSolver<Eigen::MatrixXd> solver(linearize_about_steady_spin(model::TwoCraftModel(p), 0.0).A);
     const double unstable = solver.eigenvalues().real().maxCoeff() / p.spin_rate_rad_s;
-    const double eq73 = test_support::paper_eq72_74_eigenvalues(closed_form_parameters(p))(2).real() / p.spin_rate_rad_s;
+    const double eq73 =
+        test_support::paper_eq72_74_eigenvalues(closed_form_parameters(p))(2).real() / p.spin_rate_rad_s;
     EXPECT_NEAR(unstable, eq73, 1e-9);
     EXPECT_GT(unstable, 1.0);
     EXPECT_LT(unstable, previous);

@@ -38,15 +38,16 @@ TEST(OpenLoop, RadialInputsAloneCannotStabilizeTheYawModes) {
   Eigen::MatrixXd B_radial = Eigen::MatrixXd::Zero(kPaperStates, 2);
   B_radial.col(0) = a.linearization.B.col(model::kMuA1);
   B_radial.col(1) = a.linearization.B.col(model::kMuB1);
-  const ControllabilityReport r = analyze_controllability(a.linearization.A, B_radial, a.scales.state,
-                                                          a.scales.input.head(2), kOpenLoopPbhTolerance,
-                                                          kOpenLoopRankTolerance);
+  const ControllabilityReport r =
+      analyze_controllability(a.linearization.A, B_radial, a.scales.state, a.scales.input.head(2),
+                              kOpenLoopPbhTolerance, kOpenLoopRankTolerance);
   EXPECT_FALSE(r.controllable);
   EXPECT_FALSE(r.stabilizable);
   EXPECT_LT(r.rank, 18);
   // The differential yaw frequency r0 φ̇0 √(m/(3 I3A)) (Eq. 72 corrected) is among the uncontrollable ones.
   const auto& p = test_support::paper_table2();
-  const double yaw = p.radius_m * p.spin_rate_rad_s * std::sqrt(p.craft_a.total_mass_kg() / (3.0 * p.craft_a.body_inertia_kg_m2[2]));
+  const double yaw =
+      p.radius_m * p.spin_rate_rad_s * std::sqrt(p.craft_a.total_mass_kg() / (3.0 * p.craft_a.body_inertia_kg_m2[2]));
   bool found = false;
   for (const auto& e : r.uncontrollable_eigenvalues) found = found || std::abs(std::abs(e.imag()) - yaw) < 1e-9 * yaw;
   EXPECT_TRUE(found);

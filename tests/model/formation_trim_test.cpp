@@ -16,9 +16,7 @@
 namespace emff::model {
 namespace {
 
-FreeCraftParameters paper_like_craft() {
-  return n_craft_parameters(test_support::paper_table2()).front();
-}
+FreeCraftParameters paper_like_craft() { return n_craft_parameters(test_support::paper_table2()).front(); }
 
 FormationTrimRequest collinear(int count, double spacing_m, double spin) {
   FormationTrimRequest r;
@@ -41,8 +39,9 @@ Eigen::VectorXd rigid_rotation_derivative(const Eigen::VectorXd& x, double spin)
     d.segment<3>(o + L::kVelocity) = w_N.cross(Eigen::Vector3d(x.segment<3>(o + L::kVelocity)));
     const Eigen::Vector4d q = x.segment<4>(o + L::kQuaternion);
     const Eigen::Vector3d w = x.segment<3>(o + L::kBodyRate);
-    d.segment<4>(o + L::kQuaternion) << -q(1) * w(0) - q(2) * w(1) - q(3) * w(2), q(0) * w(0) + q(2) * w(2) - q(3) * w(1),
-        q(0) * w(1) - q(1) * w(2) + q(3) * w(0), q(0) * w(2) + q(1) * w(1) - q(2) * w(0);
+    d.segment<4>(o + L::kQuaternion) << -q(1) * w(0) - q(2) * w(1) - q(3) * w(2),
+        q(0) * w(0) + q(2) * w(2) - q(3) * w(1), q(0) * w(1) - q(1) * w(2) + q(3) * w(0),
+        q(0) * w(2) + q(1) * w(1) - q(2) * w(0);
     d.segment<4>(o + L::kQuaternion) *= 0.5;
   }
   return d;
@@ -115,15 +114,16 @@ TEST(FormationTrim, ThePairIsThePapersTrim) {
     request.spin_rate_rad_s = p.spin_rate_rad_s;
     const FormationTrim trim = trim_formation(request);
     const double m = p.craft_a.body_mass_kg + p.craft_a.wheel_mass_kg, r0 = p.radius_m, w = p.spin_rate_rad_s;
-    const double mu0 = std::sqrt(32 * std::numbers::pi * m * std::pow(r0, 5) * w * w /
-                                 (3 * physics::kVacuumPermeability_T_m_per_A));
+    const double mu0 =
+        std::sqrt(32 * std::numbers::pi * m * std::pow(r0, 5) * w * w / (3 * physics::kVacuumPermeability_T_m_per_A));
     const double wheel0 = -w * (p.craft_a.body_inertia_kg_m2[2] + p.craft_a.wheel_inertia_kg_m2[2] + m * r0 * r0) /
                           p.craft_a.wheel_inertia_kg_m2[2];
     for (int i = 0; i < 2; ++i) {
       const Eigen::Vector3d mu = trim.dipole_G_Am2[static_cast<std::size_t>(i)];
       EXPECT_NEAR(std::abs(mu.x()), mu0, 1e-10 * mu0) << named.name;
       EXPECT_LE(mu.tail<2>().norm(), 1e-10 * mu0) << named.name;
-      EXPECT_NEAR(trim.wheel_rate_rad_s[static_cast<std::size_t>(i)].z(), wheel0, 1e-10 * std::abs(wheel0)) << named.name;
+      EXPECT_NEAR(trim.wheel_rate_rad_s[static_cast<std::size_t>(i)].z(), wheel0, 1e-10 * std::abs(wheel0))
+          << named.name;
       EXPECT_LE(trim.motor_torque_Nm[static_cast<std::size_t>(i)].norm(), 1e-14) << named.name;
     }
     EXPECT_GT(trim.dipole_G_Am2[0].dot(trim.dipole_G_Am2[1]), 0.0) << "coaxial and parallel: attracting";

@@ -178,7 +178,11 @@ TEST(NCraftModel, TheExactJacobianMatchesCentralDifferences) {
     Eigen::MatrixXd J(c.model.state_size(), c.model.state_size());
     c.model.state_jacobian(c.x, c.u, J, workspace);
     for (int k = 0; k < c.model.state_size(); ++k) {
-      const double size = std::max(std::abs(c.x(k)), k % 16 < 3 ? 10.0 : k % 16 < 6 ? 1e-3 : k % 16 < 10 ? 1.0 : k % 16 < 13 ? 1e-2 : 10.0);
+      const double size = std::max(std::abs(c.x(k)), k % 16 < 3    ? 10.0
+                                                     : k % 16 < 6  ? 1e-3
+                                                     : k % 16 < 10 ? 1.0
+                                                     : k % 16 < 13 ? 1e-2
+                                                                   : 10.0);
       const double h = 1e-6 * size;
       Eigen::VectorXd plus = c.x, minus = c.x, f_plus, f_minus;
       plus(k) += h;

@@ -76,15 +76,19 @@ TEST(TwoCraftCrossValidation, SameInitialConditionsGiveTheSameOpenLoopTrajectori
       using L = CraftStateLayout;
       const int o = L::start(craft);
       // Positions (m) and body attitude (DCM entries) and rates; the wheel-1/2 states are bookkeeping here.
-      EXPECT_LE((mapped.segment<3>(o + L::kPosition) - actual.segment<3>(o + L::kPosition)).norm(), 1e-7) << "t=" << a.times[j] << " craft " << craft;
+      EXPECT_LE((mapped.segment<3>(o + L::kPosition) - actual.segment<3>(o + L::kPosition)).norm(), 1e-7)
+          << "t=" << a.times[j] << " craft " << craft;
       const Eigen::Matrix3d C1 = dcm_from_quaternion<double>(Eigen::Vector4d(mapped.segment<4>(o + L::kQuaternion)));
       const Eigen::Matrix3d C2 = dcm_from_quaternion<double>(Eigen::Vector4d(actual.segment<4>(o + L::kQuaternion)));
       EXPECT_LE((C1 - C2).norm(), 1e-7) << "t=" << a.times[j] << " craft " << craft;
       // Transverse body rates (~3e-5 rad/s) oscillate at the 4.2 rad/s nutation: after ~1300 periods BDF's phase
       // error is the step sequence's luck at rtol 1e-11 (3e-9 or 3e-8 rad/s, measured against rtol 1e-13), and
       // 3e-11 rad/s at rtol 1e-12; 1e-9 leaves room for the free model's own error.
-      EXPECT_LE((mapped.segment<3>(o + L::kBodyRate) - actual.segment<3>(o + L::kBodyRate)).norm(), 1e-9) << "t=" << a.times[j];
-      EXPECT_NEAR(mapped(o + L::kWheelRate + 2), actual(o + L::kWheelRate + 2), 1e-7 * std::abs(actual(o + L::kWheelRate + 2))) << "t=" << a.times[j];
+      EXPECT_LE((mapped.segment<3>(o + L::kBodyRate) - actual.segment<3>(o + L::kBodyRate)).norm(), 1e-9)
+          << "t=" << a.times[j];
+      EXPECT_NEAR(mapped(o + L::kWheelRate + 2), actual(o + L::kWheelRate + 2),
+                  1e-7 * std::abs(actual(o + L::kWheelRate + 2)))
+          << "t=" << a.times[j];
     }
     // The paper's dependent-B assumption holds in the free model: B stays at −r_A.
     EXPECT_LE((actual.segment<3>(0) + actual.segment<3>(kCraftStates)).norm(), 1e-7) << "t=" << a.times[j];

@@ -96,7 +96,8 @@ TEST(SteadySpin, NominalDipoleBalancesTheCentripetalLoad) {
     const SteadySpin trim = steady_spin(set.parameters);
     const Eigen::Vector3d mu(trim.dipole_Am2, 0, 0);
     const Eigen::Vector3d F = physics::far_field_force<double>(mu, mu, Eigen::Vector3d(2.0 * trim.radius_m, 0, 0));
-    const double centripetal = set.parameters.craft_a.total_mass_kg() * trim.radius_m * std::pow(trim.spin_rate_rad_s, 2);
+    const double centripetal =
+        set.parameters.craft_a.total_mass_kg() * trim.radius_m * std::pow(trim.spin_rate_rad_s, 2);
     EXPECT_NEAR(-F(0), centripetal, 1e-13 * centripetal) << set.name;
   }
 }
@@ -107,8 +108,8 @@ TEST(SteadySpin, WheelRatesGiveZeroTotalAngularMomentum) {
     const TwoCraftModel model(set.parameters);
     const SteadySpin trim = steady_spin(set.parameters);
     const Eigen::Vector3d H = model.total_angular_momentum<double>(trim.state(1000.0));
-    const double orbital = 2.0 * set.parameters.craft_a.total_mass_kg() * std::pow(trim.radius_m, 2) *
-                           std::abs(trim.spin_rate_rad_s);
+    const double orbital =
+        2.0 * set.parameters.craft_a.total_mass_kg() * std::pow(trim.radius_m, 2) * std::abs(trim.spin_rate_rad_s);
     EXPECT_LE(H.norm(), 1e-13 * orbital) << set.name;
   }
   // Table 2: the paper's wheel spins opposite to the array (text after Eq. 56).
@@ -145,9 +146,8 @@ TEST(TwoCraftModel, TotalAngularMomentumIsConservedUnderInternalLoads) {
     for (int trial = 0; trial < 30; ++trial) {
       RandomCase c = random_case(rng, trim);
       c.u(kTAm1) = c.u(kTAm2) = c.u(kTBm1) = c.u(kTBm2) = 0.0;
-      const auto H_dot = rate_along_flow(model, c.x, c.u, [&](const auto& x, const auto&) {
-        return model.total_angular_momentum(x);
-      });
+      const auto H_dot =
+          rate_along_flow(model, c.x, c.u, [&](const auto& x, const auto&) { return model.total_angular_momentum(x); });
       // Scale: the largest single contribution to Ḣ, the orbital moment of the dipole force or a torque.
       const auto loads = model.electromagnetic_loads<double>(c.x.head<kNumCoordinates>(), c.u);
       const double scale = 2.0 * c.x(kR) * loads.force_on_A_spherical_N.norm() + loads.torque_on_A_body_Nm.norm() +
@@ -166,9 +166,8 @@ TEST(TwoCraftModel, ExternalWheelTorquesChangeMomentumByTheirReaction) {
     RandomCase c = random_case(rng, trim);
     c.u.head<6>().setZero();
     c.u(kTAm3) = c.u(kTBm3) = 0.0;
-    const auto H_dot = rate_along_flow(model, c.x, c.u, [&](const auto& x, const auto&) {
-      return model.total_angular_momentum(x);
-    });
+    const auto H_dot =
+        rate_along_flow(model, c.x, c.u, [&](const auto& x, const auto&) { return model.total_angular_momentum(x); });
     const Eigen::Vector3d expected =
         -physics::dcm_321<double>(c.x.segment<3>(kAlpha1)) * Eigen::Vector3d(c.u(kTAm1), c.u(kTAm2), 0) -
         physics::dcm_321<double>(c.x.segment<3>(kBeta1)) * Eigen::Vector3d(c.u(kTBm1), c.u(kTBm2), 0);
@@ -186,13 +185,13 @@ TEST(TwoCraftModel, EnergyIsConservedWithConstantDipolesAndIdleMotors) {
     for (int trial = 0; trial < 30; ++trial) {
       RandomCase c = random_case(rng, trim);
       c.u.tail<6>().setZero();
-      const auto E_dot = rate_along_flow(model, c.x, c.u, [&](const auto& x, const auto& u) {
-        return model.total_energy(x, u);
-      });
+      const auto E_dot =
+          rate_along_flow(model, c.x, c.u, [&](const auto& x, const auto& u) { return model.total_energy(x, u); });
       // Scale: power of the dipole force and torques at these rates.
       const auto loads = model.electromagnetic_loads<double>(c.x.head<kNumCoordinates>(), c.u);
       const double scale = (loads.force_on_A_spherical_N.norm() * c.x(kR) + loads.torque_on_A_body_Nm.norm()) *
-                               c.x.tail<kNumCoordinates>().head<9>().cwiseAbs().maxCoeff() + 1e-12;
+                               c.x.tail<kNumCoordinates>().head<9>().cwiseAbs().maxCoeff() +
+                           1e-12;
       EXPECT_LE(std::abs(E_dot.derivatives()(0)), 1e-10 * scale) << trial;
     }
   }

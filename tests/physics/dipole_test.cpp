@@ -4,8 +4,8 @@
 
 #include <gtest/gtest.h>
 
-#include <random>
 #include <Eigen/Core>
+#include <random>
 #include <unsupported/Eigen/AutoDiff>
 
 namespace emff::physics {

@@ -1,13 +1,14 @@
 // Rotation matrices (Eq. 5) and the 3-2-1 kinematics of Table 1, checked against independent facts:
 // orthogonality, the definition of angular velocity (Ṙ = R [ω]×), and the forward/inverse maps.
+#include "emff/physics/rotations.hpp"
+
 #include <gtest/gtest.h>
 
-#include <random>
 #include <Eigen/Core>
+#include <random>
 #include <unsupported/Eigen/AutoDiff>
 
 #include "emff/physics/euler_kinematics.hpp"
-#include "emff/physics/rotations.hpp"
 
 namespace emff::physics {
 namespace {

@@ -1,12 +1,12 @@
 // summary.json's contract (python/emff_report/summary.schema.json), checked by emff before it writes the file.
+#include "emff/reproduction/summary_contract.hpp"
+
 #include <gtest/gtest.h>
 
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
-
-#include "emff/reproduction/summary_contract.hpp"
 
 namespace emff::reproduction {
 namespace {
@@ -17,11 +17,14 @@ using nlohmann::json;
 json minimal_summary() {
   return {{"emff_version", "0.0.0"},
           {"scenario", {{"source", "s.toml"}, {"sha256", std::string(64, 'a')}}},
-          {"steps", json::array({{{"name", "parameters"}, {"sections", {"parameters"}}, {"ok", true},
-                                  {"wall_time_s", 0.1}}})},
+          {"steps",
+           json::array({{{"name", "parameters"}, {"sections", {"parameters"}}, {"ok", true}, {"wall_time_s", 0.1}}})},
           {"comparisons", json::array()},
           {"counts",
-           {{"comparisons", 0}, {"independent", 0}, {"independent_pass", 0}, {"independent_differ", 0},
+           {{"comparisons", 0},
+            {"independent", 0},
+            {"independent_pass", 0},
+            {"independent_differ", 0},
             {"not_computed", 0}}},
           {"failures", json::array()},
           {"partial", false},
@@ -46,15 +49,27 @@ TEST(SummaryContract, AMissingRequiredKeyIsNamed) {
 }
 
 TEST(SummaryContract, AnUnknownKindSectionOrPathIsRefused) {
-  const json row = {{"id", "x"}, {"section", "runs"}, {"kind", "independent"}, {"quantity", "q"}, {"unit", ""},
-                    {"paper", nullptr}, {"paper_text", ""}, {"provenance", "Sec. V"}, {"ours", 1.0},
-                    {"relative_difference", nullptr}, {"rule", "claim"}, {"tolerance", nullptr}, {"status", "pass"},
+  const json row = {{"id", "x"},
+                    {"section", "runs"},
+                    {"kind", "independent"},
+                    {"quantity", "q"},
+                    {"unit", ""},
+                    {"paper", nullptr},
+                    {"paper_text", ""},
+                    {"provenance", "Sec. V"},
+                    {"ours", 1.0},
+                    {"relative_difference", nullptr},
+                    {"rule", "claim"},
+                    {"tolerance", nullptr},
+                    {"status", "pass"},
                     {"note", ""}};
   json s = minimal_summary();
   s["comparisons"].push_back(row);
   EXPECT_EQ(what_of(s), "") << "a well-formed row";
-  for (const auto& [key, bad] : {std::pair<std::string, json>{"kind", "guess"}, {"section", "Open-loop spectrum"},
-                                 {"status", "reported"}, {"rule", "vibes"}}) {
+  for (const auto& [key, bad] : {std::pair<std::string, json>{"kind", "guess"},
+                                 {"section", "Open-loop spectrum"},
+                                 {"status", "reported"},
+                                 {"rule", "vibes"}}) {
     json t = minimal_summary();
     json r = row;
     r[key] = bad;
@@ -83,8 +98,9 @@ TEST(SummaryContract, TheEmbeddedSchemaIsTheRenderersFile) {
   EXPECT_EQ(on_disk["$schema"], "http://json-schema.org/draft-07/schema#");
   // A summary that breaks a rule only the file states (the figure kinds) is refused by the embedded copy.
   json s = minimal_summary();
-  s["figures"].push_back({{"name", "f"}, {"section", "runs"}, {"kind", on_disk["definitions"]["figure"]["properties"]
-                                                                              ["kind"]["enum"][0]},
+  s["figures"].push_back({{"name", "f"},
+                          {"section", "runs"},
+                          {"kind", on_disk["definitions"]["figure"]["properties"]["kind"]["enum"][0]},
                           {"caption", ""}});
   EXPECT_EQ(what_of(s), "");
   s["figures"][0]["kind"] = "hologram";

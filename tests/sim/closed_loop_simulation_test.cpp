@@ -151,8 +151,8 @@ TEST(ClosedLoopSimulation, UncontrolledNominalStaysOnTheSpinAndConservesMomentum
   x_start(model::kR) *= 1.02;
   const Eigen::Vector3d H0 = s.model.total_angular_momentum<double>(x_start);
   const double E0 = s.model.total_energy<double>(x_start, s.lin.trim.input());
-  const double orbital = 2.0 * s.model.parameters().craft_a.total_mass_kg() * std::pow(s.r0, 2) *
-                         s.lin.trim.spin_rate_rad_s;
+  const double orbital =
+      2.0 * s.model.parameters().craft_a.total_mass_kg() * std::pow(s.r0, 2) * s.lin.trim.spin_rate_rad_s;
   const double kinetic = orbital * s.lin.trim.spin_rate_rad_s;  // 2 m r0² φ̇0² ~ energy scale
   for (std::size_t j = 0; j < drift.times_s.size(); ++j) {
     const model::StateVector<double> x = drift.nonlinear_state.col(static_cast<Eigen::Index>(j));
@@ -205,7 +205,8 @@ TEST(ClosedLoopSimulation, PureRadialStartStaysInItsSymmetricSubspaceAndThePertu
   const control::SteadySpinLqr design = s.design("reasonable");
   const int out_of_plane[] = {model::kPsi, model::kAlpha1, model::kAlpha2, model::kBeta1, model::kBeta2};
   const int in_plane_inputs[] = {model::kMuA1, model::kMuA2, model::kMuB1, model::kMuB2, model::kTAm3, model::kTBm3};
-  const int out_of_plane_inputs[] = {model::kMuA3, model::kMuB3, model::kTAm1, model::kTAm2, model::kTBm1, model::kTBm2};
+  const int out_of_plane_inputs[] = {model::kMuA3, model::kMuB3, model::kTAm1,
+                                     model::kTAm2, model::kTBm1, model::kTBm2};
   const int in_plane[] = {model::kR, model::kPhi, model::kAlpha3, model::kBeta3};
   for (int input : in_plane_inputs) {  // in-plane actuators ignore the out-of-plane states
     for (int dof : out_of_plane) {
@@ -389,7 +390,8 @@ TEST(ClosedLoopSimulation, PeaksMatchABruteForceSearchOfTheDenseOutput) {
     }
     for (int i = 0; i < linear::kPaperStates; ++i) {
       const double peak = r.peaks.deviation[static_cast<std::size_t>(i)].value;
-      EXPECT_NEAR(peak, brute[model::kNumInputs + i], 1e-8 * peak + 1e-300) << level << " " << linear::paper_state_name(i);
+      EXPECT_NEAR(peak, brute[model::kNumInputs + i], 1e-8 * peak + 1e-300)
+          << level << " " << linear::paper_state_name(i);
     }
   }
 }

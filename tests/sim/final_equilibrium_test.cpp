@@ -49,7 +49,8 @@ Eigen::VectorXcd closed_form_closed_loop(const PaperDesign& p, double h) {
 }
 
 double trim_momentum(const PaperDesign& p) {
-  return p.model.parameters().craft_a.wheel_inertia_kg_m2[2] * (p.lin.trim.spin_rate_rad_s + p.lin.trim.wheel_rate_rad_s);
+  return p.model.parameters().craft_a.wheel_inertia_kg_m2[2] *
+         (p.lin.trim.spin_rate_rad_s + p.lin.trim.wheel_rate_rad_s);
 }
 
 // Two eigen-decompositions of the same 18×18 closed loop (one physically scaled, one not) differ by up to 5e-9 of the
@@ -71,8 +72,9 @@ TEST(FinalEquilibrium, EveryWheelMomentumGivesAnEquilibrium) {
   }
   model::TwoCraftParameters lumped = p.model.parameters();
   lumped.wheel_stores_momentum = false;
-  EXPECT_THROW((void)model::steady_spin_with_wheel_momenta(lumped, model::steady_spin(lumped), 0.0, Eigen::Vector2d(1, 0)),
-               std::invalid_argument);
+  EXPECT_THROW(
+      (void)model::steady_spin_with_wheel_momenta(lumped, model::steady_spin(lumped), 0.0, Eigen::Vector2d(1, 0)),
+      std::invalid_argument);
 }
 
 TEST(FinalEquilibrium, AtTheTrimMomentaTheSpectrumIsTheDesigns) {

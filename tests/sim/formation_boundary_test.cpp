@@ -78,8 +78,8 @@ TEST(VerdictScan, ABatchRunnerGivesTheSameTrialsAsOneAfterAnother) {
 }
 
 TEST(FormationBoundary, TwoThreadsGiveTheSameTrialsAsOne) {
-  const auto f = designed_formation(paper_craft_on_a_line(2, 15.0), test_support::paper_weights_per_craft(2, 7.5),
-                                    "reasonable");
+  const auto f =
+      designed_formation(paper_craft_on_a_line(2, 15.0), test_support::paper_weights_per_craft(2, 7.5), "reasonable");
   FormationClosedLoopOptions o;
   o.horizon_s = 1800;
   FormationBoundaryOptions scan;
@@ -101,8 +101,8 @@ TEST(FormationBoundary, TwoThreadsGiveTheSameTrialsAsOne) {
 }
 
 TEST(FormationExpansion, IsThePapersRadialOffsetForThePairAndReachesItsBound) {
-  const auto f = designed_formation(paper_craft_on_a_line(2, 15.0), test_support::paper_weights_per_craft(2, 7.5),
-                                    "expensive");
+  const auto f =
+      designed_formation(paper_craft_on_a_line(2, 15.0), test_support::paper_weights_per_craft(2, 7.5), "expensive");
   const Eigen::VectorXd z = formation_expansion(f->chart, 10.0);
   // Each craft 10 % of r0 = 0.75 m outward along its own place (x), nothing else.
   EXPECT_NEAR(z(f->chart.craft_offset(0)), -0.75, 1e-12);
@@ -114,8 +114,8 @@ TEST(FormationExpansion, IsThePapersRadialOffsetForThePairAndReachesItsBound) {
   EXPECT_NE(reach.bound.find(".position"), std::string::npos);
 
   // Three craft 10 m apart: the end craft are 10 m out and the bound is 0.9 × 5 m, so 45 %.
-  const auto three = designed_formation(paper_craft_on_a_line(3, 10.0), test_support::paper_weights_per_craft(3, 10.0),
-                                        "reasonable");
+  const auto three =
+      designed_formation(paper_craft_on_a_line(3, 10.0), test_support::paper_weights_per_craft(3, 10.0), "reasonable");
   EXPECT_NEAR(formation_bound_reach(three->loop(), {}, formation_expansion(three->chart, 1.0)).factor, 45.0, 1e-9);
   // A move of the centre of mass alone is not seen by any bound.
   Eigen::VectorXd drift = Eigen::VectorXd::Zero(three->chart.size());
@@ -124,8 +124,8 @@ TEST(FormationExpansion, IsThePapersRadialOffsetForThePairAndReachesItsBound) {
 }
 
 TEST(FormationBoundary, RefusesWhatItCannotScan) {
-  const auto f = designed_formation(paper_craft_on_a_line(2, 15.0), test_support::paper_weights_per_craft(2, 7.5),
-                                    "expensive");
+  const auto f =
+      designed_formation(paper_craft_on_a_line(2, 15.0), test_support::paper_weights_per_craft(2, 7.5), "expensive");
   FormationBoundaryOptions scan;
   scan.start = formation_expansion(f->chart, 5.0);
   EXPECT_THROW(scan_formation_boundary(f->loop(), {}, scan), std::invalid_argument);  // expansion takes no start
@@ -146,8 +146,8 @@ TEST(FormationBoundary, RefusesWhatItCannotScan) {
 // Two hours suffice to tell them apart (the designed loop's slowest mode is −2.3e-3 1/s; at 40 % the RW-3s have given
 // up their momentum and the loop where the run ends is unstable), and a 10 h failing run takes 2 million steps.
 TEST(FormationBoundary, ThePairThroughTheNCraftPathConvergesFrom35PercentAndNotFrom40) {
-  const auto f = designed_formation(paper_craft_on_a_line(2, 15.0), test_support::paper_weights_per_craft(2, 7.5),
-                                    "expensive");
+  const auto f =
+      designed_formation(paper_craft_on_a_line(2, 15.0), test_support::paper_weights_per_craft(2, 7.5), "expensive");
   FormationClosedLoopOptions o;
   o.horizon_s = 7200;
   FormationBoundaryOptions scan;
@@ -166,8 +166,8 @@ TEST(FormationBoundary, ThePairThroughTheNCraftPathConvergesFrom35PercentAndNotF
 
 // Scaling the start: 100 % of a start is that start's own run.
 TEST(FormationBoundary, AScaledStartAtOneHundredPercentIsThatStartsRun) {
-  const auto f = designed_formation(paper_craft_on_a_line(2, 15.0), test_support::paper_weights_per_craft(2, 7.5),
-                                    "reasonable");
+  const auto f =
+      designed_formation(paper_craft_on_a_line(2, 15.0), test_support::paper_weights_per_craft(2, 7.5), "reasonable");
   FormationClosedLoopOptions o;
   o.horizon_s = 1800;
   Eigen::VectorXd start = formation_expansion(f->chart, 20.0);

@@ -13,7 +13,8 @@ using test_support::designed_formation;
 using test_support::paper_craft_on_a_line;
 
 /// A deviation of craft `index`'s radial position, and small attitude errors on every craft.
-Eigen::VectorXd radial_and_attitude_start(const model::RotatingFrameChart& chart, double radial_m, double attitude_rad) {
+Eigen::VectorXd radial_and_attitude_start(const model::RotatingFrameChart& chart, double radial_m,
+                                          double attitude_rad) {
   Eigen::VectorXd z = Eigen::VectorXd::Zero(chart.size());
   z(chart.craft_offset(0)) = -radial_m;  // the first craft outward (it sits on −x)
   for (int i = 0; i < chart.model().craft_count(); ++i) {
@@ -50,7 +51,6 @@ TEST(FormationClosedLoop, ThreeCraftConvergeAndTheMomentumBudgetCloses) {
     EXPECT_LE(m.residual_Nms, static_cast<double>(r.statistics.steps) * rtol * m.scale_Nms);
     EXPECT_LE(m.linear_momentum_change_Ns, 1e-12 * m.linear_momentum_scale_Ns);
     residual.push_back(m.residual_Nms);
-
   }
   EXPECT_LT(residual[1], 0.1 * residual[0]);
 
@@ -99,7 +99,8 @@ TEST(FormationClosedLoop, NonlinearMinusLinearIsSecondOrder) {
 }
 
 TEST(FormationClosedLoop, RefusesAStartOutsideTheBounds) {
-  const auto f = designed_formation(paper_craft_on_a_line(2, 15.0), test_support::paper_weights_per_craft(2, 7.5), "reasonable");
+  const auto f =
+      designed_formation(paper_craft_on_a_line(2, 15.0), test_support::paper_weights_per_craft(2, 7.5), "reasonable");
   FormationClosedLoopOptions o;
   // 14 m outward moves the craft 7 m from the pair's centre of mass, beyond 0.9 × (15 m / 2) = 6.75 m.
   o.initial_deviation = radial_and_attitude_start(f->chart, 14.0, 0.0);

@@ -146,7 +146,8 @@ TEST(FormationSimulation, CoaxialPairFallsTogetherConservingItsEnergyInClosedFor
   const double final_d = (x_end.segment<3>(16) - x_end.segment<3>(0)).norm();
   const double u0 = 1e-7 * 2 * mu_a * mu_b / (d0 * d0 * d0), u_end = 1e-7 * 2 * mu_a * mu_b / std::pow(final_d, 3);
   const double sensitivity_J = 2 * (u_end - u0) + 3 * u_end;
-  const double bar = static_cast<double>(r.statistics.steps) * std::sqrt(32.0) * options.integrator.relative_tolerance * sensitivity_J;
+  const double bar =
+      static_cast<double>(r.statistics.steps) * std::sqrt(32.0) * options.integrator.relative_tolerance * sensitivity_J;
   for (Eigen::Index j = 0; j < r.states.cols(); ++j) {
     const Eigen::VectorXd x = r.states.col(j);
     EXPECT_LE(std::abs(closed_form_energy(x) - E0), bar);

@@ -132,10 +132,13 @@ TEST(NoAllocation, NCraftRightHandSideAndJacobian) {
   Eigen::VectorXd x = Eigen::VectorXd::Zero(model.state_size()), u = Eigen::VectorXd::Zero(model.input_size());
   for (int i = 0; i < 3; ++i) {
     x.segment<3>(model::CraftStateLayout::start(i)) = Eigen::Vector3d(15.0 * (i - 1), 0.3 * i, 0.0);
-    x.segment<4>(model::CraftStateLayout::start(i) + model::CraftStateLayout::kQuaternion) = Eigen::Vector4d(1, 0.01 * i, 0, 0).normalized();
-    x.segment<3>(model::CraftStateLayout::start(i) + model::CraftStateLayout::kWheelRate) = Eigen::Vector3d(1.0, -2.0, -300.0);
+    x.segment<4>(model::CraftStateLayout::start(i) + model::CraftStateLayout::kQuaternion) =
+        Eigen::Vector4d(1, 0.01 * i, 0, 0).normalized();
+    x.segment<3>(model::CraftStateLayout::start(i) + model::CraftStateLayout::kWheelRate) =
+        Eigen::Vector3d(1.0, -2.0, -300.0);
     u.segment<3>(model::CraftInputLayout::start(i)) = Eigen::Vector3d(2e4, 1e3 * i, 0.0);
-    u.segment<3>(model::CraftInputLayout::start(i) + model::CraftInputLayout::kMotorTorque) = Eigen::Vector3d(1e-3, 0, 1e-2);
+    u.segment<3>(model::CraftInputLayout::start(i) + model::CraftInputLayout::kMotorTorque) =
+        Eigen::Vector3d(1e-3, 0, 1e-2);
   }
   model::NCraftWorkspace<double> workspace(model);
   model::NCraftJacobianWorkspace jacobian_workspace(model);

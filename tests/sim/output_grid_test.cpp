@@ -1,12 +1,13 @@
 // The output grid is bounded before anything is allocated (issue 11, defect 1): a tiny interval or a huge horizon
 // used to overflow the count of outputs (a long), and the run stopped near t = 600 s while reporting its horizon.
+#include "emff/sim/output_grid.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <stdexcept>
 
 #include "emff/sim/closed_loop_simulation.hpp"
-#include "emff/sim/output_grid.hpp"
 
 namespace emff::sim {
 namespace {

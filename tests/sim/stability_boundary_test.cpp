@@ -135,8 +135,8 @@ TEST(StabilityBoundary, UnresolvedTrialsAreBracketedAndDoNotEndTheSearch) {
   expect_consistent(b);
   bool unresolved_transition = false;
   for (const auto& t : b.transitions) {
-    unresolved_transition = unresolved_transition || t.below == VerdictClass::kUnresolved ||
-                            t.above == VerdictClass::kUnresolved;
+    unresolved_transition =
+        unresolved_transition || t.below == VerdictClass::kUnresolved || t.above == VerdictClass::kUnresolved;
   }
   EXPECT_TRUE(unresolved_transition);
   for (const auto& t : b.trials) {

@@ -15,14 +15,14 @@ TEST(CoilSizing, Eq83IsTheCoaxialDipoleForceOfEq82Coils) {
   // Independent route: μ = n i π R² with the coil's turns and current from Eq. 82, then the far-field force of
   // Eq. 25 between coaxial dipoles.
   const double technology = 16250.0, mass = 30.0, radius = 1.0, d = 40.0;
-  const double wire_area = 1e-6, density = 6000.0;            // any consistent wire: only Ic/ρc matters
-  const double critical_density = technology * density;        // Ic
+  const double wire_area = 1e-6, density = 6000.0;       // any consistent wire: only Ic/ρc matters
+  const double critical_density = technology * density;  // Ic
   const double turns = mass / (2.0 * std::numbers::pi * radius * wire_area * density);
   const double current = critical_density * wire_area;
   const double mu = turns * current * std::numbers::pi * radius * radius;
   EXPECT_NEAR(coil_dipole_Am2(technology, mass * radius), mu, 1e-12 * mu);
-  const Eigen::Vector3d F = physics::far_field_force<double>(Eigen::Vector3d(mu, 0, 0), Eigen::Vector3d(mu, 0, 0),
-                                                             Eigen::Vector3d(d, 0, 0));
+  const Eigen::Vector3d F =
+      physics::far_field_force<double>(Eigen::Vector3d(mu, 0, 0), Eigen::Vector3d(mu, 0, 0), Eigen::Vector3d(d, 0, 0));
   EXPECT_NEAR(axial_force_N(technology, mass * radius, mass * radius, d), -F(0), 1e-12 * std::abs(F(0)));
 }
 

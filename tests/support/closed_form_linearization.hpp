@@ -14,7 +14,6 @@
 #pragma once
 
 #include <Eigen/Dense>
-
 #include <cmath>
 #include <complex>
 #include <optional>
@@ -22,9 +21,9 @@
 namespace emff::test_support {
 
 struct ClosedFormParameters {
-  double mass_kg;          // m = mA + mD
-  double radius_m;         // r0 (half the separation)
-  double spin_rate_rad_s;  // Omega = phi-dot_0
+  double mass_kg;                  // m = mA + mD
+  double radius_m;                 // r0 (half the separation)
+  double spin_rate_rad_s;          // Omega = phi-dot_0
   double I1A, I2A, I3A, I1D, I3D;  // kg m^2; the wheel is axisymmetric (I2D = I1D)
   double mu0 = 4e-7 * 3.14159265358979323846;
   bool wheel_stores_momentum = true;  // false: wheel lumped rigidly into the body, h = 0 (§7.2)
@@ -53,8 +52,8 @@ inline constexpr int TAm1 = 6, TAm2 = 7, TAm3 = 8, TBm1 = 9, TBm2 = 10, TBm3 = 1
 // §1.2, Eq. (49): mu_0n = sqrt(m 32 pi r0^5 Omega^2 / (3 mu0)).
 inline double closed_form_nominal_dipole(const ClosedFormParameters& p) {
   const double pi = 3.14159265358979323846;
-  return std::sqrt(p.mass_kg * 32.0 * pi * std::pow(p.radius_m, 5) * p.spin_rate_rad_s *
-                   p.spin_rate_rad_s / (3.0 * p.mu0));
+  return std::sqrt(p.mass_kg * 32.0 * pi * std::pow(p.radius_m, 5) * p.spin_rate_rad_s * p.spin_rate_rad_s /
+                   (3.0 * p.mu0));
 }
 
 // §1.3: body-frame gyrostat inertia J' (axis 3 excludes the wheel when it stores momentum).
@@ -79,8 +78,7 @@ inline double closed_form_nominal_wheel_rate(const ClosedFormParameters& p) {
 // §1.3: nominal axial gyrostat momentum H3,0 = J'3 Omega + h0 (= -m r0^2 Omega when the wheel
 // stores momentum; = (I3A + I3D) Omega in the no-momentum variant).
 inline double closed_form_nominal_axial_momentum(const ClosedFormParameters& p) {
-  return closed_form_gyrostat_inertia(p)(2) * p.spin_rate_rad_s +
-         closed_form_nominal_wheel_momentum(p);
+  return closed_form_gyrostat_inertia(p)(2) * p.spin_rate_rad_s + closed_form_nominal_wheel_momentum(p);
 }
 
 // §1.2 / §4: magnetic torque stiffness tau0 = mu0 mu_0n^2 / (32 pi r0^3) = m r0^2 Omega^2 / 3
@@ -124,15 +122,15 @@ inline ClosedFormSecondOrder closed_form_second_order(const ClosedFormParameters
   s.F.setZero();
 
   // ---- mass matrix (§7.1, M) ----
-  s.M(ix::r, ix::r) = 1.0;              // §5.1 row r
-  s.M(ix::phi, ix::phi) = r0 * r0;      // §5.2 row phi
-  s.M(ix::psi, ix::psi) = r0 * r0;      // §5.3 row psi
-  s.M(ix::a1, ix::a1) = J(0);           // §6.2 row a1
-  s.M(ix::a2, ix::a2) = J(1);           // §6.2 row a2
-  s.M(ix::a3, ix::a3) = J(2);           // §6.2 row a3 (I3A, or I3A + I3D in the variant)
-  s.M(ix::b1, ix::b1) = J(0);           // §6.3 (B mirrors A)
-  s.M(ix::b2, ix::b2) = J(1);           // §6.3
-  s.M(ix::b3, ix::b3) = J(2);           // §6.3
+  s.M(ix::r, ix::r) = 1.0;          // §5.1 row r
+  s.M(ix::phi, ix::phi) = r0 * r0;  // §5.2 row phi
+  s.M(ix::psi, ix::psi) = r0 * r0;  // §5.3 row psi
+  s.M(ix::a1, ix::a1) = J(0);       // §6.2 row a1
+  s.M(ix::a2, ix::a2) = J(1);       // §6.2 row a2
+  s.M(ix::a3, ix::a3) = J(2);       // §6.2 row a3 (I3A, or I3A + I3D in the variant)
+  s.M(ix::b1, ix::b1) = J(0);       // §6.3 (B mirrors A)
+  s.M(ix::b2, ix::b2) = J(1);       // §6.3
+  s.M(ix::b3, ix::b3) = J(2);       // §6.3
 
   // ---- damping (gyroscopic) matrix (§7.1, C) ----
   s.C(ix::r, ix::phi) = -2.0 * r0 * W;  // §5.1 Coriolis
@@ -145,13 +143,13 @@ inline ClosedFormSecondOrder closed_form_second_order(const ClosedFormParameters
   s.C(ix::b2, ix::b1) = -g;  // §6.3
 
   // ---- stiffness matrix (§7.1, K) ----
-  s.K(ix::r, ix::r) = -5.0 * W * W;                 // §5.1: -Omega^2 (centrifugal) - 4 Omega^2 (1/r^4)
-  s.K(ix::phi, ix::phi) = r0 * r0 * W * W;          // §5.2 (= -2 c1)
-  s.K(ix::phi, ix::a3) = -0.5 * r0 * r0 * W * W;    // §5.2 (= c1)
-  s.K(ix::phi, ix::b3) = -0.5 * r0 * r0 * W * W;    // §5.2 (= c1)
-  s.K(ix::psi, ix::psi) = 2.0 * r0 * r0 * W * W;    // §5.3 (= -4 c1)
-  s.K(ix::psi, ix::a2) = 0.5 * r0 * r0 * W * W;     // §5.3 (= -c1)
-  s.K(ix::psi, ix::b2) = 0.5 * r0 * r0 * W * W;     // §5.3 (= -c1)
+  s.K(ix::r, ix::r) = -5.0 * W * W;               // §5.1: -Omega^2 (centrifugal) - 4 Omega^2 (1/r^4)
+  s.K(ix::phi, ix::phi) = r0 * r0 * W * W;        // §5.2 (= -2 c1)
+  s.K(ix::phi, ix::a3) = -0.5 * r0 * r0 * W * W;  // §5.2 (= c1)
+  s.K(ix::phi, ix::b3) = -0.5 * r0 * r0 * W * W;  // §5.2 (= c1)
+  s.K(ix::psi, ix::psi) = 2.0 * r0 * r0 * W * W;  // §5.3 (= -4 c1)
+  s.K(ix::psi, ix::a2) = 0.5 * r0 * r0 * W * W;   // §5.3 (= -c1)
+  s.K(ix::psi, ix::b2) = 0.5 * r0 * r0 * W * W;   // §5.3 (= -c1)
   // §6.2 row a1: K = W (H3 - J2 W)  (= -c5 Omega when the wheel stores momentum)
   s.K(ix::a1, ix::a1) = W * (H3 - J(1) * W);
   // §6.2 row a2: K_a2psi = 3 tau0, K_a2a2 = W (H3 - J1 W) + 2 tau0, K_a2b2 = tau0
@@ -172,29 +170,29 @@ inline ClosedFormSecondOrder closed_form_second_order(const ClosedFormParameters
   s.K(ix::b3, ix::a3) = tau;
 
   // ---- input matrix (§7.1, F = -d residual / du) ----
-  const double fr = -r0 * W * W / mu;          // §5.1 (= c2)
+  const double fr = -r0 * W * W / mu;            // §5.1 (= c2)
   const double ft = 0.5 * r0 * r0 * W * W / mu;  // §5.2, §5.3 (= -r0 c2 / 2)
-  const double fm = tau / mu;                  // §6.2 (= -c3)
-  s.F(ix::r, ix::muA1) = fr;        // §5.1
-  s.F(ix::r, ix::muB1) = fr;        // §5.1
-  s.F(ix::phi, ix::muA2) = ft;      // §5.2
-  s.F(ix::phi, ix::muB2) = ft;      // §5.2
-  s.F(ix::psi, ix::muA3) = ft;      // §5.3
-  s.F(ix::psi, ix::muB3) = ft;      // §5.3
-  s.F(ix::a1, ix::TAm1) = -1.0;     // §6.2 (body receives -T_m)
-  s.F(ix::a2, ix::muA3) = 2.0 * fm; // §6.2 (= -2 c3)
-  s.F(ix::a2, ix::muB3) = fm;       // §6.2 (= -c3)
-  s.F(ix::a2, ix::TAm2) = -1.0;     // §6.2
-  s.F(ix::a3, ix::muA2) = -2.0 * fm;  // §6.2 (= 2 c3)
-  s.F(ix::a3, ix::muB2) = -fm;        // §6.2 (= c3)
-  s.F(ix::a3, ix::TAm3) = -1.0;       // §6.2
-  s.F(ix::b1, ix::TBm1) = -1.0;       // §6.3
-  s.F(ix::b2, ix::muB3) = 2.0 * fm;   // §6.3
-  s.F(ix::b2, ix::muA3) = fm;         // §6.3
-  s.F(ix::b2, ix::TBm2) = -1.0;       // §6.3
-  s.F(ix::b3, ix::muB2) = -2.0 * fm;  // §6.3
-  s.F(ix::b3, ix::muA2) = -fm;        // §6.3
-  s.F(ix::b3, ix::TBm3) = -1.0;       // §6.3
+  const double fm = tau / mu;                    // §6.2 (= -c3)
+  s.F(ix::r, ix::muA1) = fr;                     // §5.1
+  s.F(ix::r, ix::muB1) = fr;                     // §5.1
+  s.F(ix::phi, ix::muA2) = ft;                   // §5.2
+  s.F(ix::phi, ix::muB2) = ft;                   // §5.2
+  s.F(ix::psi, ix::muA3) = ft;                   // §5.3
+  s.F(ix::psi, ix::muB3) = ft;                   // §5.3
+  s.F(ix::a1, ix::TAm1) = -1.0;                  // §6.2 (body receives -T_m)
+  s.F(ix::a2, ix::muA3) = 2.0 * fm;              // §6.2 (= -2 c3)
+  s.F(ix::a2, ix::muB3) = fm;                    // §6.2 (= -c3)
+  s.F(ix::a2, ix::TAm2) = -1.0;                  // §6.2
+  s.F(ix::a3, ix::muA2) = -2.0 * fm;             // §6.2 (= 2 c3)
+  s.F(ix::a3, ix::muB2) = -fm;                   // §6.2 (= c3)
+  s.F(ix::a3, ix::TAm3) = -1.0;                  // §6.2
+  s.F(ix::b1, ix::TBm1) = -1.0;                  // §6.3
+  s.F(ix::b2, ix::muB3) = 2.0 * fm;              // §6.3
+  s.F(ix::b2, ix::muA3) = fm;                    // §6.3
+  s.F(ix::b2, ix::TBm2) = -1.0;                  // §6.3
+  s.F(ix::b3, ix::muB2) = -2.0 * fm;             // §6.3
+  s.F(ix::b3, ix::muA2) = -fm;                   // §6.3
+  s.F(ix::b3, ix::TBm3) = -1.0;                  // §6.3
   return s;
 }
 
@@ -236,8 +234,7 @@ struct OutOfPlaneShorthand {
 };
 inline OutOfPlaneShorthand out_of_plane_shorthand(const ClosedFormParameters& p) {
   const Eigen::Vector3d J = closed_form_gyrostat_inertia(p);
-  return {J(0), J(1), p.mass_kg * p.radius_m * p.radius_m,
-          -closed_form_nominal_axial_momentum(p) / p.spin_rate_rad_s};
+  return {J(0), J(1), p.mass_kg * p.radius_m * p.radius_m, -closed_form_nominal_axial_momentum(p) / p.spin_rate_rad_s};
 }
 
 }  // namespace closed_form_detail
@@ -313,8 +310,7 @@ inline Eigen::Matrix<std::complex<double>, 8, 1> in_plane_eigenvalues(const Clos
 // §9.4 + §9.5: the 10 out-of-plane eigenvalues, order:
 // [0,1] +-i Omega (plane tilt); [2..5] symmetric quadratic factor (two +- pairs);
 // [6..9] antisymmetric (two +- pairs).
-inline Eigen::Matrix<std::complex<double>, 10, 1> out_of_plane_eigenvalues(
-    const ClosedFormParameters& p) {
+inline Eigen::Matrix<std::complex<double>, 10, 1> out_of_plane_eigenvalues(const ClosedFormParameters& p) {
   using closed_form_detail::pm_sqrt;
   const double W2 = p.spin_rate_rad_s * p.spin_rate_rad_s;
   const Eigen::Vector2cd xs = out_of_plane_symmetric_s_squared(p);
@@ -329,8 +325,7 @@ inline Eigen::Matrix<std::complex<double>, 10, 1> out_of_plane_eigenvalues(
 }
 
 // §9.6: all 18 eigenvalues of A (in-plane first, then out-of-plane, orders as above).
-inline Eigen::Matrix<std::complex<double>, 18, 1> closed_form_eigenvalues(
-    const ClosedFormParameters& p) {
+inline Eigen::Matrix<std::complex<double>, 18, 1> closed_form_eigenvalues(const ClosedFormParameters& p) {
   Eigen::Matrix<std::complex<double>, 18, 1> e;
   e.head<8>() = in_plane_eigenvalues(p);
   e.tail<10>() = out_of_plane_eigenvalues(p);
@@ -342,8 +337,7 @@ inline Eigen::Matrix<std::complex<double>, 18, 1> closed_form_eigenvalues(
 //   l15,16 = +- Omega sqrt((-m r0^2 + sqrt((m r0^2 + 2 I3A)^2 + (4 I3A)^2)) / (2 I3A))  (correct)
 //   l17,18 = +- i Omega sqrt(( m r0^2 + sqrt((m r0^2 + 2 I3A)^2 + (4 I3A)^2)) / (2 I3A))  (correct)
 // (Uses I2A, I3A literally, regardless of wheel_stores_momentum.)
-inline Eigen::Matrix<std::complex<double>, 6, 1> paper_eq72_74_eigenvalues(
-    const ClosedFormParameters& p) {
+inline Eigen::Matrix<std::complex<double>, 6, 1> paper_eq72_74_eigenvalues(const ClosedFormParameters& p) {
   const double m = p.mass_kg, r0 = p.radius_m, W = p.spin_rate_rad_s, I3 = p.I3A;
   const double a = m * r0 * r0;
   const double root = std::sqrt((a + 2.0 * I3) * (a + 2.0 * I3) + (4.0 * I3) * (4.0 * I3));
@@ -351,9 +345,8 @@ inline Eigen::Matrix<std::complex<double>, 6, 1> paper_eq72_74_eigenvalues(
   const double l15 = W * std::sqrt((-a + root) / (2.0 * I3));
   const double w17 = W * std::sqrt((a + root) / (2.0 * I3));
   Eigen::Matrix<std::complex<double>, 6, 1> e;
-  e << std::complex<double>(0.0, w13), std::complex<double>(0.0, -w13),
-      std::complex<double>(l15, 0.0), std::complex<double>(-l15, 0.0),
-      std::complex<double>(0.0, w17), std::complex<double>(0.0, -w17);
+  e << std::complex<double>(0.0, w13), std::complex<double>(0.0, -w13), std::complex<double>(l15, 0.0),
+      std::complex<double>(-l15, 0.0), std::complex<double>(0.0, w17), std::complex<double>(0.0, -w17);
   return e;
 }
 

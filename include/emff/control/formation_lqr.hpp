@@ -15,25 +15,25 @@ namespace emff::control {
 /// One craft's weights (diagonal; each on the square of its quantity). The cost is
 /// ∫ Σ_i [Σ_k w_k (quantity_k)²] + Δuᵀ R Δu dt on the deviations from the steady spin.
 struct CraftLqrWeights {
-  Eigen::Vector3d position_per_m2 = Eigen::Vector3d::Zero();   ///< δρ, G axes, relative to the centre of mass
+  Eigen::Vector3d position_per_m2 = Eigen::Vector3d::Zero();     ///< δρ, G axes, relative to the centre of mass
   Eigen::Vector3d velocity_s2_per_m2 = Eigen::Vector3d::Zero();  ///< δρ̇ relative to G, G axes
   Eigen::Vector3d attitude_per_rad2 = Eigen::Vector3d::Zero();   ///< θ, the attitude error about body axes
   /// θ̇ to first order: the body rate relative to G, δω + θ × ω0 (the paper's Euler-angle rates, Δα̇).
   Eigen::Vector3d attitude_rate_s2_per_rad2 = Eigen::Vector3d::Zero();
-  Eigen::Vector3d dipole_per_A2m4 = Eigen::Vector3d::Ones();      ///< > 0, body axes
+  Eigen::Vector3d dipole_per_A2m4 = Eigen::Vector3d::Ones();        ///< > 0, body axes
   Eigen::Vector3d motor_torque_per_N2m2 = Eigen::Vector3d::Ones();  ///< > 0, one per wheel motor
 };
 
 struct FormationLqrWeights {
-  std::vector<CraftLqrWeights> craft;        ///< one per craft
+  std::vector<CraftLqrWeights> craft;         ///< one per craft
   std::map<std::string, double> cost_levels;  ///< level name → factor on every input weight
 };
 
 struct FormationLqr {
   std::string cost_level;
-  Eigen::MatrixXd Q;  ///< on the reduced state y (r × r)
-  Eigen::MatrixXd R;  ///< on the inputs, with the level's factor
-  LqrResult lqr;      ///< K on y: Δu = −K y; lqr.closed_loop_eigenvalues are those of the reduced loop
+  Eigen::MatrixXd Q;           ///< on the reduced state y (r × r)
+  Eigen::MatrixXd R;           ///< on the inputs, with the level's factor
+  LqrResult lqr;               ///< K on y: Δu = −K y; lqr.closed_loop_eigenvalues are those of the reduced loop
   Eigen::MatrixXd chart_gain;  ///< Δu = −K W z on every chart coordinate (inputs × chart.size())
   /// Eigenvalues of A − B K W on every chart coordinate: the reduced loop's (lqr.closed_loop_eigenvalues), then the
   /// centre of mass's six, which no gain moves, then a 0 for each dropped coordinate. The full loop is block

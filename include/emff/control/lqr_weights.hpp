@@ -10,9 +10,9 @@ namespace emff::control {
 /// State weight Q (18×18, on [Δq̃; Δq̃̇], Eq. 77's R_x) and input weight R (12×12, Eq. 77's R_u) for the
 /// "reasonable" level, and the factors applied to R for each named level.
 struct LqrWeights {
-  Eigen::MatrixXd state_weight;                 ///< Q, symmetric positive semidefinite
-  Eigen::MatrixXd input_weight;                 ///< R at the "reasonable" level, symmetric positive definite
-  std::map<std::string, double> cost_levels;    ///< level name → factor on R
+  Eigen::MatrixXd state_weight;               ///< Q, symmetric positive semidefinite
+  Eigen::MatrixXd input_weight;               ///< R at the "reasonable" level, symmetric positive definite
+  std::map<std::string, double> cost_levels;  ///< level name → factor on R
 };
 
 /// Table 3 (diagonal Q: Δr 5, Δφ 45, Δψ 45, Δα1 5, Δα2 25, Δα3 8, Δβ1 5, Δβ2 25, Δβ3 8; rates 1e-2 except Δφ̇ 5),

@@ -11,8 +11,8 @@ namespace emff::control {
 
 struct SteadySpinLqr {
   std::string cost_level;
-  Eigen::MatrixXd Q, R;   ///< the weights used (R already multiplied by the level's factor)
-  LqrResult lqr;          ///< K (12×18, u = u0 − K Δx), P, closed-loop eigenvalues, residual, condition
+  Eigen::MatrixXd Q, R;  ///< the weights used (R already multiplied by the level's factor)
+  LqrResult lqr;         ///< K (12×18, u = u0 − K Δx), P, closed-loop eigenvalues, residual, condition
 };
 
 /// Designs the controller at one cost level; throws what lqr/solve_care throws (bad weights, unstabilizable,

@@ -41,8 +41,8 @@ struct MonteCarloSpec {
 class SampleRandom {
  public:
   SampleRandom(std::uint64_t seed, std::uint64_t index, std::uint32_t stream = 0);
-  double uniform01();         ///< in [0, 1), from the top 53 bits of one output
-  double standard_normal();   ///< Box–Muller on two uniform01 draws (no cached second value)
+  double uniform01();        ///< in [0, 1), from the top 53 bits of one output
+  double standard_normal();  ///< Box–Muller on two uniform01 draws (no cached second value)
   std::uint64_t next() { return engine_(); }
 
  private:

@@ -20,9 +20,9 @@ struct EnsembleRunOptions {
   nlohmann::json header;          ///< what names the run (the scenario as run, the command's options)
   long total = 0;                 ///< tasks 0 .. total-1
   Journal::Mode mode = Journal::Mode::kNew;
-  int threads = 0;                ///< per rank; 0: all cores
-  bool progress = true;           ///< the progress line (only when stderr is a terminal)
-  std::string label = "tasks";    ///< "samples", "points", "values"
+  int threads = 0;              ///< per rank; 0: all cores
+  bool progress = true;         ///< the progress line (only when stderr is a terminal)
+  std::string label = "tasks";  ///< "samples", "points", "values"
 };
 
 /// What the run did, for the text output (not part of the records).

@@ -36,8 +36,8 @@ struct FormationCase {
 struct FormationStartCoordinate {
   enum class Kind { kExpansion, kOffset, kVelocity, kAttitude, kRate };
   Kind kind = Kind::kExpansion;
-  int craft = -1;     ///< for all but kExpansion
-  int component = 0;  ///< x, y, z
+  int craft = -1;                          ///< for all but kExpansion
+  int component = 0;                       ///< x, y, z
   [[nodiscard]] const char* unit() const;  ///< "%", "m", "m/s", "rad", "rad/s"
 };
 

@@ -19,8 +19,8 @@ struct GridAxis {
 };
 
 /// Parses NAME:LO:HI:N, splitting at the last three colons (a NAME may hold brackets, never a colon). Throws
-/// std::invalid_argument naming `option` for a missing part, a non-finite bound, N outside [1, kMaxAxisPoints], LO > HI,
-/// N = 1 with LO != HI, or a geometric axis through zero.
+/// std::invalid_argument naming `option` for a missing part, a non-finite bound, N outside [1, kMaxAxisPoints], LO >
+/// HI, N = 1 with LO != HI, or a geometric axis through zero.
 GridAxis parse_grid_axis(std::string_view spec, const std::string& option, bool geometric = false);
 
 }  // namespace emff::ensemble

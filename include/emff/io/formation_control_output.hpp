@@ -11,7 +11,8 @@
 namespace emff::io {
 
 /// A chart coordinate's name with the craft's name from the scenario: "beta.theta_3", "alpha.drho_x".
-std::string formation_coordinate_name(const FormationScenario& scenario, const model::RotatingFrameChart& chart, int index);
+std::string formation_coordinate_name(const FormationScenario& scenario, const model::RotatingFrameChart& chart,
+                                      int index);
 
 /// A divergence bound's name with the craft's name from the scenario: "sc2.body_rate" → "centre.body_rate".
 std::string formation_bound_label(const FormationScenario& scenario, const std::string& bound);

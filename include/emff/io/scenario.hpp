@@ -33,15 +33,15 @@ class ScenarioError : public std::runtime_error {
 
 /// A parsed, validated scenario.
 struct Scenario {
-  std::string source;                  ///< file path, or "<embedded paper scenario>"
+  std::string source;     ///< file path, or "<embedded paper scenario>"
   std::string text;       ///< the scenario as run (hashed into reports): the file's text, or with overrides the
                           ///< document they produced, headed by a comment that lists them
   std::string file_text;  ///< the TOML text as read, before any override
   std::vector<Override> overrides;  ///< --set and the like, in the order applied
   model::TwoCraftParameters parameters;
-  control::LqrWeights lqr;             ///< [lqr]: Tables 3-4 and the cost levels unless the file says otherwise
+  control::LqrWeights lqr;  ///< [lqr]: Tables 3-4 and the cost levels unless the file says otherwise
   std::string default_cost_level = "reasonable";  ///< [lqr] default_cost_level
-  sim::SimulationOptions simulation;   ///< [simulation]: horizon, solver, limits, bounds, perturbation
+  sim::SimulationOptions simulation;              ///< [simulation]: horizon, solver, limits, bounds, perturbation
   std::vector<double> offsets_percent = {10.0, 35.0, 40.0};  ///< [simulation] offsets_percent (the paper's runs)
   /// [simulation.initial]: the start of `emff simulate` when the command line gives none (default: Δr = 10 % of r0)
   std::optional<sim::InitialDeviation> initial_deviation;

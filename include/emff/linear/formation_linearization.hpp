@@ -35,13 +35,13 @@ struct FormationLinearization {
   Eigen::MatrixXd centre_of_mass_basis;    ///< V, chart.size() × 6: every craft displaced (moving) together
   Eigen::MatrixXd centre_of_mass_readout;  ///< L, 6 × chart.size(): c = Σ m_i δρ_i / M, ċ likewise
   Eigen::MatrixXd centre_of_mass_A;        ///< A_com (6 × 6), the free particle in G
-  Eigen::MatrixXd reconstruction;  ///< Y, chart.size() × r: the COM-free z of a reduced state
-  Eigen::MatrixXd readout;         ///< W, r × chart.size(): y = W z (zero on dropped coordinates, blind to the COM)
-  Eigen::MatrixXd A, B;            ///< reduced: ẏ = A y + B Δu (r × r, r × inputs)
-  Eigen::VectorXd reduced_scale;   ///< natural size of each y
+  Eigen::MatrixXd reconstruction;          ///< Y, chart.size() × r: the COM-free z of a reduced state
+  Eigen::MatrixXd readout;        ///< W, r × chart.size(): y = W z (zero on dropped coordinates, blind to the COM)
+  Eigen::MatrixXd A, B;           ///< reduced: ẏ = A y + B Δu (r × r, r × inputs)
+  Eigen::VectorXd reduced_scale;  ///< natural size of each y
   double centre_of_mass_residual = 0.0;  ///< ‖A V − V A_com‖ + ‖L A − A_com L‖ + ‖L B‖, scaled, relative to ‖Â‖
-  double invariance_residual = 0.0;      ///< ‖A Y − Y A_r‖ scaled, relative to ‖Â‖: ker L is invariant
-  double dropped_coupling = 0.0;         ///< largest scaled column of a dropped coordinate, relative to ‖Â‖
+  double invariance_residual = 0.0;       ///< ‖A Y − Y A_r‖ scaled, relative to ‖Â‖: ker L is invariant
+  double dropped_coupling = 0.0;          ///< largest scaled column of a dropped coordinate, relative to ‖Â‖
   ControllabilityReport controllability;  ///< scaled PBH and Kalman rank of (A_r, B_r)
 };
 

@@ -29,9 +29,9 @@ struct SecondOrderForm {
 
 /// The RW-3 subsystem (Eq. 70): diag(I3D, I3D) [Δδ̈3; Δε̈3] + K_w [Δφ; Δα3; Δβ3] = F_w [ΔμA2; ΔμB2; ΔTAm3; ΔTBm3].
 struct WheelSubsystem {
-  Eigen::Matrix2d inertia;                 ///< kg·m²
-  Eigen::Matrix<double, 2, 3> stiffness;   ///< K_w, N·m/rad
-  Eigen::Matrix<double, 2, 4> input;       ///< F_w (N·m per A·m², and 1 per N·m)
+  Eigen::Matrix2d inertia;                ///< kg·m²
+  Eigen::Matrix<double, 2, 3> stiffness;  ///< K_w, N·m/rad
+  Eigen::Matrix<double, 2, 4> input;      ///< F_w (N·m per A·m², and 1 per N·m)
   /// The wheel accelerations' full dependence on the 18 paper states and 12 inputs (rows of A, B);
   /// Eq. 70 claims everything outside the columns above is zero.
   Eigen::Matrix<double, 2, kPaperStates> state_coupling;
@@ -42,11 +42,11 @@ struct WheelSubsystem {
 struct Linearization {
   double time_s = 0.0;
   model::SteadySpin trim;
-  StateSpaceJacobians full;                                     ///< model order, 22 states
-  Eigen::Matrix<double, kPaperStates, kPaperStates> A;          ///< Eq. 67, paper order
-  Eigen::Matrix<double, kPaperStates, model::kNumInputs> B;     ///< Eq. 68, paper order
-  SecondOrderForm second_order;                                 ///< Eq. 58
-  WheelSubsystem wheels;                                        ///< Eq. 70
+  StateSpaceJacobians full;                                  ///< model order, 22 states
+  Eigen::Matrix<double, kPaperStates, kPaperStates> A;       ///< Eq. 67, paper order
+  Eigen::Matrix<double, kPaperStates, model::kNumInputs> B;  ///< Eq. 68, paper order
+  SecondOrderForm second_order;                              ///< Eq. 58
+  WheelSubsystem wheels;                                     ///< Eq. 70
   /// Largest |∂(spacecraft rows)/∂(wheel states)|: the paper's claim that the 18 states do not depend on the
   /// wheels (text after Eq. 69) means this is zero.
   double wheel_to_spacecraft_coupling = 0.0;
@@ -63,8 +63,7 @@ struct ResidualJacobians {
 };
 ResidualJacobians residual_jacobians(const model::TwoCraftModel& model, const model::CoordinateVector<double>& q,
                                      const model::CoordinateVector<double>& qdot,
-                                     const model::CoordinateVector<double>& qddot,
-                                     const model::InputVector<double>& u);
+                                     const model::CoordinateVector<double>& qddot, const model::InputVector<double>& u);
 
 /// Linearizes about the steady spin (Eqs. 39-40, 54, 56-57) at time t. Throws std::logic_error if the
 /// nominal is not an equilibrium of the model (residual above rounding), which would make A, B meaningless.

@@ -20,15 +20,15 @@ struct Participation {
 };
 
 struct Mode {
-  std::complex<double> eigenvalue;   ///< 1/s
+  std::complex<double> eigenvalue;  ///< 1/s
   ModeClass classification;
   std::vector<Participation> dominant;  ///< DOFs with share >= 10 %, largest first (at least one)
 };
 
 struct ModalAnalysis {
-  std::vector<Mode> modes;        ///< sorted by imaginary part within groups: real part descending
-  double spectral_radius;         ///< 1/s
-  double relative_tolerance;      ///< |Re λ| or |λ| below tolerance × spectral radius counts as zero
+  std::vector<Mode> modes;    ///< sorted by imaginary part within groups: real part descending
+  double spectral_radius;     ///< 1/s
+  double relative_tolerance;  ///< |Re λ| or |λ| below tolerance × spectral radius counts as zero
   int count(ModeClass c) const;
 };
 

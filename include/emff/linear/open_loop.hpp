@@ -11,8 +11,8 @@ namespace emff::linear {
 struct OpenLoopAnalysis {
   Linearization linearization;
   PhysicalScales scales;
-  ModalAnalysis modes;                     ///< of the 18-state A (Eq. 67)
-  ControllabilityReport controllability;   ///< of (A, B) scaled by `scales` (Eq. 75-76)
+  ModalAnalysis modes;                    ///< of the 18-state A (Eq. 67)
+  ControllabilityReport controllability;  ///< of (A, B) scaled by `scales` (Eq. 75-76)
 };
 
 /// PBH and rank tolerances used by analyze_open_loop (relative, in scaled coordinates).

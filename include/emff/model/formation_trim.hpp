@@ -29,7 +29,7 @@ namespace emff::model {
 
 /// What the momentum-storing wheels hold on the steady spin (the part the torque balance leaves free).
 enum class WheelMomentumRule {
-  kCancelOwnShare,  ///< each craft's total angular momentum about the centre of mass is zero (paper Eqs. 55–57)
+  kCancelOwnShare,      ///< each craft's total angular momentum about the centre of mass is zero (paper Eqs. 55–57)
   kRestRelativeToBody,  ///< every wheel at rest relative to its body (Ω_w = 0): the array keeps its momentum
 };
 
@@ -53,21 +53,21 @@ class FormationTrimError : public std::domain_error {
 struct FormationTrim {
   double spin_rate_rad_s = 0.0;
   Eigen::Vector3d centre_of_mass_shift_m = Eigen::Vector3d::Zero();  ///< subtracted from the given positions
-  std::vector<Eigen::Vector3d> positions_m;           ///< from the centre of mass, G components
-  std::vector<Eigen::Vector3d> required_force_N;      ///< −m Ω² ρ⊥, G components
-  std::vector<Eigen::Vector3d> dipole_G_Am2;          ///< G components
-  std::vector<Eigen::Vector3d> dipole_B_Am2;          ///< body components (the inputs)
+  std::vector<Eigen::Vector3d> positions_m;                          ///< from the centre of mass, G components
+  std::vector<Eigen::Vector3d> required_force_N;                     ///< −m Ω² ρ⊥, G components
+  std::vector<Eigen::Vector3d> dipole_G_Am2;                         ///< G components
+  std::vector<Eigen::Vector3d> dipole_B_Am2;                         ///< body components (the inputs)
   std::vector<Eigen::Vector3d> torque_G_Nm;           ///< electromagnetic torque on each craft, G components
   std::vector<Eigen::Vector3d> wheel_momentum_B_Nms;  ///< I_w (ω + Ω_w) of each storing wheel (0 for sources)
   std::vector<Eigen::Vector3d> wheel_rate_rad_s;      ///< relative to the body (0 for torque sources)
   std::vector<Eigen::Vector3d> motor_torque_Nm;       ///< on each wheel (nonzero only for torque sources)
-  Eigen::VectorXd state;  ///< the 16N nominal state at t = 0
-  Eigen::VectorXd input;  ///< the 6N nominal inputs (constant: every craft is fixed in G)
-  double dipole_norm_Am2 = 0.0;     ///< √Σ|μ_i|², the quantity minimized
-  double force_residual = 0.0;      ///< max_i |F_i − required| / max_i |required|
+  Eigen::VectorXd state;                              ///< the 16N nominal state at t = 0
+  Eigen::VectorXd input;                              ///< the 6N nominal inputs (constant: every craft is fixed in G)
+  double dipole_norm_Am2 = 0.0;                       ///< √Σ|μ_i|², the quantity minimized
+  double force_residual = 0.0;                        ///< max_i |F_i − required| / max_i |required|
   double torque_residual = 0.0;  ///< max_i |Euler residual| / max(gross dipole torque, J Ω²), the attitude balance
   Eigen::Vector3d total_angular_momentum_Nms = Eigen::Vector3d::Zero();  ///< about the centre of mass
-  int starts = 0;             ///< deterministic starts of the search
+  int starts = 0;                                                        ///< deterministic starts of the search
   int starts_converged = 0;   ///< starts that reached a feasible local minimum
   int starts_at_minimum = 0;  ///< of those, how many reached the one returned (within 1e-6 of its norm)
 

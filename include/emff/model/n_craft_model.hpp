@@ -74,7 +74,7 @@ class NCraftModel;
 template <class S>
 struct NCraftWorkspace {
   explicit NCraftWorkspace(const NCraftModel& model);
-  std::vector<physics::Matrix3<S>> C_NB;     ///< body → inertial, per craft
+  std::vector<physics::Matrix3<S>> C_NB;      ///< body → inertial, per craft
   std::vector<physics::Vector3<S>> dipole_N;  ///< inertial components, per craft
   std::vector<physics::Vector3<S>> force_N, torque_N;
 };

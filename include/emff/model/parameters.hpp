@@ -21,10 +21,10 @@ struct CraftParameters {
 
 /// Parameters of the two-craft array model of Sec. III (identical craft, centre of mass fixed).
 struct TwoCraftParameters {
-  double radius_m = 7.5;                                      ///< r0: half the separation (Table 2)
+  double radius_m = 7.5;                                           ///< r0: half the separation (Table 2)
   double spin_rate_rad_s = 2.0 * 3.14159265358979323846 / 7200.0;  ///< φ̇0 = 1 rev / 2 h (Table 2)
-  CraftParameters craft_a;                                    ///< spacecraft A
-  CraftParameters craft_b;                                    ///< spacecraft B (must equal A, Sec. II.B)
+  CraftParameters craft_a;                                         ///< spacecraft A
+  CraftParameters craft_b;                                         ///< spacecraft B (must equal A, Sec. II.B)
   /// true: RW-3 stores the array's angular momentum (the paper's gyrostat model, Eqs. 28-31, 55-57).
   /// false: RW-3 is a pure torque source rigidly lumped into the body; no gyroscopic stiffening.
   bool wheel_stores_momentum = true;

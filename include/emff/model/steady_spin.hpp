@@ -8,12 +8,12 @@ namespace emff::model {
 
 /// Trim values of the steady spin, all in SI units.
 struct SteadySpin {
-  double radius_m;                  ///< r0
-  double spin_rate_rad_s;           ///< φ̇0
-  double dipole_Am2;                ///< μA1,0 = μB1,0 (Eq. 49); the other coils are unpowered (Eq. 50)
-  double wheel_rate_rad_s;          ///< δ̇3,0 = ε̇3,0 relative to the body (Eqs. 56-57); 0 when RW-3 stores nothing
-  double centripetal_force_N;       ///< m r0 φ̇0², the attraction each craft needs (Eq. 48)
-  double em_torque_stiffness_Nm;    ///< |c0| = m r0² φ̇0²/3 (Eq. 63): dipole torque per radian of misalignment
+  double radius_m;                ///< r0
+  double spin_rate_rad_s;         ///< φ̇0
+  double dipole_Am2;              ///< μA1,0 = μB1,0 (Eq. 49); the other coils are unpowered (Eq. 50)
+  double wheel_rate_rad_s;        ///< δ̇3,0 = ε̇3,0 relative to the body (Eqs. 56-57); 0 when RW-3 stores nothing
+  double centripetal_force_N;     ///< m r0 φ̇0², the attraction each craft needs (Eq. 48)
+  double em_torque_stiffness_Nm;  ///< |c0| = m r0² φ̇0²/3 (Eq. 63): dipole torque per radian of misalignment
 
   /// Nominal state x0(t) = [q0(t); q̇0(t)] (Eqs. 39-40): φ = α3 = β3 = φ̇0 t, δ3 = ε3 = δ̇3,0 t.
   [[nodiscard]] StateVector<double> state(double time_s) const;

@@ -109,20 +109,20 @@ class TwoCraftModel {
   TwoCraftParameters parameters_;
 };
 
-#define EMFF_TWO_CRAFT_MODEL_EXTERN(S)                                                                          \
-  extern template ElectromagneticLoads<S> TwoCraftModel::electromagnetic_loads<S>(const CoordinateVector<S>&,   \
-                                                                                  const InputVector<S>&) const; \
-  extern template MassMatrix<S> TwoCraftModel::mass_matrix<S>(const CoordinateVector<S>&) const;                \
-  extern template CoordinateVector<S> TwoCraftModel::forcing<S>(                                                \
-      const CoordinateVector<S>&, const CoordinateVector<S>&, const InputVector<S>&) const;                     \
-  extern template CoordinateVector<S> TwoCraftModel::accelerations<S>(                                          \
-      const CoordinateVector<S>&, const CoordinateVector<S>&, const InputVector<S>&) const;                     \
-  extern template StateVector<S> TwoCraftModel::state_derivative<S>(const StateVector<S>&,                      \
-                                                                    const InputVector<S>&) const;               \
-  extern template CoordinateVector<S> TwoCraftModel::residual<S>(                                               \
-      const CoordinateVector<S>&, const CoordinateVector<S>&, const CoordinateVector<S>&,                       \
-      const InputVector<S>&) const;                                                                             \
-  extern template physics::Vector3<S> TwoCraftModel::total_angular_momentum<S>(const StateVector<S>&) const;    \
+#define EMFF_TWO_CRAFT_MODEL_EXTERN(S)                                                                            \
+  extern template ElectromagneticLoads<S> TwoCraftModel::electromagnetic_loads<S>(const CoordinateVector<S>&,     \
+                                                                                  const InputVector<S>&) const;   \
+  extern template MassMatrix<S> TwoCraftModel::mass_matrix<S>(const CoordinateVector<S>&) const;                  \
+  extern template CoordinateVector<S> TwoCraftModel::forcing<S>(                                                  \
+      const CoordinateVector<S>&, const CoordinateVector<S>&, const InputVector<S>&) const;                       \
+  extern template CoordinateVector<S> TwoCraftModel::accelerations<S>(                                            \
+      const CoordinateVector<S>&, const CoordinateVector<S>&, const InputVector<S>&) const;                       \
+  extern template StateVector<S> TwoCraftModel::state_derivative<S>(const StateVector<S>&, const InputVector<S>&) \
+      const;                                                                                                      \
+  extern template CoordinateVector<S> TwoCraftModel::residual<S>(                                                 \
+      const CoordinateVector<S>&, const CoordinateVector<S>&, const CoordinateVector<S>&, const InputVector<S>&)  \
+      const;                                                                                                      \
+  extern template physics::Vector3<S> TwoCraftModel::total_angular_momentum<S>(const StateVector<S>&) const;      \
   extern template S TwoCraftModel::total_energy<S>(const StateVector<S>&, const InputVector<S>&) const;
 
 EMFF_TWO_CRAFT_MODEL_EXTERN(double)

@@ -17,8 +17,8 @@ Vector3<Scalar> dipole_field(const Vector3<Scalar>& dipole_Am2, const Vector3<Sc
   using std::sqrt;
   const Scalar distance = sqrt(offset_m.squaredNorm());
   const Vector3<Scalar> unit = offset_m / distance;
-  const Scalar scale = Scalar(kVacuumPermeability_T_m_per_A / (4.0 * std::numbers::pi)) /
-                       (distance * distance * distance);
+  const Scalar scale =
+      Scalar(kVacuumPermeability_T_m_per_A / (4.0 * std::numbers::pi)) / (distance * distance * distance);
   return scale * (Scalar(3) * dipole_Am2.dot(unit) * unit - dipole_Am2);
 }
 
@@ -34,8 +34,8 @@ Vector3<Scalar> far_field_force(const Vector3<Scalar>& dipole_A_Am2, const Vecto
   const Scalar a_n = dipole_A_Am2.dot(n), b_n = dipole_B_Am2.dot(n);
   const Scalar d2 = distance * distance;
   const Scalar scale = Scalar(3.0 * kVacuumPermeability_T_m_per_A / (4.0 * std::numbers::pi)) / (d2 * d2);
-  return scale * (dipole_A_Am2.dot(dipole_B_Am2) * n + a_n * dipole_B_Am2 + b_n * dipole_A_Am2 -
-                  Scalar(5) * a_n * b_n * n);
+  return scale *
+         (dipole_A_Am2.dot(dipole_B_Am2) * n + a_n * dipole_B_Am2 + b_n * dipole_A_Am2 - Scalar(5) * a_n * b_n * n);
 }
 
 /// Torque on dipole A from dipole B (Eqs. 22, 26): μA × B_B(r_A); `offset_AB_m` = r_A − r_B.

@@ -51,15 +51,13 @@ Vector3<Scalar> euler_rates_from_body_rates(const Vector3<Scalar>& angles_rad,
 /// The velocity-product part of the body angular acceleration, Ė(a) ȧ, so that ω̇ = E(a) ä + Ė(a) ȧ.
 /// Obtained by differentiating Table 1 in time with ä = 0.
 template <class Scalar>
-Vector3<Scalar> body_rate_velocity_terms(const Vector3<Scalar>& angles_rad,
-                                         const Vector3<Scalar>& euler_rates_rad_s) {
+Vector3<Scalar> body_rate_velocity_terms(const Vector3<Scalar>& angles_rad, const Vector3<Scalar>& euler_rates_rad_s) {
   using std::cos;
   using std::sin;
   const Scalar s1 = sin(angles_rad(0)), c1 = cos(angles_rad(0));
   const Scalar s2 = sin(angles_rad(1)), c2 = cos(angles_rad(1));
   const Vector3<Scalar>& d = euler_rates_rad_s;
-  return Vector3<Scalar>(-d(2) * d(1) * c2,
-                         d(2) * (d(0) * c1 * c2 - d(1) * s1 * s2) - d(1) * d(0) * s1,
+  return Vector3<Scalar>(-d(2) * d(1) * c2, d(2) * (d(0) * c1 * c2 - d(1) * s1 * s2) - d(1) * d(0) * s1,
                          -d(2) * (d(0) * s1 * c2 + d(1) * c1 * s2) - d(1) * d(0) * c1);
 }
 

@@ -9,7 +9,17 @@ namespace emff::reproduction {
 
 /// The report's sections, in order (the renderer draws them in this order; summary.schema.json lists them).
 enum class Section {
-  kParameters, kTrim, kOpenLoop, kControllability, kLqr, kRuns, kBoundary, kRoa, kStiffening, kCoil, kNCraft
+  kParameters,
+  kTrim,
+  kOpenLoop,
+  kControllability,
+  kLqr,
+  kRuns,
+  kBoundary,
+  kRoa,
+  kStiffening,
+  kCoil,
+  kNCraft
 };
 /// "parameters", "trim", "open_loop", "controllability", "lqr", "runs", "boundary", "roa", "stiffening", "coil",
 /// "n_craft".
@@ -30,10 +40,10 @@ struct Comparison {
   Section section = Section::kParameters;
   ComparisonKind kind = ComparisonKind::kIndependent;
   std::string quantity, unit;
-  std::optional<double> paper;  ///< the paper's number, when it states one
-  std::string paper_text;       ///< how the paper states it, e.g. "between 35 % and 40 %"
-  std::string provenance;       ///< where in the paper: "Table 2", "Eq. 73", "Sec. V, Fig. 7", ...
-  nlohmann::json ours;          ///< emff's value: a number, text, or null when it could not be computed
+  std::optional<double> paper;      ///< the paper's number, when it states one
+  std::string paper_text;           ///< how the paper states it, e.g. "between 35 % and 40 %"
+  std::string provenance;           ///< where in the paper: "Table 2", "Eq. 73", "Sec. V, Fig. 7", ...
+  nlohmann::json ours;              ///< emff's value: a number, text, or null when it could not be computed
   std::string rule;                 ///< "relative", "order_of_magnitude" or "claim"
   std::optional<double> tolerance;  ///< for "relative": pass when |ours − paper| ≤ tolerance · |paper|
   std::string status;               ///< "pass", "differs" or "not computed"

@@ -15,13 +15,13 @@
 namespace emff::reproduction {
 
 struct FormationReportOptions {
-  std::filesystem::path out;                   ///< replaced as a whole, and only if emff made it
-  std::optional<double> horizon_s;             ///< override of the scenario's horizon_s
-  std::optional<long> max_steps_per_output;    ///< override of max_steps_per_output
-  std::optional<double> max_wall_time_s;       ///< per run
+  std::filesystem::path out;                 ///< replaced as a whole, and only if emff made it
+  std::optional<double> horizon_s;           ///< override of the scenario's horizon_s
+  std::optional<long> max_steps_per_output;  ///< override of max_steps_per_output
+  std::optional<double> max_wall_time_s;     ///< per run
   double boundary_precision_percent = 0.5;
   double boundary_step_percent = 2.5;
-  int threads = 0;  ///< of the boundary scan's trials (0: all cores)
+  int threads = 0;                   ///< of the boundary scan's trials (0: all cores)
   std::optional<Renderer> renderer;  ///< unset: data and summary.json only
   bool quiet = false;
   std::function<void(const std::string&)> progress;

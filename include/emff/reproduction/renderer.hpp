@@ -17,8 +17,8 @@ Renderer find_renderer(const std::filesystem::path& python);
 
 /// Runs the package's __main__ (as `python -m emff_report FOLDER --quiet` would) in Python's isolated mode (-I: no
 /// PYTHON* variables, no user site, not the working directory) with package_dir first on sys.path, from an argv
-/// array (posix_spawn): no shell ever sees the folder's name. Throws io::OutputError when it cannot start or exits non-zero (with its
-/// exit status), and sim::Cancelled after passing SIGTERM on when the user interrupts the wait.
+/// array (posix_spawn): no shell ever sees the folder's name. Throws io::OutputError when it cannot start or exits
+/// non-zero (with its exit status), and sim::Cancelled after passing SIGTERM on when the user interrupts the wait.
 void render(const Renderer& renderer, const std::filesystem::path& folder);
 
 /// A formation's report folder (reproduce_formation): figures and report.md/.html from

@@ -35,7 +35,6 @@ nlohmann::json failure_json(const StepFailure& failure);
 nlohmann::json write_roa(const std::filesystem::path& folder, const RoaStep& step);
 
 nlohmann::json figure_specs(const RunsStep* runs, const std::string& paper_level, bool spectrum, bool boundary,
-                            bool roa,
-                            bool stiffening, bool designs, bool sizing);
+                            bool roa, bool stiffening, bool designs, bool sizing);
 
 }  // namespace emff::reproduction

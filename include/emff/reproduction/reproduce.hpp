@@ -13,21 +13,21 @@
 namespace emff::reproduction {
 
 struct ReproductionOptions {
-  std::filesystem::path out = "out/paper";  ///< replaced as a whole, and only if emff made it (io::ReportFolder)
-  std::optional<double> horizon_s;          ///< override of [simulation] horizon_s (e.g. short runs in CI)
+  std::filesystem::path out = "out/paper";   ///< replaced as a whole, and only if emff made it (io::ReportFolder)
+  std::optional<double> horizon_s;           ///< override of [simulation] horizon_s (e.g. short runs in CI)
   std::optional<long> max_steps_per_output;  ///< override of [simulation] max_steps_per_output
   std::optional<double> max_wall_time_s;     ///< override of [simulation] max_wall_time_s (per run)
   double boundary_precision_percent = 0.5;
-  long roa_points_r = 9, roa_points_attitude = 5;  ///< the region-of-attraction grid (--roa-grid)
-  int threads = 0;                                  ///< threads of the region of attraction (0: all cores)
-  std::optional<Renderer> renderer;  ///< unset: data and summary.json only (--no-render)
-  bool quiet = false;                ///< no progress messages
+  long roa_points_r = 9, roa_points_attitude = 5;    ///< the region-of-attraction grid (--roa-grid)
+  int threads = 0;                                   ///< threads of the region of attraction (0: all cores)
+  std::optional<Renderer> renderer;                  ///< unset: data and summary.json only (--no-render)
+  bool quiet = false;                                ///< no progress messages
   std::function<void(const std::string&)> progress;  ///< called at the start of each step (stderr in the CLI)
 };
 
 struct ReproductionResult {
   std::filesystem::path out;
-  int comparisons = 0;  ///< every row
+  int comparisons = 0;                                                     ///< every row
   int independent = 0, independent_passed = 0, independent_differing = 0;  ///< the rows that prove something
   int not_computed = 0;
   int failures = 0;  ///< failed parts of steps; > 0 means the report is partial

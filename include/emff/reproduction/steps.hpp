@@ -6,11 +6,10 @@
 #include <Eigen/Core>
 #include <complex>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "emff/control/steady_spin_lqr.hpp"
 #include "emff/ensemble/grid_axis.hpp"
@@ -29,7 +28,7 @@ struct Context {
   sim::SimulationOptions base;  ///< the scenario's [simulation] with the report's overrides (horizon, caps)
   double boundary_precision_percent = 0.5;
   long roa_points_r = 9, roa_points_attitude = 5;  ///< the region-of-attraction grid (coarse by default)
-  int threads = 0;                                  ///< for the region of attraction (0: all cores)
+  int threads = 0;                                 ///< for the region of attraction (0: all cores)
 };
 
 /// Part of a step that could not be done, and why.
@@ -58,7 +57,8 @@ struct SpectrumStep {
 };
 SpectrumStep spectrum_step(const Context& context);
 
-// --- LQR designs (Sec. IV.C-D) ----------------------------------------------------------------------------------------
+// --- LQR designs (Sec. IV.C-D)
+// ----------------------------------------------------------------------------------------
 struct DesignsStep {
   std::map<std::string, control::SteadySpinLqr> designs;
   std::vector<StepFailure> failures;
@@ -92,7 +92,7 @@ struct StiffeningRun {
   std::string momentum;  ///< "stored" (RW-3 stores momentum) or "lumped" (RW-3 part of the body)
   std::string loop;      ///< "open" (K = 0, u = u0) or "closed"
   sim::SimulationResult result;
-  double fastest_open_loop_frequency_rad_s = 0.0;     ///< largest |Im λ| of the model's open-loop linearization
+  double fastest_open_loop_frequency_rad_s = 0.0;       ///< largest |Im λ| of the model's open-loop linearization
   std::complex<double> fastest_closed_loop_eigenvalue;  ///< of its design, largest |Im λ|
 };
 struct StiffeningStep {
@@ -132,7 +132,7 @@ BoundaryStep boundary_step(const Context& context, const linear::Linearization& 
 
 // --- Coil sizing (Sec. VI) -----------------------------------------------------------------------------------------
 struct SizingStep {
-  std::vector<double> mass_radius_kg_m;  ///< coil designs M_c R_c of the curves
+  std::vector<double> mass_radius_kg_m;    ///< coil designs M_c R_c of the curves
   std::vector<double> technology_factors;  ///< today's wire (1) and 3× better wire
   std::vector<double> separations_m;
   Eigen::MatrixXd force_N;  ///< separations × (factors · designs), column (f, m) at f · designs + m
@@ -151,7 +151,7 @@ struct RoaMap {
   /// Δr(0) in m over ±2/3 of the divergence bound (±60 % of r0 in the paper's scenario); Δα1(0) in rad over ±0.3
   /// of its bound (±0.3 rad).
   ensemble::GridAxis r, attitude;
-  std::vector<nlohmann::json> points;   ///< ensemble::run_record of each point, index = j · r.points + i
+  std::vector<nlohmann::json> points;  ///< ensemble::run_record of each point, index = j · r.points + i
   double r0_m = 0.0;
 };
 struct RoaStep {

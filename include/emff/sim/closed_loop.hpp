@@ -15,8 +15,8 @@ namespace emff::sim {
 
 /// Actuator limits applied as saturation after the feedback law (off by default, as in the paper).
 struct ActuatorLimits {
-  std::optional<double> dipole_Am2;   ///< |μ| per coil
-  std::optional<double> torque_Nm;    ///< |T_m| per wheel motor
+  std::optional<double> dipole_Am2;  ///< |μ| per coil
+  std::optional<double> torque_Nm;   ///< |T_m| per wheel motor
 };
 
 /// Deviation bounds: leaving any of them counts as divergence (CVODE root functions watch them).
@@ -65,12 +65,11 @@ class ClosedLoop {
   ActuatorLimits limits_;
 };
 
-#define EMFF_CLOSED_LOOP_EXTERN(S)                                                                              \
-  extern template model::StateVector<S> ClosedLoop::state_derivative<S>(double, const model::StateVector<S>&)   \
-      const;                                                                                                    \
-  extern template model::InputVector<S> ClosedLoop::input<S>(double, const model::StateVector<S>&) const;       \
-  extern template Eigen::Matrix<S, linear::kPaperStates, 1> ClosedLoop::deviation<S>(double,                    \
-                                                                                     const model::StateVector<S>&) const;
+#define EMFF_CLOSED_LOOP_EXTERN(S)                                                                                   \
+  extern template model::StateVector<S> ClosedLoop::state_derivative<S>(double, const model::StateVector<S>&) const; \
+  extern template model::InputVector<S> ClosedLoop::input<S>(double, const model::StateVector<S>&) const;            \
+  extern template Eigen::Matrix<S, linear::kPaperStates, 1> ClosedLoop::deviation<S>(                                \
+      double, const model::StateVector<S>&) const;
 EMFF_CLOSED_LOOP_EXTERN(double)
 EMFF_CLOSED_LOOP_EXTERN(model::AutoDiffState)
 #undef EMFF_CLOSED_LOOP_EXTERN

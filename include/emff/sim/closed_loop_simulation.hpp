@@ -22,11 +22,12 @@ namespace emff::sim {
 IntegratorOptions closed_loop_integrator_defaults();
 
 struct SimulationOptions {
-  InitialDeviation initial;  ///< the start, a deviation from the steady spin at t = 0 (default: none)
-  Perturbation perturbation;  ///< added to `initial` so that no subspace stays unexcited (size 0: off)
+  InitialDeviation initial;         ///< the start, a deviation from the steady spin at t = 0 (default: none)
+  Perturbation perturbation;        ///< added to `initial` so that no subspace stays unexcited (size 0: off)
   double horizon_s = 36000.0;       ///< end time (default 10 h)
   double output_interval_s = 20.0;  ///< spacing of the output times after the initial transient
-  double initial_output_interval_s = 1.0;  ///< finer spacing over [0, initial_output_until_s] (fast attitude transients)
+  double initial_output_interval_s =
+      1.0;  ///< finer spacing over [0, initial_output_until_s] (fast attitude transients)
   double initial_output_until_s = 600.0;
   /// Output times given explicitly (SciPy's t_eval), replacing the grid above: finite, strictly increasing, from 0 to
   /// horizon_s exactly, at most kMaxOutputTimes. Empty: the grid.
@@ -90,12 +91,12 @@ struct Peak {
 /// the three around any sample that beats the running peak), never over the output samples: they do not depend on
 /// the output grid.
 struct Peaks {
-  std::array<Peak, model::kNumInputs> input;              ///< |u_i| as applied (A·m², N·m), per coil and motor
-  std::array<Peak, linear::kPaperStates> deviation;       ///< |Δx_i| (m, rad, m/s, rad/s)
-  std::array<Peak, 2> wheel_momentum;                     ///< |h| of RW-3 on A and on B (N·m·s): its top speed
-  long samples = 0;                                       ///< dense-output evaluations behind these peaks
-  [[nodiscard]] double max_dipole_Am2() const;            ///< the largest of the six coils' peaks
-  [[nodiscard]] double max_torque_Nm() const;             ///< the largest of the six motors' peaks
+  std::array<Peak, model::kNumInputs> input;         ///< |u_i| as applied (A·m², N·m), per coil and motor
+  std::array<Peak, linear::kPaperStates> deviation;  ///< |Δx_i| (m, rad, m/s, rad/s)
+  std::array<Peak, 2> wheel_momentum;                ///< |h| of RW-3 on A and on B (N·m·s): its top speed
+  long samples = 0;                                  ///< dense-output evaluations behind these peaks
+  [[nodiscard]] double max_dipole_Am2() const;       ///< the largest of the six coils' peaks
+  [[nodiscard]] double max_torque_Nm() const;        ///< the largest of the six motors' peaks
 };
 
 /// Total angular momentum at the start and at the end of the run, and the impulse of the torques from outside the
@@ -104,19 +105,19 @@ struct AngularMomentumBudget {
   Eigen::Vector3d initial_Nms = Eigen::Vector3d::Zero();
   Eigen::Vector3d final_Nms = Eigen::Vector3d::Zero();
   Eigen::Vector3d external_impulse_Nms = Eigen::Vector3d::Zero();  ///< ∫ model::external_torque_Nm dt (Boole's rule)
-  double residual_Nms = 0.0;  ///< |H_end − H_start − impulse|
-  double scale_Nms = 0.0;     ///< 2 m r0² |φ̇0|, the nominal orbital momentum
+  double residual_Nms = 0.0;                                       ///< |H_end − H_start − impulse|
+  double scale_Nms = 0.0;                                          ///< 2 m r0² |φ̇0|, the nominal orbital momentum
 };
 
 struct SimulationResult {
   SimulationOptions options;
-  InitialDeviation perturbation;  ///< the seeded perturbation that was added
-  InitialDeviation initial;       ///< the start actually used: options.initial + perturbation
-  std::vector<double> times_s;            ///< output times reached by the nonlinear run
-  Eigen::MatrixXd nonlinear_state;        ///< 22 × k, the full model state x (with the wheels)
-  Eigen::MatrixXd nonlinear_deviation;    ///< 18 × k, paper order
-  Eigen::MatrixXd nonlinear_input;        ///< 12 × k, the applied u (A·m², N·m), not deviations (as Figs. 7, 9, 11)
-  Eigen::MatrixXd wheel_momenta_Nms;      ///< 2 × k, RW-3 momenta h_A, h_B
+  InitialDeviation perturbation;        ///< the seeded perturbation that was added
+  InitialDeviation initial;             ///< the start actually used: options.initial + perturbation
+  std::vector<double> times_s;          ///< output times reached by the nonlinear run
+  Eigen::MatrixXd nonlinear_state;      ///< 22 × k, the full model state x (with the wheels)
+  Eigen::MatrixXd nonlinear_deviation;  ///< 18 × k, paper order
+  Eigen::MatrixXd nonlinear_input;      ///< 12 × k, the applied u (A·m², N·m), not deviations (as Figs. 7, 9, 11)
+  Eigen::MatrixXd wheel_momenta_Nms;    ///< 2 × k, RW-3 momenta h_A, h_B
   /// Where the run ended (the horizon, the divergence root, or where CVODE stopped) and the state there: a diverged
   /// run's "final" values are those at the root, not at the last output time.
   double final_time_s = 0.0;
@@ -124,8 +125,8 @@ struct SimulationResult {
   Eigen::Matrix<double, linear::kPaperStates, 1> final_deviation =
       Eigen::Matrix<double, linear::kPaperStates, 1>::Zero();  ///< Δx there, paper order
   Eigen::Vector2d final_wheel_momenta_Nms = Eigen::Vector2d::Zero();
-  Eigen::MatrixXd linear_deviation;       ///< 18 × k (same times; empty if options.linear is false)
-  Eigen::MatrixXd linear_input;           ///< 12 × k, u0 − K Δx_linear
+  Eigen::MatrixXd linear_deviation;  ///< 18 × k (same times; empty if options.linear is false)
+  Eigen::MatrixXd linear_input;      ///< 12 × k, u0 − K Δx_linear
   Outcome outcome;
   Peaks peaks;
   AngularMomentumBudget angular_momentum;

@@ -60,12 +60,12 @@ using StepObserver = std::function<void(const DenseStep& step)>;
 /// The problem ẋ = f(t, x) of dimension `size`, with an optional Jacobian, optional root functions and an optional
 /// observer of every internal step.
 struct OdeSystem {
-  int size = 0;               ///< state dimension n ≥ 1
-  RhsFunction rhs;            ///< f(t, x); required
-  JacobianFunction jacobian;  ///< ∂f/∂x; optional (empty → CVODE's difference quotients when Newton is used)
-  int root_count = 0;         ///< number of root functions, ≥ 0
-  RootFunction roots;         ///< g(t, x), size root_count; required when root_count > 0
-  StepObserver step_observer; ///< optional: sees the dense output of every internal step (peaks, quadratures)
+  int size = 0;                ///< state dimension n ≥ 1
+  RhsFunction rhs;             ///< f(t, x); required
+  JacobianFunction jacobian;   ///< ∂f/∂x; optional (empty → CVODE's difference quotients when Newton is used)
+  int root_count = 0;          ///< number of root functions, ≥ 0
+  RootFunction roots;          ///< g(t, x), size root_count; required when root_count > 0
+  StepObserver step_observer;  ///< optional: sees the dense output of every internal step (peaks, quadratures)
 };
 
 /// Linear multistep family: BDF orders 1–5 (stiff; ode15s's family) or Adams–Moulton orders 1–12 (non-stiff).
@@ -157,8 +157,8 @@ struct IntegrationResult {
   Eigen::VectorXd final_state;         ///< x(final_time), size n
   /// Last CVode return flag: 0 CV_SUCCESS, 1 CV_TSTOP_RETURN, 2 CV_ROOT_RETURN, < 0 a failure.
   int flag = 0;
-  std::string flag_name;              ///< CVodeGetReturnFlagName(flag), e.g. "CV_TOO_MUCH_WORK"
-  std::string message;                ///< empty on success; on failure what failed, where, CVODE's text and what to try
+  std::string flag_name;  ///< CVodeGetReturnFlagName(flag), e.g. "CV_TOO_MUCH_WORK"
+  std::string message;    ///< empty on success; on failure what failed, where, CVODE's text and what to try
   /// The same without what to try in terms of IntegratorOptions: what failed, where and CVODE's text. A caller that
   /// sets those options from its own inputs (a scenario key, a CLI flag) adds advice in its users' terms.
   std::string diagnosis;

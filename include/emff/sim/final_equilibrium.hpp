@@ -22,8 +22,8 @@ namespace emff::sim {
 /// Closed-loop stability of the plant linearized at the steady spin with RW-3 momenta h, under the designed K.
 struct EquilibriumStability {
   Eigen::Vector2d wheel_momenta_Nms = Eigen::Vector2d::Zero();  ///< h_A, h_B at which the plant was linearized
-  Eigen::VectorXcd closed_loop_eigenvalues;  ///< 18 eigenvalues of A(h) − B K [1/s]
-  double max_real_part = 0.0;                ///< largest Re λ [1/s]
+  Eigen::VectorXcd closed_loop_eigenvalues;                     ///< 18 eigenvalues of A(h) − B K [1/s]
+  double max_real_part = 0.0;                                   ///< largest Re λ [1/s]
   /// All Re λ < −1e-9 · spectral radius (of the physically scaled matrix): strictly stable, not merely marginal.
   bool stable = false;
   std::vector<linear::Mode> unstable_modes;  ///< the modes that are not strictly stable, with their dominant DOFs
@@ -57,7 +57,7 @@ struct StableOffsetPrediction {
   struct Interval {
     double from_percent, to_percent;  ///< stable between these (edges located to precision_percent)
   };
-  std::vector<Interval> stable;           ///< in increasing order
+  std::vector<Interval> stable;             ///< in increasing order
   std::vector<double> transitions_percent;  ///< where stability changes (bisection midpoints)
   /// The smallest offset at or above max(0, low) whose predicted equilibrium is not stable, if any in range (low
   /// itself when the range starts there unstable).

@@ -49,10 +49,10 @@ struct FormationBoundaryTrial {
 struct FormationBoundaryScan {
   FormationScanDirection direction = FormationScanDirection::kExpansion;
   double low_percent = 0.0, high_percent = 0.0, grid_step_percent = 0.0, precision_percent = 0.0;
-  double reach_percent = 0.0;  ///< where the start meets its first divergence bound
-  std::string reach_bound;     ///< that bound
-  std::vector<FormationBoundaryTrial> trials;   ///< every run, sorted by offset
-  std::vector<BoundaryTransition> transitions;  ///< in increasing offset
+  double reach_percent = 0.0;                     ///< where the start meets its first divergence bound
+  std::string reach_bound;                        ///< that bound
+  std::vector<FormationBoundaryTrial> trials;     ///< every run, sorted by offset
+  std::vector<BoundaryTransition> transitions;    ///< in increasing offset
   std::optional<double> critical_offset_percent;  ///< as VerdictScan's
   std::optional<BoundaryTransition> critical_bracket;
   std::optional<FormationBoundaryTrial> critical_failure;

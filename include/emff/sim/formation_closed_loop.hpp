@@ -59,7 +59,7 @@ struct FormationMomentumBudget {
   Eigen::Vector3d final_Nms = Eigen::Vector3d::Zero();
   Eigen::Vector3d external_impulse_Nms = Eigen::Vector3d::Zero();
   double residual_Nms = 0.0;
-  double scale_Nms = 0.0;  ///< Σ m_i |ρ_i|² |Ω| + Σ |J_i ω_i| + Σ |h_i|, the momenta that move
+  double scale_Nms = 0.0;                  ///< Σ m_i |ρ_i|² |Ω| + Σ |J_i ω_i| + Σ |h_i|, the momenta that move
   double linear_momentum_change_Ns = 0.0;  ///< |P_end − P_start| (internal forces only: 0 up to the integration)
   double linear_momentum_scale_Ns = 0.0;   ///< Σ m_i |v_i| at the start
 };

@@ -2,7 +2,8 @@
 /// The stability boundary in the initial radial offset (paper Sec. V: 35 % converges, 40 % does not), found by a scan
 /// rather than one bisection: the offsets from which the loop converges need not form one interval from 0 (a lower
 /// RW-3 torque weight already gives converge, diverge, converge), so a grid over the whole physical range comes
-/// first and every change of verdict is then bisected (scan_verdicts). Beside it, the prediction from the final equilibrium.
+/// first and every change of verdict is then bisected (scan_verdicts). Beside it, the prediction from the final
+/// equilibrium.
 #include <optional>
 #include <string>
 #include <vector>
@@ -31,14 +32,14 @@ struct BoundaryTrial {
   /// For kUnstableEquilibrium: the dominant DOFs of the unstable modes (e.g. "alpha1 beta1").
   std::string unstable_mode_dofs;
   Eigen::Vector2d final_wheel_momenta_Nms = Eigen::Vector2d::Zero();  ///< h_A, h_B where the run ended
-  std::string solver_message;           ///< for kStepLimit and kSolverFailure
+  std::string solver_message;                                         ///< for kStepLimit and kSolverFailure
   long steps = 0;
   [[nodiscard]] VerdictClass verdict_class() const { return classify(verdict); }
 };
 
 struct BoundaryScan {
   double low_percent = 0.0, high_percent = 0.0, grid_step_percent = 0.0, precision_percent = 0.0;
-  std::vector<BoundaryTrial> trials;           ///< every run, sorted by offset
+  std::vector<BoundaryTrial> trials;            ///< every run, sorted by offset
   std::vector<BoundaryTransition> transitions;  ///< in increasing offset
   /// The smallest outward offset from which the loop fails: the middle of the bracket between the last trial at or
   /// above 0 that does not fail and the first that fails (0 if the trial at 0 fails). Unset when nothing fails
@@ -47,9 +48,9 @@ struct BoundaryScan {
   std::optional<BoundaryTransition> critical_bracket;
   std::optional<BoundaryTrial> critical_failure;  ///< the first failing trial at or above 0
   bool fails_at_low_end = false;  ///< low > 0 and the loop already fails there: the critical offset is at or below it
-  bool nothing_fails = false;                      ///< no trial in the whole range failed
-  int unresolved = 0;                              ///< trials that could not be decided
-  StableOffsetPrediction prediction;               ///< the final-equilibrium prediction over the same range
+  bool nothing_fails = false;     ///< no trial in the whole range failed
+  int unresolved = 0;             ///< trials that could not be decided
+  StableOffsetPrediction prediction;  ///< the final-equilibrium prediction over the same range
   double wall_time_s = 0.0;
 };
 

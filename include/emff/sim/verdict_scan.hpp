@@ -28,8 +28,8 @@ struct VerdictScanRange {
 };
 
 struct VerdictScan {
-  std::vector<double> offsets_percent;  ///< every trial, increasing
-  std::vector<VerdictClass> classes;    ///< the verdict class of each
+  std::vector<double> offsets_percent;          ///< every trial, increasing
+  std::vector<VerdictClass> classes;            ///< the verdict class of each
   std::vector<BoundaryTransition> transitions;  ///< in increasing offset
   /// The smallest outward offset from which the loop fails: the middle of the bracket between the last trial at or
   /// above 0 that does not fail and the first that fails (0 if the trial at 0 fails). Unset when nothing fails
