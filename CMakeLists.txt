@@ -18,6 +18,19 @@ option(EMFF_BUILD_FUZZERS "Build the libFuzzer targets (fuzz/; clang only, the s
 set(EMFF_FRONTEND_COMPILE_OPTIONS "" CACHE STRING "Extra compile options of the tests, the CLI and the fuzzers")
 
 # Dependencies: Debian packages only (scripts/setup installs them).
+# Every emff process used to spend most of its start-up in the dynamic loader: 13 shared libraries, OpenSSL's
+# libcrypto (for one SHA-256) alone about 0.7 ms of its 3 ms. Debian ships position-independent static archives of
+# libcrypto, SUNDIALS, LAPACK and BLAS, so the build links those statically: what emff uses of them is copied in,
+# and nothing of them is looked up at start-up (docs/performance.md). The Fortran runtime stays shared: GCC's
+# libgfortran.a uses a thread-local model that a shared object (the Python module) cannot hold.
+option(EMFF_STATIC_DEPENDENCIES "Link libcrypto, SUNDIALS, LAPACK and BLAS statically" ON)
+if(EMFF_STATIC_DEPENDENCIES)
+  set(OPENSSL_USE_STATIC_LIBS TRUE)
+  set(BLA_STATIC ON)
+  set(EMFF_SUNDIALS_VARIANT static)
+else()
+  set(EMFF_SUNDIALS_VARIANT shared)
+endif()
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(SUNDIALS REQUIRED)
 find_package(LAPACK REQUIRED)
@@ -60,7 +73,8 @@ target_include_directories(emff SYSTEM PRIVATE ${VALIJSON_INCLUDE_DIR})
 target_link_libraries(emff
   PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json
   PRIVATE $<BUILD_INTERFACE:emff_warnings> SLICOT::SLICOT tomlplusplus::tomlplusplus OpenSSL::Crypto
-          SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense)
+          SUNDIALS::cvode_${EMFF_SUNDIALS_VARIANT} SUNDIALS::nvecserial_${EMFF_SUNDIALS_VARIANT}
+          SUNDIALS::sunmatrixdense_${EMFF_SUNDIALS_VARIANT} SUNDIALS::sunlinsoldense_${EMFF_SUNDIALS_VARIANT})
 target_compile_definitions(emff PUBLIC EIGEN_MPL2_ONLY)
 configure_file(cmake/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/emff/version.hpp @ONLY)
 # The paper's scenario file is the single source of the defaults: embed it (re-run on change).
