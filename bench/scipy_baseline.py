@@ -24,13 +24,9 @@ loop = design.closed_loop
 x0 = loop.initial_state(offset_percent=100 * OFFSET)
 
 # The absolute tolerances emff uses (sim::simulate_closed_loop): rtol × each state's physical scale.
-r0, spin, wheel = 7.5, 2 * np.pi / 7200, abs(x0[11 + 9])
-scale = np.ones(22)
-scale[0] = r0
-scale[11:20] = spin
-scale[11] = r0 * spin
-scale[20:22] = wheel
-atol = RTOL * scale
+from paper_run import R0_M as r0, SPIN_RAD_S as spin, state_scales  # noqa: E402
+
+atol = RTOL * state_scales(x0)
 
 t_eval = np.arange(0.0, HORIZON + INTERVAL / 2, INTERVAL)
 calls = {"rhs": 0, "jac": 0}

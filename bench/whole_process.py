@@ -59,12 +59,10 @@ def scipy_reference_run(build):
     reference = TwoCraft()
     x0 = reference.nominal(0.0)
     x0[0] *= 1.10  # the 10 % radial start
-    r0, spin, wheel = 7.5, 2 * np.pi / 7200, abs(x0[11 + 9])
-    scale = np.ones(22)
-    scale[0] = r0
-    scale[11:20] = spin
-    scale[11] = r0 * spin
-    scale[20:22] = wheel
+    sys.path.insert(0, str(ROOT / "bench"))
+    from paper_run import state_scales
+
+    scale = state_scales(x0)
     t_eval = np.arange(0.0, 36000.0 + 10.0, 20.0)
     times = []
     for _ in range(3):
