@@ -53,7 +53,8 @@ void register_reproduce(CLI::App& app) {
   o->threads_option =
       cmd->add_option(
              "--threads", o->threads,
-             "Threads of the region of attraction, and of a formation report's boundary scan (default 0: all cores)")
+             "Threads of each step's runs (the runs, the stiffening, the boundary scans, the region of attraction; a "
+             "formation report's boundary scan) (default 0: all cores)")
           ->check(CLI::Range(0, 4096));
   cmd->add_flag("--quiet", o->quiet, "No progress messages");
   cmd->add_flag("--no-render", o->no_render, "Write the data and summary.json only (no figures or report)");
