@@ -191,7 +191,7 @@ void register_simulate(CLI::App& app) {
     const double r0 = p.scenario.parameters.radius_m;
     p.options.initial = command_line_initial(*o, r0).value_or(
         p.scenario.initial_deviation.value_or(sim::InitialDeviation::radial(0.10 * r0)));
-    const sim::ClosedLoop loop(p.model, p.design.lqr.K, p.options.limits);
+    const sim::ClosedLoop loop(p.model, p.design.lqr.K, p.options.limits, p.options.near_field_coils);
     const sim::SimulationResult r = sim::simulate_closed_loop(loop, p.linearization, p.options);
     nlohmann::json summary = io::simulation_summary_json(r, p.level);
     summary["scenario"] = p.scenario.source;
@@ -306,7 +306,7 @@ void register_boundary(CLI::App& app) {
     scan.grid_step_percent = o->step_percent;
     scan.precision_percent = o->precision_percent;
     scan.run_tasks = ensemble::task_runner(*threads);
-    const sim::ClosedLoop loop(p.model, p.design.lqr.K, p.options.limits);
+    const sim::ClosedLoop loop(p.model, p.design.lqr.K, p.options.limits, p.options.near_field_coils);
     const sim::BoundaryScan b = sim::scan_stability_boundary(loop, p.linearization, p.options, scan);
     nlohmann::json j = io::boundary_json(b, p.level, p.options.perturbation);
     j["scenario"] = p.scenario.source;

@@ -13,7 +13,7 @@ ClosedLoopCase prepare_case(io::Scenario scenario, const std::string& level) {
   model::TwoCraftModel model(scenario.parameters);
   linear::Linearization lin = linear::linearize_about_steady_spin(model, 0.0);
   control::SteadySpinLqr design = control::design_steady_spin_lqr(lin, scenario.lqr, chosen);
-  sim::ClosedLoop loop(model, design.lqr.K, scenario.simulation.limits);
+  sim::ClosedLoop loop(model, design.lqr.K, scenario.simulation.limits, scenario.simulation.near_field_coils);
   return {std::move(scenario), chosen, model, std::move(lin), std::move(design), std::move(loop)};
 }
 

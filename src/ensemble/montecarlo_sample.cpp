@@ -27,12 +27,12 @@ MonteCarloSample run_montecarlo_sample(const io::Scenario& scenario, const Close
     if (options.adjust) options.adjust(run_options);
     run_options.initial = s.initial_deviation.value_or(sim::InitialDeviation{});
     if (options.derive_perturbation_seed) run_options.perturbation.seed = sample_perturbation_seed(options.seed, index);
-    sim::SimulationResult run =
-        disperses_the_design(spec)
-            ? run_case(prepare_case(s, nominal.level), run_options)
-            : run_case({s, nominal.level, nominal.model, nominal.linearization, nominal.design,
-                        sim::ClosedLoop(nominal.model, nominal.design.lqr.K, run_options.limits)},
-                       run_options);
+    sim::SimulationResult run = disperses_the_design(spec)
+                                    ? run_case(prepare_case(s, nominal.level), run_options)
+                                    : run_case({s, nominal.level, nominal.model, nominal.linearization, nominal.design,
+                                                sim::ClosedLoop(nominal.model, nominal.design.lqr.K, run_options.limits,
+                                                                run_options.near_field_coils)},
+                                               run_options);
     out.record = run_record(run);
     out.record["perturbation_seed"] = run_options.perturbation.seed;
     if (options.keep_run) out.run = std::move(run);

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "emff/io/embedded_scenario.hpp"
+#include "emff/model/steady_spin.hpp"
 #include "toml_reader.hpp"
 
 namespace emff::io {
@@ -185,8 +186,14 @@ void read_simulation(TableReader& t, Scenario& scenario) {
     o.integrator.max_steps = static_cast<long>(*v);
   }
   if (auto v = t.optional_number("max_wall_time_s", detail::in_range(0.0, 1e6))) o.integrator.max_wall_time_s = *v;
-  if (auto v = t.optional_number("dipole_limit_Am2", detail::in_range(1e-3, 1e12))) o.limits.dipole_Am2 = *v;
+  if (auto v = t.optional_number("dipole_limit_Am2", detail::in_range(1e-3, 1e12))) {
+    o.limits.dipole_Am2 = *v;
+    o.limits.dipole_limit_origin = "[simulation] dipole_limit_Am2";
+  }
   if (auto v = t.optional_number("torque_limit_Nm", detail::in_range(1e-9, 1e6))) o.limits.torque_Nm = *v;
+  if (auto v = t.optional_number("wheel_speed_limit_rpm", detail::in_range(1.0, 1e6))) {
+    o.limits.wheel_speed_rad_s = *v * 2.0 * std::numbers::pi / 60.0;
+  }
   if (auto v = t.optional_number("divergence_radius_fraction", detail::in_range(1e-3, 0.99)))
     o.bounds.radius_fraction = *v;
   if (auto v = t.optional_number("divergence_angle_rad", detail::in_range(1e-3, 1.5))) o.bounds.angle_rad = *v;
@@ -222,6 +229,81 @@ void read_simulation(TableReader& t, Scenario& scenario) {
     initial->reject_unknown_keys();
   }
   t.reject_unknown_keys();
+}
+
+/// [coils]: the coils as built. Their radius must leave the two craft's coils apart at the nominal separation.
+void read_coils(TableReader& t, Scenario& scenario) {
+  sizing::CoilDesign d;
+  const double r0 = scenario.parameters.radius_m;
+  d.radius_m = t.number("radius_m", {fmt::format("0.01 <= value < {:g} (r0: the craft's coils must not overlap)", r0),
+                                     [r0](double v) { return std::isfinite(v) && v >= 0.01 && v < r0; }});
+  d.turns = t.optional_number("turns", detail::whole_number(1, 1e7));
+  d.max_current_A = t.optional_number("max_current_A", detail::in_range(1e-3, 1e6));
+  d.mass_kg = t.optional_number("mass_kg", detail::in_range(1e-3, 1e4));
+  d.wire_technology_A_m_per_kg = t.optional_number("wire_technology_A_m_per_kg", detail::in_range(1.0, 1e9));
+  const std::string model = t.string("force_model", {"far_field", "near_field"}, "far_field");
+  model::CoilGeometry geometry;
+  geometry.radius_m = d.radius_m;
+  if (auto v = t.optional_number("quadrature_nodes", detail::whole_number(2, 512))) {
+    geometry.quadrature_nodes = static_cast<int>(*v);
+  }
+  geometry.rule = t.string("quadrature", {"gauss-legendre", "trapezoid"}, "gauss-legendre") == "trapezoid"
+                      ? model::CoilQuadratureRule::kTrapezoid
+                      : model::CoilQuadratureRule::kGaussLegendre;
+  scenario.force_model = model == "near_field" ? model::ForceModel::kNearField : model::ForceModel::kFarField;
+  if (scenario.force_model == model::ForceModel::kNearField) scenario.simulation.near_field_coils = geometry;
+  std::optional<sizing::DipoleCapability> capability;
+  try {
+    capability = sizing::dipole_capability(d);
+  } catch (const std::invalid_argument& e) {
+    const char* key = !d.turns && d.max_current_A                              ? "max_current_A"
+                      : d.turns && !d.max_current_A && !d.mass_kg              ? "turns"
+                      : d.mass_kg && !d.wire_technology_A_m_per_kg && !d.turns ? "mass_kg"
+                                                                               : "wire_technology_A_m_per_kg";
+    throw t.error(key, e.what(),
+                  "turns with max_current_A (Eq. 19), or mass_kg with wire_technology_A_m_per_kg (Eq. 82)");
+  }
+  if (capability) {
+    auto& limits = scenario.simulation.limits;
+    if (limits.dipole_Am2) {
+      throw t.error(d.turns ? "turns" : "mass_kg",
+                    "the coil design gives a dipole limit, and [simulation] dipole_limit_Am2 gives another",
+                    "one of the two");
+    }
+    limits.dipole_Am2 = capability->max_dipole_Am2;
+    limits.dipole_limit_origin = "[coils] " + capability->formula;
+  }
+  scenario.coil_design = d;
+  t.reject_unknown_keys();
+}
+
+/// The trim must be within the hardware: the nominal dipole (Eq. 49) within the dipole limit, and RW-3's nominal
+/// rate (Eqs. 56-57) within its speed limit.
+void check_trim_within_limits(const Scenario& scenario, TableReader& root) {
+  const auto& limits = scenario.simulation.limits;
+  if (!limits.dipole_Am2 && !limits.wheel_speed_rad_s) return;
+  const model::SteadySpin trim = model::steady_spin(scenario.parameters);
+  if (limits.dipole_Am2 && std::abs(trim.dipole_Am2) > *limits.dipole_Am2) {
+    const bool from_coils = scenario.coil_design && limits.dipole_limit_origin.rfind("[coils]", 0) == 0;
+    auto table = root.table(from_coils ? "coils" : "simulation");
+    const std::string key = !from_coils                   ? "dipole_limit_Am2"
+                            : scenario.coil_design->turns ? "max_current_A"
+                                                          : "mass_kg";
+    throw table->error(
+        key,
+        fmt::format("the steady spin needs {:.4g} A·m² from coil 1 of each craft (Eq. 49), more than the "
+                    "limit {:.4g} A·m² ({})",
+                    std::abs(trim.dipole_Am2), *limits.dipole_Am2, limits.dipole_limit_origin),
+        fmt::format("a limit of at least {:.4g} A·m²", std::abs(trim.dipole_Am2)));
+  }
+  if (limits.wheel_speed_rad_s && std::abs(trim.wheel_rate_rad_s) > *limits.wheel_speed_rad_s) {
+    auto table = root.table("simulation");
+    throw table->error("wheel_speed_limit_rpm",
+                       fmt::format("the steady spin runs RW-3 at {:.6g} rpm relative to its body (Eqs. 56-57), beyond "
+                                   "the speed limit {:.6g} rpm",
+                                   trim.wheel_rate_rpm(), *limits.wheel_speed_rad_s * 60.0 / (2.0 * std::numbers::pi)),
+                       fmt::format("a limit of at least {:.6g} rpm", std::abs(trim.wheel_rate_rpm())));
+  }
 }
 
 /// [montecarlo]: samples, seed and [montecarlo.dispersions], one inline table per scenario key. The keys' own ranges
@@ -337,9 +419,11 @@ Scenario parse_scenario(std::string_view text, const std::string& source, std::s
     p.wheel_stores_momentum = m->boolean("wheel_stores_momentum", true);
     m->reject_unknown_keys();
   }
+  if (auto coils = root.table("coils")) read_coils(*coils, scenario);
   if (auto montecarlo = root.table("montecarlo")) read_montecarlo(*montecarlo, document, scenario.montecarlo);
   root.reject_unknown_keys();
   check_model_rules(p, root, craft_b.has_value());
+  check_trim_within_limits(scenario, root);
   return scenario;
 }
 

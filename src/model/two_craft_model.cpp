@@ -2,7 +2,11 @@
 
 #include <array>
 #include <cmath>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
 
+#include "emff/physics/coil_triad.hpp"
 #include "emff/physics/dipole.hpp"
 #include "emff/physics/euler_kinematics.hpp"
 
@@ -82,6 +86,21 @@ const char* input_name(int index) { return kInputNames[index]; }
 
 TwoCraftModel::TwoCraftModel(const TwoCraftParameters& parameters) : parameters_(validated(parameters)) {}
 
+TwoCraftModel TwoCraftModel::with_near_field(const CoilGeometry& coils) const {
+  if (!(coils.radius_m > 0.0 && coils.radius_m < parameters_.radius_m))
+    throw std::invalid_argument("near-field coils: the radius must be in (0, r0 = " +
+                                std::to_string(parameters_.radius_m) + ") m, not " + std::to_string(coils.radius_m));
+  if (coils.quadrature_nodes < 2 || coils.quadrature_nodes > 512)
+    throw std::invalid_argument("near-field coils: the quadrature order must be in [2, 512], not " +
+                                std::to_string(coils.quadrature_nodes));
+  TwoCraftModel near(*this);
+  near.coils_ = coils;
+  near.rule_ = std::make_shared<const physics::CircleQuadrature>(
+      coils.rule == CoilQuadratureRule::kTrapezoid ? physics::circle_trapezoid(coils.quadrature_nodes)
+                                                   : physics::circle_gauss_legendre(coils.quadrature_nodes));
+  return near;
+}
+
 template <class S>
 ElectromagneticLoads<S> TwoCraftModel::electromagnetic_loads(const CoordinateVector<S>& q,
                                                              const InputVector<S>& u) const {
@@ -90,6 +109,17 @@ ElectromagneticLoads<S> TwoCraftModel::electromagnetic_loads(const CoordinateVec
   const Matrix3<S> dcm_GB = physics::dcm_321(segment3(q, kBeta1));
   // r_A = r e_r and r_B = −r_A (Sec. II.B), so the offset from B to A is 2 r e_r (Eq. 24).
   const Vector3<S> offset_AB_G = S(2) * q(kR) * dcm_GS.col(0);
+  if (coils_) {
+    // The coils' exact loads: each craft's own wires in the other's field, computed separately (their forces cancel
+    // and their torques balance to the quadrature's accuracy, tests/physics/coil_triad_test.cpp).
+    const Vector3<S> centre_A_G = q(kR) * dcm_GS.col(0);
+    const physics::CoilTriadPose<S> a{dcm_GA, centre_A_G, u.template segment<3>(kMuA1), coils_->radius_m};
+    const physics::CoilTriadPose<S> b{dcm_GB, Vector3<S>(-centre_A_G), u.template segment<3>(kMuB1), coils_->radius_m};
+    const physics::CoilLoads<S> on_a = physics::coil_triad_loads(a, b, *rule_);
+    const physics::CoilLoads<S> on_b = physics::coil_triad_loads(b, a, *rule_);
+    return {dcm_GS.transpose() * on_a.force_G_N, dcm_GA.transpose() * on_a.torque_G_Nm,
+            dcm_GB.transpose() * on_b.torque_G_Nm};
+  }
   const Vector3<S> dipole_A_G = dcm_GA * u.template segment<3>(kMuA1);  // Eq. 20
   const Vector3<S> dipole_B_G = dcm_GB * u.template segment<3>(kMuB1);
   const Vector3<S> force_AB_G = physics::far_field_force(dipole_A_G, dipole_B_G, offset_AB_G);
@@ -270,6 +300,18 @@ S TwoCraftModel::total_energy(const StateVector<S>& x, const InputVector<S>& u) 
     if (stores) energy += S(0.5) * h * h / inertia[craft].wheel_axial_kg_m2;
   }
   const Matrix3<S> dcm_GS = physics::dcm_spherical(q(kPhi), q(kPsi));
+  if (coils_) {
+    if constexpr (std::is_same_v<S, double>) {
+      const Vector3<S> centre_A_G = q(kR) * dcm_GS.col(0);
+      const physics::CoilTriadPose<S> a{physics::dcm_321(segment3(q, kAlpha1)), centre_A_G,
+                                        u.template segment<3>(kMuA1), coils_->radius_m};
+      const physics::CoilTriadPose<S> b{physics::dcm_321(segment3(q, kBeta1)), Vector3<S>(-centre_A_G),
+                                        u.template segment<3>(kMuB1), coils_->radius_m};
+      return energy + physics::coil_triad_interaction_energy(a, b, *rule_);
+    } else {
+      throw std::logic_error("TwoCraftModel::total_energy: the near-field energy is computed in double only");
+    }
+  }
   const Vector3<S> offset_AB_G = S(2) * q(kR) * dcm_GS.col(0);
   const Vector3<S> dipole_A_G = physics::dcm_321(segment3(q, kAlpha1)) * u.template segment<3>(kMuA1);
   const Vector3<S> dipole_B_G = physics::dcm_321(segment3(q, kBeta1)) * u.template segment<3>(kMuB1);

@@ -142,7 +142,7 @@ NCraftStep n_craft_step(const Context& context, const SpectrumStep& spectrum, co
   // (1e-6, scaled) and shrink with the tolerance: a model difference δ would not shrink, so δ is at most the
   // difference at rtol/100. (A factor of 10 is not enough: at the 1e-7 level the difference depends on each run's
   // step sequence, and the seeded perturbation's nutation makes that visible.)
-  const sim::ClosedLoop loop(context.model, design->lqr.K, context.base.limits);
+  const sim::ClosedLoop loop(context.model, design->lqr.K, context.base.limits, context.base.near_field_coils);
   for (double factor : {1.0, 0.01}) {
     sim::SimulationOptions o = context.base;
     o.initial = sim::InitialDeviation::radial(0.10 * p.radius_m);

@@ -70,7 +70,8 @@ RunsStep runs_step(const Context& context, const linear::Linearization& lineariz
     std::string error;
   };
   std::deque<sim::ClosedLoop> loops;  // stable addresses for the tasks
-  for (const auto& [level, design] : designs) loops.emplace_back(context.model, design.lqr.K, context.base.limits);
+  for (const auto& [level, design] : designs)
+    loops.emplace_back(context.model, design.lqr.K, context.base.limits, context.base.near_field_coils);
   std::vector<Task> tasks;
   std::size_t design_index = 0;
   for (const auto& [level, design] : designs) {
@@ -233,7 +234,7 @@ StiffeningStep stiffening_step(const Context& context, const linear::Linearizati
     const Variant& v = *t.variant;
     const sim::ClosedLoop loop(*v.model,
                                feedback ? sim::ClosedLoop::Gain(v.design->lqr.K) : sim::ClosedLoop::Gain::Zero(),
-                               context.base.limits);
+                               context.base.limits, context.base.near_field_coils);
     sim::SimulationOptions o = context.base;
     o.initial = step.initial;
     o.horizon_s = feedback ? 600.0 : 7200.0;  // open loop: before the radial divergence (e-folding 1146 s) shows
@@ -262,7 +263,8 @@ BoundaryStep boundary_step(const Context& context, const linear::Linearization& 
   for (const auto& entry : designs) {
     const control::SteadySpinLqr* design = &entry.second;
     started.emplace(entry.first, std::async(std::launch::async, [&context, &linearization, design] {
-                      const sim::ClosedLoop loop(context.model, design->lqr.K, context.base.limits);
+                      const sim::ClosedLoop loop(context.model, design->lqr.K, context.base.limits,
+                                                 context.base.near_field_coils);
                       sim::BoundaryScanOptions scan;
                       scan.precision_percent = context.boundary_precision_percent;
                       scan.run_tasks = ensemble::task_runner(context.threads);

@@ -33,7 +33,7 @@ RoaStep roa_step(const Context& context, const linear::Linearization& linearizat
   std::iota(indices.begin(), indices.end(), 0L);
   for (const auto& [level, design] : designs) {
     try {
-      const sim::ClosedLoop loop(context.model, design.lqr.K, context.base.limits);
+      const sim::ClosedLoop loop(context.model, design.lqr.K, context.base.limits, context.base.near_field_coils);
       RoaMap map{level, r, attitude, std::vector<nlohmann::json>(indices.size()), r0};
       ensemble::parallel_for(indices, context.threads, [&](long index) {
         sim::SimulationOptions o = context.base;

@@ -6,8 +6,12 @@ namespace emff::sim {
 
 using model::AutoDiffState;
 
-ClosedLoop::ClosedLoop(const model::TwoCraftModel& model, const Gain& gain, ActuatorLimits limits)
-    : model_(model), trim_(model::steady_spin(model.parameters())), gain_(gain), limits_(limits) {}
+ClosedLoop::ClosedLoop(const model::TwoCraftModel& model, const Gain& gain, ActuatorLimits limits,
+                       const std::optional<model::CoilGeometry>& near_field_coils)
+    : model_(near_field_coils ? model.with_near_field(*near_field_coils) : model),
+      trim_(model::steady_spin(model.parameters())),
+      gain_(gain),
+      limits_(limits) {}
 
 template <class S>
 Eigen::Matrix<S, linear::kPaperStates, 1> ClosedLoop::deviation(double time_s, const model::StateVector<S>& x) const {

@@ -41,7 +41,7 @@ TEST(ClosedLoopJacobian, EqualsAMinusBKOnTheNominal) {
 TEST(ClosedLoop, SaturationClampsEachCoilAndMotor) {
   Fixture f;
   const double dipole_limit = 2e4, torque_limit = 0.01;
-  const ClosedLoop loop(f.model, f.gain, ActuatorLimits{dipole_limit, torque_limit});
+  const ClosedLoop loop(f.model, f.gain, ActuatorLimits{dipole_limit, torque_limit, std::nullopt, ""});
   model::StateVector<double> x = loop.trim().state(0.0);
   x(model::kR) *= 1.4;  // far off: the linear law asks for more than the limits
   const model::InputVector<double> u = loop.input(0.0, x);

@@ -14,6 +14,7 @@
 #include "emff/io/scenario_overrides.hpp"
 #include "emff/model/parameters.hpp"
 #include "emff/sim/closed_loop_simulation.hpp"
+#include "emff/sizing/coil_design.hpp"
 
 namespace emff::io {
 
@@ -45,6 +46,10 @@ struct Scenario {
   std::vector<double> offsets_percent = {10.0, 35.0, 40.0};  ///< [simulation] offsets_percent (the paper's runs)
   /// [simulation.initial]: the start of `emff simulate` when the command line gives none (default: Δr = 10 % of r0)
   std::optional<sim::InitialDeviation> initial_deviation;
+  /// [coils]: each craft's coils as built (docs/near-field.md). Unset: no [coils] table (point dipoles, no design).
+  std::optional<sizing::CoilDesign> coil_design;
+  /// The plant's force model ([coils] force_model); when near field, simulation.near_field_coils holds the geometry.
+  model::ForceModel force_model = model::ForceModel::kFarField;
   /// [montecarlo]: the dispersions of `emff montecarlo` (the paper scenario ships a documented default; none if the
   /// file has no such table). The means default to the scenario's nominal values (0 for an initial deviation).
   ensemble::MonteCarloSpec montecarlo;

@@ -30,6 +30,25 @@ struct TwoCraftParameters {
   bool wheel_stores_momentum = true;
 };
 
+/// How the plant computes the forces and torques between the two craft's coils (issue 16).
+enum class ForceModel {
+  kFarField,   ///< point dipoles (paper Eqs. 21-26): the default, and always the controller's design model
+  kNearField,  ///< three orthogonal circular coils per craft, exact fields and quadrature (physics/coil_triad.hpp)
+};
+/// The quadrature over each coil's wire for the near field.
+enum class CoilQuadratureRule {
+  kGaussLegendre,  ///< Gauss–Legendre on [0, 2π) (the default)
+  kTrapezoid,      ///< equally spaced nodes: for the periodic integrand it converges about twice as fast per node
+};
+
+/// Each craft's coils as built: three orthogonal, co-centred circular coils of one radius on the body axes.
+struct CoilGeometry {
+  double radius_m = 0.75;  ///< R (the paper's 0.75 m coil, Sec. V)
+  int quadrature_nodes = 16;
+  CoilQuadratureRule rule = CoilQuadratureRule::kGaussLegendre;
+  bool operator==(const CoilGeometry&) const = default;
+};
+
 /// A parameter that violates a validity rule: which one, its value, and the allowed range.
 struct ParameterViolation {
   std::string key;            ///< dotted name, e.g. "craft_a.body_inertia_kg_m2[2]"

@@ -13,9 +13,12 @@
 ///  α1, α2: the gyrostat's total angular momentum balance (Eqs. 28-29); α3: the body alone (Eq. 30);
 ///  δ3: the wheel's axial balance (Eq. 31); the same for B with β, ε3.
 #include <Eigen/Core>
+#include <memory>
+#include <optional>
 
 #include "emff/model/autodiff.hpp"
 #include "emff/model/parameters.hpp"
+#include "emff/physics/gauss_legendre.hpp"
 #include "emff/physics/rotations.hpp"
 
 namespace emff::model {
@@ -59,6 +62,18 @@ class TwoCraftModel {
 
   [[nodiscard]] const TwoCraftParameters& parameters() const { return parameters_; }
 
+  /// The same model with its electromagnetic loads from the coils' exact fields (issue 16, physics/coil_triad.hpp)
+  /// instead of the point dipoles. The inputs stay the coils' dipoles μ = N I π R². The steady spin, the
+  /// linearization and the controller are still those of the far field (they use parameters(), not the coils): a
+  /// near-field plant is what a far-field design meets in practice. Throws std::invalid_argument for a radius not in
+  /// (0, r0) or an order not in [2, 512].
+  [[nodiscard]] TwoCraftModel with_near_field(const CoilGeometry& coils) const;
+  /// The point-dipole model of the same array (the design model).
+  [[nodiscard]] TwoCraftModel far_field() const { return TwoCraftModel(parameters_); }
+  [[nodiscard]] ForceModel force_model() const { return coils_ ? ForceModel::kNearField : ForceModel::kFarField; }
+  /// The coils of a near-field model (unset for the far field).
+  [[nodiscard]] const std::optional<CoilGeometry>& coils() const { return coils_; }
+
   /// Dipole forces and torques (Eqs. 21-26, 33-38) at coordinates q for inputs u.
   template <class S>
   ElectromagneticLoads<S> electromagnetic_loads(const CoordinateVector<S>& q, const InputVector<S>& u) const;
@@ -101,12 +116,15 @@ class TwoCraftModel {
   [[nodiscard]] Eigen::Vector3d external_torque_Nm(const StateVector<double>& x, const InputVector<double>& u) const;
 
   /// Kinetic energy of both craft and wheels plus the dipole interaction energy −μA·B_B (J); conserved with
-  /// constant body-fixed dipoles and zero motor torques.
+  /// constant body-fixed dipoles and zero motor torques. For a near-field model the interaction energy is the coils'
+  /// −Σ (NI)(NI) M from the vector potential (double only: throws std::logic_error for AutoDiff scalars).
   template <class S>
   S total_energy(const StateVector<S>& x, const InputVector<S>& u) const;
 
  private:
   TwoCraftParameters parameters_;
+  std::optional<CoilGeometry> coils_;                      // set: near field
+  std::shared_ptr<const physics::CircleQuadrature> rule_;  // the coils' quadrature, shared by copies
 };
 
 #define EMFF_TWO_CRAFT_MODEL_EXTERN(S)                                                                            \

@@ -5,46 +5,83 @@
 /// dipole m = I π a² ẑ that the paper's model uses (physics/dipole.hpp); the difference falls as (a/d)².
 ///
 /// Frame: the loop lies in the x-y plane, centred at the origin, radius a; a positive current circulates
-/// counter-clockwise seen from +z, so that its field at the centre is +μ0 I / (2a) ẑ. Double precision only: the
-/// elliptic integrals have no AutoDiff overloads, and the controller is designed on the far-field model anyway.
+/// counter-clockwise seen from +z, so that its field at the centre is +μ0 I / (2a) ẑ.
 #include <Eigen/Core>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
 
 #include "emff/physics/constants.hpp"
+#include "emff/physics/elliptic_integrals.hpp"
 
 namespace emff::physics {
 
 /// B (T) at `point_m` (loop frame) of a loop of radius `radius_m` carrying `current_A` (turns × current for a coil).
 /// Throws std::domain_error on the wire itself (within 1e-12 of the radius), where the field of a thin loop is
-/// infinite.
-inline Eigen::Vector3d circular_loop_field(double radius_m, double current_A, const Eigen::Vector3d& point_m) {
+/// infinite. Templated on the scalar (double or forward AutoDiff, physics/elliptic_integrals.hpp).
+template <class S>
+Eigen::Matrix<S, 3, 1> circular_loop_field(double radius_m, const S& current_A, const Eigen::Matrix<S, 3, 1>& point_m) {
+  using std::sqrt;
   const double a = radius_m;
-  const double x = point_m.x(), y = point_m.y(), z = point_m.z();
-  const double rho2 = x * x + y * y, r2 = rho2 + z * z, rho = std::sqrt(rho2);
+  const S x = point_m.x(), y = point_m.y(), z = point_m.z();
+  const S rho2 = x * x + y * y, r2 = rho2 + z * z;
   const double mu0 = kVacuumPermeability_T_m_per_A;
   // Near the axis the radial formula below is a difference of two nearly equal terms divided by ρ², so it loses
   // (a/ρ)² of its digits. Within 1e-4 a of the axis the field is instead its expansion in ρ about the axis,
   // B_z = B0 − (ρ²/4) B0'' and B_ρ = −(ρ/2) B0', with B0(z) = μ0 I a² / (2 s³), s² = a² + z²: the terms left out are
-  // 1e-8 of B_ρ and 1e-16 of B_z there, and the closed form's rounding is about as small on the other side.
-  if (rho < 1e-4 * a) {
-    const double s2 = a * a + z * z, s = std::sqrt(s2);
-    const double b0 = mu0 * current_A * a * a / (2.0 * s2 * s);
-    const double axial = b0 * (1.0 - 0.75 * rho2 * (4.0 * z * z - a * a) / (s2 * s2));
-    const double radial_per_rho = 1.5 * b0 * z / s2;
+  // 1e-8 of B_ρ and 1e-16 of B_z there, and the closed form's rounding is about as small on the other side. (The
+  // expansion uses ρ² only, so its derivatives are finite on the axis too.)
+  if (rho2 < S(1e-8 * a * a)) {
+    const S s2 = a * a + z * z, s = sqrt(s2);
+    const S b0 = mu0 * current_A * a * a / (S(2) * s2 * s);
+    const S axial = b0 * (S(1) - S(0.75) * rho2 * (S(4) * z * z - a * a) / (s2 * s2));
+    const S radial_per_rho = S(1.5) * b0 * z / s2;
     return {radial_per_rho * x, radial_per_rho * y, axial};
   }
-  const double alpha2 = a * a + r2 - 2.0 * a * rho;  // squared distance to the nearest point of the wire
-  const double beta2 = a * a + r2 + 2.0 * a * rho;   // ... to the farthest
-  if (alpha2 <= 1e-24 * a * a) throw std::domain_error("emff::physics::circular_loop_field: the point is on the wire");
-  const double beta = std::sqrt(beta2);
-  const double k = std::sqrt(1.0 - alpha2 / beta2);  // the modulus (std::comp_ellint_* take k, not k²)
-  const double big_k = std::comp_ellint_1(k), big_e = std::comp_ellint_2(k);
-  const double c = mu0 * current_A / std::numbers::pi;
-  const double axial = c / (2.0 * alpha2 * beta) * ((a * a - r2) * big_e + alpha2 * big_k);
-  const double radial_per_rho = c * z / (2.0 * alpha2 * beta * rho2) * ((a * a + r2) * big_e - alpha2 * big_k);
+  const S rho = sqrt(rho2);
+  const S alpha2 = a * a + r2 - S(2 * a) * rho;  // squared distance to the nearest point of the wire
+  const S beta2 = a * a + r2 + S(2 * a) * rho;   // ... to the farthest
+  if (alpha2 <= S(1e-24 * a * a))
+    throw std::domain_error("emff::physics::circular_loop_field: the point is on the wire");
+  const S beta = sqrt(beta2);
+  const S k = sqrt(S(1) - alpha2 / beta2);  // the modulus
+  const auto [big_k, big_e] = complete_elliptic_integrals(k);
+  const S c = mu0 * current_A / std::numbers::pi;
+  const S axial = c / (S(2) * alpha2 * beta) * ((a * a - r2) * big_e + alpha2 * big_k);
+  const S radial_per_rho = c * z / (S(2) * alpha2 * beta * rho2) * ((a * a + r2) * big_e - alpha2 * big_k);
   return {radial_per_rho * x, radial_per_rho * y, axial};
+}
+
+/// The double-precision call with a plain vector (the scalar cannot be deduced from a braced point).
+inline Eigen::Vector3d circular_loop_field(double radius_m, double current_A, const Eigen::Vector3d& point_m) {
+  return circular_loop_field<double>(radius_m, current_A, point_m);
+}
+
+/// The vector potential A (T·m) of the same loop at `point_m`: azimuthal, A_φ = μ0 I / (π k) √(a/ρ) [(1 − k²/2) K − E]
+/// with k² = 4aρ / ((a + ρ)² + z²) (Smythe §7.10; Jackson Eq. 5.37). The flux of the loop through a second closed
+/// curve is ∮ A · dl, so the mutual inductance of two loops follows from it without the field: the near-field tests
+/// check the force against the gradient of that inductance. Zero on the axis; throws on the wire.
+inline Eigen::Vector3d circular_loop_vector_potential(double radius_m, double current_A,
+                                                      const Eigen::Vector3d& point_m) {
+  const double a = radius_m;
+  const double x = point_m.x(), y = point_m.y(), z = point_m.z();
+  const double rho2 = x * x + y * y, rho = std::sqrt(rho2);
+  const double mu0 = kVacuumPermeability_T_m_per_A;
+  if (rho < 1e-12 * a) return Eigen::Vector3d::Zero();
+  const double denominator = (a + rho) * (a + rho) + z * z;
+  if ((a - rho) * (a - rho) + z * z <= 1e-24 * a * a)
+    throw std::domain_error("emff::physics::circular_loop_vector_potential: the point is on the wire");
+  const double k2 = 4.0 * a * rho / denominator, k = std::sqrt(k2);
+  // (1 − k²/2) K − E cancels to (π/2)(k⁴/16 + 3k⁶/64 + 75k⁸/2048 + …) for small k, losing about 16 ε / k⁴ of its
+  // digits; below k² = 1e-3 the series (to k⁸, next term ~ 1e-9 of the first) is used instead.
+  double bracket = 0.0;
+  if (k2 < 1e-3) {
+    bracket = 0.5 * std::numbers::pi * k2 * k2 * (1.0 / 16.0 + k2 * (3.0 / 64.0 + k2 * 75.0 / 2048.0));
+  } else {
+    bracket = (1.0 - 0.5 * k2) * std::comp_ellint_1(k) - std::comp_ellint_2(k);
+  }
+  const double a_phi = mu0 * current_A / (std::numbers::pi * k) * std::sqrt(a / rho) * bracket;
+  return {-a_phi * y / rho, a_phi * x / rho, 0.0};
 }
 
 }  // namespace emff::physics

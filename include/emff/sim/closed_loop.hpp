@@ -15,8 +15,13 @@ namespace emff::sim {
 
 /// Actuator limits applied as saturation after the feedback law (off by default, as in the paper).
 struct ActuatorLimits {
-  std::optional<double> dipole_Am2;  ///< |μ| per coil
-  std::optional<double> torque_Nm;   ///< |T_m| per wheel motor
+  std::optional<double> dipole_Am2;  ///< |μ| per coil: saturates the command
+  std::optional<double> torque_Nm;   ///< |T_m| per wheel motor: saturates the command
+  /// |δ̇3| of RW-3 relative to its body (rad/s). A trim beyond it is refused at load; a run reports when and for how
+  /// long it is exceeded. The plant does not cut the motor there (a real wheel's drive would): it is a check.
+  std::optional<double> wheel_speed_rad_s;
+  /// Where the dipole limit comes from: "[simulation] dipole_limit_Am2", or the coil design's formula (Eq. 19, 82).
+  std::string dipole_limit_origin;
 };
 
 /// Deviation bounds: leaving any of them counts as divergence (CVODE root functions watch them).
@@ -35,7 +40,10 @@ class ClosedLoop {
  public:
   using Gain = Eigen::Matrix<double, model::kNumInputs, linear::kPaperStates>;
 
-  ClosedLoop(const model::TwoCraftModel& model, const Gain& gain, ActuatorLimits limits = {});
+  /// `near_field_coils`: the plant's loads from these coils' exact fields (model::TwoCraftModel::with_near_field);
+  /// the trim and the gain stay the far field's, as designed.
+  ClosedLoop(const model::TwoCraftModel& model, const Gain& gain, ActuatorLimits limits = {},
+             const std::optional<model::CoilGeometry>& near_field_coils = {});
 
   /// ẋ of the closed loop at time t (22 states).
   template <class S>

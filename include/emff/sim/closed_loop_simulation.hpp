@@ -35,7 +35,9 @@ struct SimulationOptions {
   /// CVODE settings. Absolute tolerances are rtol × each state's natural scale (r0, 1 rad, r0 φ̇0, φ̇0, the wheel
   /// rate) unless absolute_tolerance has one entry per model state (22); root_action is always kStop.
   IntegratorOptions integrator = closed_loop_integrator_defaults();
-  ActuatorLimits limits;    ///< saturation (off by default, as in the paper)
+  ActuatorLimits limits;  ///< saturation (off by default, as in the paper)
+  /// The plant's force model ([coils] force_model = "near_field"): these coils' exact loads. Unset: point dipoles.
+  std::optional<model::CoilGeometry> near_field_coils;
   DivergenceBounds bounds;  ///< leaving them is divergence
   /// Converged: no divergence, the equilibrium the run ends on is closed-loop stable, and at the horizon the largest
   /// scaled deviation (Δr/r0, angles in rad, rates/φ̇0) is below this fraction of its initial value.
