@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <numbers>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -32,6 +33,32 @@
 
 namespace emff::cli {
 namespace {
+
+/// Each limited actuator: its limit, peak demand, and how long (from when) the demand exceeded it; and the same for the
+/// linear loop, which is never saturated.
+void print_limit_use(const sim::SimulationResult& r) {
+  for (const sim::LimitUse& u : r.limit_use) {
+    const bool wheel = u.unit == "rad/s";
+    const double to_shown = wheel ? 60.0 / (2.0 * std::numbers::pi) : 1.0;
+    const char* unit = wheel ? "rpm" : u.unit.c_str();
+    if (!u.first_beyond_s) {
+      fmt::print("  {}: limit {:.4g} {}, peak demand {:.4g} {} at {:.1f} s, within the limit\n", u.actuator,
+                 u.limit * to_shown, unit, u.peak_demand.value * to_shown, unit, u.peak_demand.time_s);
+    } else {
+      fmt::print("  {}: limit {:.4g} {}, peak demand {:.4g} {} at {:.1f} s; {} for {:.1f} s, first at {:.1f} s{}\n",
+                 u.actuator, u.limit * to_shown, unit, u.peak_demand.value * to_shown, unit, u.peak_demand.time_s,
+                 wheel ? "BEYOND THE SPEED LIMIT" : "SATURATED", u.time_beyond_s, *u.first_beyond_s,
+                 wheel ? " (checked only: the plant does not cut the motor)" : "");
+    }
+  }
+  for (const sim::LimitUse& u : r.linear_limit_use) {
+    if (u.first_beyond_s) {
+      fmt::print(
+          "  linear loop (not saturated): {} demand beyond its limit for {:.1f} s from {:.1f} s (peak {:.4g} {})\n",
+          u.actuator, u.time_beyond_s, *u.first_beyond_s, u.peak_demand.value, u.unit);
+    }
+  }
+}
 
 /// The name of a run's files: simulation_<cost>_<offset>pct for a radial start (the paper's), else the non-zero
 /// deviations, e.g. simulation_reasonable_alpha1=0.05_r=0.75.
@@ -241,6 +268,11 @@ void register_simulate(CLI::App& app) {
                r.predicted_equilibrium.stable ? "stable" : "UNSTABLE", r.predicted_equilibrium.max_real_part);
     fmt::print("  peak |dipole| {:.4e} A·m², peak |wheel torque| {:.4e} N·m (over every internal step)\n",
                r.peaks.max_dipole_Am2(), r.peaks.max_torque_Nm());
+    if (p.options.near_field_coils) {
+      fmt::print("  plant: near-field coils (R = {:g} m, {} quadrature nodes); the controller is the far field's\n",
+                 p.options.near_field_coils->radius_m, p.options.near_field_coils->quadrature_nodes);
+    }
+    print_limit_use(r);
     fmt::print("  CVODE: {} steps, {} RHS, {} Jacobians, {} error-test failures, wall {:.4f} s\n", r.statistics.steps,
                r.statistics.rhs_evaluations, r.statistics.jacobian_evaluations, r.statistics.error_test_failures,
                r.wall_time_s);

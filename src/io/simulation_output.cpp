@@ -84,6 +84,38 @@ json equilibrium_to_json(const sim::EquilibriumStability& e) {
           {"unstable_modes", unstable}};
 }
 
+json limit_use_json(const std::vector<sim::LimitUse>& uses) {
+  json out = json::array();
+  for (const sim::LimitUse& u : uses) {
+    out.push_back({{"actuator", u.actuator},
+                   {"unit", u.unit},
+                   {"limit", u.limit},
+                   {"peak_demand", peak_json(u.peak_demand)},
+                   {"peak_demand_over_limit", u.peak_demand.value / u.limit},
+                   {"time_beyond_s", u.time_beyond_s},
+                   {"first_beyond_s", optional_number(u.first_beyond_s)}});
+  }
+  return out;
+}
+
+/// The plant's force model and the actuators' limits, as the run used them (issue 16).
+json plant_json(const sim::SimulationOptions& o) {
+  json plant = {{"force_model", o.near_field_coils ? "near_field" : "far_field"},
+                {"controller_design_model", "far_field"}};
+  if (o.near_field_coils) {
+    plant["coil_radius_m"] = o.near_field_coils->radius_m;
+    plant["quadrature_nodes"] = o.near_field_coils->quadrature_nodes;
+    plant["quadrature"] =
+        o.near_field_coils->rule == model::CoilQuadratureRule::kTrapezoid ? "trapezoid" : "gauss-legendre";
+  }
+  const sim::ActuatorLimits& l = o.limits;
+  plant["limits"] = {{"dipole_Am2", optional_number(l.dipole_Am2)},
+                     {"dipole_limit_origin", optional_text(l.dipole_limit_origin)},
+                     {"torque_Nm", optional_number(l.torque_Nm)},
+                     {"wheel_speed_rad_s", optional_number(l.wheel_speed_rad_s)}};
+  return plant;
+}
+
 json simulation_summary_json(const sim::SimulationResult& r, const std::string& cost_level) {
   json peaks_dipole = json::object(), peaks_torque = json::object(), inputs = json::object(),
        deviations = json::object();
@@ -122,6 +154,17 @@ json simulation_summary_json(const sim::SimulationResult& r, const std::string& 
           {"settling_fraction", r.options.settling_fraction},
           {"final_time_s", r.final_time_s},
           {"final_deviation", final_deviation},
+          {"plant", plant_json(r.options)},
+          {"saturation",
+           {{"nonlinear", limit_use_json(r.limit_use)},
+            {"nonlinear_taken_over",
+             "the dense output of every internal step; coils and motors are clamped at their "
+             "limits, RW-3 speeds are only checked (the plant does not cut the motor)"},
+            {"linear_is_saturated", false},
+            {"linear", limit_use_json(r.linear_limit_use)},
+            {"linear_taken_over",
+             "the output samples; the linear loop is u0 - K dx unclamped, so these are the times "
+             "its demand exceeds a limit"}}},
           {"peak_dipole_Am2", r.peaks.max_dipole_Am2()},
           {"peak_torque_Nm", r.peaks.max_torque_Nm()},
           {"peak_dipole_per_coil_Am2", peaks_dipole},

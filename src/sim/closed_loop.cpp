@@ -24,6 +24,10 @@ Eigen::Matrix<S, linear::kPaperStates, 1> ClosedLoop::deviation(double time_s, c
   return dx;
 }
 
+model::InputVector<double> ClosedLoop::demand(double time_s, const model::StateVector<double>& x) const {
+  return trim_.input() - gain_ * deviation(time_s, x);
+}
+
 template <class S>
 model::InputVector<S> ClosedLoop::input(double time_s, const model::StateVector<S>& x) const {
   const Eigen::Matrix<S, linear::kPaperStates, 1> dx = deviation(time_s, x);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "emff/linear/physical_scales.hpp"
@@ -23,6 +24,7 @@ constexpr int kWatched = linear::kPaperStates;
 constexpr int kInputSignals = model::kNumInputs;
 constexpr int kDeviationSignals = linear::kPaperStates;
 constexpr int kSignals = kInputSignals + kDeviationSignals + 2;
+constexpr int kLimited = kInputSignals + 2;  // the 12 actuators' demands, then the two RW-3 speeds
 
 /// Per-component absolute tolerances: rtol × the state's natural magnitude (closed_loop_state_scales).
 Eigen::VectorXd absolute_tolerances(const model::SteadySpin& trim, double rtol) {
@@ -46,7 +48,20 @@ class StepMonitor {
   StepMonitor(const ClosedLoop& loop, double t0, const model::StateVector<double>& x0, Eigen::VectorXd scale,
               double settling_bar)
       : loop_(loop), scale_(std::move(scale)), settling_bar_(settling_bar) {
+    const ActuatorLimits& limits = loop.limits();
+    limit_.fill(std::numeric_limits<double>::infinity());
+    for (int i = 0; i < kInputSignals; ++i) {
+      const std::optional<double>& l = i < 6 ? limits.dipole_Am2 : limits.torque_Nm;
+      if (l) limit_[static_cast<std::size_t>(i)] = *l;
+    }
+    if (limits.wheel_speed_rad_s && loop.model().parameters().wheel_stores_momentum) {
+      limit_[kInputSignals] = limit_[kInputSignals + 1] = *limits.wheel_speed_rad_s;
+    }
     last_ = sample(t0, x0);
+    for (int s = 0; s < kLimited; ++s) {
+      peak_demand_[s] = {last_.demand[static_cast<std::size_t>(s)], t0};
+      if (last_.demand[static_cast<std::size_t>(s)] > limit_[static_cast<std::size_t>(s)]) first_beyond_[s] = t0;
+    }
     track_settling(last_);
     for (int s = 0; s < kSignals; ++s) peak_[s] = {last_.value[s], t0};
     samples_ = 1;
@@ -66,7 +81,10 @@ class StepMonitor {
         h / 90.0 *
         (7.0 * at[0].torque + 32.0 * at[1].torque + 12.0 * at[2].torque + 32.0 * at[3].torque + 7.0 * at[4].torque);
     for (const Sample& s : at) update(s);
-    for (int j = 1; j <= 4; ++j) track_settling(at[static_cast<std::size_t>(j)]);
+    for (int j = 1; j <= 4; ++j) {
+      track_settling(at[static_cast<std::size_t>(j)]);
+      track_limits(at[static_cast<std::size_t>(j - 1)], at[static_cast<std::size_t>(j)]);
+    }
     // A signal whose running peak now sits on one of this step's samples: evaluate the vertex of the parabola through
     // that sample and its neighbours (at an end of the step, the three nearest samples), if the vertex lies in the
     // step. The error is then the dense output's, not the sample spacing². A peak in the previous step was refined
@@ -100,6 +118,23 @@ class StepMonitor {
     return p;
   }
   [[nodiscard]] const Eigen::Vector3d& impulse() const { return impulse_; }
+  /// Every limited actuator's use of its limit.
+  [[nodiscard]] std::vector<LimitUse> limit_use() const {
+    std::vector<LimitUse> out;
+    for (int s = 0; s < kLimited; ++s) {
+      const double limit = limit_[static_cast<std::size_t>(s)];
+      if (!std::isfinite(limit)) continue;
+      LimitUse use;
+      use.actuator = s < kInputSignals ? model::input_name(s) : s == kInputSignals ? "RW-3 A speed" : "RW-3 B speed";
+      use.unit = s < 6 ? "A·m²" : s < kInputSignals ? "N·m" : "rad/s";
+      use.limit = limit;
+      use.peak_demand = peak_demand_[s];
+      use.time_beyond_s = time_beyond_[s];
+      use.first_beyond_s = first_beyond_[s];
+      out.push_back(use);
+    }
+    return out;
+  }
   /// The time of the first sample after the last one above the bar; unset while the latest sample is above it.
   [[nodiscard]] std::optional<double> settling_time() const {
     return last_sample_above_ ? std::nullopt : std::optional<double>(settled_since_);
@@ -110,6 +145,7 @@ class StepMonitor {
     double t = 0.0;
     double scaled_deviation = 0.0;  ///< max_i |Δx_i| / scale_i
     std::array<double, kSignals> value{};
+    std::array<double, kLimited> demand{};             ///< |u0 − K Δx| before the clamp, then |δ̇3| and |ε̇3|
     Eigen::Vector3d torque = Eigen::Vector3d::Zero();  ///< external torque (global), for the impulse
   };
 
@@ -127,6 +163,12 @@ class StepMonitor {
     }
     s.value[kSignals - 2] = std::abs(h(0));
     s.value[kSignals - 1] = std::abs(h(1));
+    if (any_limit()) {
+      const model::InputVector<double> demand = loop_.demand(t, x);
+      for (int i = 0; i < kInputSignals; ++i) s.demand[static_cast<std::size_t>(i)] = std::abs(demand(i));
+      s.demand[kInputSignals] = std::abs(x(model::kNumCoordinates + model::kDelta3));
+      s.demand[kInputSignals + 1] = std::abs(x(model::kNumCoordinates + model::kEpsilon3));
+    }
     s.torque = loop_.model().external_torque_Nm(x, u);
     ++samples_;
     return s;
@@ -135,6 +177,22 @@ class StepMonitor {
   void update(const Sample& s) {
     for (int i = 0; i < kSignals; ++i) {
       if (s.value[static_cast<std::size_t>(i)] > peak_[i].value) peak_[i] = {s.value[static_cast<std::size_t>(i)], s.t};
+    }
+  }
+
+  [[nodiscard]] bool any_limit() const {
+    return std::any_of(limit_.begin(), limit_.end(), [](double l) { return std::isfinite(l); });
+  }
+
+  /// Time beyond each limit over [a.t, b.t]: the interval counts in full when both ends are beyond, half when one is.
+  void track_limits(const Sample& a, const Sample& b) {
+    for (int s = 0; s < kLimited; ++s) {
+      const auto i = static_cast<std::size_t>(s);
+      if (!std::isfinite(limit_[i])) continue;
+      const bool was = a.demand[i] > limit_[i], is = b.demand[i] > limit_[i];
+      time_beyond_[s] += 0.5 * (b.t - a.t) * ((was ? 1.0 : 0.0) + (is ? 1.0 : 0.0));
+      if (is && !first_beyond_[s]) first_beyond_[s] = b.t;
+      if (b.demand[i] > peak_demand_[s].value) peak_demand_[s] = {b.demand[i], b.t};
     }
   }
 
@@ -154,10 +212,44 @@ class StepMonitor {
   double settled_since_ = 0.0;
   Sample last_;
   std::array<Peak, kSignals> peak_;
+  std::array<double, kLimited> limit_{};  // +inf: no limit
+  std::array<Peak, kLimited> peak_demand_;
+  std::array<double, kLimited> time_beyond_{};
+  std::array<std::optional<double>, kLimited> first_beyond_;
   Eigen::Vector3d impulse_ = Eigen::Vector3d::Zero();
   Eigen::VectorXd x_ = Eigen::VectorXd(model::kNumStates);
   long samples_ = 0;
 };
+
+/// The linear loop's demand against the coil and motor limits, from its output samples (trapezoidal in the
+/// indicator, as the monitor does for the nonlinear loop's dense samples).
+std::vector<LimitUse> sampled_limit_use(const std::vector<LimitUse>& nonlinear, const Eigen::MatrixXd& input,
+                                        const std::vector<double>& times) {
+  std::vector<LimitUse> out;
+  for (const LimitUse& limited : nonlinear) {
+    int row = -1;
+    for (int i = 0; i < model::kNumInputs; ++i) {
+      if (limited.actuator == model::input_name(i)) row = i;
+    }
+    if (row < 0) continue;  // a wheel speed: the linear model has no wheel states
+    LimitUse use;
+    use.actuator = limited.actuator;
+    use.unit = limited.unit;
+    use.limit = limited.limit;
+    for (std::size_t k = 0; k < times.size(); ++k) {
+      const double demand = std::abs(input(row, static_cast<Eigen::Index>(k)));
+      if (demand > use.peak_demand.value) use.peak_demand = {demand, times[k]};
+      const bool is = demand > use.limit;
+      if (is && !use.first_beyond_s) use.first_beyond_s = times[k];
+      if (k > 0) {
+        const bool was = std::abs(input(row, static_cast<Eigen::Index>(k - 1))) > use.limit;
+        use.time_beyond_s += 0.5 * (times[k] - times[k - 1]) * ((was ? 1.0 : 0.0) + (is ? 1.0 : 0.0));
+      }
+    }
+    out.push_back(use);
+  }
+  return out;
+}
 
 void validate(const SimulationOptions& o) {
   auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
@@ -379,6 +471,7 @@ SimulationResult simulate_closed_loop(const ClosedLoop& loop, const linear::Line
   result.times_s = run.times;
   result.nonlinear_state = run.states;
   result.peaks = monitor.peaks();
+  result.limit_use = monitor.limit_use();
 
   const auto k = static_cast<Eigen::Index>(run.times.size());
   result.nonlinear_deviation.resize(linear::kPaperStates, k);
@@ -457,6 +550,7 @@ SimulationResult simulate_closed_loop(const ClosedLoop& loop, const linear::Line
     const Eigen::MatrixXd Acl = linearization.A - linearization.B * loop.gain();
     result.linear_deviation = initial_response(Acl, result.initial.paper_states(), run.times);
     result.linear_input = (-loop.gain() * result.linear_deviation).colwise() + trim.input();
+    result.linear_limit_use = sampled_limit_use(result.limit_use, result.linear_input, run.times);
   }
   return result;
 }

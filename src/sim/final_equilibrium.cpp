@@ -44,7 +44,9 @@ std::string unstable_dofs(const EquilibriumStability& e) {
 }
 
 EquilibriumStability equilibrium_stability(const ClosedLoop& loop, const Eigen::Vector2d& wheel_momenta_Nms) {
-  const model::TwoCraftModel& model = loop.model();
+  // The design model's equilibria: with a near-field plant the steady spin under u0 is no equilibrium (the coils pull
+  // 5 (R/d)² less than the dipoles), and the equilibria of the plant itself are not analysed (docs/near-field.md).
+  const model::TwoCraftModel model = loop.model().far_field();
   const model::SteadySpin& trim = loop.trim();
   const model::StateVector<double> x =
       model::steady_spin_with_wheel_momenta(model.parameters(), trim, 0.0, wheel_momenta_Nms);

@@ -262,5 +262,66 @@ TEST(ScenarioSimulation, BadInitialDeviationsAreRefusedWithKeyLineAndRange) {
   EXPECT_EQ(offset.key(), "simulation.offsets_percent");
 }
 
+TEST(Scenario, CoilsChooseTheNearFieldPlantAndTheirDesignGivesTheDipoleLimit) {
+  const Scenario s = parse_scenario(std::string(kValid) + R"(
+[coils]
+radius_m = 0.75
+force_model = "near_field"
+quadrature_nodes = 24
+turns = 600
+max_current_A = 100
+)",
+                                    "t");
+  EXPECT_EQ(s.force_model, model::ForceModel::kNearField);
+  ASSERT_TRUE(s.simulation.near_field_coils.has_value());
+  EXPECT_EQ(s.simulation.near_field_coils->quadrature_nodes, 24);
+  // Eq. 19: 600 turns × 100 A × π (0.75 m)² = 1.06e5 A·m², the paper's "~1e5" (Sec. V).
+  ASSERT_TRUE(s.simulation.limits.dipole_Am2.has_value());
+  EXPECT_NEAR(*s.simulation.limits.dipole_Am2, 600 * 100 * std::numbers::pi * 0.5625, 1e-9);
+  // Eq. 82 instead: 16,250 A·m/kg × 30 kg × 1 m / 2.
+  const Scenario wire = parse_scenario(std::string(kValid) + R"(
+[coils]
+radius_m = 1.0
+mass_kg = 30
+wire_technology_A_m_per_kg = 16250
+)",
+                                       "t");
+  EXPECT_EQ(wire.force_model, model::ForceModel::kFarField);
+  EXPECT_NEAR(*wire.simulation.limits.dipole_Am2, 16250.0 * 30.0 / 2.0, 1e-9);
+}
+
+TEST(Scenario, ATrimBeyondTheCoilsOrTheWheelsIsRefusedWithTheNumbers) {
+  // The paper's trim needs 1.713e4 A·m² (Eq. 49): 600 turns at 10 A give 1.06e4.
+  ScenarioError e = refusal(std::string(kValid) + "[coils]\nradius_m = 0.75\nturns = 600\nmax_current_A = 10\n");
+  EXPECT_EQ(e.key(), "coils.max_current_A");
+  EXPECT_NE(std::string(e.what()).find("1.713e+04"), std::string::npos) << e.what();
+  EXPECT_EQ(e.line(), 13);  // the max_current_A line
+  e = refusal(std::string(kValid) + "[simulation]\ndipole_limit_Am2 = 1.0e4\n");
+  EXPECT_EQ(e.key(), "simulation.dipole_limit_Am2");
+  // RW-3 runs at −2855 rpm relative to its body (Eqs. 56-57).
+  e = refusal(std::string(kValid) + "[simulation]\nwheel_speed_limit_rpm = 2000\n");
+  EXPECT_EQ(e.key(), "simulation.wheel_speed_limit_rpm");
+  EXPECT_NE(std::string(e.what()).find("-2855"), std::string::npos) << e.what();
+  EXPECT_NO_THROW(parse_scenario(std::string(kValid) + "[simulation]\nwheel_speed_limit_rpm = 3000\n", "t"));
+}
+
+TEST(Scenario, ACoilDesignIsGivenOnceAndWhole) {
+  EXPECT_EQ(refusal(std::string(kValid) + "[coils]\nradius_m = 0.75\nturns = 600\n").key(), "coils.turns");
+  EXPECT_EQ(refusal(std::string(kValid) + "[coils]\nradius_m = 0.75\nturns = 600\nmax_current_A = 100\nmass_kg = 3\n")
+                .key()
+                .rfind("coils.", 0),
+            0U);
+  EXPECT_EQ(
+      refusal(std::string(kValid) +
+              "[simulation]\ndipole_limit_Am2 = 2e5\n[coils]\nradius_m = 0.75\nturns = 600\nmax_current_A = 100\n")
+          .key(),
+      "coils.turns");
+  EXPECT_EQ(refusal(std::string(kValid) + "[coils]\nradius_m = 7.5\n").key(), "coils.radius_m");  // would overlap
+  EXPECT_EQ(refusal(std::string(kValid) + "[coils]\nradius_m = 0.75\nforce_model = \"exact\"\n").key(),
+            "coils.force_model");
+  EXPECT_EQ(refusal(std::string(kValid) + "[coils]\nradius_m = 0.75\nquadrature_nodes = 1\n").key(),
+            "coils.quadrature_nodes");
+}
+
 }  // namespace
 }  // namespace emff::io

@@ -16,7 +16,6 @@
 namespace {
 
 using namespace emff::physics;
-constexpr double kMu0 = 4.0e-7 * std::numbers::pi;
 
 CoilTriadPose<double> pose(const Eigen::Vector3d& angles, const Eigen::Vector3d& centre, const Eigen::Vector3d& dipole,
                            double radius) {
@@ -57,7 +56,7 @@ TEST(CoilTriad, CoaxialLoopsMatchTheClosedForm) {
     const CoilTriadPose<double> target = pose({0, 0, 0}, {0, 0, z}, {0, 0, current_2 * std::numbers::pi * b * b}, b);
     const CoilLoads<double> loads = coil_triad_loads(target, source, rule);
     const double k2 = 4 * a * b / ((a + b) * (a + b) + z * z), k = std::sqrt(k2);
-    const double expected = -kMu0 * current_1 * current_2 * z * k / (4 * std::sqrt(a * b)) *
+    const double expected = -kVacuumPermeability_T_m_per_A * current_1 * current_2 * z * k / (4 * std::sqrt(a * b)) *
                             ((2 - k2) / (1 - k2) * std::comp_ellint_2(k) - 2 * std::comp_ellint_1(k));
     // The closed form's bracket cancels to O(k⁴) far apart and loses about 16 ε / k⁴ of its digits (5e-12 at z = 15).
     const double reference_error = 1e-12 + 16.0 * 2.2e-16 / (k2 * k2);

@@ -53,6 +53,9 @@ class ClosedLoop {
   template <class S>
   model::InputVector<S> input(double time_s, const model::StateVector<S>& x) const;
 
+  /// The feedback law's demand u0 − K Δx before any saturation (what the summary compares with the limits).
+  [[nodiscard]] model::InputVector<double> demand(double time_s, const model::StateVector<double>& x) const;
+
   /// Δx on the paper's 18 states: x − x0(t) in the linearization's chart.
   template <class S>
   Eigen::Matrix<S, linear::kPaperStates, 1> deviation(double time_s, const model::StateVector<S>& x) const;

@@ -101,6 +101,16 @@ struct Peaks {
   [[nodiscard]] double max_torque_Nm() const;        ///< the largest of the six motors' peaks
 };
 
+/// One limited actuator against what the loop asked of it (issue 16).
+struct LimitUse {
+  std::string actuator;  ///< "mu_A1" … "T_Bm3" (model::input_name), or "RW-3 A speed", "RW-3 B speed"
+  std::string unit;      ///< "A·m²", "N·m" or "rad/s"
+  double limit = 0.0;    ///< the limit, in that unit
+  Peak peak_demand;      ///< the largest |u0 − K Δx| before the clamp (for a wheel, |δ̇3| relative to its body)
+  double time_beyond_s = 0.0;  ///< how long the demand exceeded the limit: for a coil or motor, the time saturated
+  std::optional<double> first_beyond_s;  ///< when it first did; unset if never
+};
+
 /// Total angular momentum at the start and at the end of the run, and the impulse of the torques from outside the
 /// modelled array (the RW-1/2 motor reactions): H_end − H_start − impulse is the integration error.
 struct AngularMomentumBudget {
@@ -132,6 +142,12 @@ struct SimulationResult {
   Outcome outcome;
   Peaks peaks;
   AngularMomentumBudget angular_momentum;
+  /// Each limited actuator (options.limits): its limit, peak demand and time beyond, over the dense output of every
+  /// internal step (samples a quarter step apart, so each crossing's time errs by at most that). Empty without limits.
+  std::vector<LimitUse> limit_use;
+  /// The linear loop is never saturated: it is u0 − K Δx_linear however large. Its demand against the same coil and
+  /// motor limits, read off the output samples (so each crossing errs by up to one output interval).
+  std::vector<LimitUse> linear_limit_use;
   WheelMomentumPrediction predicted_wheel_momenta;  ///< where conservation says the wheels end up
   EquilibriumStability predicted_equilibrium;       ///< the closed loop at those momenta
   /// The closed loop at the momenta the run ended with; set when the run reached the horizon.
