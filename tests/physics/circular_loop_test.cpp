@@ -91,4 +91,20 @@ TEST(CircularLoop, OnTheWireTheFieldIsRefused) {
   EXPECT_THROW(circular_loop_field(kRadius, kCurrent, {kRadius, 0.0, 0.0}), std::domain_error);
 }
 
+TEST(CircularLoop, VeryFarAwayItIsStillThePointDipoleToItsOwnOrder) {
+  // The closed form's radial bracket cancels to O(k⁴) far from the loop; the series that replaces it there must keep
+  // the field within (a/d)² of the dipole's out to 1e5 radii, in every direction (not only on the axis).
+  const Eigen::Vector3d dipole(0.0, 0.0, kCurrent * std::numbers::pi * kRadius * kRadius);
+  for (double d : {60.0, 1e3, 1e4, 1e5}) {
+    for (const Eigen::Vector3d& direction :
+         {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(1, 0, 1).normalized(),
+          Eigen::Vector3d(0.3, -0.8, 0.52).normalized(), Eigen::Vector3d(0.999, 0.0, 0.0447).normalized()}) {
+      const Eigen::Vector3d p = d * direction;
+      const Eigen::Vector3d exact = circular_loop_field(kRadius, kCurrent, p);
+      const Eigen::Vector3d far = emff::physics::dipole_field<double>(dipole, p);
+      EXPECT_LT((exact - far).norm(), 3.0 * std::pow(kRadius / d, 2) * far.norm()) << d << " " << direction.transpose();
+    }
+  }
+}
+
 }  // namespace

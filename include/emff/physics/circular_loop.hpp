@@ -16,6 +16,40 @@
 
 namespace emff::physics {
 
+/// The two brackets of the loop's field as power series in the parameter m = k², for far from the loop (m < 0.05)
+/// where the closed forms cancel: from K = (π/2) Σ c_n mⁿ and E = (π/2) Σ e_n mⁿ, c_n = ((2n)! / (2²ⁿ n!²))²,
+/// e_n = −c_n / (2n − 1) (DLMF 19.5.1-2), with the terms that cancel exactly left out. 26 terms: m²⁶ < 1e-33.
+///  radial: (a² + r²) E − α² K = β² [(1 − m/2) E − (1 − m) K] = β² (π/2) Σ_{n≥2} s_n mⁿ,
+///          s_n = e_n − e_{n−1}/2 − c_n + c_{n−1} (s_0 = s_1 = 0);
+///  axial:  (a² − r²) E + α² K = β² [(1 − m) K − (1 + m/2) E] + 2 (a² + 2aρ) E
+///          = (π/2) [2a² + β² Σ_{n≥2} t_n mⁿ + 2 (a² + 2aρ) Σ_{n≥1} e_n mⁿ],
+///          t_n = c_n − c_{n−1} − e_n − e_{n−1}/2 (t_1 = −1, whose β² m = 4aρ cancelled the 2 · 2aρ of the last term).
+struct LoopBracketSeries {
+  double s[27] = {}, t[27] = {}, e[27] = {};
+  LoopBracketSeries() {
+    double c[27];
+    c[0] = 1.0;
+    for (int n = 1; n <= 26; ++n) c[n] = c[n - 1] * std::pow((2.0 * n - 1.0) / (2.0 * n), 2);
+    for (int n = 0; n <= 26; ++n) e[n] = -c[n] / (2.0 * n - 1.0);
+    for (int n = 2; n <= 26; ++n) {
+      s[n] = e[n] - 0.5 * e[n - 1] - c[n] + c[n - 1];
+      t[n] = c[n] - c[n - 1] - e[n] - 0.5 * e[n - 1];
+    }
+  }
+  static const LoopBracketSeries& get() {
+    static const LoopBracketSeries series;
+    return series;
+  }
+  /// Σ_{n=first}^{26} coefficient[n] mⁿ by Horner's rule.
+  template <class S>
+  static S sum(const double* coefficient, int first, const S& m) {
+    S total = S(0);
+    for (int n = 26; n >= first; --n) total = total * m + S(coefficient[n]);
+    for (int n = 0; n < first; ++n) total = total * m;
+    return total;
+  }
+};
+
 /// B (T) at `point_m` (loop frame) of a loop of radius `radius_m` carrying `current_A` (turns × current for a coil).
 /// Throws std::domain_error on the wire itself (within 1e-12 of the radius), where the field of a thin loop is
 /// infinite. Templated on the scalar (double or forward AutoDiff, physics/elliptic_integrals.hpp).
@@ -44,11 +78,26 @@ Eigen::Matrix<S, 3, 1> circular_loop_field(double radius_m, const S& current_A, 
   if (alpha2 <= S(1e-24 * a * a))
     throw std::domain_error("emff::physics::circular_loop_field: the point is on the wire");
   const S beta = sqrt(beta2);
-  const S k = sqrt(S(1) - alpha2 / beta2);  // the modulus
-  const auto [big_k, big_e] = complete_elliptic_integrals(k);
+  const S m = S(4 * a) * rho / beta2;  // k², from β² − α² = 4aρ (not 1 − α²/β², which cancels far away)
   const S c = mu0 * current_A / std::numbers::pi;
-  const S axial = c / (S(2) * alpha2 * beta) * ((a * a - r2) * big_e + alpha2 * big_k);
-  const S radial_per_rho = c * z / (S(2) * alpha2 * beta * rho2) * ((a * a + r2) * big_e - alpha2 * big_k);
+  // Far from the loop both brackets cancel: the radial one to β² (π/2)(3m²/16 + …), losing about 16 ε / (3 m²) of its
+  // digits (all of them by d = 1e4 a), the axial one to (π/2)(2a² + …) from terms of order r². Below m = 0.05 they are
+  // instead the series with the cancelled terms removed (LoopBracketSeries), good to rounding there.
+  S radial_bracket;
+  S axial;
+  if (m < S(0.05)) {
+    const LoopBracketSeries& series = LoopBracketSeries::get();
+    const double half_pi = 0.5 * std::numbers::pi;
+    radial_bracket = beta2 * half_pi * LoopBracketSeries::sum(series.s, 2, m);
+    const S axial_bracket = half_pi * (S(2 * a * a) + beta2 * LoopBracketSeries::sum(series.t, 2, m) +
+                                       S(2) * (S(a * a) + S(2 * a) * rho) * LoopBracketSeries::sum(series.e, 1, m));
+    axial = c / (S(2) * alpha2 * beta) * axial_bracket;
+  } else {
+    const auto [big_k, big_e] = complete_elliptic_integrals(S(sqrt(m)));
+    radial_bracket = (a * a + r2) * big_e - alpha2 * big_k;
+    axial = c / (S(2) * alpha2 * beta) * ((a * a - r2) * big_e + alpha2 * big_k);
+  }
+  const S radial_per_rho = c * z / (S(2) * alpha2 * beta * rho2) * radial_bracket;
   return {radial_per_rho * x, radial_per_rho * y, axial};
 }
 
