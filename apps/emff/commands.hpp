@@ -60,6 +60,7 @@ void register_design(CLI::App& app);
 void register_simulate(CLI::App& app);
 void register_boundary(CLI::App& app);
 void register_reproduce(CLI::App& app);
-void register_ensembles(CLI::App& app);  // roa, sweep, montecarlo (ensemble_commands.cpp)
+void register_ensembles(CLI::App& app);   // roa, sweep, montecarlo (ensemble_commands.cpp)
+void register_near_field(CLI::App& app);  // near_field_command.cpp (issue 16)
 
 }  // namespace emff::cli

@@ -128,6 +128,7 @@ int main(int argc, char** argv) {
   register_boundary(app);
   register_reproduce(app);
   register_ensembles(app);
+  register_near_field(app);
   install_signal_handlers();
   try {
     app.parse(argc, argv);

@@ -320,6 +320,9 @@ def settle_window(t, series):
     return min(math.ceil(SETTLE_MARGIN * last / step) * step, end)
 
 
+LIMIT_COLOR = "#ff7f0e"
+
+
 def _sci_formatter():
     f = ScalarFormatter(useMathText=True)
     f.set_powerlimits((-3, 4))
@@ -351,12 +354,22 @@ def fig_response(ctx, spec):
     axes = fig.subplots(nrows, ncols, sharex=True, squeeze=False)
     div_t = as_float(run.get("diverged_at_s")) if run else math.nan
     failing = (run or {}).get("first_failing_dof")
+    # The actuators' limits as the run used them (issue 16): drawn on the inputs they clamp.
+    limits = (((run or {}).get("plant") or {}).get("limits")) or {}
+    drew_limit = False
     for k, (name, col) in enumerate(zip(names, cols)):
         ax = axes[k // ncols][k % ncols]
         label, u = state_label(name) if kind == "states" else input_label(name)
         ax.plot(t, data[col][keep], color=NONLINEAR_COLOR, ls="-", zorder=3)
         if have_lin:
             ax.plot(t, data["lin_" + col][keep], color=LINEAR_COLOR, ls="--", zorder=4)
+        limit = None
+        if kind != "states":
+            limit = limits.get("dipole_Am2") if name.startswith("mu") else limits.get("torque_Nm")
+        if limit is not None:
+            for sign in (1, -1):
+                ax.axhline(sign * float(limit), color=LIMIT_COLOR, ls="-.", lw=1.0, zorder=2)
+            drew_limit = True
         if window is not None:
             ax.set_xlim(0, window / scale)
         if not np.any(data[col]) and not (have_lin and np.any(data["lin_" + col])):
@@ -378,6 +391,8 @@ def fig_response(ctx, spec):
         handles.append(Line2D([], [], color=LINEAR_COLOR, ls="--", label="linearized closed loop"))
     if math.isfinite(div_t):
         handles.append(Line2D([], [], color="#d62728", ls=":", label="nonlinear divergence"))
+    if drew_limit:
+        handles.append(Line2D([], [], color=LIMIT_COLOR, ls="-.", label="actuator limit (the linear loop is not clamped)"))
     fig.legend(handles=handles, loc="upper right", ncol=len(handles), bbox_to_anchor=(0.99, 0.94))
     what = "state response: deviations from the nominal spin" if kind == "states" else \
         "actuator response: applied dipoles and wheel-motor torques (actual values)"

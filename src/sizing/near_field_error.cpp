@@ -57,8 +57,8 @@ FarFieldError error_at(CoilArrangement arrangement, double separation_over_radiu
   e.separation_over_radius = separation_over_radius;
   const double mu0_4pi = physics::kVacuumPermeability_T_m_per_A / (4.0 * std::numbers::pi);
   for (const Pair& p : pairs(arrangement, d)) {
-    const physics::CoilLoadsEstimate near = physics::coil_triad_loads_with_error(p.a, p.b, coarse, rule);
     const physics::CoilLoads<double> exact = physics::coil_triad_loads(p.a, p.b, rule);
+    const double estimate = (physics::coil_triad_loads(p.a, p.b, coarse).force_G_N - exact.force_G_N).norm();
     const Eigen::Vector3d dipole_a = p.a.dcm_G_body * p.a.dipole_body_Am2,
                           dipole_b = p.b.dcm_G_body * p.b.dipole_body_Am2;
     const Eigen::Vector3d offset = p.a.centre_G_m - p.b.centre_G_m;
@@ -74,8 +74,8 @@ FarFieldError error_at(CoilArrangement arrangement, double separation_over_radiu
     if (far_torque.norm() >= 0.25 * torque_scale) {
       e.torque_error = std::max(e.torque_error, (far_torque - exact.torque_G_Nm).norm() / far_torque.norm());
     }
-    // The 64-point rule's estimate bounds the 128-point one's error from above by far (exponential convergence).
-    e.quadrature_error = std::max(e.quadrature_error, near.force_error_N / std::max(far_force.norm(), 1e-300));
+    // The half rule's difference bounds the full rule's error from above by far (exponential convergence).
+    e.quadrature_error = std::max(e.quadrature_error, estimate / std::max(far_force.norm(), 1e-300));
   }
   return e;
 }
@@ -96,7 +96,7 @@ const char* to_string(CoilArrangement arrangement) {
 
 std::vector<FarFieldError> far_field_errors(CoilArrangement arrangement,
                                             const std::vector<double>& separations_over_radius) {
-  const physics::CircleQuadrature rule = physics::circle_trapezoid(128), coarse = physics::circle_trapezoid(64);
+  const physics::CircleQuadrature rule = physics::circle_trapezoid(64), coarse = physics::circle_trapezoid(32);
   std::vector<FarFieldError> out;
   for (double s : separations_over_radius) {
     if (!(std::isfinite(s) && s > 2.0)) {
@@ -111,7 +111,7 @@ double separation_for_far_field_error(CoilArrangement arrangement, double fracti
   if (!(fraction > 0.0 && fraction < 1.0)) {
     throw std::invalid_argument(fmt::format("separation_for_far_field_error: {} is not in (0, 1)", fraction));
   }
-  const physics::CircleQuadrature rule = physics::circle_trapezoid(128), coarse = physics::circle_trapezoid(64);
+  const physics::CircleQuadrature rule = physics::circle_trapezoid(64), coarse = physics::circle_trapezoid(32);
   auto error = [&](double s) { return error_at(arrangement, s, rule, coarse).force_error - fraction; };
   // Scan down from far away by factors of 1.25 until the error reaches the fraction, then bisect in log(d/R).
   double far = 1e4, near = far;

@@ -19,6 +19,7 @@ set(EMFF_CLI_SECONDS_test_formation_control 1)
 set(EMFF_CLI_SECONDS_test_simulate 2)
 set(EMFF_CLI_SECONDS_test_analyze 1)
 set(EMFF_CLI_SECONDS_test_design 1)
+set(EMFF_CLI_SECONDS_test_actuators 10)
 # Left out under the sanitizers (label `long`): they repeat the report pipeline or the formation closed loops at full
 # length; their C++ runs there in shorter tests.
 set(EMFF_LONG_CLI_TESTS cli.test_reproduce cli.test_readme cli.test_simulate_formation cli.test_ensembles

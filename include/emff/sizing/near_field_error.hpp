@@ -25,11 +25,13 @@ struct FarFieldError {
   /// |T_far − T_near| / |T_far|, likewise (scale μ0 |μA| |μB| / (4π d³)); 0 where both torques vanish (axial,
   /// equatorial: by symmetry)
   double torque_error = 0.0;
-  double quadrature_error = 0.0;  ///< the 64-point rule's estimated error, relative to |F_far| (the 128's is far less)
+  double quadrature_error =
+      0.0;  ///< |F(32 points) − F(64)| / |F_far|: a bound on the 64-point rule's error, far above it
 };
 
 /// The errors for coils of radius `radius_m` at each d/R (each > 2: the triads' spheres apart), exact loads by
-/// 128-point trapezoidal quadrature with its estimate from 64 points. Throws std::invalid_argument otherwise.
+/// 64-point trapezoidal quadrature (2e-7 of the load at d = 2.2 R, rounding from 4 R on) with its estimate from 32.
+/// Throws std::invalid_argument otherwise.
 std::vector<FarFieldError> far_field_errors(CoilArrangement arrangement,
                                             const std::vector<double>& separations_over_radius);
 
