@@ -320,7 +320,7 @@ def settle_window(t, series):
     return min(math.ceil(SETTLE_MARGIN * last / step) * step, end)
 
 
-LIMIT_COLOR = "#ff7f0e"
+LIMIT_COLOR = "#9467bd"  # not the linear loop's orange
 
 
 def _sci_formatter():
