@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <stdexcept>
 
 #include "commands.hpp"
 #include "emff/ensemble/parallel_for.hpp"
@@ -66,6 +67,11 @@ void register_near_field(CLI::App& app) {
   cmd->add_option("--threads", *threads, "Threads for the runs and the boundary scans (default 0: all cores)")
       ->check(CLI::Range(0, 4096));
   cmd->callback([o, boundary, threads] {
+    if (RunOptions::given(o->offset_given) || !o->initial.empty()) {
+      throw std::invalid_argument(
+          "near-field runs the scenario's offsets_percent with both plants: set them with --set "
+          "simulation.offsets_percent=[...], not --offset or --initial");
+    }
     Prepared p = prepare(*o);
     const double r0 = p.scenario.parameters.radius_m;
     model::CoilGeometry coils;  // the paper's 0.75 m coils unless the scenario has [coils]

@@ -89,3 +89,10 @@ def test_near_field_reports_where_the_far_field_fails(tmp_path):
     rows = (tmp_path / "near_field_error.csv").read_text().splitlines()
     assert rows[0].startswith("separation_over_radius,") and len(rows) == 42
     assert [r["offset_percent"] for r in result["runs"]] == [10.0, 35.0, 40.0]
+
+
+def test_near_field_refuses_a_start_it_would_ignore(tmp_path):
+    run("near-field", "--out", str(tmp_path), "--offset", "20", expect=2)  # no such option
+    refused = run("near-field", "--out", str(tmp_path), "--initial", "r=0.5", expect=2)
+    assert "offsets_percent" in refused.stderr
+    assert not (tmp_path / "near_field.json").exists()
