@@ -422,6 +422,40 @@ def fig_response(ctx, spec):
     return fig
 
 
+def fig_near_field_error(ctx):
+    """The far field's relative force error against the exact coils, over the separation (issue 16)."""
+    data = read_csv(ctx.data("near_field_error.csv"),
+                    required=["separation_m", "axial_force_error", "equatorial_force_error"])
+    near = ctx.summary["sizing"].get("near_field") or {}
+    radius = as_float(near.get("coil_radius_m"))
+    fig = Figure(figsize=(8.5, 5.2))
+    ax = fig.subplots()
+    d = data["separation_m"]
+    ax.plot(d, 100 * data["axial_force_error"], color=NONLINEAR_COLOR, lw=1.8,
+            label="axial: both dipoles along the line of centres (the trim)")
+    ax.plot(d, 100 * data["equatorial_force_error"], color=LINEAR_COLOR, lw=1.5, ls="--",
+            label="side by side: parallel dipoles across the line")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    for c in near.get("crossings", []):
+        fraction = as_float(c.get("fraction"))
+        s = as_float(c.get("axial_separation_over_radius")) * radius
+        ax.axhline(100 * fraction, color="0.6", lw=0.7, ls=":")
+        if math.isfinite(s):
+            ax.plot([s], [100 * fraction], marker="o", ms=5, color=NONLINEAR_COLOR, zorder=5)
+            ax.annotate(f"{fmt_sig(100 * fraction)} % at {fmt_sig(s, 3)} m", xy=(s, 100 * fraction), xytext=(6, 4),
+                        textcoords="offset points", fontsize=8.5, color="0.2")
+    ax.axvline(15.0, color="#d62728", ls="-.", lw=1.0, label="the paper's separation, 15 m")
+    ax.set_xlabel("separation d between the craft's centres [m]")
+    ax.set_ylabel("|F_far − F_coils| / |F_far| [%]")
+    ax.set_title(f"Where the point dipoles fail: coils of R = {fmt_sig(radius)} m "
+                 f"(the error falls as 5 (R/d)² on the axis)", fontsize=10.5)
+    ax.grid(True, which="minor", alpha=0.15)
+    ax.legend(loc="upper right", fontsize=9)
+    fig.subplots_adjust(left=0.1, right=0.98, bottom=0.11, top=0.92)
+    return fig
+
+
 # ----------------------------------------------------------------------------------------------------------
 # Coil sizing (Fig. 12) and stability boundary
 # ----------------------------------------------------------------------------------------------------------
@@ -648,6 +682,8 @@ def figure_inputs(ctx, spec):
         return [ctx.out / spec["csv"]]
     if kind == "coil_force":
         return [ctx.data("coil_force_vs_separation.csv"), ctx.data("coil_worked_example.json")]
+    if kind == "near_field_error":
+        return [ctx.data("near_field_error.csv")]
     if kind == "boundary":
         return [ctx.data(f"boundary_{lev}.csv") for lev in ctx.boundary_levels()]
     if kind == "stiffening":
@@ -661,6 +697,7 @@ _DRAW = {"open_loop_poles": lambda ctx, spec: fig_open_loop(ctx),
          "closed_loop_poles": lambda ctx, spec: fig_closed_loop(ctx),
          "response": fig_response,
          "coil_force": lambda ctx, spec: fig_coil_force(ctx),
+         "near_field_error": lambda ctx, spec: fig_near_field_error(ctx),
          "boundary": lambda ctx, spec: fig_boundary(ctx),
          "stiffening": lambda ctx, spec: fig_stiffening(ctx),
          "roa": lambda ctx, spec: fig_roa(ctx)}

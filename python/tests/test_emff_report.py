@@ -67,6 +67,7 @@ for _start, _t in (("radial", ""), ("attitude", "t")):
                             "caption": f"Fig. {_n}{_t} — run"})
 FIGURES += [
     {"name": "fig12_coil_force", "section": "coil", "kind": "coil_force", "caption": "Fig. 12"},
+    {"name": "near_field_error", "section": "coil", "kind": "near_field_error", "caption": "Near field"},
     {"name": "boundary", "section": "boundary", "kind": "boundary", "caption": "Stability boundary"},
     {"name": "stiffening", "section": "stiffening", "kind": "stiffening", "caption": "Gyroscopic stiffening"},
 ]
@@ -163,6 +164,10 @@ def make_out(root):
     cols = {f"force_N_tech{tech}_McRc{m}": k * tech**2 * m**2 / d**4 for tech in (1, 3) for m in (10, 30, 100)}
     _write_csv(data / "coil_force_vs_separation.csv", ["separation_m"] + list(cols),
                list(zip(d, *cols.values())))
+    ratio = np.geomspace(2.2, 200, 9)
+    _write_csv(data / "near_field_error.csv",
+               ["separation_over_radius", "separation_m", "axial_force_error", "equatorial_force_error"],
+               list(zip(ratio, 0.75 * ratio, 5 / ratio**2, 3.75 / ratio**2)))
     (data / "coil_worked_example.json").write_text(json.dumps(
         {"force_N": 0.01, "McRc_kg_m": 30, "separation_today_m": (k * 900 / 0.01) ** 0.25,
          "separation_3x_m": (9 * k * 900 / 0.01) ** 0.25}))
@@ -199,7 +204,11 @@ def make_out(root):
         "sizing": {"force_N": 0.01, "McRc_kg_m": 30, "separation_today_m": 43.0, "separation_3x_m": 75.0,
                    "technology_A_m_per_kg": 16250.0,
                    "curves": [{"technology_factor": tech, "McRc_kg_m": m, "column": f"force_N_tech{tech}_McRc{m}"}
-                              for tech in (1, 3) for m in (10, 30, 100)]},
+                              for tech in (1, 3) for m in (10, 30, 100)],
+                   "near_field": {"coil_radius_m": 0.75,
+                                  "crossings": [{"fraction": f, "axial_separation_over_radius": (5 / f) ** 0.5,
+                                                 "equatorial_separation_over_radius": (3.75 / f) ** 0.5}
+                                                for f in (0.01, 0.1, 0.5)]}},
     }
     (out / "summary.json").write_text(json.dumps(summary, ensure_ascii=False, indent=1), encoding="utf-8")
     return out

@@ -205,6 +205,16 @@ SizingStep sizing_step() {
   step.comparisons.push_back(compare(reference("coil_43m"), step.separation_today_m));
   step.comparisons.push_back(compare(reference("coil_77m"), step.separation_3x_m));
   step.comparisons.push_back(compare(reference("coil_1e5"), 600.0 * 100.0 * std::numbers::pi * 0.75 * 0.75));
+  std::vector<double> grid;
+  for (int i = 0; i < 61; ++i) grid.push_back(2.2 * std::pow(200.0 / 2.2, i / 60.0));
+  step.near_field_axial = sizing::far_field_errors(sizing::CoilArrangement::kAxial, grid);
+  step.near_field_equatorial = sizing::far_field_errors(sizing::CoilArrangement::kEquatorial, grid);
+  for (std::size_t k = 0; k < kFarFieldErrorFractions.size(); ++k) {
+    step.axial_crossings_over_radius[k] =
+        sizing::separation_for_far_field_error(sizing::CoilArrangement::kAxial, kFarFieldErrorFractions[k]);
+    step.equatorial_crossings_over_radius[k] =
+        sizing::separation_for_far_field_error(sizing::CoilArrangement::kEquatorial, kFarFieldErrorFractions[k]);
+  }
   return step;
 }
 

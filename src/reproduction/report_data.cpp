@@ -142,6 +142,22 @@ json write_sizing(const fs::path& folder, const SizingStep& step) {
   }
   json out = example;
   out["curves"] = curves;
+  // The far field's error against the exact coils (issue 16).
+  std::string errors = "separation_over_radius,separation_m,axial_force_error,equatorial_force_error\n";
+  const double radius = step.near_field_coil_radius_m;
+  for (std::size_t i = 0; i < step.near_field_axial.size(); ++i) {
+    const double s = step.near_field_axial[i].separation_over_radius;
+    errors += fmt::format("{:.10g},{:.10g},{:.10g},{:.10g}\n", s, s * radius, step.near_field_axial[i].force_error,
+                          step.near_field_equatorial[i].force_error);
+  }
+  io::write_file_atomically(folder / "data" / "near_field_error.csv", errors);
+  json crossings = json::array();
+  for (std::size_t k = 0; k < kFarFieldErrorFractions.size(); ++k) {
+    crossings.push_back({{"fraction", kFarFieldErrorFractions[k]},
+                         {"axial_separation_over_radius", step.axial_crossings_over_radius[k]},
+                         {"equatorial_separation_over_radius", step.equatorial_crossings_over_radius[k]}});
+  }
+  out["near_field"] = {{"coil_radius_m", radius}, {"crossings", crossings}};
   return out;
 }
 
@@ -245,6 +261,13 @@ json figure_specs(const RunsStep* runs, const std::string& paper_level, bool spe
                        {"caption",
                         "Fig. 12 — axial force vs separation for today's wire (a) and 3× better wire (b); "
                         "the worked example is circled."}});
+    figures.push_back({{"name", "near_field_error"},
+                       {"section", "coil"},
+                       {"kind", "near_field_error"},
+                       {"caption",
+                        "The far field's error against the paper's coils (R = 0.75 m, three per craft, exact fields): "
+                        "axial (the trim's arrangement) and side by side, with the separations where it reaches 1, 10 "
+                        "and 50 % and the paper's 15 m (docs/near-field.md)."}});
   }
   if (boundary) {
     figures.push_back({{"name", "boundary"},

@@ -20,7 +20,7 @@ R0, M, I3A, I3D, SPIN = 7.5, 608.9, 10.0, 0.1, 2 * math.pi / 7200
 FIGURES = ["fig04_open_loop_poles", "fig05_closed_loop_poles", "fig06_states_10pct", "fig07_inputs_10pct",
            "fig08_states_35pct", "fig09_inputs_35pct", "fig10_states_40pct", "fig11_inputs_40pct",
            "fig06t_states_10pct", "fig07t_inputs_10pct", "fig08t_states_35pct", "fig09t_inputs_35pct",
-           "fig10t_states_40pct", "fig11t_inputs_40pct", "fig12_coil_force", "boundary", "roa", "stiffening"]
+           "fig10t_states_40pct", "fig11t_inputs_40pct", "fig12_coil_force", "near_field_error", "boundary", "roa", "stiffening"]
 
 
 @pytest.fixture(scope="module")

@@ -4,6 +4,7 @@
 /// (report_data.hpp); nothing here touches a file. A step that cannot do part of its work records a StepFailure
 /// naming the cost level and offset, and completes the rest.
 #include <Eigen/Core>
+#include <array>
 #include <complex>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -18,6 +19,7 @@
 #include "emff/reproduction/comparison.hpp"
 #include "emff/sim/closed_loop_simulation.hpp"
 #include "emff/sim/stability_boundary.hpp"
+#include "emff/sizing/near_field_error.hpp"
 
 namespace emff::reproduction {
 
@@ -138,8 +140,14 @@ struct SizingStep {
   Eigen::MatrixXd force_N;  ///< separations × (factors · designs), column (f, m) at f · designs + m
   double technology_A_m_per_kg = 0.0;
   double example_force_N = 0.0, example_mass_radius_kg_m = 0.0, separation_today_m = 0.0, separation_3x_m = 0.0;
+  /// The far field's error against the paper's coils (R = 0.75 m, issue 16; docs/near-field.md): axial (the trim's
+  /// arrangement) and equatorial, over d/R, and the separations where each reaches 1 %, 10 % and 50 %.
+  double near_field_coil_radius_m = 0.75;
+  std::vector<sizing::FarFieldError> near_field_axial, near_field_equatorial;
+  std::array<double, 3> axial_crossings_over_radius{}, equatorial_crossings_over_radius{};
   std::vector<Comparison> comparisons;
 };
+inline constexpr std::array<double, 3> kFarFieldErrorFractions = {0.01, 0.10, 0.50};
 SizingStep sizing_step();
 
 // --- Region of attraction (not in the paper: emff roa over Δr and an out-of-plane attitude) -------------------------
