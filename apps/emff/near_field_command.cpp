@@ -9,7 +9,12 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "commands.hpp"
 #include "emff/ensemble/parallel_for.hpp"
