@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "commands.hpp"
+#include "emff/io/actuators_json.hpp"
 #include "emff/io/json.hpp"
 #include "emff/linear/open_loop.hpp"
 #include "emff/model/steady_spin.hpp"
@@ -18,38 +19,6 @@ struct AnalyzeOptions {
   ScenarioOption scenario;
   bool json = false;
 };
-
-/// The actuators as built against the trim (issue 16): each limit beside what the steady spin needs of it, and with
-/// coils, how much their exact attraction at the nominal separation differs from the point dipoles'.
-nlohmann::json actuators_json(const io::Scenario& scenario, const model::SteadySpin& trim) {
-  const sim::ActuatorLimits& limits = scenario.simulation.limits;
-  auto number = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
-  nlohmann::json j = {
-      {"trim_dipole_Am2", std::abs(trim.dipole_Am2)},
-      {"dipole_limit_Am2", number(limits.dipole_Am2)},
-      {"dipole_limit_origin",
-       limits.dipole_limit_origin.empty() ? nlohmann::json(nullptr) : nlohmann::json(limits.dipole_limit_origin)},
-      {"torque_limit_Nm", number(limits.torque_Nm)},
-      {"trim_rw3_rate_rpm", trim.wheel_rate_rpm()},
-      {"rw3_speed_limit_rpm", limits.wheel_speed_rad_s
-                                  ? nlohmann::json(*limits.wheel_speed_rad_s * 60.0 / (2.0 * std::numbers::pi))
-                                  : nlohmann::json(nullptr)},
-      {"plant_force_model", scenario.force_model == model::ForceModel::kNearField ? "near_field" : "far_field"}};
-  if (scenario.coil_design) {
-    model::CoilGeometry coils;
-    if (scenario.simulation.near_field_coils) coils = *scenario.simulation.near_field_coils;
-    coils.radius_m = scenario.coil_design->radius_m;
-    const model::TwoCraftModel far(scenario.parameters);
-    const model::TwoCraftModel near = far.with_near_field(coils);
-    const model::CoordinateVector<double> q0 = trim.state(0.0).head<model::kNumCoordinates>();
-    const double near_force = near.electromagnetic_loads<double>(q0, trim.input()).force_on_A_spherical_N(0);
-    const double far_force = far.electromagnetic_loads<double>(q0, trim.input()).force_on_A_spherical_N(0);
-    j["coil_radius_m"] = coils.radius_m;
-    j["separation_over_coil_radius"] = 2.0 * trim.radius_m / coils.radius_m;
-    j["near_over_far_attraction_at_trim"] = near_force / far_force;
-  }
-  return j;
-}
 
 void print_actuators(const nlohmann::json& j) {
   fmt::print("Actuators as built (issue 16; docs/near-field.md)\n");
@@ -97,7 +66,7 @@ void print_text(const io::Scenario& scenario, const linear::OpenLoopAnalysis& a)
   fmt::print("  RW-3 rate (relative to body)  {:.6g} rad/s = {:.6g} rpm  (Eqs. 56-57)\n", trim.wheel_rate_rad_s,
              trim.wheel_rate_rpm());
   fmt::print("  centripetal force per craft   {:.6e} N  (Eq. 48)\n\n", trim.centripetal_force_N);
-  print_actuators(actuators_json(scenario, trim));
+  print_actuators(io::actuators_to_json(scenario, trim));
 
   fmt::print("Open-loop eigenvalues of A (18 states, Eq. 67), 1/s; class tolerance {:.0e} of the spectral radius\n",
              a.modes.relative_tolerance);
@@ -158,7 +127,7 @@ void register_analyze(CLI::App& app) {
     if (options->json) {
       nlohmann::json j = io::open_loop_to_json(analysis);
       j["scenario"] = scenario.source;
-      j["actuators"] = actuators_json(scenario, analysis.linearization.trim);
+      j["actuators"] = io::actuators_to_json(scenario, analysis.linearization.trim);
       std::cout << j.dump(2) << "\n";
     } else {
       print_text(scenario, analysis);

@@ -9,6 +9,7 @@
 #include "bindings.hpp"
 #include "emff/control/lqr.hpp"
 #include "emff/ensemble/closed_loop_case.hpp"
+#include "emff/io/actuators_json.hpp"
 #include "emff/io/json.hpp"
 #include "emff/io/scenario.hpp"
 #include "emff/linear/controllability.hpp"
@@ -109,8 +110,10 @@ void bind_analysis(py::module_& m) {
   m.def(
       "analyze",
       [](const io::Scenario& s) {
-        nlohmann::json j = io::open_loop_to_json(linear::analyze_open_loop(model::TwoCraftModel(s.parameters)));
+        const linear::OpenLoopAnalysis analysis = linear::analyze_open_loop(model::TwoCraftModel(s.parameters));
+        nlohmann::json j = io::open_loop_to_json(analysis);
         j["scenario"] = s.source;
+        j["actuators"] = io::actuators_to_json(s, analysis.linearization.trim);
         return to_python(j);
       },
       py::arg("scenario"),
