@@ -40,9 +40,14 @@ std::vector<Pair> pairs(CoilArrangement arrangement, double distance) {
     std::normal_distribution<double> normal;
     for (int i = 0; i < kSampledOrientations; ++i) {
       auto attitude = [&] {
-        return physics::dcm_321(Eigen::Vector3d(angle(engine), 0.5 * angle(engine), angle(engine)));
+        // In sequence: a constructor's arguments are evaluated in an unspecified order (GCC and clang differ).
+        const double roll = angle(engine), pitch = 0.5 * angle(engine), yaw = angle(engine);
+        return physics::dcm_321(Eigen::Vector3d(roll, pitch, yaw));
       };
-      auto direction = [&] { return Eigen::Vector3d(normal(engine), normal(engine), normal(engine)).normalized(); };
+      auto direction = [&] {
+        const double x = normal(engine), y = normal(engine), z = normal(engine);
+        return Eigen::Vector3d(x, y, z).normalized();
+      };
       const Eigen::Matrix3d dcm_a = attitude(), dcm_b = attitude();
       out.push_back({{dcm_a, centre_a, direction(), kRadius}, {dcm_b, Eigen::Vector3d::Zero(), direction(), kRadius}});
     }
