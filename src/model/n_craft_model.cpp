@@ -4,9 +4,11 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <type_traits>
 #include <unsupported/Eigen/AutoDiff>
 
 #include "emff/model/autodiff.hpp"
+#include "emff/physics/coil_triad.hpp"
 #include "emff/physics/dipole.hpp"
 
 namespace emff::model {
@@ -39,6 +41,30 @@ NCraftModel::NCraftModel(std::vector<FreeCraftParameters> craft) : craft_(std::m
       }
     }
   }
+}
+
+NCraftModel NCraftModel::with_near_field(const CoilGeometry& coils) const {
+  if (!(std::isfinite(coils.radius_m) && coils.radius_m > 0.0)) {
+    throw std::invalid_argument(
+        fmt::format("near-field coils: the radius must be finite and > 0 m, not {:g}", coils.radius_m));
+  }
+  if (coils.quadrature_nodes < 2 || coils.quadrature_nodes > 512) {
+    throw std::invalid_argument(
+        fmt::format("near-field coils: the quadrature order must be in [2, 512], not {}", coils.quadrature_nodes));
+  }
+  NCraftModel near(*this);
+  near.coils_ = coils;
+  near.rule_ = std::make_shared<const physics::CircleQuadrature>(
+      coils.rule == CoilQuadratureRule::kTrapezoid ? physics::circle_trapezoid(coils.quadrature_nodes)
+                                                   : physics::circle_gauss_legendre(coils.quadrature_nodes));
+  return near;
+}
+
+NCraftModel NCraftModel::far_field() const {
+  NCraftModel far(*this);
+  far.coils_.reset();
+  far.rule_.reset();
+  return far;
 }
 
 namespace {
@@ -105,18 +131,41 @@ void NCraftModel::state_derivative(Eigen::Ref<const Eigen::Matrix<S, Eigen::Dyna
     ws.force_N[k].setZero();
     ws.torque_N[k].setZero();
   }
-  // Every pair once: the force on i and its reaction on j, and each one's torque from the other's field.
-  for (int i = 0; i < n; ++i) {
-    const auto a = static_cast<std::size_t>(i);
-    for (int j = i + 1; j < n; ++j) {
-      const auto b = static_cast<std::size_t>(j);
-      const Vector3<S> offset =
-          x.template segment<3>(L::start(i) + L::kPosition) - x.template segment<3>(L::start(j) + L::kPosition);
-      const Vector3<S> force = physics::far_field_force<S>(ws.dipole_N[a], ws.dipole_N[b], offset);
-      ws.force_N[a] += force;
-      ws.force_N[b] -= force;
-      ws.torque_N[a] += physics::far_field_torque<S>(ws.dipole_N[a], ws.dipole_N[b], offset);
-      ws.torque_N[b] += physics::far_field_torque<S>(ws.dipole_N[b], ws.dipole_N[a], Vector3<S>(-offset));
+  if (coils_) {
+    // The coils' exact loads: each craft's own wires in the other's field, both computed (their forces cancel and
+    // their torques balance only to the quadrature's accuracy, tests/physics/coil_triad_test.cpp).
+    for (int i = 0; i < n; ++i) {
+      const auto a = static_cast<std::size_t>(i);
+      const physics::CoilTriadPose<S> pose_i{ws.C_NB[a], Vector3<S>(x.template segment<3>(L::start(i) + L::kPosition)),
+                                             Vector3<S>(u.template segment<3>(I::start(i) + I::kDipole)),
+                                             coils_->radius_m};
+      for (int j = i + 1; j < n; ++j) {
+        const auto b = static_cast<std::size_t>(j);
+        const physics::CoilTriadPose<S> pose_j{
+            ws.C_NB[b], Vector3<S>(x.template segment<3>(L::start(j) + L::kPosition)),
+            Vector3<S>(u.template segment<3>(I::start(j) + I::kDipole)), coils_->radius_m};
+        const physics::CoilLoads<S> on_i = physics::coil_triad_loads(pose_i, pose_j, *rule_);
+        const physics::CoilLoads<S> on_j = physics::coil_triad_loads(pose_j, pose_i, *rule_);
+        ws.force_N[a] += on_i.force_G_N;
+        ws.force_N[b] += on_j.force_G_N;
+        ws.torque_N[a] += on_i.torque_G_Nm;
+        ws.torque_N[b] += on_j.torque_G_Nm;
+      }
+    }
+  } else {
+    // Every pair once: the force on i and its reaction on j, and each one's torque from the other's field.
+    for (int i = 0; i < n; ++i) {
+      const auto a = static_cast<std::size_t>(i);
+      for (int j = i + 1; j < n; ++j) {
+        const auto b = static_cast<std::size_t>(j);
+        const Vector3<S> offset =
+            x.template segment<3>(L::start(i) + L::kPosition) - x.template segment<3>(L::start(j) + L::kPosition);
+        const Vector3<S> force = physics::far_field_force<S>(ws.dipole_N[a], ws.dipole_N[b], offset);
+        ws.force_N[a] += force;
+        ws.force_N[b] -= force;
+        ws.torque_N[a] += physics::far_field_torque<S>(ws.dipole_N[a], ws.dipole_N[b], offset);
+        ws.torque_N[b] += physics::far_field_torque<S>(ws.dipole_N[b], ws.dipole_N[a], Vector3<S>(-offset));
+      }
     }
   }
   for (int i = 0; i < n; ++i) {
@@ -197,6 +246,9 @@ Vector3<S> NCraftModel::angular_momentum(const Eigen::Matrix<S, Eigen::Dynamic, 
 template <class S>
 S NCraftModel::energy(const Eigen::Matrix<S, Eigen::Dynamic, 1>& x,
                       const Eigen::Matrix<S, Eigen::Dynamic, 1>& u) const {
+  if (coils_ && !std::is_same_v<S, double>) {
+    throw std::logic_error("NCraftModel::energy: the near-field energy is computed in double only");
+  }
   S E(0);
   for (int i = 0; i < craft_count(); ++i) {
     const auto& p = craft_[static_cast<std::size_t>(i)];
@@ -208,6 +260,20 @@ S NCraftModel::energy(const Eigen::Matrix<S, Eigen::Dynamic, 1>& x,
     }
     for (int j = i + 1; j < craft_count(); ++j) {
       const CraftView<S> cj = view(x, j);
+      if constexpr (std::is_same_v<S, double>) {
+        if (coils_) {
+          // From the vector potential's flux, not from the field (physics::coil_triad_interaction_energy).
+          const physics::CoilTriadPose<double> pose_i{
+              c.C, c.r, Vector3<double>(u.template segment<3>(CraftInputLayout::start(i) + CraftInputLayout::kDipole)),
+              coils_->radius_m};
+          const physics::CoilTriadPose<double> pose_j{
+              cj.C, cj.r,
+              Vector3<double>(u.template segment<3>(CraftInputLayout::start(j) + CraftInputLayout::kDipole)),
+              coils_->radius_m};
+          E += physics::coil_triad_interaction_energy(pose_i, pose_j, *rule_);
+          continue;
+        }
+      }
       E += physics::interaction_energy(dipole_inertial(u, c, i), dipole_inertial(u, cj, j), Vector3<S>(c.r - cj.r));
     }
   }

@@ -1,8 +1,9 @@
 #pragma once
 /// N free spacecraft in inertial coordinates (issue 6): each a gyrostat with three reaction wheels on its body axes
 /// and three orthogonal body-fixed electromagnets, attitude as a unit quaternion. Pairwise far-field dipole forces and
-/// torques (the same physics functions as the paper's model); no assumption of identical craft or a fixed centre of
-/// mass. Templated on the scalar type like TwoCraftModel.
+/// torques (the same physics functions as the paper's model), or with with_near_field the exact loads between each
+/// pair's coils (physics/coil_triad.hpp, as TwoCraftModel::with_near_field); no assumption of identical craft or a
+/// fixed centre of mass. Templated on the scalar type like TwoCraftModel.
 ///
 /// State per craft (16): r_N (3, m), v_N (3, m/s), q_BN (4, scalar first, body→inertial rotation), ω_B (3, rad/s,
 /// body components), Ω_w (3, rad/s, wheel rates relative to the body). Inputs per craft (6): dipole_B (3, A·m²),
@@ -13,9 +14,13 @@
 /// modelled, so such a motor torque is an external torque on the array: dH/dt = −Σ C_NB T_m over those wheels.
 #include <Eigen/Core>
 #include <array>
+#include <memory>
+#include <optional>
 #include <vector>
 
 #include "emff/model/autodiff.hpp"
+#include "emff/model/parameters.hpp"
+#include "emff/physics/gauss_legendre.hpp"
 #include "emff/physics/rotations.hpp"
 
 namespace emff::model {
@@ -96,10 +101,25 @@ class NCraftModel {
   [[nodiscard]] int input_size() const { return kCraftInputs * craft_count(); }
   [[nodiscard]] const std::vector<FreeCraftParameters>& craft() const { return craft_; }
 
+  /// The same craft with the loads between every pair from their coils' exact fields (issue 16,
+  /// physics/coil_triad.hpp) instead of the point dipoles: each craft carries three orthogonal, co-centred circular
+  /// coils of radius R on its body axes, centred on its centre of mass. The inputs stay the coils' dipoles
+  /// μ = N I π R² (body components). Each craft's force and torque (about its centre) are integrated over its own
+  /// wires in the other's field, so Newton's third law and the balance of angular momentum hold only to the
+  /// quadrature's accuracy. Copies share the quadrature rule. Throws std::invalid_argument for a radius that is not
+  /// finite and > 0, or an order not in [2, 512].
+  [[nodiscard]] NCraftModel with_near_field(const CoilGeometry& coils) const;
+  /// The point-dipole model of the same craft.
+  [[nodiscard]] NCraftModel far_field() const;
+  [[nodiscard]] ForceModel force_model() const { return coils_ ? ForceModel::kNearField : ForceModel::kFarField; }
+  /// The coils of a near-field model (unset for the far field).
+  [[nodiscard]] const std::optional<CoilGeometry>& coils() const { return coils_; }
+
   /// ẋ for state x and inputs u (sizes state_size(), input_size()); the quaternion derivative includes a term that
-  /// pulls |q| back to 1 (rate `quaternion_stabilization_per_s`), so integration keeps it normalized. Each pair's
-  /// force is computed once and applied to both craft (±), so Σ F = 0 to rounding of the sum alone. With a workspace
-  /// it allocates nothing (tests/sim/no_allocation_test.cpp); `xdot` must have state_size() entries.
+  /// pulls |q| back to 1 (rate `quaternion_stabilization_per_s`), so integration keeps it normalized. In the far field
+  /// each pair's force is computed once and applied to both craft (±), so Σ F = 0 to rounding of the sum alone; in the
+  /// near field each craft's loads are computed separately (with_near_field). With a workspace it allocates nothing
+  /// (tests/sim/no_allocation_test.cpp); `xdot` must have state_size() entries.
   template <class S>
   void state_derivative(Eigen::Ref<const Eigen::Matrix<S, Eigen::Dynamic, 1>> x,
                         Eigen::Ref<const Eigen::Matrix<S, Eigen::Dynamic, 1>> u,
@@ -118,7 +138,9 @@ class NCraftModel {
   /// Σ (m r × v + C_NB (J ω + I_w (ω + Ω))) about the inertial origin (kg·m²/s).
   template <class S>
   physics::Vector3<S> angular_momentum(const Eigen::Matrix<S, Eigen::Dynamic, 1>& x) const;
-  /// Kinetic energy (translation, bodies, wheels) plus Σ_{i<j} −μ_i·B_j(r_i) (J).
+  /// Kinetic energy (translation, bodies, wheels) plus Σ_{i<j} −μ_i·B_j(r_i) (J). For a near-field model the
+  /// interaction energy is the coils' Σ_{i<j} −Σ (NI)(NI) M from the vector potential
+  /// (physics::coil_triad_interaction_energy; double only: throws std::logic_error for AutoDiff scalars).
   template <class S>
   S energy(const Eigen::Matrix<S, Eigen::Dynamic, 1>& x, const Eigen::Matrix<S, Eigen::Dynamic, 1>& u) const;
 
@@ -126,6 +148,8 @@ class NCraftModel {
 
  private:
   std::vector<FreeCraftParameters> craft_;
+  std::optional<CoilGeometry> coils_;                      // set: near field
+  std::shared_ptr<const physics::CircleQuadrature> rule_;  // the coils' quadrature, shared by copies
 };
 
 /// Body→inertial DCM of a (not necessarily unit) quaternion [w x y z]; normalized inside.
