@@ -8,7 +8,9 @@
 
 #include "emff/ensemble/closed_loop_case.hpp"
 #include "emff/ensemble/montecarlo.hpp"
+#include "emff/ensemble/montecarlo_sample.hpp"
 #include "emff/ensemble/parallel_for.hpp"
+#include "emff/ensemble/roa.hpp"
 
 namespace {
 
@@ -20,19 +22,17 @@ const ensemble::ClosedLoopCase& nominal() {
 }
 
 nlohmann::json sample(long index) {
-  const io::Scenario& paper = nominal().scenario;
-  const io::Scenario s = io::reparse_scenario(paper, ensemble::sample_overrides(paper.montecarlo, 1, index));
-  sim::SimulationOptions options = s.simulation;
-  options.initial = s.initial_deviation.value_or(sim::InitialDeviation{});
-  options.perturbation.seed = ensemble::sample_perturbation_seed(1, index);
-  return ensemble::run_record(ensemble::prepare_case(s, "reasonable"), options);
+  ensemble::MonteCarloSampleOptions options;
+  options.seed = 1;
+  return ensemble::run_montecarlo_sample(nominal().scenario, nominal(), index, options).record;
 }
 
 void BM_RoaPointTenHours(benchmark::State& state) {
   // The 10 % radial start, 10 h, the CLI's output grid, no linear response, no trajectory kept: one ROA point.
-  sim::SimulationOptions options = nominal().scenario.simulation;
-  options.initial = sim::InitialDeviation::radial(0.10 * 7.5);
-  for (auto _ : state) benchmark::DoNotOptimize(ensemble::run_record(nominal(), options));
+  const ensemble::RoaGrid grid =
+      ensemble::roa_grid(nominal(), nominal().run_options(), "expansion_percent:10:20:2", "", {}, true);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(ensemble::roa_point_record(nominal(), nominal().run_options(), grid, 0));
 }
 BENCHMARK(BM_RoaPointTenHours)->Unit(benchmark::kMillisecond);
 

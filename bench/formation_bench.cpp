@@ -1,13 +1,17 @@
-// Google Benchmark cases for N-craft formations (issue 14), N = 2, 3, 5, 8, 16: the model's right-hand side and
+// Google Benchmark cases for N-craft formations, N = 2, 3, 5, 8, 16: the model's right-hand side and
 // exact Jacobian (allocation-free, on workspaces), the trim-linearize-design pipeline, and one closed-loop run.
 // The pairwise forces make the right-hand side O(N²) and the Jacobian (16N directions) O(N³); docs/performance.md.
 #include <benchmark/benchmark.h>
 
 #include <map>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "emff/model/two_craft_mapping.hpp"
+#include "emff/sim/closed_loop_run.hpp"
 #include "emff/sim/designed_formation.hpp"
+#include "emff/sim/formation_plant.hpp"
 
 namespace {
 
@@ -41,12 +45,18 @@ control::FormationLqrWeights weights_for(int n) {
   return all;
 }
 
-const sim::DesignedFormation& designed(int n) {
-  static std::map<int, std::unique_ptr<sim::DesignedFormation>> cache;
-  auto& f = cache[n];
-  if (!f) f = sim::design_formation(line_of(n), weights_for(n), "reasonable");
-  return *f;
+const sim::FormationPlant& plant_of(int n) {
+  static std::map<int, std::unique_ptr<sim::FormationPlant>> cache;
+  auto& p = cache[n];
+  if (!p) {
+    std::vector<std::string> names;
+    for (int i = 0; i < n; ++i) names.push_back("sc" + std::to_string(i + 1));
+    p = std::make_unique<sim::FormationPlant>(sim::design_formation(line_of(n), weights_for(n), "reasonable"), names);
+  }
+  return *p;
 }
+
+const sim::DesignedFormation& designed(int n) { return plant_of(n).design(); }
 
 /// A state off the nominal: the first craft 1 cm out, every attitude 1 mrad off.
 Eigen::VectorXd perturbed_state(const sim::DesignedFormation& f) {
@@ -93,11 +103,9 @@ void BM_NCraftJacobian(benchmark::State& state) {
 BENCHMARK(BM_NCraftJacobian)->Arg(2)->Arg(3)->Arg(5)->Arg(8)->Arg(16);
 
 void BM_FormationClosedLoopRightHandSide(benchmark::State& state) {
-  const auto& f = designed(static_cast<int>(state.range(0)));
-  const sim::FormationLoop loop = f.loop();
-  const sim::OdeSystem system = sim::formation_closed_loop_system(loop);
-  Eigen::VectorXd x(system.size), xdot(system.size);
-  x << perturbed_state(f), Eigen::Vector3d::Zero();
+  const sim::FormationPlant& plant = plant_of(static_cast<int>(state.range(0)));
+  const sim::OdeSystem system = plant.system();
+  Eigen::VectorXd x = perturbed_state(plant.design()), xdot(system.size);
   for (auto _ : state) {
     system.rhs(100.0, x, xdot);
     benchmark::DoNotOptimize(xdot.data());
@@ -113,15 +121,16 @@ BENCHMARK(BM_FormationTrimLinearizeDesign)->Arg(2)->Arg(3)->Arg(5)->Arg(8)->Arg(
 
 /// One closed-loop run: 10 minutes from the perturbed start, BDF with the exact Jacobian, rtol 1e-10.
 void BM_FormationClosedLoopRun(benchmark::State& state) {
-  const auto& f = designed(static_cast<int>(state.range(0)));
-  sim::FormationClosedLoopOptions o;
-  o.initial_deviation = f.chart.deviation(perturbed_state(f), 100.0);
+  const sim::FormationPlant& plant = plant_of(static_cast<int>(state.range(0)));
+  const sim::DesignedFormation& f = plant.design();
+  sim::RunOptions o;
+  o.start = f.chart.deviation(perturbed_state(f), 100.0);
   o.horizon_s = 600.0;
   o.output_interval_s = 60.0;
   o.linear = false;
   long steps = 0;
   for (auto _ : state) {
-    const sim::FormationClosedLoopResult r = sim::simulate_formation_closed_loop(f.loop(), o);
+    const sim::RunResult r = sim::run_closed_loop(plant, o);
     steps = r.statistics.steps;
     benchmark::DoNotOptimize(r.final_time_s);
   }

@@ -4,9 +4,10 @@
 
 #include "emff/control/steady_spin_lqr.hpp"
 #include "emff/linear/linearize.hpp"
-#include "emff/sim/closed_loop.hpp"
-#include "emff/sim/closed_loop_simulation.hpp"
-#include "emff/sim/stability_boundary.hpp"
+#include "emff/sim/boundary_scan.hpp"
+#include "emff/sim/closed_loop_run.hpp"
+#include "emff/sim/initial_deviation.hpp"
+#include "emff/sim/pair_plant.hpp"
 
 namespace {
 
@@ -16,7 +17,8 @@ struct Setup {
   model::TwoCraftModel model{model::TwoCraftParameters{}};
   linear::Linearization lin = linear::linearize_about_steady_spin(model, 0.0);
   control::SteadySpinLqr design = control::design_steady_spin_lqr(lin, control::paper_lqr_weights(), "reasonable");
-  sim::ClosedLoop loop{model, design.lqr.K};
+  sim::PairPlant plant{model, lin, design.lqr.K};
+  const sim::PairClosedLoop& loop = plant.loop();
   model::StateVector<double> x = [this] {
     model::StateVector<double> s = loop.trim().state(100.0);
     s(model::kR) *= 1.1;
@@ -61,34 +63,34 @@ namespace {
 void BM_PaperTenPercentRun(benchmark::State& state) {
   // The case: nonlinear closed loop, 10 % radial offset, 10 h horizon, rtol 1e-10 (BDF, exact Jacobian).
   const Setup& s = setup();
-  emff::sim::SimulationOptions o;
-  o.initial = emff::sim::InitialDeviation::radial(0.10 * s.loop.trim().radius_m);
+  emff::sim::RunOptions o;
+  o.start = s.plant.expansion(10.0);
   o.perturbation.size = 0.0;  // the same start as the SciPy baseline's
   o.horizon_s = 36000.0;
   o.integrator.relative_tolerance = 1e-10;
   o.linear = false;
   o.initial_output_until_s = 0.0;  // outputs every 20 s, the grid bench/scipy_baseline.py gives SciPy
-  for (auto _ : state) benchmark::DoNotOptimize(emff::sim::simulate_closed_loop(s.loop, s.lin, o));
+  for (auto _ : state) benchmark::DoNotOptimize(emff::sim::run_closed_loop(s.plant, o));
 }
 BENCHMARK(BM_PaperTenPercentRun)->Unit(benchmark::kMillisecond);
 
 void BM_PaperTenPercentRunWithReportGrid(benchmark::State& state) {
   // The same run with the report's output grid (1 s over the first 600 s, then 20 s): 600 more output points.
   const Setup& s = setup();
-  emff::sim::SimulationOptions o;
-  o.initial = emff::sim::InitialDeviation::radial(0.10 * s.loop.trim().radius_m);
+  emff::sim::RunOptions o;
+  o.start = s.plant.expansion(10.0);
   o.perturbation.size = 0.0;
   o.linear = false;
-  for (auto _ : state) benchmark::DoNotOptimize(emff::sim::simulate_closed_loop(s.loop, s.lin, o));
+  for (auto _ : state) benchmark::DoNotOptimize(emff::sim::run_closed_loop(s.plant, o));
 }
 BENCHMARK(BM_PaperTenPercentRunWithReportGrid)->Unit(benchmark::kMillisecond);
 
 void BM_BoundaryScan(benchmark::State& state) {
   // The reasonable design's scan from -89.5 % to 89.5 % (2.5 % grid, transitions bisected to 0.5 %).
   const Setup& s = setup();
-  emff::sim::SimulationOptions o;
+  const emff::sim::RunOptions o;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(emff::sim::scan_stability_boundary(s.loop, s.lin, o, emff::sim::BoundaryScanOptions{}));
+    benchmark::DoNotOptimize(emff::sim::scan_boundary(s.plant, o, emff::sim::BoundaryScanOptions{}));
   }
 }
 BENCHMARK(BM_BoundaryScan)->Unit(benchmark::kMillisecond);

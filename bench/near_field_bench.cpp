@@ -1,4 +1,4 @@
-// The near-field coil loads against the far-field dipole law (issue 16): the cost of one pair's loads per quadrature
+// The near-field coil loads against the far-field dipole law: the cost of one pair's loads per quadrature
 // order and rule, of the plant's right-hand side and exact Jacobian, and of a paper run with each plant. Compare the
 // ratios within one run (docs/near-field.md, "Cost").
 #include <benchmark/benchmark.h>
@@ -7,8 +7,8 @@
 #include "emff/linear/linearize.hpp"
 #include "emff/physics/coil_triad.hpp"
 #include "emff/physics/dipole.hpp"
-#include "emff/sim/closed_loop.hpp"
-#include "emff/sim/closed_loop_simulation.hpp"
+#include "emff/sim/closed_loop_run.hpp"
+#include "emff/sim/pair_plant.hpp"
 
 namespace {
 
@@ -52,9 +52,11 @@ struct Plant {
   model::TwoCraftModel model{model::TwoCraftParameters{}};
   linear::Linearization lin = linear::linearize_about_steady_spin(model, 0.0);
   control::SteadySpinLqr design = control::design_steady_spin_lqr(lin, control::paper_lqr_weights(), "reasonable");
-  sim::ClosedLoop far{model, design.lqr.K};
-  sim::ClosedLoop near{
-      model, design.lqr.K, {}, model::CoilGeometry{0.75, 16, model::CoilQuadratureRule::kGaussLegendre}};
+  sim::PairPlant far_plant{model, lin, design.lqr.K};
+  sim::PairPlant near_plant{
+      model, lin, design.lqr.K, {}, model::CoilGeometry{0.75, 16, model::CoilQuadratureRule::kGaussLegendre}};
+  const sim::PairClosedLoop& far = far_plant.loop();
+  const sim::PairClosedLoop& near = near_plant.loop();
   model::StateVector<double> x = [this] {
     model::StateVector<double> s = far.trim().state(100.0);
     s(model::kR) *= 1.1;
@@ -87,15 +89,15 @@ void BM_ClosedLoopJacobianNearField16(benchmark::State& state) {
 }
 BENCHMARK(BM_ClosedLoopJacobianNearField16)->Unit(benchmark::kMicrosecond);
 
-void paper_run(benchmark::State& state, const sim::ClosedLoop& loop) {
-  sim::SimulationOptions o;
-  o.initial = sim::InitialDeviation::radial(0.75);
+void paper_run(benchmark::State& state, const sim::PairPlant& pair) {
+  sim::RunOptions o;
+  o.start = pair.expansion(10.0);
   o.linear = false;
-  for (auto _ : state) benchmark::DoNotOptimize(sim::simulate_closed_loop(loop, plant().lin, o));
+  for (auto _ : state) benchmark::DoNotOptimize(sim::run_closed_loop(pair, o));
 }
-void BM_PaperRunFarField(benchmark::State& state) { paper_run(state, plant().far); }
+void BM_PaperRunFarField(benchmark::State& state) { paper_run(state, plant().far_plant); }
 BENCHMARK(BM_PaperRunFarField)->Unit(benchmark::kMillisecond);
-void BM_PaperRunNearField16(benchmark::State& state) { paper_run(state, plant().near); }
+void BM_PaperRunNearField16(benchmark::State& state) { paper_run(state, plant().near_plant); }
 BENCHMARK(BM_PaperRunNearField16)->Unit(benchmark::kMillisecond);
 
 }  // namespace

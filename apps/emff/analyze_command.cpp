@@ -7,8 +7,11 @@
 
 #include "commands.hpp"
 #include "emff/io/actuators_json.hpp"
+#include "emff/io/formation_design_output.hpp"
 #include "emff/io/json.hpp"
+#include "emff/linear/formation_linearization.hpp"
 #include "emff/linear/open_loop.hpp"
+#include "emff/model/formation_trim.hpp"
 #include "emff/model/steady_spin.hpp"
 #include "emff/model/two_craft_model.hpp"
 
@@ -21,7 +24,7 @@ struct AnalyzeOptions {
 };
 
 void print_actuators(const nlohmann::json& j) {
-  fmt::print("Actuators as built (issue 16; docs/near-field.md)\n");
+  fmt::print("Actuators as built (docs/near-field.md)\n");
   const double trim_dipole = j["trim_dipole_Am2"].get<double>();
   if (j["dipole_limit_Am2"].is_null()) {
     fmt::print("  dipole limit                  none (the trim needs {:.4e} A·m² from coil 1)\n", trim_dipole);
@@ -54,7 +57,7 @@ void print_actuators(const nlohmann::json& j) {
   fmt::print("\n");
 }
 
-void print_text(const io::Scenario& scenario, const linear::OpenLoopAnalysis& a) {
+void print_text(const io::PairScenario& scenario, const linear::OpenLoopAnalysis& a) {
   const auto& trim = a.linearization.trim;
   const double spin = trim.spin_rate_rad_s;
   fmt::print("emff analyze: {}\n\n", scenario.source);
@@ -112,25 +115,108 @@ void print_text(const io::Scenario& scenario, const linear::OpenLoopAnalysis& a)
   fmt::print("  controllable: {}; stabilizable: {}\n", c.controllable ? "yes" : "no", c.stabilizable ? "yes" : "no");
 }
 
+/// A closed-loop formation's trim, reduced open loop and controllability, and its actuators against the trim.
+void analyze_formation(const io::FormationScenario& scenario, bool json) {
+  if (!scenario.control) {
+    throw std::invalid_argument(fmt::format(
+        "{}: an open-loop formation has no steady spin to analyze; give it a [spin] table (docs/n-craft-control.md), "
+        "or run it with emff simulate",
+        scenario.source));
+  }
+  const model::NCraftModel model = scenario.model();
+  model::FormationTrim trim;
+  try {
+    trim = model::trim_formation(scenario.trim_request());
+  } catch (const model::FormationTrimError& e) {
+    throw model::FormationTrimError(fmt::format("{}: {}", scenario.source, e.what()));
+  }
+  const model::RotatingFrameChart chart = linear::formation_chart(model, trim);
+  const linear::FormationLinearization lin =
+      linear::linearize_formation(chart, trim.input, linear::formation_input_scale(model, trim));
+  const nlohmann::json j = io::formation_analysis_to_json(scenario, trim, chart, lin);
+  if (json) {
+    std::cout << j.dump(2) << "\n";
+    return;
+  }
+  fmt::print("emff analyze: {} — formation \"{}\", {} spacecraft\n\n", scenario.source, scenario.name,
+             scenario.craft.size());
+  fmt::print("Steady spin at {:.6g} rad/s (period {:.6g} s): least-norm dipoles, {} of {} starts at the minimum\n",
+             trim.spin_rate_rad_s, 2 * std::numbers::pi / std::abs(trim.spin_rate_rad_s), trim.starts_at_minimum,
+             trim.starts);
+  for (std::size_t i = 0; i < scenario.craft.size(); ++i) {
+    fmt::print("  {:<10} |μ| {:10.4e} A·m²  wheel rates ({:.4g}, {:.4g}, {:.4g}) rad/s\n", scenario.craft[i].name,
+               trim.dipole_G_Am2[i].norm(), trim.wheel_rate_rad_s[i].x(), trim.wheel_rate_rad_s[i].y(),
+               trim.wheel_rate_rad_s[i].z());
+  }
+  fmt::print("  force residual {:.2e}, relative-equilibrium residual {:.2e}\n\n", trim.force_residual,
+             lin.full.equilibrium_residual);
+  fmt::print(
+      "Open-loop eigenvalues of the reduced A ({} states; the centre of mass and {} wheel rates set apart), "
+      "1/s\n",
+      lin.A.rows(), lin.dropped.size());
+  int index = 1;
+  for (const auto& m : j["open_loop"]["modes"]) {
+    std::string dofs;
+    for (const auto& p : m["dofs"]) {
+      dofs += fmt::format("{}{} {:.0f}%", dofs.empty() ? "" : ", ", p["dof"].get<std::string>(),
+                          100 * p["share"].get<double>());
+    }
+    fmt::print("  {:>3}  {:>14.6e}  {:>14.6e}  {:<16}  {}\n", index++, m["eigenvalue"][0].get<double>(),
+               m["eigenvalue"][1].get<double>(), m["class"].get<std::string>(), dofs);
+  }
+  const auto& c = lin.controllability;
+  fmt::print("\nControllability of the reduced system, scaled: {} (Kalman rank {} of {}); stabilizable: {}\n",
+             c.controllable ? "controllable" : "NOT controllable", c.rank, c.state_dimension,
+             c.stabilizable ? "yes" : "no");
+  for (const auto& e : c.uncontrollable_eigenvalues) {
+    fmt::print("  uncontrollable: λ = {:.6e}{:+.6e}i\n", e.real(), e.imag());
+  }
+  fmt::print("\nActuators as built against the trim\n");
+  for (const auto& craft : j["actuators"]) {
+    for (const auto& axis : craft["axes"]) {
+      std::string limits;
+      if (!axis["dipole_limit_Am2"].is_null()) {
+        limits += fmt::format(", coil limit {:.4e} A·m²", axis["dipole_limit_Am2"].get<double>());
+      }
+      if (!axis["wheel_speed_limit_rpm"].is_null()) {
+        limits += fmt::format(", wheel limit {:.6g} rpm", axis["wheel_speed_limit_rpm"].get<double>());
+      }
+      fmt::print("  {:<10} axis {}: coil {:.4e} A·m²{}{}\n", craft["name"].get<std::string>(), axis["axis"].get<int>(),
+                 axis["trim_dipole_Am2"].get<double>(),
+                 axis["wheel_stores_momentum"].get<bool>()
+                     ? fmt::format(", wheel {:.6g} rpm", axis["trim_wheel_rate_rpm"].get<double>())
+                     : fmt::format(", motor {:.4g} N·m", axis["trim_motor_torque_Nm"].get<double>()),
+                 limits);
+    }
+  }
+}
+
 }  // namespace
 
 void register_analyze(CLI::App& app) {
   auto options = std::make_shared<AnalyzeOptions>();
-  CLI::App* cmd =
-      app.add_subcommand("analyze", "Trim, open-loop eigenvalues and controllability (paper Sec. III-IV.B)");
+  CLI::App* cmd = app.add_subcommand(
+      "analyze",
+      "Trim, open-loop eigenvalues and controllability (paper Sec. III-IV.B), of the paper's pair or "
+      "of a closed-loop formation (its reduced system)");
   add_scenario_option(cmd, options->scenario);
   cmd->add_flag("--json", options->json, "Print one JSON object on stdout instead of the text report");
   cmd->callback([options] {
     const io::Scenario scenario = load_scenario_option(options->scenario);
-    const model::TwoCraftModel model(scenario.parameters);
+    if (const io::FormationScenario* formation = scenario.formation()) {
+      analyze_formation(*formation, options->json);
+      return;
+    }
+    const io::PairScenario& pair = *scenario.pair();
+    const model::TwoCraftModel model(pair.parameters);
     const linear::OpenLoopAnalysis analysis = linear::analyze_open_loop(model);
     if (options->json) {
       nlohmann::json j = io::open_loop_to_json(analysis);
-      j["scenario"] = scenario.source;
-      j["actuators"] = io::actuators_to_json(scenario, analysis.linearization.trim);
+      j["scenario"] = pair.source;
+      j["actuators"] = io::actuators_to_json(pair, analysis.linearization.trim);
       std::cout << j.dump(2) << "\n";
     } else {
-      print_text(scenario, analysis);
+      print_text(pair, analysis);
     }
   });
 }

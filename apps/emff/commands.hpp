@@ -43,8 +43,8 @@ struct ScenarioOption {
 };
 void add_scenario_option(CLI::App* cmd, ScenarioOption& scenario);
 
-/// Loads --scenario FILE when it was given (an empty path is refused), else the embedded paper scenario, with the
-/// --set overrides applied and checked like the file.
+/// Loads --scenario FILE (either kind) when it was given (an empty path is refused), else the embedded paper scenario,
+/// with the --set overrides applied and checked like the file.
 io::Scenario load_scenario_option(const ScenarioOption& scenario);
 
 /// The processes this executable runs on: emff has one; emff-mpi has the ranks mpirun or srun started

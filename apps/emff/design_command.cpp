@@ -3,13 +3,15 @@
 
 #include <algorithm>
 #include <iostream>
+#include <limits>
 
 #include "commands.hpp"
 #include "emff/control/steady_spin_lqr.hpp"
+#include "emff/ensemble/closed_loop_case.hpp"
+#include "emff/io/formation_design_output.hpp"
 #include "emff/io/json.hpp"
 #include "emff/linear/linearize.hpp"
 #include "emff/model/two_craft_model.hpp"
-#include "formation_control_commands.hpp"
 
 namespace emff::cli {
 namespace {
@@ -20,7 +22,40 @@ struct DesignOptions {
   bool json = false;
 };
 
-void print_text(const io::Scenario& scenario, const control::SteadySpinLqr& d) {
+void print_formation_design(const io::FormationScenario& scenario, const sim::DesignedFormation& f) {
+  const model::FormationTrim& t = f.trim;
+  fmt::print("emff design: {} — formation \"{}\", {} spacecraft, cost level \"{}\"\n\n", scenario.source, scenario.name,
+             scenario.craft.size(), f.design.cost_level);
+  fmt::print("Steady spin at {:.6g} rad/s (least-norm dipoles, {} of {} starts at the minimum)\n", t.spin_rate_rad_s,
+             t.starts_at_minimum, t.starts);
+  for (std::size_t i = 0; i < scenario.craft.size(); ++i) {
+    fmt::print(
+        "  {:<10} at ({:8.3f}, {:8.3f}, {:8.3f}) m  |μ| {:10.4e} A·m²  RW rates ({:.4g}, {:.4g}, {:.4g}) rad/s\n",
+        scenario.craft[i].name, t.positions_m[i].x(), t.positions_m[i].y(), t.positions_m[i].z(),
+        t.dipole_G_Am2[i].norm(), t.wheel_rate_rad_s[i].x(), t.wheel_rate_rad_s[i].y(), t.wheel_rate_rad_s[i].z());
+  }
+  fmt::print("  force residual {:.2e}, relative-equilibrium residual {:.2e}\n\n", t.force_residual,
+             f.linearization.full.equilibrium_residual);
+  const auto& lin = f.linearization;
+  fmt::print(
+      "Linearization: {} chart coordinates = {} designed + 6 centre of mass + {} wheel rates nothing depends on\n",
+      f.chart.size(), lin.A.rows(), lin.dropped.size());
+  fmt::print("  scaled PBH: {} ({} uncontrollable), Kalman rank {} of {}\n",
+             lin.controllability.controllable ? "controllable" : "NOT controllable",
+             lin.controllability.uncontrollable_eigenvalues.size(), lin.controllability.rank,
+             lin.controllability.state_dimension);
+  fmt::print("  Riccati relative residual {:.3e}, accounting error {:.2e}\n\n", f.design.lqr.relative_residual,
+             f.design.accounting_error);
+  const Eigen::VectorXcd& e = f.design.lqr.closed_loop_eigenvalues;
+  double slowest = -std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < e.size(); ++i) slowest = std::max(slowest, e(i).real());
+  fmt::print(
+      "Closed loop: {} designed eigenvalues, slowest real part {:.4e} 1/s; the centre of mass keeps 0, 0, ±iΩ, "
+      "±iΩ and each dropped wheel rate 0\n",
+      e.size(), slowest);
+}
+
+void print_text(const io::PairScenario& scenario, const control::SteadySpinLqr& d) {
   fmt::print("emff design: {} — cost level \"{}\"\n\n", scenario.source, d.cost_level);
   fmt::print("Riccati solution (SLICOT SB02OD, physically scaled and balanced)\n");
   fmt::print("  relative residual        {:.3e}  (bar 1e-10)\n", d.lqr.relative_residual);
@@ -56,21 +91,22 @@ void register_design(CLI::App& app) {
                   "(default: the scenario's default_cost_level)");
   cmd->add_flag("--json", options->json, "Print one JSON object on stdout instead of the text report");
   cmd->callback([options] {
-    if (options->scenario.given() && names_formation_scenario(options->scenario.path)) {
-      design_formation_scenario(options->scenario, options->cost, options->json);
+    io::Scenario scenario = load_scenario_option(options->scenario);
+    const ensemble::ClosedLoopCase c = ensemble::prepare_case(std::move(scenario), options->cost);
+    if (const io::FormationScenario* formation = c.scenario.formation()) {
+      if (options->json) {
+        std::cout << io::formation_design_to_json(*formation, *c.formation).dump(2) << "\n";
+      } else {
+        print_formation_design(*formation, *c.formation);
+      }
       return;
     }
-    const io::Scenario scenario = load_scenario_option(options->scenario);
-    const model::TwoCraftModel model(scenario.parameters);
-    const linear::Linearization linearization = linear::linearize_about_steady_spin(model, 0.0);
-    const std::string level = options->cost.empty() ? scenario.default_cost_level : options->cost;
-    const control::SteadySpinLqr design = control::design_steady_spin_lqr(linearization, scenario.lqr, level);
     if (options->json) {
-      nlohmann::json j = io::lqr_design_to_json(design);
-      j["scenario"] = scenario.source;
+      nlohmann::json j = io::lqr_design_to_json(c.pair->design);
+      j["scenario"] = c.scenario.common().source;
       std::cout << j.dump(2) << "\n";
     } else {
-      print_text(scenario, design);
+      print_text(*c.scenario.pair(), c.pair->design);
     }
   });
 }

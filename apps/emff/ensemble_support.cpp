@@ -8,7 +8,6 @@
 
 #include "commands.hpp"
 #include "emff/io/atomic_file.hpp"
-#include "emff/io/simulation_output.hpp"
 #include "emff/reproduction/renderer.hpp"
 #include "emff/sim/cancellation.hpp"
 
@@ -33,31 +32,6 @@ ensemble::Journal::Mode journal_mode(const EnsembleOptions& o) {
   return o.resume  ? ensemble::Journal::Mode::kResume
          : o.fresh ? ensemble::Journal::Mode::kFresh
                    : ensemble::Journal::Mode::kNew;
-}
-
-nlohmann::json simulation_identity(const sim::SimulationOptions& s) {
-  const sim::IntegratorOptions& i = s.integrator;
-  return {
-      {"initial", io::initial_deviation_to_json(s.initial)},
-      {"perturbation", {{"size", s.perturbation.size}, {"seed", s.perturbation.seed}}},
-      {"horizon_s", s.horizon_s},
-      {"output_interval_s", s.output_interval_s},
-      {"initial_output_interval_s", s.initial_output_interval_s},
-      {"initial_output_until_s", s.initial_output_until_s},
-      {"relative_tolerance", i.relative_tolerance},
-      {"method", i.method == sim::Method::kBdf ? "bdf" : "adams"},
-      {"jacobian", i.jacobian == sim::JacobianSource::kExact ? "exact" : "difference-quotient"},
-      {"max_steps_per_output", i.max_steps},
-      {"max_wall_time_s", i.max_wall_time_s},
-      {"dipole_limit_Am2", s.limits.dipole_Am2 ? nlohmann::json(*s.limits.dipole_Am2) : nlohmann::json()},
-      {"torque_limit_Nm", s.limits.torque_Nm ? nlohmann::json(*s.limits.torque_Nm) : nlohmann::json()},
-      {"divergence",
-       {{"radius_fraction", s.bounds.radius_fraction},
-        {"angle_rad", s.bounds.angle_rad},
-        {"rate_per_s", s.bounds.rate_per_s}}},
-      {"convergence_fraction", s.convergence_fraction},
-      {"settling_fraction", s.settling_fraction},
-  };
 }
 
 std::vector<nlohmann::json> run_tasks(const EnsembleOptions& o, const std::filesystem::path& journal,
@@ -98,16 +72,16 @@ void require_replaceable_outputs(const std::filesystem::path& stem, const std::s
   }
 }
 
-void refuse_option_conflicts(const RunOptions& o, const std::vector<std::string>& keys, const std::string& what) {
+void refuse_option_conflicts(const CommandOptions& o, const std::vector<std::string>& keys, const std::string& what) {
   const std::pair<const char*, bool> options[] = {
       {"simulation.horizon_s", o.horizon_s > 0},
       {"simulation.relative_tolerance", o.rtol > 0},
       {"simulation.method", !o.method.empty()},
       {"simulation.jacobian", !o.jacobian.empty()},
-      {"simulation.max_steps_per_output", RunOptions::given(o.max_steps_given)},
-      {"simulation.max_wall_time_s", RunOptions::given(o.max_wall_time_given)},
-      {"simulation.perturbation_size", RunOptions::given(o.perturbation_given)},
-      {"simulation.perturbation_seed", RunOptions::given(o.seed_given)},
+      {"simulation.max_steps_per_output", CommandOptions::given(o.max_steps_given)},
+      {"simulation.max_wall_time_s", CommandOptions::given(o.max_wall_time_given)},
+      {"simulation.perturbation_size", CommandOptions::given(o.perturbation_given)},
+      {"simulation.perturbation_seed", CommandOptions::given(o.seed_given)},
   };
   for (const std::string& key : keys) {
     for (const auto& [option_key, given] : options) {
@@ -119,15 +93,6 @@ void refuse_option_conflicts(const RunOptions& o, const std::vector<std::string>
       }
     }
   }
-}
-
-std::string csv_cell(const nlohmann::json& value) {
-  if (value.is_null()) return "";
-  if (value.is_boolean()) return value.get<bool>() ? "true" : "false";
-  if (value.is_number_float()) return fmt::format("{:.17g}", value.get<double>());
-  if (value.is_number()) return value.dump();
-  if (value.is_string()) return value.get<std::string>();
-  return value.dump();
 }
 
 void write_ensemble_outputs(const EnsembleOptions& o, const std::filesystem::path& stem, nlohmann::json& summary,

@@ -6,14 +6,13 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "command_options.hpp"
 #include "emff/ensemble/ensemble_run.hpp"
-#include "emff/sim/closed_loop_simulation.hpp"
-#include "run_options.hpp"
 
 namespace emff::cli {
 
 struct EnsembleOptions {
-  RunOptions run;
+  CommandOptions run;
   int threads = 0;
   bool resume = false, fresh = false, quiet = false, no_figures = false;
 };
@@ -24,9 +23,6 @@ void add_ensemble_options(CLI::App* cmd, EnsembleOptions& o, const std::string& 
 
 /// The journal mode of --resume / --fresh (both: refused).
 ensemble::Journal::Mode journal_mode(const EnsembleOptions& o);
-
-/// The settings that determine a closed-loop run's numbers, for a journal header.
-nlohmann::json simulation_identity(const sim::SimulationOptions& options);
 
 /// Runs the tasks on the process group with the options' threads, journal and progress line.
 std::vector<nlohmann::json> run_tasks(const EnsembleOptions& o, const std::filesystem::path& journal,
@@ -41,16 +37,12 @@ void require_replaceable_outputs(const std::filesystem::path& stem, const std::s
 
 /// Refuses a swept or dispersed scenario key that a given command-line option would override (--horizon and
 /// simulation.horizon_s, ...): the run would report values it never used.
-void refuse_option_conflicts(const RunOptions& o, const std::vector<std::string>& keys, const std::string& what);
+void refuse_option_conflicts(const CommandOptions& o, const std::vector<std::string>& keys, const std::string& what);
 
 /// Writes <stem>.json and <stem>.csv atomically (rank 0), then the figure <stem>.png/.svg unless --no-figures; adds
 /// "files" to `summary`. The JSON holds no wall time, thread or rank: it is the same for any way of running.
 void write_ensemble_outputs(const EnsembleOptions& o, const std::filesystem::path& stem, nlohmann::json& summary,
                             const std::string& csv);
-
-/// One CSV cell for a JSON value: numbers to 17 significant digits, null as empty, strings as they are (the names
-/// in records are emff's own: outcome names, DOF names, keys).
-std::string csv_cell(const nlohmann::json& value);
 
 /// "threads 2 × ranks 1, 37 computed + 13 resumed, wall 12.3 s".
 std::string run_line(const ensemble::EnsembleRunStatistics& s, const std::string& label);

@@ -38,7 +38,8 @@ io::Scenario load_scenario_option(const ScenarioOption& scenario) {
     throw std::invalid_argument("--scenario '': an empty path names no file (omit --scenario for the paper's)");
   }
   const std::vector<io::Override> overrides = scenario.overrides();
-  return scenario.given() ? io::load_scenario(scenario.path, overrides) : io::paper_scenario(overrides);
+  if (scenario.given()) return io::load_scenario(scenario.path, overrides);
+  return io::paper_scenario(overrides);
 }
 
 namespace {

@@ -1,6 +1,7 @@
-// `emff near-field`: where the point-dipole idealization fails for a scenario's coils (issue 16; docs/near-field.md).
-// The far field's error against the coils' exact loads over the separation, the separations at which it reaches 1 %,
-// 10 % and 50 %, and the scenario's runs with the near-field plant beside the far-field ones (same far-field design).
+// `emff near-field`: where the point-dipole idealization fails for a scenario's coils (docs/near-field.md), for the
+// paper's pair or a closed-loop formation. The far field's error against the coils' exact loads over the separation,
+// the separations at which it reaches 1 %, 10 % and 50 %, and the scenario's runs with the near-field plant beside the
+// far-field ones (the same far-field design).
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -16,13 +17,15 @@
 #include <utility>
 #include <vector>
 
+#include "command_options.hpp"
 #include "commands.hpp"
 #include "emff/ensemble/parallel_for.hpp"
 #include "emff/io/atomic_file.hpp"
 #include "emff/io/csv_text.hpp"
-#include "emff/sim/stability_boundary.hpp"
+#include "emff/io/json.hpp"
+#include "emff/sim/boundary_scan.hpp"
+#include "emff/sim/closed_loop_run.hpp"
 #include "emff/sizing/near_field_error.hpp"
-#include "run_options.hpp"
 
 namespace emff::cli {
 namespace {
@@ -40,25 +43,38 @@ std::vector<double> separation_grid(double nominal) {
   return grid;
 }
 
+/// One start run on both plants: an expansion (the pair: its radial offset), or the scenario's own start.
 struct PlantRun {
-  double offset_percent;
-  sim::SimulationResult far, near;
+  std::optional<double> offset_percent;
+  sim::RunResult far, near;
 };
 
-nlohmann::json run_json(const sim::SimulationResult& r) {
+nlohmann::json run_json(const sim::RunResult& r, bool pair) {
   return {{"outcome", sim::to_string(r.outcome.verdict)},
-          {"final_scaled_deviation", r.outcome.final_scaled_deviation},
-          {"final_radial_deviation_m", r.final_deviation(0)},
-          {"peak_dipole_Am2", r.peaks.max_dipole_Am2()},
-          {"peak_torque_Nm", r.peaks.max_torque_Nm()},
-          {"final_rw3_momentum_Nms", {r.final_wheel_momenta_Nms(0), r.final_wheel_momenta_Nms(1)}},
+          {"final_scaled_deviation", io::finite_or_null(r.outcome.final_scaled_deviation)},
+          {"final_radial_deviation_m", pair ? nlohmann::json(r.final_deviation(0)) : nlohmann::json()},
+          {"peak_dipole_Am2", r.peaks.max_dipole_Am2},
+          {"peak_torque_Nm", r.peaks.max_torque_Nm},
+          {"final_wheel_momentum_Nms", io::vector_to_json(r.final_wheel_momenta_Nms)},
+          {"final_rw3_momentum_Nms", io::vector_to_json(r.final_wheel_momenta_Nms)},  // its older name, one release
           {"wall_time_s", r.wall_time_s}};
+}
+
+/// The closest nominal separation of two craft (the pair's 2 r0).
+double closest_separation(const ensemble::ClosedLoopCase& c) {
+  if (c.pair) return 2.0 * c.pair->linearization.trim.radius_m;
+  double closest = INFINITY;
+  const auto& places = c.formation->trim.positions_m;
+  for (std::size_t i = 0; i < places.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) closest = std::min(closest, (places[i] - places[j]).norm());
+  }
+  return closest;
 }
 
 }  // namespace
 
 void register_near_field(CLI::App& app) {
-  auto o = std::make_shared<RunOptions>();
+  auto o = std::make_shared<CommandOptions>();
   o->out = "out/near_field";
   auto boundary = std::make_shared<bool>(false);
   auto threads = std::make_shared<int>(0);
@@ -72,18 +88,19 @@ void register_near_field(CLI::App& app) {
   cmd->add_option("--threads", *threads, "Threads for the runs and the boundary scans (default 0: all cores)")
       ->check(CLI::Range(0, 4096));
   cmd->callback([o, boundary, threads] {
-    if (RunOptions::given(o->offset_given) || !o->initial.empty()) {
+    if (CommandOptions::given(o->offset_given) || !o->initial.empty()) {
       throw std::invalid_argument(
-          "near-field runs the scenario's offsets_percent with both plants: set them with --set "
+          "near-field runs the scenario's offsets_percent (else its own start) with both plants: set them with --set "
           "simulation.offsets_percent=[...], not --offset or --initial");
     }
-    Prepared p = prepare(*o);
-    const double r0 = p.scenario.parameters.radius_m;
+    Prepared p = prepare(*o, load_scenario_option(o->scenario), "near-field");
+    const ensemble::ClosedLoopCase& c = p.c;
+    const io::ScenarioCommon& scenario = c.scenario.common();
     model::CoilGeometry coils;  // the paper's 0.75 m coils unless the scenario has [coils]
-    if (p.options.near_field_coils) coils = *p.options.near_field_coils;
-    if (p.scenario.coil_design) coils.radius_m = p.scenario.coil_design->radius_m;
-    const double nominal = 2.0 * r0 / coils.radius_m;
-
+    if (scenario.near_field_coils) coils = *scenario.near_field_coils;
+    if (scenario.coil_design) coils.radius_m = scenario.coil_design->radius_m;
+    const double separation_m = closest_separation(c);
+    const double nominal = separation_m / coils.radius_m;
     // The error curves and the crossings.
     const std::vector<double> grid = separation_grid(nominal);
     std::vector<std::vector<sizing::FarFieldError>> curves(3, std::vector<sizing::FarFieldError>(grid.size()));
@@ -99,7 +116,7 @@ void register_near_field(CLI::App& app) {
         grid.size(), 7);
     for (std::size_t i = 0; i < grid.size(); ++i) {
       double quadrature = 0.0;
-      for (const auto& c : curves) quadrature = std::max(quadrature, c[i].quadrature_error);
+      for (const auto& curve : curves) quadrature = std::max(quadrature, curve[i].quadrature_error);
       const double row[] = {grid[i],
                             grid[i] * coils.radius_m,
                             curves[0][i].force_error,
@@ -132,31 +149,33 @@ void register_near_field(CLI::App& app) {
         std::find(grid.begin(), grid.end(), nominal) - grid.begin();  // the scenario's separation is in the grid
 
     // The scenario's runs, far-field and near-field plants, the same far-field design.
-    model::CoilGeometry plant_coils = coils;
+    const model::CoilGeometry plant_coils = coils;
     std::vector<PlantRun> runs;
-    for (double offset : p.scenario.offsets_percent) runs.push_back({offset, {}, {}});
+    for (double offset : scenario.offsets_percent) runs.push_back({offset, {}, {}});
+    if (runs.empty()) runs.push_back({std::nullopt, {}, {}});  // no offsets: the scenario's own start
     std::vector<long> tasks;
     for (long k = 0; k < static_cast<long>(2 * runs.size()); ++k) tasks.push_back(k);
-    const sim::ClosedLoop far_loop(p.model, p.design.lqr.K, p.options.limits);
-    const sim::ClosedLoop near_loop(p.model, p.design.lqr.K, p.options.limits, plant_coils);
+    const auto far_plant = ensemble::plant_with_force_model(c, std::nullopt);
+    const auto near_plant = ensemble::plant_with_force_model(c, plant_coils);
     ensemble::parallel_for(tasks, *threads, [&](long k) {
       PlantRun& run = runs[static_cast<std::size_t>(k / 2)];
-      sim::SimulationOptions options = p.options;
+      sim::RunOptions options = p.options;
       options.linear = false;
-      options.initial = sim::InitialDeviation::radial(run.offset_percent / 100.0 * r0);
-      (k % 2 == 0 ? run.far : run.near) =
-          sim::simulate_closed_loop(k % 2 == 0 ? far_loop : near_loop, p.linearization, options);
+      options.start = run.offset_percent ? far_plant->expansion(*run.offset_percent) : c.scenario_start();
+      (k % 2 == 0 ? run.far : run.near) = sim::run_closed_loop(k % 2 == 0 ? *far_plant : *near_plant, options);
     });
     nlohmann::json runs_json = nlohmann::json::array();
     for (const PlantRun& run : runs) {
-      runs_json.push_back({{"offset_percent", run.offset_percent},
-                           {"far_field_plant", run_json(run.far)},
-                           {"near_field_plant", run_json(run.near)}});
+      runs_json.push_back({{"offset_percent", io::optional_number_json(run.offset_percent)},
+                           {"far_field_plant", run_json(run.far, c.pair != nullptr)},
+                           {"near_field_plant", run_json(run.near, c.pair != nullptr)}});
     }
-    nlohmann::json j = {{"scenario", p.scenario.source},
-                        {"cost_level", p.level},
+    nlohmann::json j = {{"scenario", scenario.source},
+                        {"scenario_kind", c.scenario.kind()},
+                        {"cost_level", c.level},
                         {"coil_radius_m", coils.radius_m},
                         {"quadrature_nodes", plant_coils.quadrature_nodes},
+                        {"nominal_separation_m", separation_m},
                         {"nominal_separation_over_radius", nominal},
                         {"axial_force_error_at_nominal", curves[0][static_cast<std::size_t>(nominal_at)].force_error},
                         {"separations_for_far_field_error", crossings},
@@ -172,11 +191,8 @@ void register_near_field(CLI::App& app) {
       scan.low_percent = 0.0;
       scan.precision_percent = o->precision_percent;
       scan.run_tasks = ensemble::task_runner(*threads);
-      scans.emplace(sim::scan_stability_boundary(far_loop, p.linearization, p.options, scan),
-                    sim::scan_stability_boundary(near_loop, p.linearization, p.options, scan));
-      auto critical = [](const sim::BoundaryScan& b) {
-        return b.critical_offset_percent ? nlohmann::json(*b.critical_offset_percent) : nlohmann::json(nullptr);
-      };
+      scans.emplace(sim::scan_boundary(*far_plant, p.options, scan), sim::scan_boundary(*near_plant, p.options, scan));
+      auto critical = [](const sim::BoundaryScan& b) { return io::optional_number_json(b.critical_offset_percent); };
       j["critical_offset_percent"] = {{"far_field_plant", critical(scans->first)},
                                       {"near_field_plant", critical(scans->second)}};
     }
@@ -189,26 +205,27 @@ void register_near_field(CLI::App& app) {
       std::cout << j.dump(2) << "\n";
       return;
     }
-    fmt::print("emff near-field: {} — coils R = {:g} m, nominal separation {:g} m = {:.4g} R\n", p.scenario.source,
-               coils.radius_m, 2 * r0, nominal);
-    fmt::print("  the far field errs at the nominal separation by {:.3f} % (axial, the trim's arrangement)\n",
+    fmt::print("emff near-field: {} — coils R = {:g} m, closest nominal separation {:g} m = {:.4g} R\n",
+               scenario.source, coils.radius_m, separation_m, nominal);
+    fmt::print("  the far field errs at the nominal separation by {:.3f} % (axial, the pair trim's arrangement)\n",
                100 * curves[0][static_cast<std::size_t>(nominal_at)].force_error);
     fmt::print("  separation below which the far-field force errs by more than     1 %        10 %        50 %\n");
     for (auto arrangement : kArrangements) {
       const auto& row = crossings[sizing::to_string(arrangement)];
       fmt::print("    {:<28}", sizing::to_string(arrangement));
       for (double fraction : kFractions) {
-        const auto& c = row[fmt::format("{:g}%", 100 * fraction)];
-        fmt::print("  {:6.3g} m ({:5.3g} R)", c["separation_m"].get<double>(),
-                   c["separation_over_radius"].get<double>());
+        const auto& cross = row[fmt::format("{:g}%", 100 * fraction)];
+        fmt::print("  {:6.3g} m ({:5.3g} R)", cross["separation_m"].get<double>(),
+                   cross["separation_over_radius"].get<double>());
       }
       fmt::print("\n");
     }
-    fmt::print("  runs (cost \"{}\", the far-field design for both plants):\n", p.level);
+    fmt::print("  runs (cost \"{}\", the far-field design for both plants):\n", c.level);
     for (const PlantRun& run : runs) {
-      fmt::print("    {:>5g} %  far field: {:<20} final Δr {:+.3e} m   near field: {:<20} final Δr {:+.3e} m\n",
-                 run.offset_percent, sim::to_string(run.far.outcome.verdict), run.far.final_deviation(0),
-                 sim::to_string(run.near.outcome.verdict), run.near.final_deviation(0));
+      const std::string start = run.offset_percent ? fmt::format("{:>5g} %", *run.offset_percent) : "  start";
+      fmt::print("    {}  far field: {:<20} final scaled deviation {:.3e}   near field: {:<20} final {:.3e}\n", start,
+                 sim::to_string(run.far.outcome.verdict), run.far.outcome.final_scaled_deviation,
+                 sim::to_string(run.near.outcome.verdict), run.near.outcome.final_scaled_deviation);
     }
     if (scans) {
       auto text = [](const sim::BoundaryScan& b) {

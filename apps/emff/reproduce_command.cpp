@@ -8,7 +8,6 @@
 #include "commands.hpp"
 #include "emff/reproduction/formation_report.hpp"
 #include "emff/reproduction/reproduce.hpp"
-#include "formation_control_commands.hpp"
 
 namespace emff::cli {
 
@@ -64,7 +63,8 @@ void register_reproduce(CLI::App& app) {
                                       std::pair{o->max_wall_time_s, "--max-wall-time"}}) {
       if (!std::isfinite(value)) throw std::invalid_argument(fmt::format("{} must be a finite number", name));
     }
-    if (names_formation_scenario(o->scenario.path)) {
+    const io::Scenario loaded = load_scenario_option(o->scenario);
+    if (const io::FormationScenario* formation = loaded.formation()) {
       if (o->roa_grid_option->count() > 0) {
         throw std::invalid_argument(
             fmt::format("{}: --roa-grid belongs to the paper's report; a formation's report "
@@ -72,7 +72,7 @@ void register_reproduce(CLI::App& app) {
                         "roa)",
                         o->scenario.path));
       }
-      const io::FormationScenario scenario = io::load_formation_scenario(o->scenario.path, o->scenario.overrides());
+      const io::FormationScenario& scenario = *formation;
       reproduction::FormationReportOptions options;
       options.out =
           o->out_option->count() > 0 ? std::filesystem::path(o->out) : std::filesystem::path("out") / scenario.name;
@@ -106,7 +106,7 @@ void register_reproduce(CLI::App& app) {
       }
       return;
     }
-    const io::Scenario scenario = load_scenario_option(o->scenario);
+    const io::PairScenario& scenario = *loaded.pair();
     reproduction::ReproductionOptions options;
     options.out = o->out;
     if (o->horizon->count() > 0) options.horizon_s = o->horizon_s;

@@ -7,13 +7,20 @@
 #include <emff/io/scenario.hpp>
 #include <emff/linear/open_loop.hpp>
 #include <emff/model/steady_spin.hpp>
-#include <emff/sim/closed_loop_simulation.hpp>
+#include <emff/sim/closed_loop_run.hpp>
+#include <emff/sim/pair_plant.hpp>
 #include <emff/version.hpp>
 #include <exception>
+#include <stdexcept>
 
 int main(int argc, char** argv) {
   try {
-    const emff::io::Scenario scenario = argc > 1 ? emff::io::load_scenario(argv[1]) : emff::io::paper_scenario();
+    const emff::io::Scenario any =
+        argc > 1 ? emff::io::load_scenario(argv[1]) : emff::io::Scenario(emff::io::paper_scenario());
+    if (any.pair() == nullptr) {
+      throw std::invalid_argument(any.common().source + " is a formation scenario; this example analyses the pair");
+    }
+    const emff::io::PairScenario& scenario = *any.pair();
     const emff::model::TwoCraftModel model(scenario.parameters);
     const emff::model::SteadySpin trim = emff::model::steady_spin(scenario.parameters);
     std::printf("emff %s: %s\n", emff::kVersion, scenario.source.c_str());
@@ -29,12 +36,13 @@ int main(int argc, char** argv) {
     bool all_converged = true;
     for (const std::string& level : emff::control::level_names(scenario.lqr)) {
       const auto design = emff::control::design_steady_spin_lqr(open_loop.linearization, scenario.lqr, level);
-      const emff::sim::ClosedLoop loop(model, design.lqr.K, scenario.simulation.limits);
-      emff::sim::SimulationOptions options = scenario.simulation;
-      options.initial.values(emff::model::kAlpha1) = 0.05;  // a 0.05 rad tilt of craft A (about 2.9°)
+      // The paper's closed loop behind the engine's plant interface; run_closed_loop takes a formation's plant alike.
+      const emff::sim::PairPlant plant(model, open_loop.linearization, design.lqr.K, scenario.limits);
+      emff::sim::RunOptions options = scenario.simulation;
+      options.start = plant.start({{"alpha1", 0.05}});  // a 0.05 rad tilt of craft A (about 2.9°)
       options.horizon_s = 7200.0;
       options.linear = false;
-      const emff::sim::SimulationResult run = emff::sim::simulate_closed_loop(loop, open_loop.linearization, options);
+      const emff::sim::RunResult run = emff::sim::run_closed_loop(plant, options);
       std::printf("  %-10s slowest closed-loop Re λ %.4e 1/s; from α1 = 0.05 rad: %s", level.c_str(),
                   design.lqr.closed_loop_eigenvalues.real().maxCoeff(), emff::sim::to_string(run.outcome.verdict));
       if (run.outcome.settling_time_s) std::printf(", settled in %.0f s", *run.outcome.settling_time_s);

@@ -10,13 +10,17 @@
 #include "emff/control/lqr.hpp"
 #include "emff/ensemble/closed_loop_case.hpp"
 #include "emff/io/actuators_json.hpp"
+#include "emff/io/formation_design_output.hpp"
 #include "emff/io/json.hpp"
 #include "emff/io/scenario.hpp"
 #include "emff/linear/controllability.hpp"
+#include "emff/linear/formation_linearization.hpp"
 #include "emff/linear/linearize.hpp"
 #include "emff/linear/open_loop.hpp"
 #include "emff/linear/physical_scales.hpp"
+#include "emff/model/formation_trim.hpp"
 #include "emff/model/steady_spin.hpp"
+#include "emff/sim/formation_plant.hpp"
 #include "emff/sizing/coil_sizing.hpp"
 
 namespace emff::python {
@@ -32,6 +36,45 @@ std::vector<std::string> input_names() {
   std::vector<std::string> names;
   for (int i = 0; i < model::kNumInputs; ++i) names.emplace_back(model::input_name(i));
   return names;
+}
+
+/// The paper-kind scenario behind `object`; TypeError for a formation (the pair's own analyses).
+const io::PairScenario& pair_scenario_of(const py::handle& object, const char* function) {
+  const io::Scenario& s = scenario_of(object);
+  if (!s.is_pair()) {
+    throw py::type_error(fmt::format(
+        "{}: the paper's pair in the paper's coordinates; for a formation use emff.analyze or emff.design", function));
+  }
+  return *s.pair();
+}
+
+const ensemble::PairDesign& pair_design(const ensemble::ClosedLoopCase& c, const char* property) {
+  if (!c.pair)
+    throw py::attribute_error(
+        fmt::format("Design.{}: the paper's pair only (a formation's design has "
+                    "its reduced A, B, K)",
+                    property));
+  return *c.pair;
+}
+
+const sim::DesignedFormation& formation_design(const ensemble::ClosedLoopCase& c, const char* property) {
+  if (!c.formation) throw py::attribute_error(fmt::format("Design.{}: a formation's only", property));
+  return *c.formation;
+}
+
+std::vector<std::string> formation_chart_names(const ensemble::ClosedLoopCase& c) {
+  std::vector<std::string> names;
+  for (int i = 0; i < c.formation->chart.size(); ++i) {
+    names.push_back(io::formation_coordinate_name(*c.scenario.formation(), c.formation->chart, i));
+  }
+  return names;
+}
+
+nlohmann::json design_json(const ensemble::ClosedLoopCase& c) {
+  if (c.formation) return io::formation_design_to_json(*c.scenario.formation(), *c.formation);
+  nlohmann::json j = io::lqr_design_to_json(c.pair->design);
+  j["scenario"] = c.scenario.common().source;
+  return j;
 }
 
 }  // namespace
@@ -59,8 +102,8 @@ void bind_analysis(py::module_& m) {
                            s.spin_rate_rad_s, s.dipole_Am2, s.wheel_rate_rpm());
       });
   m.def(
-      "trim", [](const io::Scenario& s) { return model::steady_spin(s.parameters); }, py::arg("scenario"),
-      "The steady spin of a scenario: r0, φ̇0, the nominal dipole and RW-3 rate");
+      "trim", [](const py::object& s) { return model::steady_spin(pair_scenario_of(s, "trim").parameters); },
+      py::arg("scenario"), "The steady spin of a scenario: r0, φ̇0, the nominal dipole and RW-3 rate");
 
   py::class_<linear::Linearization>(m, "Linearization",
                                     "The exact (AutoDiff) linearization about the steady spin (Sec. III.B.4)")
@@ -103,13 +146,31 @@ void bind_analysis(py::module_& m) {
           "The natural size of each input (μ0 for dipoles, |c0| for torques)");
   m.def(
       "linearize",
-      [](const io::Scenario& s, double time_s) {
-        return linear::linearize_about_steady_spin(model::TwoCraftModel(s.parameters), time_s);
+      [](const py::object& s, double time_s) {
+        return linear::linearize_about_steady_spin(model::TwoCraftModel(pair_scenario_of(s, "linearize").parameters),
+                                                   time_s);
       },
       py::arg("scenario"), py::arg("time_s") = 0.0, "A, B (and M, C, K, F) about the steady spin at time t");
   m.def(
       "analyze",
-      [](const io::Scenario& s) {
+      [](const py::object& object) {
+        const io::Scenario& scenario = scenario_of(object);
+        if (const io::FormationScenario* f = scenario.formation()) {
+          if (!f->control)
+            throw py::value_error(fmt::format("{}: an open-loop formation has no steady spin", f->source));
+          nlohmann::json j;
+          {
+            py::gil_scoped_release release;
+            const model::NCraftModel model = f->model();
+            const model::FormationTrim trim = model::trim_formation(f->trim_request());
+            const model::RotatingFrameChart chart = linear::formation_chart(model, trim);
+            const linear::FormationLinearization lin =
+                linear::linearize_formation(chart, trim.input, linear::formation_input_scale(model, trim));
+            j = io::formation_analysis_to_json(*f, trim, chart, lin);
+          }
+          return to_python(j);
+        }
+        const io::PairScenario& s = *scenario.pair();
         const linear::OpenLoopAnalysis analysis = linear::analyze_open_loop(model::TwoCraftModel(s.parameters));
         nlohmann::json j = io::open_loop_to_json(analysis);
         j["scenario"] = s.source;
@@ -117,7 +178,9 @@ void bind_analysis(py::module_& m) {
         return to_python(j);
       },
       py::arg("scenario"),
-      "`emff analyze --json` as a dict: the trim, A, B, the open-loop spectrum with its modes, controllability (PBH)");
+      "`emff analyze --json` as a dict: the trim, the open-loop spectrum with its modes, controllability (PBH); for "
+      "the "
+      "pair A and B, for a formation its reduced system's");
   m.def("ctrb", &linear::ctrb, py::arg("A"), py::arg("B"), "[B AB … A^(n-1)B] (python-control's ctrb)");
   m.def(
       "lqr",
@@ -142,57 +205,143 @@ void bind_analysis(py::module_& m) {
       "each variable's typical size) and checked: a residual above 1e-10 raises DesignError");
 
   py::class_<ensemble::ClosedLoopCase>(m, "Design",
-                                       "The LQR design of a scenario at one cost level (Sec. IV.C-D) with its "
-                                       "linearization and closed loop")
-      .def_readonly("scenario", &ensemble::ClosedLoopCase::scenario)
+                                       "A scenario of either kind designed at one cost level: the paper's LQR (Sec. "
+                                       "IV.C-D) with its linearization, or a formation's trim, reduced linearization "
+                                       "(the centre of mass and the wheel rates nothing depends on set apart) and "
+                                       "LQR (docs/n-craft-control.md), and its closed loop")
+      .def_property_readonly("scenario", [](const ensemble::ClosedLoopCase& c) { return scenario_object(c.scenario); })
       .def_readonly("cost", &ensemble::ClosedLoopCase::level)
-      .def_readonly("linearization", &ensemble::ClosedLoopCase::linearization)
-      .def_property_readonly("trim", [](const ensemble::ClosedLoopCase& c) { return c.linearization.trim; })
       .def_property_readonly(
-          "K", [](const ensemble::ClosedLoopCase& c) { return c.design.lqr.K; },
-          "12×18: Δu = -K Δx, states in STATE_NAMES, inputs in INPUT_NAMES order")
+          "kind", [](const ensemble::ClosedLoopCase& c) { return c.scenario.kind(); }, "\"paper\" or \"formation\"")
       .def_property_readonly(
-          "S", [](const ensemble::ClosedLoopCase& c) { return c.design.lqr.P; }, "18×18 Riccati solution")
+          "linearization",
+          [](const ensemble::ClosedLoopCase& c) { return pair_design(c, "linearization").linearization; })
       .def_property_readonly(
-          "E", [](const ensemble::ClosedLoopCase& c) { return Eigen::VectorXcd(c.design.lqr.closed_loop_eigenvalues); },
-          "The 18 closed-loop eigenvalues of A - BK (1/s)")
-      .def_property_readonly("Q", [](const ensemble::ClosedLoopCase& c) { return c.design.Q; })
+          "trim",
+          [](const ensemble::ClosedLoopCase& c) -> py::object {
+            if (c.pair) return py::cast(c.pair->linearization.trim);
+            return to_python(io::formation_trim_to_json(*c.scenario.formation(), c.formation->trim,
+                                                        c.formation->linearization.full.equilibrium_residual));
+          },
+          "The steady spin: the pair's SteadySpin, or a formation's (per craft its place, dipoles, torques, wheel "
+          "rates and motor torques) as a dict")
       .def_property_readonly(
-          "R", [](const ensemble::ClosedLoopCase& c) { return c.design.R; },
+          "K",
+          [](const ensemble::ClosedLoopCase& c) { return c.pair ? c.pair->design.lqr.K : c.formation->design.lqr.K; },
+          "Δu = -K Δx: the pair's 12×18 (STATE_NAMES, INPUT_NAMES order), a formation's on its reduced state y")
+      .def_property_readonly(
+          "S",
+          [](const ensemble::ClosedLoopCase& c) { return c.pair ? c.pair->design.lqr.P : c.formation->design.lqr.P; },
+          "The stabilizing Riccati solution")
+      .def_property_readonly(
+          "E",
+          [](const ensemble::ClosedLoopCase& c) {
+            return Eigen::VectorXcd(c.pair ? c.pair->design.lqr.closed_loop_eigenvalues
+                                           : c.formation->design.lqr.closed_loop_eigenvalues);
+          },
+          "The designed closed-loop eigenvalues (1/s)")
+      .def_property_readonly(
+          "Q", [](const ensemble::ClosedLoopCase& c) { return c.pair ? c.pair->design.Q : c.formation->design.Q; })
+      .def_property_readonly(
+          "R", [](const ensemble::ClosedLoopCase& c) { return c.pair ? c.pair->design.R : c.formation->design.R; },
           "The input weight at this level (the factor applied)")
       .def_property_readonly(
-          "relative_residual", [](const ensemble::ClosedLoopCase& c) { return c.design.lqr.relative_residual; },
+          "relative_residual",
+          [](const ensemble::ClosedLoopCase& c) {
+            return c.pair ? c.pair->design.lqr.relative_residual : c.formation->design.lqr.relative_residual;
+          },
           "Riccati residual in the original units, relative")
       .def_property_readonly("symmetry_error",
-                             [](const ensemble::ClosedLoopCase& c) { return c.design.lqr.symmetry_error; })
+                             [](const ensemble::ClosedLoopCase& c) {
+                               return c.pair ? c.pair->design.lqr.symmetry_error
+                                             : c.formation->design.lqr.symmetry_error;
+                             })
       .def_property_readonly("reciprocal_condition",
-                             [](const ensemble::ClosedLoopCase& c) { return c.design.lqr.reciprocal_condition; })
-      .def_readonly("closed_loop", &ensemble::ClosedLoopCase::loop, "The nonlinear closed loop as an ODE")
+                             [](const ensemble::ClosedLoopCase& c) {
+                               return c.pair ? c.pair->design.lqr.reciprocal_condition
+                                             : c.formation->design.lqr.reciprocal_condition;
+                             })
+      .def_property_readonly(
+          "closed_loop",
+          [](const ensemble::ClosedLoopCase& c) { return std::const_pointer_cast<sim::ClosedLoopPlant>(c.plant); },
+          "The nonlinear closed loop as an ODE (rhs, jacobian)")
+      .def_property_readonly(
+          "summary", [](const ensemble::ClosedLoopCase& c) { return to_python(design_json(c)); },
+          "`emff design --json` on the scenario as a dict")
       .def(
-          "to_dict",
+          "to_dict", [](const ensemble::ClosedLoopCase& c) { return to_python(design_json(c)); },
+          "`emff design --json` as a dict (the same as .summary)")
+      // A formation's reduced system and its chart.
+      .def_property_readonly(
+          "A", [](const ensemble::ClosedLoopCase& c) { return formation_design(c, "A").linearization.A; },
+          "A formation's reduced ẏ = A y + B Δu (y relative to the centre of mass, SI units)")
+      .def_property_readonly("B",
+                             [](const ensemble::ClosedLoopCase& c) { return formation_design(c, "B").linearization.B; })
+      .def_property_readonly(
+          "state_names",
           [](const ensemble::ClosedLoopCase& c) {
-            nlohmann::json j = io::lqr_design_to_json(c.design);
-            j["scenario"] = c.scenario.source;
-            return to_python(j);
+            const auto& plant = dynamic_cast<const sim::FormationPlant&>(*c.plant);
+            (void)formation_design(c, "state_names");
+            return plant.reduced_names();
           },
-          "`emff design --json` as a dict")
+          "A formation's reduced state names")
+      .def_property_readonly(
+          "state_scale",
+          [](const ensemble::ClosedLoopCase& c) {
+            return formation_design(c, "state_scale").linearization.reduced_scale;
+          },
+          "Natural size of each reduced coordinate")
+      .def_property_readonly("input_scale",
+                             [](const ensemble::ClosedLoopCase& c) {
+                               return formation_design(c, "input_scale").linearization.input_scale;
+                             })
+      .def_property_readonly(
+          "readout",
+          [](const ensemble::ClosedLoopCase& c) { return formation_design(c, "readout").linearization.readout; },
+          "W: y = W z")
+      .def_property_readonly(
+          "A_chart",
+          [](const ensemble::ClosedLoopCase& c) { return formation_design(c, "A_chart").linearization.full.A; },
+          "ż = A z + B Δu on every chart coordinate")
+      .def_property_readonly(
+          "B_chart",
+          [](const ensemble::ClosedLoopCase& c) { return formation_design(c, "B_chart").linearization.full.B; })
+      .def_property_readonly(
+          "chart_gain",
+          [](const ensemble::ClosedLoopCase& c) { return formation_design(c, "chart_gain").design.chart_gain; },
+          "Δu = −K W z")
+      .def_property_readonly("chart_names",
+                             [](const ensemble::ClosedLoopCase& c) {
+                               (void)formation_design(c, "chart_names");
+                               return formation_chart_names(c);
+                             })
+      .def_property_readonly(
+          "closed_loop_eigenvalues",
+          [](const ensemble::ClosedLoopCase& c) {
+            return formation_design(c, "closed_loop_eigenvalues").design.closed_loop_eigenvalues;
+          },
+          "A formation's every chart coordinate's: the designed ones, the centre of mass's six, a 0 per dropped one")
+      .def_property_readonly("designed_eigenvalues",
+                             [](const ensemble::ClosedLoopCase& c) {
+                               return formation_design(c, "designed_eigenvalues").design.lqr.closed_loop_eigenvalues;
+                             })
+      .def_property_readonly(
+          "initial_deviation", [](const ensemble::ClosedLoopCase& c) { return c.scenario_start(); },
+          "The scenario's start in the plant's start coordinates (a formation's chart_names order)")
       .def("__repr__", [](const ensemble::ClosedLoopCase& c) {
+        const Eigen::VectorXcd& e =
+            c.pair ? c.pair->design.lqr.closed_loop_eigenvalues : c.formation->design.lqr.closed_loop_eigenvalues;
         double slowest = -INFINITY;
-        for (Eigen::Index i = 0; i < c.design.lqr.closed_loop_eigenvalues.size(); ++i) {
-          slowest = std::max(slowest, c.design.lqr.closed_loop_eigenvalues(i).real());
-        }
-        return fmt::format("<emff.Design cost \"{}\" of {}: slowest Re λ {:.4e} 1/s, residual {:.2e}>", c.level,
-                           c.scenario.source, slowest, c.design.lqr.relative_residual);
+        for (Eigen::Index i = 0; i < e.size(); ++i) slowest = std::max(slowest, e(i).real());
+        return fmt::format("<emff.Design cost \"{}\" of {}: slowest Re λ {:.4e} 1/s>", c.level,
+                           c.scenario.common().source, slowest);
       });
   m.def(
       "design",
-      [](const io::Scenario& s, const std::optional<std::string>& cost) {
-        py::gil_scoped_release release;
-        return ensemble::prepare_case(s, cost.value_or(""));
-      },
+      [](const py::object& scenario, const std::optional<std::string>& cost) { return case_of(scenario, cost); },
       py::arg("scenario"), py::arg("cost") = py::none(),
-      "LQR design at a cost level (default: the scenario's default_cost_level): .K, .S, .E, .Q, .R and the Riccati "
-      "diagnostics");
+      "The design at a cost level (default: the scenario's default_cost_level), of either kind: .K, .S, .E, .Q, .R, "
+      "the Riccati diagnostics and the closed loop");
 
   m.attr("PAPER_WIRE_TECHNOLOGY_A_m_per_kg") = sizing::kPaperWireTechnology_A_m_per_kg;
   m.def("coil_dipole_Am2", py::vectorize(&sizing::coil_dipole_Am2), py::arg("technology_A_m_per_kg"),

@@ -3,9 +3,11 @@
 #include <pybind11/stl.h>
 
 #include <cmath>
+#include <numeric>
 
 #include "bindings.hpp"
 #include "emff/control/riccati.hpp"
+#include "emff/ensemble/parallel_for.hpp"
 #include "emff/io/output_error.hpp"
 #include "emff/io/scenario.hpp"
 #include "emff/sim/cancellation.hpp"
@@ -101,44 +103,44 @@ std::vector<io::Override> overrides_from(const py::object& set) {
   return out;
 }
 
-sim::InitialDeviation initial_from(const py::object& initial, const std::optional<double>& offset_percent, double r0,
-                                   const sim::InitialDeviation& base) {
-  sim::InitialDeviation d = base;
-  bool radial_given = false;
+std::optional<sim::NamedValues> named_start_from(const py::object& initial,
+                                                 const std::optional<double>& offset_percent) {
+  if (initial.is_none() && !offset_percent) return std::nullopt;
+  sim::NamedValues start;
   if (!initial.is_none()) {
     if (!py::isinstance<py::dict>(initial)) {
-      throw py::type_error("initial: expected a dict {name: value} with names from emff.INITIAL_NAMES");
+      throw py::type_error(
+          "initial: expected a dict {name: value} of start coordinates (the pair's emff.INITIAL_NAMES, a formation's "
+          "<craft>.offset_x_m, ...; expansion_percent for both)");
     }
     for (const auto& [k, v] : initial.cast<py::dict>()) {
-      const std::string name = py::str(k).cast<std::string>();
-      const std::optional<int> index = sim::initial_deviation_index(name);
-      if (!index) {
-        throw py::value_error(
-            fmt::format("initial: unknown name \"{}\"; use one of {}", name, sim::initial_deviation_name_list()));
-      }
-      if (!py::isinstance<py::float_>(v) && !py::isinstance<py::int_>(v) && !py::hasattr(v, "__float__")) {
+      if (!py::isinstance<py::str>(k)) throw py::type_error("initial: every key must be a str (a start coordinate)");
+      const std::string name = k.cast<std::string>();
+      if (py::isinstance<py::bool_>(v) ||
+          (!py::isinstance<py::float_>(v) && !py::isinstance<py::int_>(v) && !py::hasattr(v, "__float__"))) {
         throw py::type_error(fmt::format("initial[\"{}\"]: expected a number, got {}", name,
                                          py::str(py::type::of(v)).cast<std::string>()));
       }
       const double value = py::reinterpret_borrow<py::object>(v).cast<double>();
       if (!std::isfinite(value)) throw py::value_error(fmt::format("initial[\"{}\"]: {} is not finite", name, value));
-      d.values(*index) = value;
-      radial_given = radial_given || *index == 0;
+      start.emplace_back(name, value);
     }
   }
   if (offset_percent) {
-    if (radial_given) throw py::value_error("offset_percent and initial[\"r\"] both set the radial offset; give one");
-    d.values(0) = checked(*offset_percent, "offset_percent", -1e6, 1e6) / 100.0 * r0;
+    for (const auto& [name, value] : start) {
+      if (name == "r" || name == sim::kExpansionAxis) {
+        throw py::value_error(fmt::format("offset_percent and initial[\"{}\"] both set the offset; give one", name));
+      }
+    }
+    start.emplace_back(sim::kExpansionAxis, checked(*offset_percent, "offset_percent", -1e6, 1e6));
   }
-  return d;
+  return start;
 }
 
-py::dict initial_to_dict(const sim::InitialDeviation& deviation, bool all) {
+py::dict start_to_dict(const sim::ClosedLoopPlant& plant, const Eigen::VectorXd& start, bool all) {
   py::dict out;
-  for (int i = 0; i < sim::kInitialDeviations; ++i) {
-    if (all || deviation.values(i) != 0.0) {
-      out[py::str(std::string(sim::initial_deviation_names()[static_cast<std::size_t>(i)]))] = deviation.values(i);
-    }
+  for (int i = 0; i < plant.start_size(); ++i) {
+    if (all || start(i) != 0.0) out[py::str(plant.start_names()[static_cast<std::size_t>(i)])] = start(i);
   }
   return out;
 }
@@ -162,10 +164,12 @@ double checked(double value, const char* argument, double low, double high) {
   return value;
 }
 
-void apply_run_arguments(const RunArguments& a, sim::SimulationOptions& options) {
+void apply_run_arguments(const RunArguments& a, sim::RunOptions& options) {
   if (a.horizon_s) options.horizon_s = checked(*a.horizon_s, "horizon_s", 1e-3, 1e8);
   if (a.rtol) options.integrator.relative_tolerance = checked(*a.rtol, "rtol", 1e-14, 1e-2);
-  if (a.perturbation) options.perturbation.size = checked(*a.perturbation, "perturbation", 0.0, 1e-3);
+  if (a.perturbation) {
+    options.perturbation.size = checked(*a.perturbation, "perturbation", 0.0, sim::kMaxPerturbationSize);
+  }
   if (a.seed) {
     if (*a.seed < 0 || *a.seed > (1LL << 53)) throw py::value_error("seed: a whole number in [0, 2^53]");
     options.perturbation.seed = static_cast<std::uint64_t>(*a.seed);
@@ -183,6 +187,56 @@ void apply_run_arguments(const RunArguments& a, sim::SimulationOptions& options)
     if (t.front() != 0.0) throw py::value_error("t_eval must start at 0: every run starts there");
     options.output_times_s = t;
   }
+}
+
+const io::Scenario& scenario_of(const py::handle& object, const char* argument) {
+  if (py::isinstance<PaperScenarioHandle>(object)) return object.cast<const PaperScenarioHandle&>().scenario;
+  if (py::isinstance<FormationScenarioHandle>(object)) return object.cast<const FormationScenarioHandle&>().scenario;
+  throw py::type_error(fmt::format("{}: expected an emff.Scenario or an emff.FormationScenario, got {}", argument,
+                                   py::str(py::type::of(object)).cast<std::string>()));
+}
+
+py::object scenario_object(io::Scenario scenario) {
+  if (scenario.is_pair()) return py::cast(PaperScenarioHandle{std::move(scenario)});
+  return py::cast(FormationScenarioHandle{std::move(scenario)});
+}
+
+ensemble::ClosedLoopCase case_of(const py::object& target, const std::optional<std::string>& cost) {
+  if (py::isinstance<ensemble::ClosedLoopCase>(target)) {
+    const auto& c = target.cast<const ensemble::ClosedLoopCase&>();
+    if (cost && *cost != c.level) {
+      throw py::value_error(fmt::format("cost \"{}\" given with a design at \"{}\"", *cost, c.level));
+    }
+    return c;
+  }
+  if (!py::isinstance<PaperScenarioHandle>(target) && !py::isinstance<FormationScenarioHandle>(target)) {
+    throw py::type_error("expected an emff.Scenario, an emff.FormationScenario or an emff.Design");
+  }
+  const io::Scenario& scenario = scenario_of(target);
+  if (!scenario.closed_loop()) {
+    throw py::value_error(
+        fmt::format("{}: an open-loop formation has nothing to design; give it a [spin] and a [control] table "
+                    "(docs/n-craft-control.md), or run it with simulate_formation",
+                    scenario.common().source));
+  }
+  LongComputation computing;
+  return ensemble::prepare_case(scenario, cost.value_or(""));
+}
+
+std::vector<nlohmann::json> run_all(long total, int threads, const std::function<nlohmann::json(long)>& task) {
+  if (threads < 0) throw py::value_error("threads: a whole number >= 0 (0: all cores)");
+  std::vector<long> indices(static_cast<std::size_t>(total));
+  std::iota(indices.begin(), indices.end(), 0L);
+  std::vector<nlohmann::json> records(static_cast<std::size_t>(total));
+  {
+    LongComputation computing;
+    ensemble::parallel_for(indices, threads, [&](long i) {
+      nlohmann::json record = task(i);
+      record["index"] = i;
+      records[static_cast<std::size_t>(i)] = std::move(record);
+    });
+  }
+  return records;
 }
 
 }  // namespace emff::python

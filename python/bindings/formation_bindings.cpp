@@ -1,4 +1,4 @@
-// The N-craft inertial model (issue 6) and its open-loop formation runs, as `emff simulate` runs a formation scenario.
+// The N-craft inertial model and its open-loop formation runs, as `emff simulate` runs an open-loop formation scenario.
 #include <fmt/format.h>
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
@@ -92,18 +92,22 @@ void bind_formations(py::module_& m) {
       .def("invariants_csv", [](const FormationRun& r) { return io::formation_invariants_csv(r.scenario, r.result); });
 
   m.def(
-      "formation_model", [](const Formation& f) { return f.scenario.model(); }, py::arg("scenario"),
-      "The N-craft model of a formation scenario");
+      "formation_model", [](const FormationScenarioHandle& f) { return f.scenario.formation()->model(); },
+      py::arg("scenario"), "The N-craft model of a formation scenario");
   m.def(
       "simulate_formation",
-      [](const Formation& f, const std::optional<double>& horizon_s, const std::optional<double>& rtol) {
-        FormationRun run{f.scenario, {}};
-        if (horizon_s) run.scenario.simulation.horizon_s = checked(*horizon_s, "horizon_s", 1e-3, 1e8);
-        if (rtol) run.scenario.simulation.integrator.relative_tolerance = checked(*rtol, "rtol", 1e-14, 1e-2);
+      [](const FormationScenarioHandle& f, const std::optional<double>& horizon_s, const std::optional<double>& rtol) {
+        FormationRun run{*f.scenario.formation(), {}};
+        if (run.scenario.control) {
+          throw py::value_error(fmt::format(
+              "{}: a closed-loop formation ([spin] given) runs closed loop: use emff.simulate", run.scenario.source));
+        }
+        if (horizon_s) run.scenario.open_loop.horizon_s = checked(*horizon_s, "horizon_s", 1e-3, 1e8);
+        if (rtol) run.scenario.open_loop.integrator.relative_tolerance = checked(*rtol, "rtol", 1e-14, 1e-2);
         {
           LongComputation computing;
           run.result = sim::simulate_formation(run.scenario.model(), run.scenario.initial_state(),
-                                               run.scenario.inputs(), run.scenario.simulation);
+                                               run.scenario.inputs(), run.scenario.open_loop);
         }
         return run;
       },

@@ -13,5 +13,4 @@ PYBIND11_MODULE(_core, m) {
   emff::python::bind_simulation(m);
   emff::python::bind_ensembles(m);
   emff::python::bind_formations(m);
-  emff::python::bind_formation_control(m);
 }

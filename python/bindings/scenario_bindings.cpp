@@ -1,14 +1,15 @@
-// Scenarios: the paper kind (io::Scenario) and the formation kind (io::FormationScenario), read and checked by the
-// same code as the CLI's, so an error names the file, line, key and allowed range (emff.ScenarioError).
+// Scenarios of either kind, read and checked by the same code as the CLI's, so an error names the file, line, key and
+// allowed range (emff.ScenarioError): emff.Scenario (the paper's kind) and emff.FormationScenario.
 #include <fmt/format.h>
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
+#include <numbers>
+
 #include "bindings.hpp"
-#include "emff/io/formation_scenario.hpp"
 #include "emff/io/json.hpp"
-#include "emff/io/scenario.hpp"
+#include "emff/sim/initial_deviation.hpp"
 
 namespace emff::python {
 namespace {
@@ -23,7 +24,7 @@ py::dict craft_dict(const model::CraftParameters& c) {
   return d;
 }
 
-py::dict montecarlo_dict(const ensemble::MonteCarloSpec& spec) {
+py::dict montecarlo_dict(const io::MonteCarloSpec& spec) {
   py::dict out;
   out["samples"] = spec.samples;
   out["seed"] = spec.seed;
@@ -37,91 +38,109 @@ py::list overrides_list(const std::vector<io::Override>& overrides) {
   return out;
 }
 
-/// A paper or a formation scenario from text, by its [formation] table (as `emff simulate` tells them apart).
+py::object start_dict(const io::ScenarioCommon& s) {
+  if (!s.start) return py::none();
+  py::dict out;
+  for (const auto& [name, value] : *s.start) out[py::str(name)] = value;
+  return out;
+}
+
+/// What both kinds have, on each handle's class.
+template <class Handle>
+void bind_common(py::class_<Handle>& c) {
+  auto common = [](const Handle& h) -> const io::ScenarioCommon& { return h.scenario.common(); };
+  c.def_property_readonly(
+       "kind", [](const Handle& h) { return h.scenario.kind(); }, "\"paper\" or \"formation\"")
+      .def_property_readonly(
+          "source", [common](const Handle& h) { return common(h).source; },
+          "The file path, or \"<embedded paper scenario>\"")
+      .def_property_readonly(
+          "text", [common](const Handle& h) { return common(h).text; },
+          "The scenario as run (with overrides: the document they produced)")
+      .def_property_readonly(
+          "overrides", [common](const Handle& h) { return overrides_list(common(h).overrides); },
+          "The overrides applied, as (key, value) pairs in order")
+      .def_property_readonly(
+          "closed_loop", [](const Handle& h) { return h.scenario.closed_loop(); },
+          "True when it has a closed loop to design and run (every paper-kind scenario; a formation with [spin])")
+      .def_property_readonly(
+          "cost_levels", [](const Handle& h) { return h.scenario.cost_levels(); }, "Level name → factor on R")
+      .def_property_readonly("default_cost_level", [](const Handle& h) { return h.scenario.default_cost_level(); })
+      .def_property_readonly(
+          "craft_names", [](const Handle& h) { return h.scenario.craft_names(); }, "The craft's names")
+      .def_property_readonly(
+          "initial", [common](const Handle& h) { return start_dict(common(h)); },
+          "The scenario's start by start-coordinate name ([simulation.initial], a formation's initial_* keys), or None")
+      .def_property_readonly(
+          "offsets_percent", [common](const Handle& h) { return common(h).offsets_percent; },
+          "The report's and near-field runs' expansions (for the pair its radial offsets, % of r0)")
+      .def_property_readonly("horizon_s", [common](const Handle& h) { return common(h).simulation.horizon_s; })
+      .def_property_readonly("output_interval_s",
+                             [common](const Handle& h) { return common(h).simulation.output_interval_s; })
+      .def_property_readonly("dipole_limit_Am2", [common](const Handle& h) { return common(h).limits.dipole_Am2; })
+      .def_property_readonly("torque_limit_Nm", [common](const Handle& h) { return common(h).limits.torque_Nm; })
+      .def_property_readonly(
+          "montecarlo", [common](const Handle& h) { return montecarlo_dict(common(h).montecarlo); },
+          "[montecarlo]: samples, seed and the dispersions")
+      .def(
+          "with_overrides",
+          [](const Handle& h, const py::object& set) {
+            return scenario_object(io::reparse_scenario(h.scenario, overrides_from(set)));
+          },
+          py::arg("set"), "The same scenario with more overrides ({\"dotted.key\": value}), checked like the file");
+}
+
+/// A scenario of either kind from text, by its [formation] table (as emff tells them apart).
 py::object parse_any(const std::string& text, const std::string& source, const std::vector<io::Override>& overrides) {
-  if (io::is_formation_scenario_text(text)) {
-    return py::cast(Formation{io::parse_formation_scenario(text, source, overrides), overrides});
-  }
-  return py::cast(io::parse_scenario(text, source, overrides));
+  return scenario_object(io::parse_scenario(text, source, overrides));
 }
 
 }  // namespace
 
 void bind_scenarios(py::module_& m) {
-  py::class_<io::Scenario>(
+  py::class_<PaperScenarioHandle> paper(
       m, "Scenario",
-      "A validated paper-kind scenario (the two-craft array of the paper): parameters, LQR weights "
-      "and cost levels, run settings, Monte Carlo dispersions (docs/scenarios.md)")
-      .def_property_readonly("kind", [](const io::Scenario&) { return "paper"; })
-      .def_readonly("source", &io::Scenario::source, "The file path, or \"<embedded paper scenario>\"")
-      .def_readonly("text", &io::Scenario::text, "The scenario as run (with overrides: the document they produced)")
+      "A validated paper-kind scenario (the two-craft array of the paper): parameters, LQR weights and cost levels, "
+      "run settings, Monte Carlo dispersions (docs/scenarios.md)");
+  bind_common(paper);
+  auto pair = [](const PaperScenarioHandle& h) -> const io::PairScenario& { return *h.scenario.pair(); };
+  paper
       .def_property_readonly(
-          "overrides", [](const io::Scenario& s) { return overrides_list(s.overrides); },
-          "The overrides applied, as (key, value) pairs in order")
+          "radius_m", [pair](const PaperScenarioHandle& h) { return pair(h).parameters.radius_m; }, "r0 (m)")
       .def_property_readonly(
-          "radius_m", [](const io::Scenario& s) { return s.parameters.radius_m; }, "r0 (m)")
-      .def_property_readonly(
-          "spin_rate_rad_s", [](const io::Scenario& s) { return s.parameters.spin_rate_rad_s; }, "φ̇0 (rad/s)")
+          "spin_rate_rad_s", [pair](const PaperScenarioHandle& h) { return pair(h).parameters.spin_rate_rad_s; },
+          "φ̇0 (rad/s)")
       .def_property_readonly("wheel_stores_momentum",
-                             [](const io::Scenario& s) { return s.parameters.wheel_stores_momentum; })
+                             [pair](const PaperScenarioHandle& h) { return pair(h).parameters.wheel_stores_momentum; })
       .def_property_readonly(
-          "spacecraft", [](const io::Scenario& s) { return craft_dict(s.parameters.craft_a); },
+          "spacecraft", [pair](const PaperScenarioHandle& h) { return craft_dict(pair(h).parameters.craft_a); },
           "One craft's parameters (both craft are identical, Sec. II.B)")
       .def_property_readonly(
-          "cost_levels", [](const io::Scenario& s) { return s.lqr.cost_levels; }, "Level name → factor on R")
-      .def_readonly("default_cost_level", &io::Scenario::default_cost_level)
+          "state_weight", [pair](const PaperScenarioHandle& h) { return pair(h).lqr.state_weight; }, "Q (18×18)")
       .def_property_readonly(
-          "state_weight", [](const io::Scenario& s) { return s.lqr.state_weight; }, "Q (18×18)")
-      .def_property_readonly(
-          "input_weight", [](const io::Scenario& s) { return s.lqr.input_weight; },
+          "input_weight", [pair](const PaperScenarioHandle& h) { return pair(h).lqr.input_weight; },
           "R (12×12) at the \"reasonable\" level")
-      .def_property_readonly(
-          "initial",
-          [](const io::Scenario& s) -> py::object {
-            if (!s.initial_deviation) return py::none();
-            return initial_to_dict(*s.initial_deviation);
-          },
-          "[simulation.initial] as {name: value}, or None")
-      .def_readonly("offsets_percent", &io::Scenario::offsets_percent, "The report's radial offsets (% of r0)")
-      .def_property_readonly("horizon_s", [](const io::Scenario& s) { return s.simulation.horizon_s; })
-      .def_property_readonly("dipole_limit_Am2", [](const io::Scenario& s) { return s.simulation.limits.dipole_Am2; })
-      .def_property_readonly("torque_limit_Nm", [](const io::Scenario& s) { return s.simulation.limits.torque_Nm; })
-      .def_property_readonly(
-          "montecarlo", [](const io::Scenario& s) { return montecarlo_dict(s.montecarlo); },
-          "[montecarlo]: samples, seed and the dispersions")
-      .def(
-          "with_overrides",
-          [](const io::Scenario& s, const py::object& set) { return io::reparse_scenario(s, overrides_from(set)); },
-          py::arg("set"), "The same scenario with more overrides ({\"dotted.key\": value}), checked like the file")
-      .def("__repr__", [](const io::Scenario& s) {
+      .def("__repr__", [pair](const PaperScenarioHandle& h) {
+        const io::PairScenario& s = pair(h);
         return fmt::format("<emff.Scenario {} (r0 {:g} m, spin period {:g} s{})>", s.source, s.parameters.radius_m,
-                           2.0 * 3.14159265358979323846 / s.parameters.spin_rate_rad_s,
+                           2.0 * std::numbers::pi / s.parameters.spin_rate_rad_s,
                            s.overrides.empty() ? std::string() : fmt::format(", {} overrides", s.overrides.size()));
       });
 
-  py::class_<Formation>(m, "FormationScenario",
-                        "A validated formation scenario: N ≥ 2 free craft for the inertial N-craft model, their "
-                        "initial states and constant inputs, and the open-loop run's settings")
-      .def_property_readonly("kind", [](const Formation&) { return "formation"; })
-      .def_property_readonly(
-          "closed_loop", [](const Formation& f) { return f.scenario.control.has_value(); },
-          "True for a closed-loop formation (a [spin] table): design_formation designs it")
-      .def_property_readonly("source", [](const Formation& f) { return f.scenario.source; })
-      .def_property_readonly(
-          "text", [](const Formation& f) { return f.scenario.text; }, "The TOML text as read")
-      .def_property_readonly("name", [](const Formation& f) { return f.scenario.name; })
-      .def_property_readonly("overrides", [](const Formation& f) { return overrides_list(f.overrides); })
-      .def_property_readonly("craft_names",
-                             [](const Formation& f) {
-                               std::vector<std::string> names;
-                               for (const auto& c : f.scenario.craft) names.push_back(c.name);
-                               return names;
-                             })
+  py::class_<FormationScenarioHandle> formation(
+      m, "FormationScenario",
+      "A validated formation scenario: N ≥ 2 free craft for the inertial N-craft model; open loop (their initial "
+      "states and constant inputs) or closed loop (a [spin] table: the array, its spin and its design)");
+  bind_common(formation);
+  auto scenario = [](const FormationScenarioHandle& h) -> const io::FormationScenario& {
+    return *h.scenario.formation();
+  };
+  formation.def_property_readonly("name", [scenario](const FormationScenarioHandle& h) { return scenario(h).name; })
       .def_property_readonly(
           "craft",
-          [](const Formation& f) {
+          [scenario](const FormationScenarioHandle& h) {
             py::list out;
-            for (const auto& c : f.scenario.craft) {
+            for (const auto& c : scenario(h).craft) {
               py::dict d;
               d["name"] = c.name;
               d["mass_kg"] = c.parameters.mass_kg;
@@ -138,30 +157,22 @@ void bind_scenarios(py::module_& m) {
             }
             return out;
           },
-          "Each craft's parameters, initial state and constant inputs")
+          "Each craft's parameters, its (nominal) place and attitude, and an open-loop file's initial state and "
+          "constant inputs")
       .def_property_readonly(
-          "initial_state", [](const Formation& f) { return f.scenario.initial_state(); }, "x0 (16N), the model's order")
+          "initial_state", [scenario](const FormationScenarioHandle& h) { return scenario(h).initial_state(); },
+          "Open loop: x0 (16N), the model's order")
       .def_property_readonly(
-          "inputs", [](const Formation& f) { return f.scenario.inputs(); },
-          "u (6N): per craft the body-fixed dipole (A·m²) and the wheel motor torques (N·m)")
-      .def_property_readonly("horizon_s", [](const Formation& f) { return f.scenario.simulation.horizon_s; })
-      .def_property_readonly("output_interval_s",
-                             [](const Formation& f) { return f.scenario.simulation.output_interval_s; })
-      .def(
-          "with_overrides",
-          [](const Formation& f, const py::object& set) {
-            std::vector<io::Override> all = f.overrides;
-            for (auto& o : overrides_from(set)) all.push_back(std::move(o));
-            return Formation{io::parse_formation_scenario(f.scenario.text, f.scenario.source, all), all};
-          },
-          py::arg("set"), "The same scenario with more overrides, checked like the file")
-      .def("__repr__", [](const Formation& f) {
-        return fmt::format("<emff.FormationScenario {} ({} craft, {})>", f.scenario.name, f.scenario.craft.size(),
-                           f.scenario.source);
+          "inputs", [scenario](const FormationScenarioHandle& h) { return scenario(h).inputs(); },
+          "Open loop: u (6N): per craft the body-fixed dipole (A·m²) and the wheel motor torques (N·m)")
+      .def("__repr__", [scenario](const FormationScenarioHandle& h) {
+        const io::FormationScenario& s = scenario(h);
+        return fmt::format("<emff.FormationScenario {} ({} craft, {}{})>", s.name, s.craft.size(),
+                           s.control ? "closed loop, " : "open loop, ", s.source);
       });
 
   m.def(
-      "paper_scenario", [](const py::object& set) { return io::paper_scenario(overrides_from(set)); },
+      "paper_scenario", [](const py::object& set) { return scenario_object(io::paper_scenario(overrides_from(set))); },
       py::arg("set") = py::none(),
       "The paper's scenario (scenarios/paper.toml, built in), with optional overrides {\"dotted.key\": value}");
   m.def(

@@ -1,182 +1,210 @@
-// The nonlinear closed loop as an ODE (for SciPy), closed-loop runs with the linear response beside them, and the
-// stability boundary scan: the same functions and the same JSON as `emff simulate` and `emff boundary`.
+// The nonlinear closed loop of either kind as an ODE (for SciPy), closed-loop runs with the linear response beside
+// them, and the stability boundary scan: the same functions and the same JSON as `emff simulate` and `emff boundary`.
 #include <fmt/format.h>
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
 #include "bindings.hpp"
-#include "emff/ensemble/closed_loop_case.hpp"
-#include "emff/io/simulation_output.hpp"
-#include "emff/sim/closed_loop.hpp"
-#include "emff/sim/stability_boundary.hpp"
+#include "emff/ensemble/parallel_for.hpp"
+#include "emff/io/boundary_output.hpp"
+#include "emff/io/run_output.hpp"
+#include "emff/sim/boundary_scan.hpp"
+#include "emff/sim/closed_loop_run.hpp"
+#include "emff/sim/pair_plant.hpp"
 
 namespace emff::python {
 namespace {
 
-using StateVector = model::StateVector<double>;
+using PlantPointer = std::shared_ptr<const sim::ClosedLoopPlant>;
 
-StateVector state_argument(const Eigen::VectorXd& x) {
-  if (x.size() != model::kNumStates) {
-    throw py::value_error(fmt::format("x: expected the {} model states, got {}", model::kNumStates, x.size()));
+Eigen::VectorXd state_argument(const sim::ClosedLoopPlant& plant, const Eigen::VectorXd& x) {
+  if (x.size() != plant.state_size()) {
+    throw py::value_error(fmt::format("x: expected the {} model states, got {}", plant.state_size(), x.size()));
   }
-  return StateVector(x);
+  return x;
 }
 
 /// A finished closed-loop run, with what names it.
 struct Run {
-  sim::SimulationResult result;
+  PlantPointer plant;
+  io::Scenario scenario;
   std::string cost;
-  std::string source;
-  double r0 = 0.0;
+  sim::RunResult result;
 };
 
-py::dict peaks_dict(const sim::Peaks& p) {
+py::object optional_matrix(const Eigen::MatrixXd& m) { return m.size() == 0 ? py::none() : py::cast(m); }
+
+py::dict peaks_dict(const sim::ClosedLoopPlant& plant, const sim::Peaks& p) {
   auto entry = [](const sim::Peak& peak) { return py::make_tuple(peak.value, peak.time_s); };
   py::dict inputs, deviations;
-  for (int i = 0; i < model::kNumInputs; ++i)
-    inputs[model::input_name(i)] = entry(p.input[static_cast<std::size_t>(i)]);
-  for (int i = 0; i < linear::kPaperStates; ++i) {
-    deviations[py::str(linear::paper_state_name(i))] = entry(p.deviation[static_cast<std::size_t>(i)]);
-  }
+  const auto& channels = plant.input_channels();
+  for (std::size_t i = 0; i < channels.size(); ++i) inputs[py::str(channels[i].name)] = entry(p.inputs[i]);
+  const auto& names = plant.deviation_names();
+  for (std::size_t i = 0; i < names.size(); ++i) deviations[py::str(names[i])] = entry(p.deviations[i]);
+  py::list wheels;
+  for (const auto& w : p.wheel_momenta) wheels.append(entry(w));
   py::dict out;
   out["input"] = inputs;
   out["deviation"] = deviations;
-  out["wheel_momentum"] = py::make_tuple(entry(p.wheel_momentum[0]), entry(p.wheel_momentum[1]));
-  out["max_dipole_Am2"] = p.max_dipole_Am2();
-  out["max_torque_Nm"] = p.max_torque_Nm();
+  out["wheel_momentum"] = py::tuple(wheels);
+  out["max_dipole_Am2"] = p.max_dipole_Am2;
+  out["max_torque_Nm"] = p.max_torque_Nm;
   out["samples"] = p.samples;
   return out;
 }
 
-/// The scenario's design at `cost`, or the design given (whose level `cost` must then name, if given).
-ensemble::ClosedLoopCase case_of(const py::object& target, const std::optional<std::string>& cost) {
-  if (py::isinstance<ensemble::ClosedLoopCase>(target)) {
-    const auto& c = target.cast<const ensemble::ClosedLoopCase&>();
-    if (cost && *cost != c.level) {
-      throw py::value_error(fmt::format("cost \"{}\" given with a design at \"{}\"", *cost, c.level));
-    }
-    return c;
+nlohmann::json summary_of(const Run& r) {
+  nlohmann::json j = io::run_summary_json(r.scenario, r.cost, *r.plant, r.result);
+  if (const auto* pair = dynamic_cast<const sim::PairPlant*>(r.plant.get())) {
+    j["radial_offset_percent"] = 100.0 * r.result.options.start(model::kR) / pair->trim().radius_m;
   }
-  if (!py::isinstance<io::Scenario>(target)) {
-    throw py::type_error("expected an emff.Scenario (paper kind) or an emff.Design");
-  }
-  const auto& scenario = target.cast<const io::Scenario&>();
-  LongComputation computing;
-  return ensemble::prepare_case(scenario, cost.value_or(""));
+  return j;
+}
+
+std::vector<std::string> names_of_inputs(const sim::ClosedLoopPlant& plant) {
+  std::vector<std::string> names;
+  for (const auto& c : plant.input_channels()) names.push_back(c.name);
+  return names;
 }
 
 }  // namespace
 
 void bind_simulation(py::module_& m) {
-  py::class_<sim::ClosedLoop>(m, "ClosedLoop",
-                              "The nonlinear closed loop u = u0 - K (x - x0(t)) on the two-craft model (22 states: q "
-                              "then q̇, the model's order), for any ODE solver")
+  // pybind11 holds no pointers to const: the plant is immutable through this class all the same.
+  py::class_<sim::ClosedLoopPlant, std::shared_ptr<sim::ClosedLoopPlant>>(
+      m, "ClosedLoop",
+      "A nonlinear closed loop (the law u = u0 - K Δx, saturation included) on its plant, for any ODE solver: the "
+      "paper's pair (22 states: q then q̇, the model's order) or a formation (16 per craft)")
       .def(
           "rhs",
-          [](const sim::ClosedLoop& l, double t, const Eigen::VectorXd& x) {
-            return Eigen::VectorXd(l.state_derivative<double>(t, state_argument(x)));
+          [](const sim::ClosedLoopPlant& p, double t, const Eigen::VectorXd& x) {
+            Eigen::VectorXd xdot(p.state_size());
+            p.system().rhs(t, state_argument(p, x), xdot);
+            return xdot;
           },
           py::arg("t"), py::arg("x"), "ẋ = f(t, x)")
       .def(
           "jacobian",
-          [](const sim::ClosedLoop& l, double t, const Eigen::VectorXd& x) {
-            return Eigen::MatrixXd(l.jacobian(t, state_argument(x)));
+          [](const sim::ClosedLoopPlant& p, double t, const Eigen::VectorXd& x) {
+            Eigen::MatrixXd J = Eigen::MatrixXd::Zero(p.state_size(), p.state_size());
+            p.system().jacobian(t, state_argument(p, x), J);
+            return J;
           },
-          py::arg("t"), py::arg("x"), "∂f/∂x (22×22), exact (AutoDiff)")
+          py::arg("t"), py::arg("x"), "∂f/∂x, exact (AutoDiff)")
       .def(
           "input",
-          [](const sim::ClosedLoop& l, double t, const Eigen::VectorXd& x) {
-            return Eigen::VectorXd(l.input<double>(t, state_argument(x)));
+          [](const sim::ClosedLoopPlant& p, double t, const Eigen::VectorXd& x) {
+            Eigen::VectorXd u(static_cast<Eigen::Index>(p.input_channels().size()));
+            p.input(t, state_argument(p, x), u);
+            return u;
           },
-          py::arg("t"), py::arg("x"), "The applied u (12, after any saturation)")
+          py::arg("t"), py::arg("x"), "The applied u (after any saturation), input_names order")
       .def(
           "deviation",
-          [](const sim::ClosedLoop& l, double t, const Eigen::VectorXd& x) {
-            return Eigen::VectorXd(l.deviation<double>(t, state_argument(x)));
+          [](const sim::ClosedLoopPlant& p, double t, const Eigen::VectorXd& x) {
+            Eigen::VectorXd z(p.deviation_size());
+            p.deviation(t, state_argument(p, x), z);
+            return z;
           },
-          py::arg("t"), py::arg("x"), "Δx on the 18 paper states (STATE_NAMES order)")
+          py::arg("t"), py::arg("x"), "Δx (the pair's 18 paper states in STATE_NAMES order; a formation's chart)")
       .def(
           "initial_state",
-          [](const sim::ClosedLoop& l, const py::object& initial, const std::optional<double>& offset_percent) {
-            const sim::InitialDeviation d = initial_from(initial, offset_percent, l.trim().radius_m, {});
-            return Eigen::VectorXd(sim::initial_state(l.trim(), d));
+          [](const sim::ClosedLoopPlant& p, const py::object& initial, const std::optional<double>& offset_percent) {
+            const auto named = named_start_from(initial, offset_percent);
+            return p.initial_state(named ? p.start(*named) : Eigen::VectorXd::Zero(p.start_size()));
           },
           py::arg("initial") = py::none(), py::arg("offset_percent") = py::none(),
-          "x0(0) plus a deviation {name: value} (INITIAL_NAMES), no perturbation")
-      .def_property_readonly("trim", &sim::ClosedLoop::trim)
-      .def_property_readonly("K", [](const sim::ClosedLoop& l) { return Eigen::MatrixXd(l.gain()); })
+          "The nominal state at t = 0 plus a start {name: value} (start_names), no perturbation")
       .def_property_readonly(
-          "state_scale", [](const sim::ClosedLoop& l) { return sim::closed_loop_state_scales(l.trim()); },
-          "The natural size of each of the 22 states: emff's absolute tolerances are rtol times these");
+          "trim",
+          [](const sim::ClosedLoopPlant& p) {
+            const auto* pair = dynamic_cast<const sim::PairPlant*>(&p);
+            if (!pair) throw py::attribute_error("ClosedLoop.trim: the pair's (a formation's is Design.trim)");
+            return pair->trim();
+          })
+      .def_property_readonly(
+          "K", [](const sim::ClosedLoopPlant& p) { return p.deviation_gain(); }, "K on Δx: u = u0 - K Δx")
+      .def_property_readonly(
+          "state_scale", [](const sim::ClosedLoopPlant& p) { return p.state_scales(); },
+          "The natural size of each state: emff's absolute tolerances are rtol times these")
+      .def_property_readonly("deviation_names", &sim::ClosedLoopPlant::deviation_names)
+      .def_property_readonly("start_names", &sim::ClosedLoopPlant::start_names)
+      .def_property_readonly("input_names", [](const sim::ClosedLoopPlant& p) { return names_of_inputs(p); })
+      .def_property_readonly("craft_names", &sim::ClosedLoopPlant::craft_names);
 
-  py::class_<Run>(m, "Simulation", "A closed-loop run from one start (Sec. V): nonlinear beside linear")
+  py::class_<Run>(m, "Simulation",
+                  "A closed-loop run from one start (Sec. V): nonlinear beside linear, on the pair or a formation")
       .def_property_readonly(
           "t", [](const Run& r) { return r.result.times_s; }, "Output times (s)")
       .def_property_readonly(
-          "x", [](const Run& r) { return r.result.nonlinear_deviation; },
-          "18 × k nonlinear deviations, STATE_NAMES order (m, rad, m/s, rad/s)")
+          "x", [](const Run& r) { return r.result.deviation; },
+          "Deviations × k (the pair: 18 in STATE_NAMES order; a formation: its chart, deviation_names order)")
       .def_property_readonly(
-          "u", [](const Run& r) { return r.result.nonlinear_input; },
-          "12 × k applied inputs (A·m², N·m), INPUT_NAMES order")
+          "z", [](const Run& r) { return r.result.deviation; }, "The same as x (a formation's chart deviation)")
+      .def_property_readonly(
+          "u", [](const Run& r) { return r.result.inputs; }, "Applied inputs × k (A·m², N·m), input_names order")
       .def_property_readonly(
           "wheel_momenta_Nms", [](const Run& r) { return r.result.wheel_momenta_Nms; },
-          "2 × k RW-3 momenta h_A, h_B (N·m·s)")
+          "The momentum-storing wheels' momenta × k (N·m·s; the pair's h_A, h_B)")
       .def_property_readonly(
-          "state", [](const Run& r) { return r.result.nonlinear_state; }, "22 × k full model state")
+          "state", [](const Run& r) { return r.result.states; }, "The full model state × k")
       .def_property_readonly(
-          "x_linear",
-          [](const Run& r) -> py::object {
-            if (r.result.linear_deviation.size() == 0) return py::none();
-            return py::cast(r.result.linear_deviation);
-          },
-          "18 × k deviations of the linear closed loop (matrix exponential), or None")
+          "states", [](const Run& r) { return r.result.states; }, "The same as state")
       .def_property_readonly(
-          "u_linear",
-          [](const Run& r) -> py::object {
-            if (r.result.linear_input.size() == 0) return py::none();
-            return py::cast(r.result.linear_input);
-          },
-          "12 × k, u0 - K Δx_linear, or None")
+          "x_linear", [](const Run& r) { return optional_matrix(r.result.linear_deviation); },
+          "Deviations × k of the linear closed loop (matrix exponential), or None")
+      .def_property_readonly(
+          "z_linear", [](const Run& r) { return optional_matrix(r.result.linear_deviation); }, "The same as x_linear")
+      .def_property_readonly(
+          "u_linear", [](const Run& r) { return optional_matrix(r.result.linear_inputs); },
+          "u0 - K Δx_linear × k, or None")
       .def_property_readonly("converged", [](const Run& r) { return r.result.outcome.converged(); })
       .def_property_readonly(
           "outcome", [](const Run& r) { return sim::to_string(r.result.outcome.verdict); },
-          "converged, diverged, unstable_equilibrium, not_settled, step_limit, time_limit or "
-          "solver_failure")
+          "converged, diverged, unstable_equilibrium, not_settled, step_limit, time_limit or solver_failure")
       .def_property_readonly(
           "verdict_class", [](const Run& r) { return sim::to_string(sim::classify(r.result.outcome.verdict)); },
           "pass, fail or unresolved")
       .def_property_readonly("diverged_at_s", [](const Run& r) { return r.result.outcome.diverged_at_s; })
-      .def_property_readonly("first_failing_dof",
-                             [](const Run& r) -> py::object {
-                               if (r.result.outcome.first_failing_dof.empty()) return py::none();
-                               return py::str(r.result.outcome.first_failing_dof);
-                             })
+      .def_property_readonly(
+          "first_failing_bound",
+          [](const Run& r) -> py::object {
+            if (r.result.outcome.first_failing_bound.empty()) return py::none();
+            return py::str(r.result.outcome.first_failing_bound);
+          },
+          "The divergence bound crossed first, or None")
+      .def_property_readonly(
+          "first_failing_dof",
+          [](const Run& r) -> py::object {
+            if (r.result.outcome.first_failing_bound.empty()) return py::none();
+            return py::str(r.result.outcome.first_failing_bound);
+          },
+          "The older name of first_failing_bound (for one release)")
       .def_property_readonly(
           "settling_time_s", [](const Run& r) { return r.result.outcome.settling_time_s; },
           "2 % settling time over the dense output, or None")
       .def_property_readonly("final_time_s", [](const Run& r) { return r.result.final_time_s; })
-      .def_property_readonly("final_deviation", [](const Run& r) { return Eigen::VectorXd(r.result.final_deviation); })
-      .def_property_readonly("final_wheel_momenta_Nms",
-                             [](const Run& r) { return Eigen::VectorXd(r.result.final_wheel_momenta_Nms); })
+      .def_property_readonly("final_deviation", [](const Run& r) { return r.result.final_deviation; })
+      .def_property_readonly("final_wheel_momenta_Nms", [](const Run& r) { return r.result.final_wheel_momenta_Nms; })
       .def_property_readonly(
-          "initial", [](const Run& r) { return initial_to_dict(r.result.initial); },
-          "The start used (with the seeded perturbation), non-zero entries")
+          "initial", [](const Run& r) { return start_to_dict(*r.plant, r.result.start); },
+          "The start used (with the seeded perturbation), its non-zero entries by name")
       .def_property_readonly(
-          "peaks", [](const Run& r) { return peaks_dict(r.result.peaks); },
+          "initial_deviation", [](const Run& r) { return r.result.start; },
+          "The start used (with the seeded perturbation), start_names order")
+      .def_property_readonly(
+          "peaks", [](const Run& r) { return peaks_dict(*r.plant, r.result.peaks); },
           "Peaks over the dense output of every step: {name: (value, time_s)}")
+      .def_property_readonly("deviation_names", [](const Run& r) { return r.plant->deviation_names(); })
+      .def_property_readonly("start_names", [](const Run& r) { return r.plant->start_names(); })
+      .def_property_readonly("input_names", [](const Run& r) { return names_of_inputs(*r.plant); })
       .def_property_readonly("wall_time_s", [](const Run& r) { return r.result.wall_time_s; })
       .def_property_readonly("cost", [](const Run& r) { return r.cost; })
       .def_property_readonly(
-          "summary",
-          [](const Run& r) {
-            nlohmann::json j = io::simulation_summary_json(r.result, r.cost);
-            j["scenario"] = r.source;
-            j["radial_offset_percent"] = 100.0 * r.result.options.initial.values(model::kR) / r.r0;
-            return to_python(j);
-          },
+          "summary", [](const Run& r) { return to_python(summary_of(r)); },
           "`emff simulate --json` as a dict (without the files it wrote)")
       .def(
-          "csv", [](const Run& r) { return io::simulation_csv(r.result); },
+          "csv", [](const Run& r) { return io::run_csv(*r.plant, r.result); },
           "The time series as `emff simulate` writes them (CSV text)")
       .def("__repr__", [](const Run& r) {
         return fmt::format("<emff.Simulation {} after {:g} s, {} outputs, cost \"{}\">",
@@ -187,62 +215,70 @@ void bind_simulation(py::module_& m) {
   m.def(
       "_simulate_closed_loop",
       [](const py::object& target, const std::optional<std::string>& cost, const py::object& initial,
-         const std::optional<double>& offset_percent, const std::optional<double>& horizon_s,
-         const std::optional<std::vector<double>>& t_eval, const std::optional<double>& rtol,
-         const std::optional<double>& perturbation, const std::optional<long long>& seed, bool linear) {
+         const std::optional<double>& offset_percent, const std::optional<Eigen::VectorXd>& start,
+         const std::optional<double>& horizon_s, const std::optional<std::vector<double>>& t_eval,
+         const std::optional<double>& rtol, const std::optional<double>& perturbation,
+         const std::optional<long long>& seed, bool linear) {
         const ensemble::ClosedLoopCase c = case_of(target, cost);
-        sim::SimulationOptions options = c.scenario.simulation;
+        sim::RunOptions options = c.run_options();
         apply_run_arguments({horizon_s, rtol, perturbation, seed, t_eval}, options);
-        const double r0 = c.scenario.parameters.radius_m;
-        const bool start_given = !initial.is_none() || offset_percent;
-        options.initial = start_given ? initial_from(initial, offset_percent, r0, {})
-                                      : c.scenario.initial_deviation.value_or(sim::InitialDeviation::radial(0.10 * r0));
+        const std::optional<sim::NamedValues> named = named_start_from(initial, offset_percent);
+        if (start && named) throw py::value_error("start and initial (or offset_percent) both give the start");
+        if (start && start->size() != c.plant->start_size()) {
+          throw py::value_error(fmt::format("start: expected {} start coordinates (start_names), got {}",
+                                            c.plant->start_size(), start->size()));
+        }
+        options.start = start ? *start : named ? c.plant->start(*named) : c.default_start();
         options.linear = linear;
-        Run run{{}, c.level, c.scenario.source, r0};
+        Run run{c.plant, c.scenario, c.level, {}};
         {
           LongComputation computing;
-          run.result = sim::simulate_closed_loop(c.loop, c.linearization, options);
+          run.result = sim::run_closed_loop(*c.plant, options);
         }
         return run;
       },
-      py::arg("target"), py::arg("cost"), py::arg("initial"), py::arg("offset_percent"), py::arg("horizon_s"),
-      py::arg("t_eval"), py::arg("rtol"), py::arg("perturbation"), py::arg("seed"), py::arg("linear"));
+      py::arg("target"), py::arg("cost"), py::arg("initial"), py::arg("offset_percent"), py::arg("start"),
+      py::arg("horizon_s"), py::arg("t_eval"), py::arg("rtol"), py::arg("perturbation"), py::arg("seed"),
+      py::arg("linear"));
 
   m.def(
-      "boundary",
-      [](const py::object& target, const std::optional<std::string>& cost, const py::object& initial,
-         const std::optional<double>& low_percent, const std::optional<double>& high_percent, double step_percent,
-         double precision_percent, const std::optional<double>& horizon_s, const std::optional<double>& rtol,
-         const std::optional<double>& perturbation, const std::optional<long long>& seed) {
+      "_boundary",
+      [](const py::object& target, const std::optional<std::string>& cost, const std::string& along,
+         const py::object& initial, const std::optional<double>& low_percent, const std::optional<double>& high_percent,
+         double step_percent, double precision_percent, const std::optional<double>& horizon_s,
+         const std::optional<double>& rtol, const std::optional<double>& perturbation,
+         const std::optional<long long>& seed, int threads) {
         const ensemble::ClosedLoopCase c = case_of(target, cost);
-        sim::SimulationOptions options = c.scenario.simulation;
+        sim::RunOptions options = c.run_options();
         apply_run_arguments({horizon_s, rtol, perturbation, seed, std::nullopt}, options);
-        if (!initial.is_none()) {
-          options.initial = initial_from(initial, std::nullopt, c.scenario.parameters.radius_m, {});
-          if (options.initial.values(model::kR) != 0.0) {
-            throw py::value_error("boundary scans the radial offset itself: initial may set the other deviations");
-          }
-        }
+        if (threads < 0) throw py::value_error("threads: a whole number >= 0 (0: all cores)");
         sim::BoundaryScanOptions scan;
+        const std::optional<sim::NamedValues> named = named_start_from(initial, std::nullopt);
+        if (along == "start") {
+          scan.direction = sim::ScanDirection::kScaledStart;
+          scan.start = named ? c.plant->start(*named) : c.scenario_start();
+        } else if (along == "expansion") {
+          if (named) scan.start = c.plant->start(*named);
+        } else {
+          throw py::value_error(fmt::format("along: \"{}\"; use \"expansion\" or \"start\"", along));
+        }
         if (low_percent) scan.low_percent = checked(*low_percent, "low_percent", -1e3, 1e3);
         if (high_percent) scan.high_percent = checked(*high_percent, "high_percent", -1e3, 1e3);
         scan.grid_step_percent = checked(step_percent, "step_percent", 1e-3, 100.0);
         scan.precision_percent = checked(precision_percent, "precision_percent", 1e-6, 50.0);
+        scan.run_tasks = ensemble::task_runner(threads);
         sim::BoundaryScan b;
         {
           LongComputation computing;
-          b = sim::scan_stability_boundary(c.loop, c.linearization, options, scan);
+          b = sim::scan_boundary(*c.plant, options, scan);
         }
-        nlohmann::json j = io::boundary_json(b, c.level, options.perturbation);
-        j["scenario"] = c.scenario.source;
+        nlohmann::json j = io::boundary_json(c.scenario, c.level, *c.plant, options, b);
+        j.erase("wall_time_s");
         return to_python(j);
       },
-      py::arg("scenario"), py::arg("cost") = py::none(), py::arg("initial") = py::none(),
-      py::arg("low_percent") = py::none(), py::arg("high_percent") = py::none(), py::arg("step_percent") = 2.5,
-      py::arg("precision_percent") = 0.5, py::arg("horizon_s") = py::none(), py::arg("rtol") = py::none(),
-      py::arg("perturbation") = py::none(), py::arg("seed") = py::none(),
-      "The stability boundary in the initial radial offset (`emff boundary --json` as a dict): a scan over the whole "
-      "range, every change of verdict bisected, beside the final-equilibrium prediction");
+      py::arg("target"), py::arg("cost"), py::arg("along"), py::arg("initial"), py::arg("low_percent"),
+      py::arg("high_percent"), py::arg("step_percent"), py::arg("precision_percent"), py::arg("horizon_s"),
+      py::arg("rtol"), py::arg("perturbation"), py::arg("seed"), py::arg("threads"));
 }
 
 }  // namespace emff::python

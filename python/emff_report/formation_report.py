@@ -82,8 +82,9 @@ def fig_spectrum(summary):
     return fig
 
 
-def _norms(columns, names, quantity, prefix=""):
-    return {n: np.sqrt(sum(np.asarray(columns[f"{prefix}{n}.{quantity}_{a}"], dtype=float) ** 2 for a in "xyz"))
+def _norms(columns, names, quantity, components, prefix="d_"):
+    """|quantity| of each craft from the run CSV's columns (d_: nonlinear deviation, lin_d_: linear, u_: input)."""
+    return {n: np.sqrt(sum(np.asarray(columns[f"{prefix}{n}.{quantity}{a}"], dtype=float) ** 2 for a in components))
             for n in names}
 
 
@@ -92,11 +93,11 @@ def fig_run(summary, entry, columns):
     t = np.asarray(columns["time_s"], dtype=float) / 3600.0
     fig = Figure(figsize=(6.4, 6.4))
     axes = fig.subplots(3, 1, sharex=True)
-    position, position_linear = _norms(columns, names, "drho"), _norms(columns, names, "drho", "linear.")
-    theta = {n: np.sqrt(sum(np.asarray(columns[f"{n}.theta_{k}"], dtype=float) ** 2 for k in "123")) for n in names}
-    theta_linear = {n: np.sqrt(sum(np.asarray(columns[f"linear.{n}.theta_{k}"], dtype=float) ** 2 for k in "123"))
-                    for n in names}
-    dipole = {n: np.sqrt(sum(np.asarray(columns[f"{n}.mu_{k}_Am2"], dtype=float) ** 2 for k in "123")) for n in names}
+    position = _norms(columns, names, "drho_", "xyz")
+    position_linear = _norms(columns, names, "drho_", "xyz", "lin_d_")
+    theta, theta_linear = _norms(columns, names, "theta_", "123"), _norms(columns, names, "theta_", "123", "lin_d_")
+    dipole = {n: np.sqrt(sum(np.asarray(columns[f"u_{n}.mu_{k}_Am2"], dtype=float) ** 2 for k in "123"))
+              for n in names}
     colours = [f"C{i % 10}" for i in range(len(names))]
     for n, c in zip(names, colours):
         axes[0].plot(t, position[n], color=c, label=n)
@@ -110,7 +111,7 @@ def fig_run(summary, entry, columns):
     axes[2].set_xlabel("t (h)")
     axes[0].legend(loc="upper right", ncol=min(5, len(names)))
     run = entry["run"]
-    axes[0].set_title(f"Cost \"{entry['level']}\": {run['outcome']['verdict']} (solid nonlinear, dashed linear)")
+    axes[0].set_title(f"Cost \"{entry['level']}\": {run['outcome']} (solid nonlinear, dashed linear)")
     return fig
 
 
@@ -178,12 +179,12 @@ def build(summary, figures):
     rows = []
     for entry in summary["levels"]:
         r = entry["run"]
-        o = r["outcome"]
-        rows.append([entry["level"], o["verdict"], _fmt(o["diverged_at_s"], "s"), o["first_failing_bound"] or "—",
-                     _fmt(o["final_scaled_deviation"]), _fmt(r["max_nonlinear_minus_linear"]),
-                     _fmt(r["momentum"]["residual_Nms"], "N·m·s"), str(r["statistics"]["steps"])])
-    doc.table(["cost", "verdict", "diverged at", "first bound", "final scaled deviation", "nonlinear − linear",
-               "momentum budget residual", "steps"], rows)
+        rows.append([entry["level"], r["outcome"], _fmt(r["diverged_at_s"], "s"), r["first_failing_bound"] or "—",
+                     _fmt(r["settling_time_s"], "s"), _fmt(r["final_scaled_deviation"]),
+                     _fmt(r["max_nonlinear_minus_linear"]), _fmt(r["angular_momentum_Nms"]["residual"], "N·m·s"),
+                     str(r["statistics"]["steps"])])
+    doc.table(["cost", "verdict", "diverged at", "first bound", "settling time", "final scaled deviation",
+               "nonlinear − linear", "momentum budget residual", "steps"], rows)
 
     doc.h(2, "Stability boundary")
     b = summary.get("boundary")

@@ -87,13 +87,14 @@ def test_a_run_is_the_clis_run(tmp_path):
 
 def test_the_boundary_and_the_map_are_the_clis(tmp_path):
     s = emff.load_scenario(PAIR)
-    b = emff.formation_boundary(s, "reasonable", low_percent=20, high_percent=40, step_percent=20,
-                                precision_percent=20, horizon_s=1800)
+    scan = dict(low_percent=20, high_percent=40, step_percent=20, precision_percent=20, horizon_s=1800)
+    b = emff.boundary(s, "reasonable", **scan)
+    assert emff.formation_boundary(s, "reasonable", **scan) == b  # the name of the release before
     direct = json.loads(cli("boundary", "--scenario", PAIR, "--cost", "reasonable", "--low", 20, "--high", 40,
                             "--step", 20, "--precision", 20, "--horizon", 1800, "--json"))
     assert b == without(direct)
     assert [t["verdict_class"] for t in b["trials"]] == ["pass", "fail"]
-    m = emff.formation_roa(s, ("expansion_percent", 20, 40, 2), cost="reasonable", threads=2, horizon_s=1800)
+    m = emff.roa(s, ("expansion_percent", 20, 40, 2), cost="reasonable", threads=2, horizon_s=1800)
     direct = json.loads(cli("roa", "--scenario", PAIR, "--cost", "reasonable", "--x", "expansion_percent:20:40:2",
                             "--horizon", 1800, "--no-figures", "--quiet", "--out", tmp_path, "--json"))
     assert m.points == direct["points"]
@@ -105,9 +106,29 @@ def test_what_a_formation_cannot_do_is_refused():
     assert not open_loop.closed_loop
     with pytest.raises(ValueError, match="nothing to design"):
         emff.design_formation(open_loop)
-    with pytest.raises(ValueError, match="initial_\\* keys"):
+    with pytest.raises(ValueError, match='unknown name "alpha1".*e.g. A.offset_x_m'):
         emff.simulate(emff.load_scenario(PAIR), initial={"alpha1": 0.1})
     with pytest.raises(ValueError, match="along"):
-        emff.formation_boundary(emff.load_scenario(PAIR), along="sideways")
+        emff.boundary(emff.load_scenario(PAIR), along="sideways")
     with pytest.raises(ValueError, match="unknown start coordinate"):
-        emff.formation_roa(emff.load_scenario(PAIR), "A.spin_rad:0:1:2")
+        emff.roa(emff.load_scenario(PAIR), "A.spin_rad:0:1:2")
+
+
+def test_sweep_and_montecarlo_of_a_formation_are_the_clis(tmp_path):
+    """emff.sweep and emff.montecarlo take a formation as they take the pair, and give the CLI's records."""
+    s = emff.load_scenario(THREE)
+    sweep = emff.sweep(s, "spacecraft.west.mass_kg:600:620:2", "reasonable", low_percent=10, high_percent=30,
+                       step_percent=20, precision_percent=20, horizon_s=1800, threads=2)
+    direct = json.loads(cli("sweep", "--scenario", THREE, "--param", "spacecraft.west.mass_kg:600:620:2", "--low", 10,
+                            "--high", 30, "--step", 20, "--precision", 20, "--horizon", 1800, "--threads", 2,
+                            "--no-figures", "--quiet", "--out", tmp_path, "--json"))
+    assert without(sweep.records) == without(direct["values"]) and list(sweep.values) == [600.0, 620.0]
+    assert sweep.designed.all() and direct["scenario_kind"] == "formation"
+    mc = emff.montecarlo(s, samples=4, horizon_s=1800, threads=2)
+    direct = json.loads(cli("montecarlo", "--scenario", THREE, "--samples", 4, "--horizon", 1800, "--threads", 1,
+                            "--no-figures", "--quiet", "--out", tmp_path, "--json"))
+    assert without(mc.samples) == without(direct["samples"]) and mc.outcome_counts == direct["outcome_counts"]
+    # Each sample's draws are the scenario's dispersions, by name: one craft's start axis and another's mass.
+    assert set(mc.values) == {"simulation.initial.east.offset_x_m", "simulation.initial.centre.attitude_z_rad",
+                              "spacecraft.west.mass_kg"}
+    assert all(-1.0 <= v <= 1.0 for v in mc.values["simulation.initial.east.offset_x_m"])

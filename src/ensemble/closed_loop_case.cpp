@@ -1,52 +1,125 @@
 #include "emff/ensemble/closed_loop_case.hpp"
 
+#include <fmt/format.h>
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "emff/sim/formation_plant.hpp"
+#include "emff/sim/pair_plant.hpp"
+
 namespace emff::ensemble {
 namespace {
 
-nlohmann::json optional_number(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(); }
-nlohmann::json optional_text(const std::string& s) { return s.empty() ? nlohmann::json() : nlohmann::json(s); }
+std::shared_ptr<const sim::ClosedLoopPlant> pair_plant(const PairDesign& d, const io::ScenarioCommon& s,
+                                                       const std::optional<model::CoilGeometry>& coils) {
+  return std::make_shared<sim::PairPlant>(d.model, d.linearization, d.design.lqr.K, s.limits, coils);
+}
+
+std::shared_ptr<const sim::ClosedLoopPlant> formation_plant(const std::shared_ptr<const sim::DesignedFormation>& f,
+                                                            const io::FormationScenario& s,
+                                                            const std::optional<model::CoilGeometry>& coils) {
+  return std::make_shared<sim::FormationPlant>(f, s.craft_names(), s.limits, coils);
+}
+
+/// A formation's trim must be within its hardware: every coil's dipole within its limit, every torque-source motor's
+/// steady torque within its limit, every momentum wheel's rate within its speed limit (as the pair's reader checks
+/// its trim at load).
+void require_trim_within_limits(const io::FormationScenario& s, const sim::DesignedFormation& f) {
+  const sim::ActuatorLimits& limits = s.limits;
+  for (std::size_t i = 0; i < s.craft.size(); ++i) {
+    const int craft = static_cast<int>(i);
+    const std::string& name = s.craft[i].name;
+    const auto& p = s.craft[i].parameters;
+    for (int a = 0; a < 3; ++a) {
+      const double dipole = std::abs(f.trim.dipole_B_Am2[i](a));
+      if (const auto limit = limits.dipole(craft, a); limit && dipole > *limit) {
+        throw io::ScenarioError(
+            s.source, 0, fmt::format("spacecraft[{}].dipole_limit_Am2", i + 1),
+            fmt::format("the steady spin needs {:.4g} A·m² from {}'s coil {}, more than its limit {:.4g} A·m²", dipole,
+                        name, a + 1, *limit),
+            fmt::format("a limit of at least {:.4g} A·m² (per craft, or [simulation] dipole_limit_Am2 or [coils])",
+                        dipole));
+      }
+      const double torque = std::abs(f.trim.motor_torque_Nm[i](a));
+      if (const auto limit = limits.torque(craft, a); limit && torque > *limit) {
+        throw io::ScenarioError(
+            s.source, 0, fmt::format("spacecraft[{}].torque_limit_Nm", i + 1),
+            fmt::format("the steady spin needs {:.4g} N·m from {}'s wheel motor {}, more than its limit {:.4g} N·m",
+                        torque, name, a + 1, *limit),
+            fmt::format("a limit of at least {:.4g} N·m", torque));
+      }
+      const double rate = std::abs(f.trim.wheel_rate_rad_s[i](a));
+      if (const auto limit = limits.wheel_speed(craft, a); p.wheel_stores_momentum(a) && limit && rate > *limit) {
+        const double rpm = 60.0 / (2.0 * std::numbers::pi);
+        throw io::ScenarioError(
+            s.source, 0, fmt::format("spacecraft[{}].wheel_speed_limit_rpm", i + 1),
+            fmt::format("the steady spin runs {}'s wheel {} at {:.6g} rpm relative to its body, beyond its speed limit "
+                        "{:.6g} rpm",
+                        name, a + 1, rate * rpm, *limit * rpm),
+            fmt::format("a limit of at least {:.6g} rpm", rate * rpm));
+      }
+    }
+  }
+}
 
 }  // namespace
 
+Eigen::VectorXd ClosedLoopCase::scenario_start() const {
+  const auto& start = scenario.common().start;
+  return start ? plant->start(*start) : Eigen::VectorXd::Zero(plant->start_size());
+}
+
+Eigen::VectorXd ClosedLoopCase::default_start() const {
+  if (scenario.common().start || !scenario.is_pair()) return scenario_start();
+  return plant->start({{"r", 0.10 * pair->linearization.trim.radius_m}});
+}
+
 ClosedLoopCase prepare_case(io::Scenario scenario, const std::string& level) {
-  const std::string chosen = level.empty() ? scenario.default_cost_level : level;
-  model::TwoCraftModel model(scenario.parameters);
-  linear::Linearization lin = linear::linearize_about_steady_spin(model, 0.0);
-  control::SteadySpinLqr design = control::design_steady_spin_lqr(lin, scenario.lqr, chosen);
-  sim::ClosedLoop loop(model, design.lqr.K, scenario.simulation.limits, scenario.simulation.near_field_coils);
-  return {std::move(scenario), chosen, model, std::move(lin), std::move(design), std::move(loop)};
+  const std::string chosen = scenario.checked_cost_level(level);
+  ClosedLoopCase c{std::move(scenario), chosen, nullptr, nullptr, nullptr};
+  if (const io::PairScenario* s = c.scenario.pair()) {
+    model::TwoCraftModel model(s->parameters);
+    linear::Linearization lin = linear::linearize_about_steady_spin(model, 0.0);
+    control::SteadySpinLqr design = control::design_steady_spin_lqr(lin, s->lqr, chosen);
+    auto pair = std::make_shared<PairDesign>(PairDesign{std::move(model), std::move(lin), std::move(design)});
+    c.plant = pair_plant(*pair, *s, s->near_field_coils);
+    c.pair = std::move(pair);
+    return c;
+  }
+  const io::FormationScenario& s = *c.scenario.formation();
+  // The refusals name the file: which array could not be held or designed.
+  try {
+    c.formation = sim::design_formation(s.trim_request(), s.control->weights, chosen);
+  } catch (const model::FormationTrimError& e) {
+    throw model::FormationTrimError(fmt::format("{}: {}", s.source, e.what()));
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(fmt::format("{}: {}", s.source, e.what()));
+  }
+  require_trim_within_limits(s, *c.formation);
+  c.plant = formation_plant(c.formation, s, s.near_field_coils);
+  return c;
 }
 
-nlohmann::json run_record(const sim::SimulationResult& r) {
-  const sim::Outcome& o = r.outcome;
-  std::string unstable;
-  if (r.final_equilibrium && !r.final_equilibrium->stable) unstable = sim::unstable_dofs(*r.final_equilibrium);
-  return {
-      {"converged", o.converged()},
-      {"outcome", sim::to_string(o.verdict)},
-      {"class", sim::to_string(sim::classify(o.verdict))},
-      {"diverged_at_s", optional_number(o.diverged_at_s)},
-      {"first_failing_dof", optional_text(o.first_failing_dof)},
-      {"unstable_mode_dofs", optional_text(unstable)},
-      {"settling_time_s", optional_number(o.settling_time_s)},
-      {"initial_scaled_deviation", o.initial_scaled_deviation},
-      {"final_scaled_deviation", o.final_scaled_deviation},
-      {"final_time_s", r.final_time_s},
-      {"final_rw3_momentum_Nms", {r.final_wheel_momenta_Nms(0), r.final_wheel_momenta_Nms(1)}},
-      {"peak_dipole_Am2", r.peaks.max_dipole_Am2()},
-      {"peak_torque_Nm", r.peaks.max_torque_Nm()},
-      {"steps", r.statistics.steps},
-      {"solver_message", optional_text(o.solver_message)},
-  };
+std::shared_ptr<const sim::ClosedLoopPlant> plant_with_force_model(const ClosedLoopCase& c,
+                                                                   const std::optional<model::CoilGeometry>& coils) {
+  if (const io::PairScenario* s = c.scenario.pair()) return pair_plant(*c.pair, *s, coils);
+  return formation_plant(c.formation, *c.scenario.formation(), coils);
 }
 
-sim::SimulationResult run_case(const ClosedLoopCase& c, sim::SimulationOptions options) {
-  options.linear = false;
-  return sim::simulate_closed_loop(c.loop, c.linearization, options);
-}
-
-nlohmann::json run_record(const ClosedLoopCase& c, sim::SimulationOptions options) {
-  return run_record(run_case(c, options));
+ClosedLoopCase with_scenario(const ClosedLoopCase& nominal, io::Scenario scenario) {
+  ClosedLoopCase c{std::move(scenario), nominal.level, nullptr, nominal.pair, nominal.formation};
+  if (c.scenario.is_pair() != nominal.scenario.is_pair()) {
+    throw std::invalid_argument("with_scenario: a scenario of another kind than the nominal's");
+  }
+  if (const io::PairScenario* s = c.scenario.pair()) {
+    c.plant = pair_plant(*c.pair, *s, s->near_field_coils);
+  } else {
+    require_trim_within_limits(*c.scenario.formation(), *c.formation);
+    c.plant = formation_plant(c.formation, *c.scenario.formation(), c.scenario.formation()->near_field_coils);
+  }
+  return c;
 }
 
 }  // namespace emff::ensemble

@@ -6,30 +6,6 @@
 
 namespace emff::ensemble {
 
-const char* to_string(Distribution distribution) {
-  return distribution == Distribution::kNormal ? "normal" : "uniform";
-}
-
-double Dispersion::support_low() const {
-  return distribution == Distribution::kNormal ? mean - truncate_sigma * sigma : low;
-}
-
-double Dispersion::support_high() const {
-  return distribution == Distribution::kNormal ? mean + truncate_sigma * sigma : high;
-}
-
-double Dispersion::expected_mean() const { return distribution == Distribution::kNormal ? mean : 0.5 * (low + high); }
-
-double Dispersion::expected_variance() const {
-  if (distribution == Distribution::kUniform) return (high - low) * (high - low) / 12.0;
-  // Normal truncated symmetrically at ±k σ: Var = σ² (1 − 2kφ(k) / (2Φ(k) − 1)), φ and Φ the standard normal's
-  // density and distribution function.
-  const double k = truncate_sigma;
-  const double density = std::exp(-0.5 * k * k) / std::sqrt(2.0 * std::numbers::pi);
-  const double mass = std::erf(k / std::numbers::sqrt2);  // 2Φ(k) − 1
-  return sigma * sigma * (1.0 - 2.0 * k * density / mass);
-}
-
 SampleRandom::SampleRandom(std::uint64_t seed, std::uint64_t index, std::uint32_t stream) {
   std::seed_seq sequence{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
                          static_cast<std::uint32_t>(index), static_cast<std::uint32_t>(index >> 32), stream};

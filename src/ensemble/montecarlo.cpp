@@ -2,19 +2,27 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
+
+#include "emff/io/digest.hpp"
+#include "emff/io/json.hpp"
+#include "emff/io/run_output.hpp"
+#include "emff/version.hpp"
 
 namespace emff::ensemble {
 
 void check_dispersions(const io::Scenario& scenario) {
-  const MonteCarloSpec& spec = scenario.montecarlo;
+  const MonteCarloSpec& spec = scenario.common().montecarlo;
+  const std::string& source = scenario.common().source;
   if (spec.dispersions.empty()) {
-    throw io::ScenarioError(scenario.source, 0, "montecarlo.dispersions", "the scenario declares no dispersions",
+    throw io::ScenarioError(source, 0, "montecarlo.dispersions", "the scenario declares no dispersions",
                             "a [montecarlo.dispersions] table (docs/ensembles.md; the paper scenario has one)");
   }
   for (const Dispersion& d : spec.dispersions) {
     if (d.key == "simulation.perturbation_seed") {
-      throw io::ScenarioError(scenario.source, 0, "montecarlo.dispersions." + d.key,
+      throw io::ScenarioError(source, 0, "montecarlo.dispersions." + d.key,
                               "each sample's perturbation seed is derived from (seed, index)",
                               "a dispersion of any other key");
     }
@@ -23,7 +31,7 @@ void check_dispersions(const io::Scenario& scenario) {
       try {
         (void)io::reparse_scenario(scenario, std::vector<io::Override>{io::number_override(d.key, value, origin)});
       } catch (const io::ScenarioError& e) {
-        throw io::ScenarioError(scenario.source, 0, "montecarlo.dispersions." + d.key,
+        throw io::ScenarioError(source, 0, "montecarlo.dispersions." + d.key,
                                 fmt::format("{} {} can draw {:g}, which the scenario refuses: {}",
                                             to_string(d.distribution), d.key, value, e.what()),
                                 "a support inside the key's range (narrow sigma or truncate_sigma, or low/high)");
@@ -56,6 +64,171 @@ ProportionInterval wilson_interval(long successes, long n, double z) {
   const double centre = (p + z2 / (2.0 * nn)) / (1.0 + z2 / nn);
   const double half = z / (1.0 + z2 / nn) * std::sqrt(p * (1.0 - p) / nn + z2 / (4.0 * nn * nn));
   return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+namespace {
+
+/// A histogram of `values` over [low, high] in `bins` equal bins, split by converged or not.
+nlohmann::json histogram(const std::vector<double>& values, const std::vector<bool>& converged, double low, double high,
+                         int bins) {
+  std::vector<long> pass(static_cast<std::size_t>(bins), 0), fail(static_cast<std::size_t>(bins), 0);
+  std::vector<double> edges(static_cast<std::size_t>(bins + 1));
+  if (!(high > low)) high = low + 1.0;
+  for (int k = 0; k <= bins; ++k) edges[static_cast<std::size_t>(k)] = low + (high - low) * k / bins;
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    const int k = std::clamp(static_cast<int>((values[i] - low) / (high - low) * bins), 0, bins - 1);
+    (converged[i] ? pass : fail)[static_cast<std::size_t>(k)]++;
+  }
+  return {{"edges", edges}, {"converged", pass}, {"not_converged", fail}};
+}
+
+double sample_mean(const std::vector<double>& v) {
+  double s = 0.0;
+  for (double x : v) s += x;
+  return v.empty() ? 0.0 : s / static_cast<double>(v.size());
+}
+
+double sample_variance(const std::vector<double>& v) {
+  if (v.size() < 2) return 0.0;
+  const double m = sample_mean(v);
+  double s = 0.0;
+  for (double x : v) s += (x - m) * (x - m);
+  return s / static_cast<double>(v.size() - 1);
+}
+
+}  // namespace
+
+nlohmann::json montecarlo_header(const ClosedLoopCase& nominal, const sim::RunOptions& options, long samples,
+                                 std::uint64_t seed) {
+  const MonteCarloSpec& spec = nominal.scenario.common().montecarlo;
+  return {{"kind", "montecarlo"},
+          {"emff_version", kVersion},
+          {"scenario_sha256", io::sha256_hex(nominal.scenario.common().text)},
+          {"scenario_kind", nominal.scenario.kind()},
+          {"formation", nominal.scenario.is_formation() ? nlohmann::json(nominal.scenario.name()) : nlohmann::json()},
+          {"cost", nominal.level},
+          {"samples", samples},
+          {"seed", seed},
+          {"dispersions", io::dispersions_to_json(spec)},
+          {"redesign_per_sample", disperses_the_design(spec)},
+          {"simulation", io::run_options_identity(*nominal.plant, options)}};
+}
+
+nlohmann::json montecarlo_summary(const io::Scenario& scenario, nlohmann::json header,
+                                  const std::vector<nlohmann::json>& records, int worst_count) {
+  const MonteCarloSpec& spec = scenario.common().montecarlo;
+  header.erase("emff_version");
+  const long samples = static_cast<long>(records.size());
+  long converged = 0;
+  std::map<std::string, long> outcomes;
+  std::vector<bool> passed;
+  for (const auto& r : records) {
+    const bool c = r["converged"].get<bool>();
+    converged += c ? 1 : 0;
+    passed.push_back(c);
+    ++outcomes[r["outcome"].get<std::string>()];
+  }
+  const ProportionInterval ci = wilson_interval(converged, samples);
+  // The worst samples: failures first (diverged, unstable), then unresolved, then the slowest to converge; within a
+  // class the largest final/initial scaled deviation first, then the index.
+  std::vector<std::size_t> order(records.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  auto rank_of = [](const nlohmann::json& r) {
+    const std::string c = r["class"].get<std::string>();
+    return c == "fail" ? 0 : c == "unresolved" ? 1 : 2;
+  };
+  auto ratio = [](const nlohmann::json& r) -> double {
+    if (!r.contains("final_scaled_deviation") || !r.contains("initial_scaled_deviation") ||
+        !r["final_scaled_deviation"].is_number() || !r["initial_scaled_deviation"].is_number()) {
+      return INFINITY;  // a sample that never ran (or a non-finite number, which JSON holds as null): worst
+    }
+    const double initial = r["initial_scaled_deviation"].get<double>();
+    return initial > 0 ? r["final_scaled_deviation"].get<double>() / initial : 0.0;
+  };
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    const int ra = rank_of(records[a]), rb = rank_of(records[b]);
+    if (ra != rb) return ra < rb;
+    return ratio(records[a]) > ratio(records[b]);
+  });
+  nlohmann::json worst = nlohmann::json::array();
+  for (std::size_t k = 0; k < std::min<std::size_t>(order.size(), static_cast<std::size_t>(worst_count)); ++k) {
+    const auto& r = records[order[k]];
+    worst.push_back({{"index", r["index"]},
+                     {"outcome", r["outcome"]},
+                     {"values", r["values"]},
+                     {"final_to_initial_scaled_deviation", ratio(r)}});
+  }
+  nlohmann::json statistics = nlohmann::json::array();
+  nlohmann::json histograms;
+  for (const auto& d : spec.dispersions) {
+    std::vector<double> v;
+    for (const auto& r : records) v.push_back(r["values"][d.key].get<double>());
+    statistics.push_back({{"key", d.key},
+                          {"sample_mean", sample_mean(v)},
+                          {"sample_variance", sample_variance(v)},
+                          {"expected_mean", d.expected_mean()},
+                          {"expected_variance", d.expected_variance()}});
+    histograms[d.key] = histogram(v, passed, d.support_low(), d.support_high(), 20);
+  }
+  std::vector<double> settling;
+  for (const auto& r : records) {
+    if (r["converged"].get<bool>() && r.contains("settling_time_s") && !r["settling_time_s"].is_null()) {
+      settling.push_back(r["settling_time_s"].get<double>());
+    }
+  }
+  if (!settling.empty()) {
+    histograms["settling_time_s"] = histogram(settling, std::vector<bool>(settling.size(), true), 0.0,
+                                              *std::max_element(settling.begin(), settling.end()), 20);
+  }
+  header["scenario"] = scenario.common().source;
+  header["samples"] = records;
+  header["sample_count"] = samples;
+  header["converged_count"] = converged;
+  header["converged_fraction"] = samples > 0 ? static_cast<double>(converged) / static_cast<double>(samples) : 0.0;
+  header["converged_fraction_interval"] = {
+      {"low", ci.low}, {"high", ci.high}, {"confidence", 0.95}, {"method", "Wilson score"}};
+  header["outcome_counts"] = outcomes;
+  header["worst_samples"] = worst;
+  header["dispersion_statistics"] = statistics;
+  header["histograms"] = histograms;
+  return header;
+}
+
+std::string montecarlo_csv(const MonteCarloSpec& spec, const std::vector<nlohmann::json>& records) {
+  static const char* const kKeys[] = {"converged",
+                                      "outcome",
+                                      "class",
+                                      "diverged_at_s",
+                                      "first_failing_bound",
+                                      "first_failing_dof",
+                                      "settling_time_s",
+                                      "final_scaled_deviation",
+                                      "peak_dipole_Am2",
+                                      "peak_torque_Nm",
+                                      "steps"};
+  std::string csv = "index";
+  for (const char* key : kKeys) {
+    csv += ',';
+    csv += key;
+  }
+  for (const auto& d : spec.dispersions) {
+    csv += ',';
+    csv += d.key;
+  }
+  csv += "\n";
+  for (const auto& r : records) {
+    csv += fmt::format("{}", r["index"].get<long>());
+    for (const char* key : kKeys) {
+      csv += ',';
+      if (r.contains(key)) csv += io::csv_cell(r[key]);
+    }
+    for (const auto& d : spec.dispersions) {
+      csv += ',';
+      csv += io::csv_cell(r["values"][d.key]);
+    }
+    csv += "\n";
+  }
+  return csv;
 }
 
 }  // namespace emff::ensemble

@@ -2,49 +2,188 @@
 
 #include <fmt/format.h>
 
-#include <cmath>
+#include <algorithm>
+#include <map>
 #include <stdexcept>
 
-#include "emff/sim/initial_deviation.hpp"
+#include "emff/io/digest.hpp"
+#include "emff/io/json.hpp"
+#include "emff/io/run_output.hpp"
+#include "emff/sim/closed_loop_run.hpp"
+#include "emff/version.hpp"
 
 namespace emff::ensemble {
+namespace {
 
-GridAxis roa_axis(const std::string& spec, const std::string& option, const std::optional<sim::InitialDeviation>& fixed,
-                  const sim::SimulationOptions& options, double r0) {
-  GridAxis axis = parse_grid_axis(spec, option);
-  const std::optional<int> index = sim::initial_deviation_index(axis.name);
-  if (!index) {
-    throw std::invalid_argument(fmt::format("{} {}: unknown initial deviation \"{}\"; use one of {}", option, spec,
-                                            axis.name, sim::initial_deviation_name_list()));
-  }
-  if (fixed && fixed->values(*index) != 0.0) {
-    throw std::invalid_argument(
-        fmt::format("{} {}: the start also sets {}; the map sets it itself", option, spec, axis.name));
-  }
-  const double bound = sim::initial_deviation_bounds(options.bounds, r0)(*index);
-  if (!(std::abs(axis.low) < bound && std::abs(axis.high) < bound)) {
-    throw std::invalid_argument(
-        fmt::format("{} {}: the range must lie strictly inside ±{:g} {} (the divergence bound "
-                    "of {})",
-                    option, spec, bound, sim::initial_deviation_unit(*index), axis.name));
-  }
-  return axis;
+sim::NamedValues point_values(const RoaGrid& grid, long index) {
+  sim::NamedValues values = grid.base;
+  values.emplace_back(grid.x.name, grid.x.values()[static_cast<std::size_t>(index % grid.x.points)]);
+  if (grid.y) values.emplace_back(grid.y->name, grid.y->values()[static_cast<std::size_t>(index / grid.x.points)]);
+  return values;
 }
 
-nlohmann::json roa_point_record(const ClosedLoopCase& c, const sim::SimulationOptions& base, const RoaGrid& grid,
-                                long index) {
-  sim::SimulationOptions run = base;
-  const double xv = grid.x.values()[static_cast<std::size_t>(index % grid.x.points)];
-  run.initial.values(*sim::initial_deviation_index(grid.x.name)) = xv;
-  double yv = 0.0;
-  if (grid.y) {
-    yv = grid.y->values()[static_cast<std::size_t>(index / grid.x.points)];
-    run.initial.values(*sim::initial_deviation_index(grid.y->name)) = yv;
+}  // namespace
+
+RoaGrid roa_grid(const ClosedLoopCase& c, const sim::RunOptions& options, const std::string& x_spec,
+                 const std::string& y_spec, const sim::NamedValues& base, bool from_command_line) {
+  const sim::ClosedLoopPlant& plant = *c.plant;
+  const auto& axes = plant.start_axes();
+  RoaGrid grid;
+  auto axis_of = [&](const std::string& spec, const std::string& option, int& index) {
+    GridAxis axis = parse_grid_axis(spec, option);
+    index = sim::start_axis_index(plant, axis.name);
+    if (index < 0) {
+      throw std::invalid_argument(fmt::format("{} {}: unknown start coordinate \"{}\"; use {}", option, spec, axis.name,
+                                              plant.start_axis_summary()));
+    }
+    return axis;
+  };
+  grid.x = axis_of(x_spec, "--x", grid.x_axis);
+  if (!y_spec.empty()) {
+    grid.y = axis_of(y_spec, "--y", grid.y_axis);
+    if (grid.y->name == grid.x.name) throw std::invalid_argument(fmt::format("--x and --y both map {}", grid.x.name));
+    for (const auto& [a, b] : {std::pair{grid.x_axis, grid.y_axis}, std::pair{grid.y_axis, grid.x_axis}}) {
+      const auto& replaced = axes[static_cast<std::size_t>(a)].replaces;
+      if (std::find(replaced.begin(), replaced.end(), b) != replaced.end()) {
+        throw std::invalid_argument(fmt::format("--x {} and --y {}: {} sets {} too, so they cannot be mapped together",
+                                                grid.x.name, grid.y->name, axes[static_cast<std::size_t>(a)].name,
+                                                axes[static_cast<std::size_t>(b)].name));
+      }
+    }
   }
-  nlohmann::json record = run_record(c, run);
-  record[grid.x.name] = xv;
-  if (grid.y) record[grid.y->name] = yv;
+  // The base without the axes and what they replace.
+  std::vector<std::string> taken;
+  for (const int a : {grid.x_axis, grid.y_axis}) {
+    if (a < 0) continue;
+    taken.push_back(axes[static_cast<std::size_t>(a)].name);
+    for (const int r : axes[static_cast<std::size_t>(a)].replaces)
+      taken.push_back(axes[static_cast<std::size_t>(r)].name);
+  }
+  for (const auto& [name, value] : base) {
+    const bool is_taken = std::find(taken.begin(), taken.end(), name) != taken.end();
+    if (is_taken && from_command_line && value != 0.0) {
+      throw std::invalid_argument(fmt::format("--initial {}: the map sets {} itself", name, name));
+    }
+    if (!is_taken) grid.base.emplace_back(name, value);
+  }
+  // The corners: every bound is convex in the axes, so inside at the corners is inside everywhere.
+  const std::vector<sim::DivergenceBound> bounds = plant.divergence_bounds(options.bounds);
+  const std::vector<double> ys = grid.y ? std::vector<double>{grid.y->low, grid.y->high} : std::vector<double>{0.0};
+  for (const double xv : {grid.x.low, grid.x.high}) {
+    for (const double yv : ys) {
+      const std::string corner =
+          fmt::format("{} = {:g}{}", grid.x.name, xv, grid.y ? fmt::format(", {} = {:g}", grid.y->name, yv) : "");
+      sim::NamedValues values = grid.base;
+      values.emplace_back(grid.x.name, xv);
+      if (grid.y) values.emplace_back(grid.y->name, yv);
+      Eigen::VectorXd start;
+      try {
+        start = plant.start(values);
+        (void)plant.initial_state(start);
+      } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument(fmt::format("the map's corner {}: {}", corner, e.what()));
+      }
+      const sim::BoundReach reach = sim::bound_reach(plant, bounds, Eigen::VectorXd(), start);
+      // Every run adds a perturbation of about 1e-6 of each scale: keep the corners a little inside.
+      if (!(reach.positive > 1.0 + 1e-3)) {
+        throw std::invalid_argument(
+            fmt::format("the map's corner {} starts {} the divergence bound on {}; narrow the range", corner,
+                        reach.positive <= 1.0 ? "beyond" : "at", reach.positive_bound));
+      }
+    }
+  }
+  return grid;
+}
+
+Eigen::VectorXd roa_start(const ClosedLoopCase& c, const RoaGrid& grid, long index) {
+  return c.plant->start(point_values(grid, index));
+}
+
+nlohmann::json roa_point_record(const ClosedLoopCase& c, const sim::RunOptions& options, const RoaGrid& grid,
+                                long index) {
+  sim::RunOptions run = options;
+  run.linear = false;
+  run.start = roa_start(c, grid, index);
+  nlohmann::json record = io::run_record(*c.plant, sim::run_closed_loop(*c.plant, run));
+  record[grid.x.name] = grid.x.values()[static_cast<std::size_t>(index % grid.x.points)];
+  if (grid.y) record[grid.y->name] = grid.y->values()[static_cast<std::size_t>(index / grid.x.points)];
   return record;
+}
+
+nlohmann::json axis_to_json(const GridAxis& a, const std::string& unit) {
+  return {{"name", a.name},           {"low", a.low}, {"high", a.high},      {"points", a.points},
+          {"geometric", a.geometric}, {"unit", unit}, {"values", a.values()}};
+}
+
+nlohmann::json roa_header(const ClosedLoopCase& c, const sim::RunOptions& options, const RoaGrid& grid) {
+  const auto& axes = c.plant->start_axes();
+  sim::RunOptions identity = options;
+  identity.start = c.plant->start(grid.base);
+  nlohmann::json base = nlohmann::json::object();
+  for (const auto& [name, value] : grid.base) base[name] = value;
+  return {{"kind", "roa"},
+          {"emff_version", kVersion},
+          {"scenario_sha256", io::sha256_hex(c.scenario.common().text)},
+          {"scenario_kind", c.scenario.kind()},
+          {"formation", c.scenario.is_formation() ? nlohmann::json(c.scenario.name()) : nlohmann::json()},
+          {"cost", c.level},
+          {"x", axis_to_json(grid.x, axes[static_cast<std::size_t>(grid.x_axis)].unit)},
+          {"y", grid.y ? axis_to_json(*grid.y, axes[static_cast<std::size_t>(grid.y_axis)].unit) : nlohmann::json()},
+          {"base_start", base},
+          {"simulation", io::run_options_identity(*c.plant, identity)}};
+}
+
+nlohmann::json roa_summary(const ClosedLoopCase& c, nlohmann::json header, const std::vector<nlohmann::json>& records) {
+  header.erase("emff_version");
+  long converged = 0;
+  std::map<std::string, long> outcomes;
+  for (const auto& r : records) {
+    converged += r["converged"].get<bool>() ? 1 : 0;
+    ++outcomes[r["outcome"].get<std::string>()];
+  }
+  header["scenario"] = c.scenario.common().source;
+  header["points"] = records;
+  header["points_count"] = static_cast<long>(records.size());
+  header["converged_count"] = converged;
+  header["outcome_counts"] = outcomes;
+  return header;
+}
+
+std::string roa_csv(const RoaGrid& grid, const std::vector<nlohmann::json>& records) {
+  static const char* const kKeys[] = {"converged",
+                                      "outcome",
+                                      "class",
+                                      "diverged_at_s",
+                                      "first_failing_bound",
+                                      "first_failing_dof",
+                                      "unstable_mode_dofs",
+                                      "settling_time_s",
+                                      "initial_scaled_deviation",
+                                      "final_scaled_deviation",
+                                      "final_spectral_abscissa",
+                                      "final_time_s",
+                                      "peak_dipole_Am2",
+                                      "peak_torque_Nm",
+                                      "steps"};
+  std::string csv = "index," + grid.x.name + (grid.y ? "," + grid.y->name : std::string());
+  for (const char* key : kKeys) {
+    csv += ',';
+    csv += key;
+  }
+  csv += "\n";
+  for (const auto& r : records) {
+    csv += fmt::format("{},{}", r["index"].get<long>(), io::csv_cell(r[grid.x.name]));
+    if (grid.y) {
+      csv += ',';
+      csv += io::csv_cell(r[grid.y->name]);
+    }
+    for (const char* key : kKeys) {
+      csv += ',';
+      if (r.contains(key)) csv += io::csv_cell(r[key]);
+    }
+    csv += "\n";
+  }
+  return csv;
 }
 
 }  // namespace emff::ensemble

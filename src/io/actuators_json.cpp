@@ -7,8 +7,8 @@
 
 namespace emff::io {
 
-nlohmann::json actuators_to_json(const Scenario& scenario, const model::SteadySpin& trim) {
-  const sim::ActuatorLimits& limits = scenario.simulation.limits;
+nlohmann::json actuators_to_json(const PairScenario& scenario, const model::SteadySpin& trim) {
+  const sim::ActuatorLimits& limits = scenario.limits;
   auto number = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
   nlohmann::json j = {
       {"trim_dipole_Am2", std::abs(trim.dipole_Am2)},
@@ -23,7 +23,7 @@ nlohmann::json actuators_to_json(const Scenario& scenario, const model::SteadySp
       {"plant_force_model", scenario.force_model == model::ForceModel::kNearField ? "near_field" : "far_field"}};
   if (scenario.coil_design) {
     model::CoilGeometry coils;
-    if (scenario.simulation.near_field_coils) coils = *scenario.simulation.near_field_coils;
+    if (scenario.near_field_coils) coils = *scenario.near_field_coils;
     coils.radius_m = scenario.coil_design->radius_m;
     const model::TwoCraftModel far(scenario.parameters);
     const model::TwoCraftModel near = far.with_near_field(coils);

@@ -82,38 +82,4 @@ FormationControl read_formation_control(TableReader& root) {
   return c;
 }
 
-void read_closed_loop_simulation(TableReader& t, sim::FormationClosedLoopOptions& o) {
-  for (const char* open_loop_only :
-       {"absolute_tolerance_position_m", "absolute_tolerance_velocity_m_s", "absolute_tolerance_quaternion",
-        "absolute_tolerance_body_rate_rad_s", "absolute_tolerance_wheel_rate_rad_s", "close_approach_m"}) {
-    if (t.has(open_loop_only)) {
-      throw t.error(open_loop_only, "an open-loop key in a closed-loop formation",
-                    "the closed loop's absolute tolerances are rtol × each state's natural size, and its divergence "
-                    "bounds keep the craft apart (divergence_separation_fraction)");
-    }
-  }
-  o.horizon_s = t.number("horizon_s", in_range(1e-3, 1e8));
-  o.output_interval_s = t.number("output_interval_s", in_range(1e-3, 1e8));
-  if (o.output_interval_s > o.horizon_s) {
-    throw t.error("output_interval_s",
-                  fmt::format("{:g} s is longer than horizon_s = {:g} s", o.output_interval_s, o.horizon_s),
-                  "finite, > 0 and <= horizon_s");
-  }
-  if (auto v = t.optional_number("relative_tolerance", in_range(1e-14, 1e-2))) o.integrator.relative_tolerance = *v;
-  o.integrator.method = t.string("method", {"bdf", "adams"}, "bdf") == "bdf" ? sim::Method::kBdf : sim::Method::kAdams;
-  if (auto v = t.optional_number("max_steps_per_output", whole_number(1, 1e9)))
-    o.integrator.max_steps = static_cast<long>(*v);
-  if (auto v = t.optional_number("convergence_fraction", in_range(1e-12, 0.5))) o.convergence_fraction = *v;
-  if (auto v = t.optional_number("divergence_separation_fraction", in_range(1e-3, 1.0))) {
-    o.divergence_separation_fraction = *v;
-  }
-  if (auto v = t.optional_number("divergence_angle_rad", in_range(1e-3, 3.0))) o.divergence_angle_rad = *v;
-  if (auto v = t.optional_number("divergence_rate_per_s", in_range(1e-9, 1e3))) o.divergence_rate_per_s = *v;
-  if (auto v = t.optional_number("perturbation_size", in_range(0.0, 1e-2))) o.perturbation_size = *v;
-  if (auto v = t.optional_number("perturbation_seed", whole_number(0, 9007199254740992.0))) {
-    o.perturbation_seed = static_cast<std::uint64_t>(*v);
-  }
-  t.reject_unknown_keys();
-}
-
 }  // namespace emff::io::detail

@@ -1,16 +1,22 @@
 #include "emff/io/formation_scenario.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
+#include <numbers>
 #include <optional>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "emff/physics/rotations.hpp"
 #include "formation_control_reader.hpp"
+#include "scenario_keys.hpp"
 #include "toml_reader.hpp"
 
 namespace emff::io {
@@ -123,23 +129,53 @@ void refuse_trimmed_keys(const TableReader& t) {
   }
 }
 
-FormationCraftStart read_start(TableReader& t) {
-  FormationCraftStart s;
-  s.offset_m = optional_vector3(t, "initial_offset_m", symmetric(kMaxPosition_m));
-  s.velocity_offset_m_s = optional_vector3(t, "initial_velocity_offset_m_s", symmetric(kMaxVelocity_m_s));
-  s.attitude_error_rad = optional_vector3(t, "initial_attitude_error_rad", symmetric(3.0));
-  if (!(s.attitude_error_rad.norm() < 3.0)) {
-    throw t.error("initial_attitude_error_rad", fmt::format("a rotation of {:g} rad", s.attitude_error_rad.norm()),
-                  "a rotation vector of norm below 3 rad (the chart of attitude errors ends at π)");
+/// A closed-loop craft's initial_* keys as named start values (sim::FormationPlant's start axes): its deviation from
+/// its nominal place on the steady spin. Only the keys the file gives.
+void read_start(TableReader& t, const std::string& craft, sim::NamedValues& start) {
+  struct Key {
+    const char* key;
+    const char* stem;
+    const char* suffix;
+    double limit;
+  };
+  const Key keys[] = {{"initial_offset_m", "offset", "_m", kMaxPosition_m},
+                      {"initial_velocity_offset_m_s", "velocity", "_m_s", kMaxVelocity_m_s},
+                      {"initial_attitude_error_rad", "attitude", "_rad", 3.0},
+                      {"initial_rate_offset_rad_s", "rate", "_rad_s", kMaxBodyRate_rad_s}};
+  for (const Key& k : keys) {
+    if (!t.has(k.key)) continue;
+    const auto v = t.triple(k.key, symmetric(k.limit));
+    if (std::string(k.stem) == "attitude" && !(vector3(v).norm() < 3.0)) {
+      throw t.error(k.key, fmt::format("a rotation of {:g} rad", vector3(v).norm()),
+                    "a rotation vector of norm below 3 rad (the chart of attitude errors ends at π)");
+    }
+    for (int c = 0; c < 3; ++c) {
+      start.emplace_back(fmt::format("{}.{}_{}{}", craft, k.stem, "xyz"[c], k.suffix), v[static_cast<std::size_t>(c)]);
+    }
   }
-  s.rate_offset_rad_s = optional_vector3(t, "initial_rate_offset_rad_s", symmetric(kMaxBodyRate_rad_s));
-  return s;
+}
+
+/// One of a craft's limits: a number for all three axes, or three numbers (one per coil, motor or wheel).
+std::array<std::optional<double>, 3> read_craft_limit(TableReader& t, const std::string& key, const NumberRule& rule,
+                                                      double to_si = 1.0) {
+  std::array<std::optional<double>, 3> out;
+  if (!t.has(key)) return out;
+  if (t.is_array(key)) {
+    const auto v = t.triple(key, rule);
+    for (std::size_t a = 0; a < 3; ++a) out[a] = v[a] * to_si;
+  } else {
+    const double v = t.number(key, rule);
+    out.fill(v * to_si);
+  }
+  return out;
 }
 
 /// `control` is set for a closed-loop file: the craft's weights are read into `weights`.
 FormationCraft read_craft(const toml::table& table, std::size_t index, const std::string& source,
-                          const FormationControl* control, control::CraftLqrWeights* weights) {
-  TableReader t(table, fmt::format("spacecraft[{}]", index + 1), source);
+                          const FormationControl* control, control::CraftLqrWeights* weights,
+                          sim::CraftActuatorLimits* limits, sim::NamedValues* start,
+                          const detail::OverrideOrigins* origins) {
+  TableReader t(table, fmt::format("spacecraft[{}]", index + 1), source, origins);
   FormationCraft c;
   c.name = optional_name(t, table, "name").value_or(fmt::format("sc{}", index + 1));
   model::FreeCraftParameters& p = c.parameters;
@@ -153,7 +189,11 @@ FormationCraft read_craft(const toml::table& table, std::size_t index, const std
     refuse_trimmed_keys(t);
     const bool attitude_given = t.has("attitude_quaternion_wxyz") || t.has("attitude_euler_321_rad");
     c.attitude_quaternion_wxyz = attitude_given ? read_attitude(t) : Eigen::Vector4d(1, 0, 0, 0);
-    c.start = read_start(t);
+    read_start(t, c.name, *start);
+    limits->dipole_Am2 = read_craft_limit(t, "dipole_limit_Am2", detail::in_range(1e-3, 1e12));
+    limits->torque_Nm = read_craft_limit(t, "torque_limit_Nm", detail::in_range(1e-9, 1e6));
+    limits->wheel_speed_rad_s =
+        read_craft_limit(t, "wheel_speed_limit_rpm", detail::in_range(1.0, 1e6), 2.0 * std::numbers::pi / 60.0);
     *weights = control->weights.craft.front();
     if (auto w = t.table("weights")) *weights = detail::read_craft_weights(*w, *weights);
   } else {
@@ -168,7 +208,7 @@ FormationCraft read_craft(const toml::table& table, std::size_t index, const std
   return c;
 }
 
-void read_simulation(TableReader& t, sim::FormationSimulationOptions& o) {
+void read_open_loop_simulation(TableReader& t, sim::FormationSimulationOptions& o) {
   o.horizon_s = t.number("horizon_s", detail::in_range(1e-3, 1e8));
   o.output_interval_s = t.number("output_interval_s", detail::in_range(1e-3, 1e8));
   if (o.output_interval_s > o.horizon_s) {
@@ -236,19 +276,117 @@ void check_names_and_separations(const std::vector<FormationCraft>& craft,
 }
 
 void reject_unknown_root_keys(const toml::table& document, const std::string& source) {
-  static const std::set<std::string> known = {"formation", "simulation", "spacecraft", "spin", "control"};
+  static const std::set<std::string> known = {"formation", "simulation", "spacecraft", "spin",
+                                              "control",   "coils",      "montecarlo"};
   for (const auto& [key, value] : document) {
     const std::string name(key.str());
     if (!known.count(name)) {
       throw ScenarioError(source, static_cast<int>(value.source().begin.line), name, "unknown key",
-                          "one of: formation, simulation, spacecraft, spin, control");
+                          "one of: formation, simulation, spacecraft, spin, control, coils, montecarlo");
     }
-    if (name == "control" && !document.contains("spin")) {
+    if ((name == "control" || name == "coils" || name == "montecarlo") && !document.contains("spin")) {
       throw ScenarioError(source, static_cast<int>(value.source().begin.line), name,
-                          "[control] without [spin]: an open-loop formation has no controller",
-                          "a [spin] table (the steady spin to control about), or no [control]");
+                          fmt::format("[{}] without [spin]: an open-loop formation has no closed loop", name),
+                          fmt::format("a [spin] table (the steady spin to control about), or no [{}]", name));
     }
   }
+}
+
+/// What a formation's shared keys allow: attitudes to 3 rad (its chart of attitude errors ends at π), coils that do not
+/// overlap at the closest nominal separation, offsets (expansions) below 100 %.
+detail::SharedKeyRules formation_key_rules(const std::vector<FormationCraft>& craft) {
+  double closest = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < craft.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) closest = std::min(closest, (craft[i].position_m - craft[j].position_m).norm());
+  }
+  detail::SharedKeyRules rules;
+  rules.max_angle_rad = 3.0;
+  rules.angle_reason = "below π: the chart of attitude errors ends there";
+  rules.max_coil_radius_m = 0.5 * closest;
+  rules.coil_radius_reason = "half the closest nominal separation: the craft's coils must not overlap";
+  rules.max_offset_percent = [](const ScenarioCommon&) { return 100.0; };
+  rules.offset_reason = "the array's expansion about its centre of mass; a run refuses one beyond its bounds";
+  return rules;
+}
+
+/// The open-loop keys of [simulation], refused in a closed-loop file with the reason.
+void refuse_open_loop_keys(const TableReader& t) {
+  for (const char* open_loop_only :
+       {"absolute_tolerance_position_m", "absolute_tolerance_velocity_m_s", "absolute_tolerance_quaternion",
+        "absolute_tolerance_body_rate_rad_s", "absolute_tolerance_wheel_rate_rad_s", "close_approach_m"}) {
+    if (t.has(open_loop_only)) {
+      throw t.error(open_loop_only, "an open-loop key in a closed-loop formation",
+                    "the closed loop's absolute tolerances are rtol × each state's natural size, and its divergence "
+                    "bounds keep the craft apart (divergence_separation_fraction)");
+    }
+  }
+}
+
+/// [simulation.initial] of a closed-loop formation: `expansion_percent`, and per craft a table of its start axes
+/// (`<craft>.offset_x_m = ...`, TOML's dotted keys), merged with the craft's own initial_* keys (`start`).
+sim::NamedValues merged_start(TableReader& t, const std::vector<FormationCraft>& craft, sim::NamedValues start) {
+  auto given = [&start](const std::string& name) {
+    return std::any_of(start.begin(), start.end(), [&name](const auto& v) { return v.first == name; });
+  };
+  const std::string craft_names = fmt::format("{}", fmt::join(
+                                                        [&craft] {
+                                                          std::vector<std::string> names;
+                                                          for (const auto& c : craft) names.push_back(c.name);
+                                                          return names;
+                                                        }(),
+                                                        ", "));
+  const std::string axes =
+      "offset_{x,y,z}_m, velocity_{x,y,z}_m_s, attitude_{x,y,z}_rad, rate_{x,y,z}_rad_s, wheel_rate_<k>_rad_s";
+  for (const std::string& key : t.all_keys()) {
+    if (key == "expansion_percent") {
+      start.emplace_back(key, t.optional_number(key, detail::in_range(-100.0, 100.0)).value());
+      continue;
+    }
+    const auto who =
+        std::find_if(craft.begin(), craft.end(), [&key](const FormationCraft& c) { return c.name == key; });
+    if (who == craft.end()) {
+      throw t.error(key, "neither expansion_percent nor a spacecraft's name",
+                    fmt::format("expansion_percent, or a table per craft ({}) of its {}", craft_names, axes));
+    }
+    auto axes_table = t.table(key);
+    if (!axes_table) throw t.error(key, "expected a table of the craft's start axes", axes);
+    Eigen::Vector3d rotation = Eigen::Vector3d::Zero();
+    for (const std::string& axis : axes_table->all_keys()) {
+      const std::string name = key + "." + axis;
+      bool known = false;
+      double limit = kMaxPosition_m;
+      for (const auto& [stem, suffix, bound] :
+           {std::tuple{"offset", "_m", kMaxPosition_m}, std::tuple{"velocity", "_m_s", kMaxVelocity_m_s},
+            std::tuple{"attitude", "_rad", 3.0}, std::tuple{"rate", "_rad_s", kMaxBodyRate_rad_s}}) {
+        for (int c = 0; c < 3; ++c) {
+          if (axis == fmt::format("{}_{}{}", stem, "xyz"[c], suffix)) {
+            known = true;
+            limit = bound;
+          }
+        }
+      }
+      for (int k = 0; k < 3; ++k) {
+        if (axis == fmt::format("wheel_rate_{}_rad_s", k + 1) && who->parameters.wheel_stores_momentum(k)) {
+          known = true;
+          limit = kMaxWheelRate_rad_s;
+        }
+      }
+      if (!known) throw axes_table->error(axis, "unknown start axis", axes + " (a wheel's only if it stores momentum)");
+      if (given(name)) {
+        throw axes_table->error(axis, fmt::format("{} is also set by the craft's initial_* keys", name),
+                                "one of the two");
+      }
+      const double value = axes_table->optional_number(axis, symmetric(limit)).value();
+      if (axis.rfind("attitude_", 0) == 0) rotation(axis[9] - 'x') = value;
+      start.emplace_back(name, value);
+    }
+    if (!(rotation.norm() < 3.0)) {
+      throw t.error(key, fmt::format("the attitude start turns {} by {:g} rad", key, rotation.norm()),
+                    "a rotation vector of norm below 3 rad (the chart of attitude errors ends at π)");
+    }
+    axes_table->reject_unknown_keys();
+  }
+  return start;
 }
 
 }  // namespace
@@ -298,34 +436,16 @@ model::FormationTrimRequest FormationScenario::trim_request() const {
   return r;
 }
 
-Eigen::VectorXd FormationScenario::initial_deviation(const model::RotatingFrameChart& chart) const {
-  Eigen::VectorXd z = Eigen::VectorXd::Zero(chart.size());
-  for (std::size_t i = 0; i < craft.size(); ++i) {
-    const FormationCraftStart& s = craft[i].start;
-    const int o = chart.craft_offset(static_cast<int>(i));
-    z.segment<3>(o) = s.offset_m;
-    z.segment<3>(o + 3) = s.velocity_offset_m_s;
-    const double angle = s.attitude_error_rad.norm();
-    z.segment<3>(o + 6) = angle > 0 ? Eigen::Vector3d(2.0 * std::tan(0.5 * angle) / angle * s.attitude_error_rad)
-                                    : Eigen::Vector3d::Zero();
-    z.segment<3>(o + 9) = s.rate_offset_rad_s;
-  }
-  return z;
+std::vector<std::string> FormationScenario::craft_names() const {
+  std::vector<std::string> names;
+  for (const auto& c : craft) names.push_back(c.name);
+  return names;
 }
 
 bool is_formation_scenario_text(std::string_view text) {
   try {
     const toml::table document = toml::parse(text);
     return document.contains("formation");
-  } catch (const toml::parse_error&) {
-    return false;
-  }
-}
-
-bool is_formation_control_scenario_text(std::string_view text) {
-  try {
-    const toml::table document = toml::parse(text);
-    return document.contains("formation") && document.contains("spin");
   } catch (const toml::parse_error&) {
     return false;
   }
@@ -343,7 +463,9 @@ FormationScenario parse_formation_scenario(std::string_view text, const std::str
   detail::apply_overrides(document, overrides, origins);
   FormationScenario scenario;
   scenario.source = source;
-  scenario.text = overrides.empty() ? std::string(text) : detail::effective_text(document, overrides);
+  scenario.file_text = std::string(text);
+  scenario.overrides.assign(overrides.begin(), overrides.end());
+  scenario.text = overrides.empty() ? scenario.file_text : detail::effective_text(document, overrides);
   TableReader root(document, "", source, &origins);
   reject_unknown_root_keys(document, source);
 
@@ -353,31 +475,43 @@ FormationScenario parse_formation_scenario(std::string_view text, const std::str
   scenario.name = optional_name(*formation, formation_table, "name").value_or(name_from_source(source));
   formation->reject_unknown_keys();
 
-  auto simulation = root.table("simulation");
-  if (!simulation) {
-    throw root.error("simulation", "required table [simulation] is missing",
-                     "a [simulation] table with horizon_s and output_interval_s");
-  }
-  if (document.contains("spin")) {
-    scenario.control = detail::read_formation_control(root);
-    detail::read_closed_loop_simulation(*simulation, scenario.control->closed_loop);
-  } else {
-    read_simulation(*simulation, scenario.simulation);
-  }
-
+  const bool closed_loop = document.contains("spin");
+  if (closed_loop) scenario.control = detail::read_formation_control(root);
   const std::vector<const toml::table*> tables = craft_tables(document, root);
   std::vector<control::CraftLqrWeights> weights(tables.size());
+  sim::NamedValues craft_start;
+  scenario.limits.craft.resize(tables.size());
   for (std::size_t i = 0; i < tables.size(); ++i) {
-    scenario.craft.push_back(
-        read_craft(*tables[i], i, source, scenario.control ? &*scenario.control : nullptr, &weights[i]));
+    scenario.craft.push_back(read_craft(*tables[i], i, source, scenario.control ? &*scenario.control : nullptr,
+                                        &weights[i], &scenario.limits.craft[i], &craft_start, &origins));
   }
   if (scenario.control) scenario.control->weights.craft = std::move(weights);
   check_names_and_separations(scenario.craft, tables, source);
-  return scenario;
-}
 
-FormationScenario load_formation_scenario(const std::filesystem::path& path, std::span<const Override> overrides) {
-  return parse_formation_scenario(detail::read_scenario_file(path), path.string(), overrides);
+  auto simulation = root.table("simulation");
+  if (!closed_loop) {
+    if (!simulation) {
+      throw root.error("simulation", "required table [simulation] is missing",
+                       "a [simulation] table with horizon_s and output_interval_s");
+    }
+    read_open_loop_simulation(*simulation, scenario.open_loop);
+    scenario.limits.craft.clear();
+    return scenario;
+  }
+  const detail::SharedKeyRules rules = formation_key_rules(scenario.craft);
+  if (simulation) {
+    refuse_open_loop_keys(*simulation);
+    detail::read_run_keys(*simulation, rules, scenario);
+    if (auto initial = simulation->table("initial")) {
+      craft_start = merged_start(*initial, scenario.craft, std::move(craft_start));
+      initial->reject_unknown_keys();
+    }
+    simulation->reject_unknown_keys();
+  }
+  if (!craft_start.empty()) scenario.start = std::move(craft_start);
+  if (auto coils = root.table("coils")) detail::read_coils(*coils, rules, scenario);
+  if (auto montecarlo = root.table("montecarlo")) detail::read_montecarlo(*montecarlo, document, scenario.montecarlo);
+  return scenario;
 }
 
 }  // namespace emff::io

@@ -1,5 +1,7 @@
 #include "emff/io/json.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -119,11 +121,11 @@ nlohmann::json integrator_statistics_to_json(const sim::IntegratorStatistics& s)
           {"last_order", s.last_order}};
 }
 
-nlohmann::json dispersions_to_json(const ensemble::MonteCarloSpec& spec) {
+nlohmann::json dispersions_to_json(const MonteCarloSpec& spec) {
   nlohmann::json dispersions = nlohmann::json::array();
   for (const auto& d : spec.dispersions) {
-    nlohmann::json j = {{"key", d.key}, {"distribution", ensemble::to_string(d.distribution)}};
-    if (d.distribution == ensemble::Distribution::kNormal) {
+    nlohmann::json j = {{"key", d.key}, {"distribution", to_string(d.distribution)}};
+    if (d.distribution == Distribution::kNormal) {
       j["mean"] = d.mean;
       j["sigma"] = d.sigma;
       j["truncate_sigma"] = d.truncate_sigma;
@@ -134,6 +136,27 @@ nlohmann::json dispersions_to_json(const ensemble::MonteCarloSpec& spec) {
     dispersions.push_back(j);
   }
   return dispersions;
+}
+
+nlohmann::json optional_number_json(const std::optional<double>& v) {
+  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
+
+nlohmann::json optional_text_json(const std::string& s) {
+  return s.empty() ? nlohmann::json(nullptr) : nlohmann::json(s);
+}
+
+nlohmann::json vector_to_json(const Eigen::VectorXd& v) {
+  return nlohmann::json(std::vector<double>(v.data(), v.data() + v.size()));
+}
+
+std::string csv_cell(const nlohmann::json& value) {
+  if (value.is_null()) return "";
+  if (value.is_boolean()) return value.get<bool>() ? "true" : "false";
+  if (value.is_number_float()) return fmt::format("{:.17g}", value.get<double>());
+  if (value.is_number()) return value.dump();
+  if (value.is_string()) return value.get<std::string>();
+  return value.dump();
 }
 
 }  // namespace emff::io

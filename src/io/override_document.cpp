@@ -4,7 +4,7 @@
 
 #include <sstream>
 
-#include "emff/io/scenario.hpp"
+#include "emff/io/scenario_error.hpp"
 
 namespace emff::io::detail {
 namespace {
@@ -32,6 +32,29 @@ const char* kind(const toml::node& n) {
   return "a value";
 }
 
+/// The element of an array of tables named `name`: the one whose `name` key is it, or (for an element without one)
+/// "sc<k>" with k counted from 1, as the formation reader names its craft. Its index, or -1.
+long element_named(const toml::array& array, const std::string& name) {
+  for (std::size_t k = 0; k < array.size(); ++k) {
+    const toml::table* element = array.get(k)->as_table();
+    const toml::node* own = element->get("name");
+    const std::string element_name =
+        own != nullptr && own->is_string() ? own->as_string()->get() : fmt::format("sc{}", k + 1);
+    if (element_name == name) return static_cast<long>(k);
+  }
+  return -1;
+}
+
+std::string element_names(const toml::array& array) {
+  std::string names;
+  for (std::size_t k = 0; k < array.size(); ++k) {
+    const toml::node* own = array.get(k)->as_table()->get("name");
+    names += (names.empty() ? "" : ", ") +
+             (own != nullptr && own->is_string() ? own->as_string()->get() : fmt::format("sc{}", k + 1));
+  }
+  return names;
+}
+
 }  // namespace
 
 void apply_overrides(toml::table& document, std::span<const Override> overrides, OverrideOrigins& origins) {
@@ -39,13 +62,31 @@ void apply_overrides(toml::table& document, std::span<const Override> overrides,
     const OverridePath path = parse_override_path(o.key, o.origin);
     toml::table* table = &document;
     std::string walked;
+    // The key as the readers name it: an array of tables' element by its 1-based index ("spacecraft[2].mass_kg"),
+    // where the override names it by its name ("spacecraft.beta.mass_kg").
+    std::string reader_key;
     for (std::size_t i = 0; i + 1 < path.components.size(); ++i) {
       const std::string& part = path.components[i];
       walked += (walked.empty() ? "" : ".") + part;
+      reader_key += (reader_key.empty() ? "" : ".") + part;
       toml::node* next = table->get(part);
       if (next == nullptr) {
         table->insert(part, toml::table{});
         next = table->get(part);
+      }
+      if (next->is_array() && next->as_array()->is_array_of_tables() && i + 2 < path.components.size()) {
+        toml::array& elements = *next->as_array();
+        const std::string& element = path.components[i + 1];
+        const long k = element_named(elements, element);
+        if (k < 0) {
+          throw ScenarioError(o.origin, 0, o.key, fmt::format("{} has no element named \"{}\"", walked, element),
+                              fmt::format("one of its names: {}", element_names(elements)));
+        }
+        walked += "." + element;
+        reader_key += fmt::format("[{}]", k + 1);
+        table = elements.get(static_cast<std::size_t>(k))->as_table();
+        ++i;
+        continue;
       }
       if (!next->is_table()) {
         throw ScenarioError(o.origin, 0, o.key, fmt::format("{} is {}, not a table", walked, kind(*next)),
@@ -56,9 +97,12 @@ void apply_overrides(toml::table& document, std::span<const Override> overrides,
     const std::string& last = path.components.back();
     toml::table snippet = parse_value(o);
     toml::node& value = *snippet.get("v");
+    const std::string indexed_key =
+        reader_key + (reader_key.empty() ? "" : ".") + last + (path.index >= 0 ? fmt::format("[{}]", path.index) : "");
     if (path.index < 0) {
       value.visit([&](auto& concrete) { table->insert_or_assign(last, concrete); });
       origins[o.key] = o.origin;
+      origins[indexed_key] = o.origin;
       continue;
     }
     toml::node* target = table->get(last);
@@ -82,6 +126,7 @@ void apply_overrides(toml::table& document, std::span<const Override> overrides,
     }
     value.visit([&](auto& concrete) { array.replace(array.cbegin() + path.index, concrete); });
     origins[o.key] = o.origin;
+    origins[indexed_key] = o.origin;
   }
 }
 
@@ -95,6 +140,14 @@ std::optional<double> number_at(const toml::table& document, const std::string& 
   const toml::table* table = &document;
   for (std::size_t i = 0; i + 1 < path.components.size(); ++i) {
     const toml::node* next = table->get(path.components[i]);
+    if (next != nullptr && next->is_array() && next->as_array()->is_array_of_tables() &&
+        i + 2 < path.components.size()) {
+      const long k = element_named(*next->as_array(), path.components[i + 1]);
+      if (k < 0) return std::nullopt;
+      table = next->as_array()->get(static_cast<std::size_t>(k))->as_table();
+      ++i;
+      continue;
+    }
     if (next == nullptr || !next->is_table()) return std::nullopt;
     table = next->as_table();
   }

@@ -151,6 +151,11 @@ ScenarioError TableReader::element_error(const std::string& key, const std::stri
 
 bool TableReader::has(const std::string& key) const { return table_.contains(key); }
 
+bool TableReader::is_array(const std::string& key) const {
+  const toml::node* n = table_.get(key);
+  return n != nullptr && n->is_array();
+}
+
 const toml::node* TableReader::node(const std::string& key) {
   read_.insert(key);
   return table_.get(key);

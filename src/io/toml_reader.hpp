@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "emff/io/scenario.hpp"
+#include "emff/io/scenario_error.hpp"
 #include "override_document.hpp"
 
 namespace emff::io::detail {
@@ -52,6 +52,8 @@ class TableReader {
               const OverrideOrigins* origins = nullptr);
 
   [[nodiscard]] bool has(const std::string& key) const;
+  /// Whether the key is present and an array.
+  [[nodiscard]] bool is_array(const std::string& key) const;
   /// Required number (integers are accepted as numbers).
   double number(const std::string& key, const NumberRule& rule);
   std::optional<double> optional_number(const std::string& key, const NumberRule& rule);

@@ -12,17 +12,17 @@
 #include "emff/reproduction/reference_values.hpp"
 #include "emff/reproduction/steps.hpp"
 #include "emff/sim/cancellation.hpp"
-#include "emff/sim/n_craft_closed_loop.hpp"
+#include "emff/sim/paper_law_on_n_craft_model.hpp"
 #include "emff/sizing/coil_sizing.hpp"
 
 namespace emff::reproduction {
 
-std::string paper_level(const io::Scenario& scenario) {
+std::string paper_level(const io::PairScenario& scenario) {
   return scenario.lqr.cost_levels.count("reasonable") ? "reasonable" : scenario.default_cost_level;
 }
 
 ParametersStep parameters_step(const Context& context) {
-  const io::Scenario& scenario = context.scenario;
+  const io::PairScenario& scenario = context.scenario;
   const model::CraftParameters& c = scenario.parameters.craft_a;
   const double r0 = scenario.parameters.radius_m;
   ParametersStep step;
@@ -142,13 +142,13 @@ NCraftStep n_craft_step(const Context& context, const SpectrumStep& spectrum, co
   // (1e-6, scaled) and shrink with the tolerance: a model difference δ would not shrink, so δ is at most the
   // difference at rtol/100. (A factor of 10 is not enough: at the 1e-7 level the difference depends on each run's
   // step sequence, and the seeded perturbation's nutation makes that visible.)
-  const sim::ClosedLoop loop(context.model, design->lqr.K, context.base.limits, context.base.near_field_coils);
+  const auto plant = pair_plant(context, context.model, spectrum.open_loop.linearization, design->lqr.K);
   for (double factor : {1.0, 0.01}) {
-    sim::SimulationOptions o = context.base;
-    o.initial = sim::InitialDeviation::radial(0.10 * p.radius_m);
+    sim::RunOptions o = context.base;
+    o.start = sim::InitialDeviation::radial(0.10 * p.radius_m).values;
     o.linear = false;
     o.integrator.relative_tolerance = std::max(1e-14, context.base.integrator.relative_tolerance * factor);
-    const sim::SimulationResult paper_run = sim::simulate_closed_loop(loop, spectrum.open_loop.linearization, o);
+    const sim::RunResult paper_run = sim::run_closed_loop(*plant, o);
     if (paper_run.outcome.solver_failed()) {  // nothing to compare the free model with
       const std::string cause = fmt::format("the paper model's 10 % run at rtol {:g} could not be finished: {}",
                                             o.integrator.relative_tolerance, paper_run.outcome.solver_message);
@@ -157,7 +157,7 @@ NCraftStep n_craft_step(const Context& context, const SpectrumStep& spectrum, co
       return step;
     }
     const sim::FormulationComparison run =
-        sim::compare_with_n_craft_model(loop, paper_run.times_s, paper_run.nonlinear_state,
+        sim::compare_with_n_craft_model(plant->loop(), paper_run.times_s, paper_run.states,
                                         o.integrator.relative_tolerance, o.integrator.max_wall_time_s);
     step.runs.push_back({o.integrator.relative_tolerance, run.ok, run.max_scaled_difference,
                          run.max_dependent_b_offset_m, run.wall_time_s, run.statistics.steps});

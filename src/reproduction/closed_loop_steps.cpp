@@ -23,7 +23,7 @@ namespace {
 std::string verdict_text(const sim::Outcome& o) {
   switch (o.verdict) {
     case sim::Verdict::kDiverged:
-      return fmt::format("diverged at {:.4g} s in {}", *o.diverged_at_s, o.first_failing_dof);
+      return fmt::format("diverged at {:.4g} s in {}", *o.diverged_at_s, o.first_failing_bound);
     case sim::Verdict::kUnstableEquilibrium:
       return "settled on an unstable equilibrium";
     default:
@@ -39,6 +39,13 @@ std::string solver_cause(const sim::Outcome& o) {
 bool is_yaw(const std::string& dof) { return dof.rfind("alpha3", 0) == 0 || dof.rfind("beta3", 0) == 0; }
 
 }  // namespace
+
+std::shared_ptr<const sim::PairPlant> pair_plant(const Context& context, const model::TwoCraftModel& model,
+                                                 const linear::Linearization& linearization,
+                                                 const sim::PairClosedLoop::Gain& gain) {
+  return std::make_shared<sim::PairPlant>(model, linearization, gain, context.scenario.limits,
+                                          context.scenario.near_field_coils);
+}
 
 sim::InitialDeviation report_attitude_error() {
   sim::InitialDeviation d;
@@ -63,34 +70,31 @@ RunsStep runs_step(const Context& context, const linear::Linearization& lineariz
   // order of the loops below, so the step's records and failures are the same for any thread count.
   struct Task {
     std::string level;
-    const sim::ClosedLoop* loop;
+    std::shared_ptr<const sim::PairPlant> plant;
     double offset;
     std::string start;
-    std::optional<sim::SimulationResult> result;
+    std::optional<sim::RunResult> result;
     std::string error;
   };
-  std::deque<sim::ClosedLoop> loops;  // stable addresses for the tasks
-  for (const auto& [level, design] : designs)
-    loops.emplace_back(context.model, design.lqr.K, context.base.limits, context.base.near_field_coils);
   std::vector<Task> tasks;
-  std::size_t design_index = 0;
   for (const auto& [level, design] : designs) {
+    const auto plant = pair_plant(context, context.model, linearization, design.lqr.K);
     for (double offset : context.scenario.offsets_percent) {
       for (const std::string start : {"radial", "attitude"}) {
-        tasks.push_back({level, &loops[design_index], offset, start, std::nullopt, ""});
+        tasks.push_back({level, plant, offset, start, std::nullopt, ""});
       }
     }
-    ++design_index;
   }
   std::vector<long> indices(tasks.size());
   for (std::size_t k = 0; k < tasks.size(); ++k) indices[k] = static_cast<long>(k);
   ensemble::parallel_for(indices, context.threads, [&](long index) {
     Task& t = tasks[static_cast<std::size_t>(index)];
-    sim::SimulationOptions o = context.base;
-    o.initial = sim::InitialDeviation::radial(t.offset / 100.0 * r0);
-    if (t.start == "attitude") o.initial.values += attitude.values;
+    sim::RunOptions o = context.base;
+    sim::InitialDeviation initial = sim::InitialDeviation::radial(t.offset / 100.0 * r0);
+    if (t.start == "attitude") initial.values += attitude.values;
+    o.start = initial.values;
     try {
-      t.result = sim::simulate_closed_loop(*t.loop, linearization, o);
+      t.result = sim::run_closed_loop(*t.plant, o);
     } catch (const sim::Cancelled&) {
       throw;
     } catch (const std::exception& e) {  // this run only: the others still tell their story
@@ -102,7 +106,7 @@ RunsStep runs_step(const Context& context, const linear::Linearization& lineariz
       step.failures.push_back({"closed-loop runs", t.level, t.offset, t.start, t.error});
       continue;
     }
-    step.runs.push_back({t.level, t.offset, t.start, std::move(*t.result)});
+    step.runs.push_back({t.level, t.offset, t.start, t.plant, std::move(*t.result)});
     // A run the solver could not finish is kept (its series up to there are shown) and marked as a failure.
     if (const sim::Outcome& out = step.runs.back().result.outcome; out.solver_failed()) {
       step.failures.push_back({"closed-loop runs", t.level, t.offset, t.start, solver_cause(out)});
@@ -127,11 +131,11 @@ RunsStep runs_step(const Context& context, const linear::Linearization& lineariz
         step.comparisons.push_back(not_computed(reference(id, level), *why));
       }
     } else {
-      const sim::SimulationResult& r = step.find(level, 10.0, "radial")->result;
+      const sim::RunResult& r = step.find(level, 10.0, "radial")->result;
       step.comparisons.push_back(
           compare_claim(reference("run10_converges", level), verdict_text(r.outcome), r.outcome.converged()));
-      step.comparisons.push_back(compare(reference("run10_peak_dipole", level), r.peaks.max_dipole_Am2()));
-      step.comparisons.push_back(compare(reference("run10_peak_torque", level), r.peaks.max_torque_Nm()));
+      step.comparisons.push_back(compare(reference("run10_peak_dipole", level), r.peaks.max_dipole_Am2));
+      step.comparisons.push_back(compare(reference("run10_peak_torque", level), r.peaks.max_torque_Nm));
     }
   }
   const bool has35 = std::count(context.scenario.offsets_percent.begin(), context.scenario.offsets_percent.end(), 35.0);
@@ -154,8 +158,8 @@ RunsStep runs_step(const Context& context, const linear::Linearization& lineariz
                                                sim::classify(o.verdict) == sim::VerdictClass::kFail));
       step.comparisons.push_back(
           compare_claim(reference("run40_failing_dof", level),
-                        o.first_failing_dof.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.first_failing_dof),
-                        is_yaw(o.first_failing_dof)));
+                        o.first_failing_bound.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.first_failing_bound),
+                        is_yaw(o.first_failing_bound)));
     }
   }
   if (!has35 || !has40 ||
@@ -209,7 +213,8 @@ StiffeningStep stiffening_step(const Context& context, const linear::Linearizati
     const Variant* variant;
     double fastest_open = 0.0;
     std::complex<double> fastest_closed;
-    std::optional<sim::SimulationResult> result;
+    std::shared_ptr<const sim::PairPlant> plant;
+    std::optional<sim::RunResult> result;
   };
   const Variant variants[] = {Variant{&context.model, &linearization, &design},
                               Variant{&other, &other_lin, &other_design}};
@@ -222,8 +227,13 @@ StiffeningStep stiffening_step(const Context& context, const linear::Linearizati
     Eigen::Index fastest = 0;
     closed.imag().cwiseAbs().maxCoeff(&fastest);
     for (const std::string loop_kind : {"open", "closed"}) {
-      tasks.push_back({momentum, loop_kind, &v, fastest_open,
-                       std::complex<double>(closed(fastest).real(), std::abs(closed(fastest).imag())), std::nullopt});
+      const bool feedback = loop_kind == "closed";
+      tasks.push_back(
+          {momentum, loop_kind, &v, fastest_open,
+           std::complex<double>(closed(fastest).real(), std::abs(closed(fastest).imag())),
+           pair_plant(context, *v.model, *v.lin,
+                      feedback ? sim::PairClosedLoop::Gain(v.design->lqr.K) : sim::PairClosedLoop::Gain::Zero()),
+           std::nullopt});
     }
   }
   std::vector<long> indices(tasks.size());
@@ -231,20 +241,16 @@ StiffeningStep stiffening_step(const Context& context, const linear::Linearizati
   ensemble::parallel_for(indices, context.threads, [&](long index) {
     Task& t = tasks[static_cast<std::size_t>(index)];
     const bool feedback = t.loop_kind == "closed";
-    const Variant& v = *t.variant;
-    const sim::ClosedLoop loop(*v.model,
-                               feedback ? sim::ClosedLoop::Gain(v.design->lqr.K) : sim::ClosedLoop::Gain::Zero(),
-                               context.base.limits, context.base.near_field_coils);
-    sim::SimulationOptions o = context.base;
-    o.initial = step.initial;
+    sim::RunOptions o = context.base;
+    o.start = step.initial.values;
     o.horizon_s = feedback ? 600.0 : 7200.0;  // open loop: before the radial divergence (e-folding 1146 s) shows
     o.initial_output_interval_s = 0.05;       // 30 samples per nutation period
     o.initial_output_until_s = 60.0;
     o.output_interval_s = feedback ? 5.0 : 20.0;
-    t.result = sim::simulate_closed_loop(loop, *v.lin, o);
+    t.result = sim::run_closed_loop(*t.plant, o);
   });
   for (Task& t : tasks) {
-    step.runs.push_back({t.momentum, t.loop_kind, std::move(*t.result), t.fastest_open, t.fastest_closed});
+    step.runs.push_back({t.momentum, t.loop_kind, t.plant, std::move(*t.result), t.fastest_open, t.fastest_closed});
     if (const sim::Outcome& out = step.runs.back().result.outcome; out.solver_failed()) {
       step.failures.push_back({"gyroscopic stiffening", design.cost_level, 0.0, "attitude",
                                fmt::format("{} momentum, controller {}: {}", t.momentum,
@@ -260,15 +266,14 @@ BoundaryStep boundary_step(const Context& context, const linear::Linearization& 
   // The levels' scans run together, each spreading its batches of trials (the grid, each round of bisection) over
   // the threads: the step waits for its slowest level, not for their sum. A scan's trials do not depend on timing.
   std::map<std::string, std::future<sim::BoundaryScan>> started;
-  for (const auto& entry : designs) {
-    const control::SteadySpinLqr* design = &entry.second;
-    started.emplace(entry.first, std::async(std::launch::async, [&context, &linearization, design] {
-                      const sim::ClosedLoop loop(context.model, design->lqr.K, context.base.limits,
-                                                 context.base.near_field_coils);
+  for (const auto& [level, design] : designs) {
+    const auto plant =
+        step.plants.emplace(level, pair_plant(context, context.model, linearization, design.lqr.K)).first->second;
+    started.emplace(level, std::async(std::launch::async, [&context, plant] {
                       sim::BoundaryScanOptions scan;
                       scan.precision_percent = context.boundary_precision_percent;
                       scan.run_tasks = ensemble::task_runner(context.threads);
-                      return sim::scan_stability_boundary(loop, linearization, context.base, scan);
+                      return sim::scan_boundary(*plant, context.base, scan);
                     }));
   }
   for (const auto& [level, design] : designs) {
@@ -304,13 +309,15 @@ BoundaryStep boundary_step(const Context& context, const linear::Linearization& 
         const sim::BoundaryTrial& f = *b.critical_failure;
         mechanism = f.verdict == sim::Verdict::kDiverged
                         ? fmt::format("From {:.3g} % the loop diverges (at {:.4g} s, first in {}).", f.offset_percent,
-                                      *f.diverged_at_s, f.first_failing_dof)
+                                      *f.diverged_at_s, f.first_failing_bound)
                         : fmt::format("From {:.3g} % the loop {} ({}).", f.offset_percent, sim::to_string(f.verdict),
                                       f.unstable_mode_dofs.empty() ? f.solver_message : f.unstable_mode_dofs);
       }
-      const auto& predicted = b.prediction.first_unstable_outward_percent;
-      const std::string modes =
-          b.prediction.at_first_unstable ? sim::unstable_dofs(*b.prediction.at_first_unstable) : std::string();
+      const std::optional<double> predicted =
+          b.prediction ? b.prediction->first_unstable_outward_percent : std::optional<double>();
+      const std::string modes = b.prediction && b.prediction->at_first_unstable
+                                    ? sim::unstable_dofs(*b.prediction->at_first_unstable)
+                                    : std::string();
       mechanism += predicted ? fmt::format(
                                    " The final RW-3 momentum (conservation) makes the equilibrium closed-loop "
                                    "unstable from {:.3g} % on, in {} (the out-of-plane stiffening is lost).",

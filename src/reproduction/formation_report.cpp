@@ -10,14 +10,18 @@
 #include <vector>
 
 #include "emff/control/riccati.hpp"
+#include "emff/ensemble/closed_loop_case.hpp"
 #include "emff/ensemble/parallel_for.hpp"
 #include "emff/io/atomic_file.hpp"
+#include "emff/io/boundary_output.hpp"
 #include "emff/io/digest.hpp"
-#include "emff/io/formation_control_output.hpp"
+#include "emff/io/formation_design_output.hpp"
 #include "emff/io/report_folder.hpp"
+#include "emff/io/run_output.hpp"
 #include "emff/reproduction/renderer.hpp"
+#include "emff/sim/boundary_scan.hpp"
 #include "emff/sim/cancellation.hpp"
-#include "emff/sim/formation_boundary.hpp"
+#include "emff/sim/closed_loop_run.hpp"
 #include "emff/version.hpp"
 
 namespace emff::reproduction {
@@ -57,9 +61,9 @@ FormationReportResult reproduce_formation(const io::FormationScenario& scenario,
     if (options.progress && !options.quiet) options.progress(step);
   };
 
-  sim::FormationClosedLoopOptions run_options = scenario.control->closed_loop;
+  const io::Scenario any(scenario);
+  sim::RunOptions run_options = scenario.simulation;
   if (options.horizon_s) run_options.horizon_s = *options.horizon_s;
-  if (run_options.output_interval_s > run_options.horizon_s) run_options.output_interval_s = run_options.horizon_s;
   if (options.max_steps_per_output) run_options.integrator.max_steps = *options.max_steps_per_output;
   if (options.max_wall_time_s) run_options.integrator.max_wall_time_s = *options.max_wall_time_s;
 
@@ -73,47 +77,49 @@ FormationReportResult reproduce_formation(const io::FormationScenario& scenario,
   for (const auto& craft : scenario.craft) summary["spacecraft"].push_back(craft.name);
   json steps = json::array(), levels = json::array(), failures = json::array();
 
-  std::unique_ptr<sim::DesignedFormation> default_design;
+  std::optional<ensemble::ClosedLoopCase> default_case;
   for (const std::string& level : levels_by_factor(scenario.control->weights)) {
     sim::throw_if_cancelled("between the designs");
     progress(fmt::format("design and closed loop, cost \"{}\"", level));
     const auto t0 = Clock::now();
-    std::unique_ptr<sim::DesignedFormation> f;
+    std::optional<ensemble::ClosedLoopCase> c;
     try {
-      f = sim::design_formation(scenario.trim_request(), scenario.control->weights, level);
+      c = ensemble::prepare_case(any, level);
     } catch (const model::FormationTrimError&) {
-      throw;                             // no steady spin: nothing in the report could be computed
+      throw;  // no steady spin: nothing in the report could be computed
+    } catch (const io::ScenarioError&) {
+      throw;                             // a trim beyond the hardware: the scenario's fault, for every level
     } catch (const std::exception& e) {  // the design of this level (Riccati, stabilizability): the others go on
       failures.push_back({{"part", fmt::format("design at cost \"{}\"", level)}, {"message", e.what()}});
       continue;
     }
     ++result.levels;
-    sim::FormationClosedLoopOptions o = run_options;
-    o.initial_deviation = scenario.initial_deviation(f->chart);
-    const sim::FormationClosedLoopResult run = sim::simulate_formation_closed_loop(f->loop(), o);
+    sim::RunOptions o = run_options;
+    o.start = c->default_start();
+    const sim::RunResult run = sim::run_closed_loop(*c->plant, o);
     if (run.outcome.converged()) ++result.converged;
     const std::string csv_name = fmt::format("data/run_{}.csv", level);
-    io::write_file_atomically(staging / csv_name, io::formation_closed_loop_csv(scenario, *f, run));
-    json design = io::formation_design_to_json(scenario, *f);
+    io::write_file_atomically(staging / csv_name, io::run_csv(*c->plant, run));
+    json design = io::formation_design_to_json(scenario, *c->formation);
     design.erase("gain");  // (m × n numbers; `emff design --json` prints it)
-    json run_summary = io::formation_closed_loop_summary_json(scenario, *f, run);
+    json run_summary = io::run_summary_json(any, level, *c->plant, run);
     run_summary.erase("wall_time_s");
     levels.push_back({{"level", level}, {"design", design}, {"run", run_summary}, {"run_csv", csv_name}});
     steps.push_back({{"name", fmt::format("design and run ({})", level)}, {"wall_time_s", seconds_since(t0)}});
-    if (level == scenario.control->default_cost_level) default_design = std::move(f);
+    if (level == scenario.control->default_cost_level) default_case = std::move(c);
   }
   summary["levels"] = levels;
 
-  if (default_design) {
+  if (default_case) {
     progress(fmt::format("stability boundary along the expansion, cost \"{}\"", scenario.control->default_cost_level));
     const auto t0 = Clock::now();
-    sim::FormationBoundaryOptions scan;
+    sim::BoundaryScanOptions scan;
     scan.grid_step_percent = options.boundary_step_percent;
     scan.precision_percent = options.boundary_precision_percent;
     scan.run_tasks = ensemble::task_runner(options.threads);
-    const sim::FormationBoundaryScan b = sim::scan_formation_boundary(default_design->loop(), run_options, scan);
+    const sim::BoundaryScan b = sim::scan_boundary(*default_case->plant, run_options, scan);
     result.critical_expansion_percent = b.critical_offset_percent;
-    json boundary = io::formation_boundary_json(scenario, *default_design, run_options, b);
+    json boundary = io::boundary_json(any, default_case->level, *default_case->plant, run_options, b);
     boundary.erase("wall_time_s");
     summary["boundary"] = boundary;
     steps.push_back({{"name", "stability boundary"}, {"wall_time_s", seconds_since(t0)}});

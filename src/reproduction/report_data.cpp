@@ -3,8 +3,9 @@
 #include <fmt/format.h>
 
 #include "emff/io/atomic_file.hpp"
+#include "emff/io/boundary_output.hpp"
 #include "emff/io/json.hpp"
-#include "emff/io/simulation_output.hpp"
+#include "emff/io/run_output.hpp"
 
 namespace emff::reproduction {
 
@@ -19,6 +20,15 @@ std::string run_csv_name(const RunRecord& r) {
 }
 
 }  // namespace
+
+json initial_deviation_json(const sim::InitialDeviation& deviation) {
+  json j = json::object();
+  const auto& names = sim::initial_deviation_names();
+  for (int i = 0; i < sim::kInitialDeviations; ++i) {
+    j[std::string(names[static_cast<std::size_t>(i)])] = deviation.values(i);
+  }
+  return j;
+}
 
 json write_spectrum(const fs::path& folder, const SpectrumStep& step) {
   std::string csv = "re,im,class\n";
@@ -49,15 +59,15 @@ json write_designs(const fs::path& folder, const DesignsStep& step) {
   return designs;
 }
 
-json write_runs(const fs::path& folder, const RunsStep& step, double radius_m) {
+json write_runs(const fs::path& folder, const RunsStep& step, const io::PairScenario& scenario) {
   json runs = json::array();
   for (const RunRecord& r : step.runs) {
     const std::string name = run_csv_name(r);
-    io::write_file_atomically(folder / name, io::simulation_csv(r.result));
-    json s = io::simulation_summary_json(r.result, r.cost_level);
+    io::write_file_atomically(folder / name, io::run_csv(*r.plant, r.result));
+    json s = io::run_summary_json(scenario, r.cost_level, *r.plant, r.result);
     s["csv"] = name;
     s["offset_percent"] = r.offset_percent;
-    s["radial_offset_percent"] = 100.0 * r.result.options.initial.values(model::kR) / radius_m;
+    s["radial_offset_percent"] = 100.0 * r.result.options.start(model::kR) / scenario.parameters.radius_m;
     s["start"] = r.start;
     runs.push_back(s);
   }
@@ -68,21 +78,20 @@ json write_stiffening(const fs::path& folder, const StiffeningStep& step) {
   json runs = json::array();
   for (const StiffeningRun& r : step.runs) {
     const std::string name = fmt::format("data/stiffening_{}_{}.csv", r.momentum, r.loop);
-    io::write_file_atomically(folder / name, io::simulation_csv(r.result));
+    io::write_file_atomically(folder / name, io::run_csv(*r.plant, r.result));
     runs.push_back({{"momentum", r.momentum},
                     {"loop", r.loop},
                     {"csv", name},
                     // With K = 0 the loop is the unstable open loop: a verdict would say nothing.
                     {"outcome", r.loop == "closed" ? json(sim::to_string(r.result.outcome.verdict)) : json(nullptr)},
                     {"horizon_s", r.result.options.horizon_s},
-                    {"peak_alpha1_rad", r.result.peaks.deviation[model::kAlpha1].value},
-                    {"peak_beta2_rad", r.result.peaks.deviation[model::kBeta2].value},
+                    {"peak_alpha1_rad", r.result.peaks.deviations[model::kAlpha1].value},
+                    {"peak_beta2_rad", r.result.peaks.deviations[model::kBeta2].value},
                     {"fastest_open_loop_frequency_rad_s", r.fastest_open_loop_frequency_rad_s},
                     {"fastest_closed_loop_eigenvalue",
                      {r.fastest_closed_loop_eigenvalue.real(), r.fastest_closed_loop_eigenvalue.imag()}}});
   }
-  return {
-      {"level", step.cost_level}, {"initial_deviation", io::initial_deviation_to_json(step.initial)}, {"runs", runs}};
+  return {{"level", step.cost_level}, {"initial_deviation", initial_deviation_json(step.initial)}, {"runs", runs}};
 }
 
 json n_craft_json(const NCraftStep& step) {
@@ -103,11 +112,13 @@ json n_craft_json(const NCraftStep& step) {
           {"run10", runs}};
 }
 
-json write_boundary(const fs::path& folder, const BoundaryStep& step, const sim::Perturbation& perturbation) {
+json write_boundary(const fs::path& folder, const BoundaryStep& step, const io::PairScenario& scenario,
+                    const sim::RunOptions& options) {
   json boundary = json::object();
   for (const auto& [level, scan] : step.scans) {
-    boundary[level] = io::boundary_json(scan, level, perturbation);
-    io::write_file_atomically(folder / "data" / fmt::format("boundary_{}.csv", level), io::boundary_csv(scan));
+    const sim::PairPlant& plant = *step.plants.at(level);
+    boundary[level] = io::boundary_json(scenario, level, plant, options, scan);
+    io::write_file_atomically(folder / "data" / fmt::format("boundary_{}.csv", level), io::boundary_csv(plant, scan));
   }
   return boundary;
 }

@@ -16,13 +16,13 @@
 #include "emff/io/digest.hpp"
 #include "emff/io/output_error.hpp"
 #include "emff/io/report_folder.hpp"
-#include "emff/io/simulation_output.hpp"
+#include "emff/io/run_output.hpp"
 #include "emff/reproduction/reference_values.hpp"
 #include "emff/reproduction/report_data.hpp"
 #include "emff/reproduction/steps.hpp"
 #include "emff/reproduction/summary_contract.hpp"
 #include "emff/sim/cancellation.hpp"
-#include "emff/sim/closed_loop_simulation.hpp"
+#include "emff/sim/closed_loop_run.hpp"
 #include "emff/version.hpp"
 
 namespace emff::reproduction {
@@ -35,14 +35,14 @@ using nlohmann::json;
 /// The most output rows the closed-loop runs of one report may hold together (about 2 GB of CSV).
 constexpr std::size_t kMaxReportRows = 2'000'000;
 
-bool has_offset(const io::Scenario& scenario, double percent) {
+bool has_offset(const io::PairScenario& scenario, double percent) {
   return std::count(scenario.offsets_percent.begin(), scenario.offsets_percent.end(), percent) > 0;
 }
 
 /// Every row a complete reproduction of this scenario writes: the table's rows, one per cost level for per-level
 /// ids, less those the scenario does not ask for (the 35 % and 40 % verdicts without those offsets, the N-craft
 /// cross-check when RW-3 stores no momentum). A row missing at the end is reported "not computed", never dropped.
-std::vector<ReferenceValue> expected_rows(const io::Scenario& scenario) {
+std::vector<ReferenceValue> expected_rows(const io::PairScenario& scenario) {
   const bool sec5_offsets = has_offset(scenario, 10.0) && has_offset(scenario, 35.0) && has_offset(scenario, 40.0);
   std::vector<ReferenceValue> rows;
   for (const ReferenceValue& ref : reference_values()) {
@@ -66,7 +66,7 @@ bool written(const std::vector<Comparison>& rows, const std::string& id) {
 
 /// The rows of `sections` a failed or skipped step would have written, "not computed" with its cause: every
 /// expected row of those sections that no earlier part of the step wrote. The counts stay honest.
-std::vector<Comparison> rows_not_computed(std::initializer_list<Section> sections, const io::Scenario& scenario,
+std::vector<Comparison> rows_not_computed(std::initializer_list<Section> sections, const io::PairScenario& scenario,
                                           const std::vector<Comparison>& rows_so_far, const std::string& cause) {
   std::vector<Comparison> rows;
   for (const ReferenceValue& ref : expected_rows(scenario)) {
@@ -77,7 +77,7 @@ std::vector<Comparison> rows_not_computed(std::initializer_list<Section> section
 }
 
 /// The cost level a per-level row belongs to ("" for other rows): the longest level name that ends the id after "_".
-std::string level_of(const std::string& id, const io::Scenario& scenario) {
+std::string level_of(const std::string& id, const io::PairScenario& scenario) {
   std::string found;
   for (const auto& [level, factor] : scenario.lqr.cost_levels) {
     const bool ends_with = id.size() > level.size() + 1 &&
@@ -90,7 +90,7 @@ std::string level_of(const std::string& id, const io::Scenario& scenario) {
 
 }  // namespace
 
-ReproductionResult reproduce_paper(const io::Scenario& scenario, const ReproductionOptions& options) {
+ReproductionResult reproduce_paper(const io::PairScenario& scenario, const ReproductionOptions& options) {
   const auto start = Clock::now();
   Context context{scenario,
                   model::TwoCraftModel(scenario.parameters),
@@ -246,8 +246,8 @@ ReproductionResult reproduce_paper(const io::Scenario& scenario, const Reproduct
     if (any_design) {
       step("closed-loop runs", {Section::kRuns}, [&] {
         runs = take(runs_started);
-        summary["attitude_error"] = io::initial_deviation_to_json(report_attitude_error());
-        summary["runs"] = write_runs(staging, *runs, scenario.parameters.radius_m);
+        summary["attitude_error"] = initial_deviation_json(report_attitude_error());
+        summary["runs"] = write_runs(staging, *runs, scenario);
         add(runs->comparisons);
         add_failures(runs->failures);
       });
@@ -277,7 +277,7 @@ ReproductionResult reproduce_paper(const io::Scenario& scenario, const Reproduct
     if (any_design) {
       have_boundary = step("stability boundary", {Section::kBoundary}, [&] {
         const BoundaryStep b = take(boundary_started);
-        summary["boundary"] = write_boundary(staging, b, context.base.perturbation);
+        summary["boundary"] = write_boundary(staging, b, scenario, context.base);
         add(b.comparisons);
         add_failures(b.failures);
       });

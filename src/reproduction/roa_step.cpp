@@ -5,8 +5,8 @@
 #include <mutex>
 #include <numeric>
 
-#include "emff/ensemble/closed_loop_case.hpp"
 #include "emff/ensemble/parallel_for.hpp"
+#include "emff/io/run_output.hpp"
 #include "emff/reproduction/steps.hpp"
 #include "emff/sim/cancellation.hpp"
 
@@ -17,7 +17,7 @@ RoaStep roa_step(const Context& context, const linear::Linearization& linearizat
   RoaStep step;
   const double r0 = context.scenario.parameters.radius_m;
   // Two thirds of the divergence bound on Δr (±60 % of r0 with the paper's 0.9) and 0.3 of it on the angle (±0.3 rad).
-  const double r_edge = 2.0 / 3.0 * context.base.bounds.radius_fraction * r0;
+  const double r_edge = 2.0 / 3.0 * context.base.bounds.separation_fraction * r0;
   const double angle_edge = 0.3 * context.base.bounds.angle_rad;
   ensemble::GridAxis r{"r", -r_edge, r_edge, context.roa_points_r, false};
   ensemble::GridAxis attitude{kRoaAttitudeDof, -angle_edge, angle_edge, context.roa_points_attitude, false};
@@ -33,18 +33,19 @@ RoaStep roa_step(const Context& context, const linear::Linearization& linearizat
   std::iota(indices.begin(), indices.end(), 0L);
   for (const auto& [level, design] : designs) {
     try {
-      const sim::ClosedLoop loop(context.model, design.lqr.K, context.base.limits, context.base.near_field_coils);
+      const auto plant = pair_plant(context, context.model, linearization, design.lqr.K);
       RoaMap map{level, r, attitude, std::vector<nlohmann::json>(indices.size()), r0};
       ensemble::parallel_for(indices, context.threads, [&](long index) {
-        sim::SimulationOptions o = context.base;
+        sim::RunOptions o = context.base;
         o.linear = false;
-        o.initial = {};
-        o.initial.values(model::kR) = rs[static_cast<std::size_t>(index % r.points)];
-        o.initial.values(attitude_index) = as[static_cast<std::size_t>(index / r.points)];
-        nlohmann::json record = ensemble::run_record(sim::simulate_closed_loop(loop, linearization, o));
+        sim::InitialDeviation initial;
+        initial.values(model::kR) = rs[static_cast<std::size_t>(index % r.points)];
+        initial.values(attitude_index) = as[static_cast<std::size_t>(index / r.points)];
+        o.start = initial.values;
+        nlohmann::json record = io::run_record(*plant, sim::run_closed_loop(*plant, o));
         record["index"] = index;
-        record["r"] = o.initial.values(model::kR);
-        record[kRoaAttitudeDof] = o.initial.values(attitude_index);
+        record["r"] = initial.values(model::kR);
+        record[kRoaAttitudeDof] = initial.values(attitude_index);
         map.points[static_cast<std::size_t>(index)] = std::move(record);
       });
       step.maps.push_back(std::move(map));

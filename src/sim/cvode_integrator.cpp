@@ -389,8 +389,10 @@ std::string nonfinite_note(const CallbackData& data) {
 // The dense output of CVODE's last step, for a StepObserver: CVodeGetDky into a work vector, then a copy.
 class CvodeDenseStep final : public DenseStep {
  public:
-  CvodeDenseStep(void* memory, N_Vector work, Eigen::Index n, double start, double end)
-      : memory_(memory), work_(work), n_(n), start_(start), end_(end) {}
+  /// `end_state`: CVODE's solution at `end` as CVode returned it (the step's y_n, or y at a root or the stop time,
+  /// which CVODE itself interpolated with CVodeGetDky): the same bits CVodeGetDky(end) gives, without the work.
+  CvodeDenseStep(void* memory, N_Vector work, N_Vector end_state, Eigen::Index n, double start, double end)
+      : memory_(memory), work_(work), end_state_(end_state), n_(n), start_(start), end_(end) {}
   [[nodiscard]] double start() const override { return start_; }
   [[nodiscard]] double end() const override { return end_; }
   void state(double t, Eigen::Ref<Eigen::VectorXd> x) const override {
@@ -403,6 +405,10 @@ class CvodeDenseStep final : public DenseStep {
     t = std::clamp(t, start_, end_);
     if (x.size() != n_)
       throw std::invalid_argument(fmt::format("DenseStep::state: x has size {}, not {}", x.size(), n_));
+    if (t == end_) {
+      x = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(end_state_), n_);
+      return;
+    }
     if (CVodeGetDky(memory_, t, 0, work_) != CV_SUCCESS) {
       throw std::logic_error(fmt::format("DenseStep::state: CVodeGetDky refused t = {} in [{}, {}]", t, start_, end_));
     }
@@ -411,7 +417,7 @@ class CvodeDenseStep final : public DenseStep {
 
  private:
   void* memory_;
-  N_Vector work_;
+  N_Vector work_, end_state_;
   Eigen::Index n_;
   double start_, end_;
 };
@@ -601,7 +607,7 @@ struct CvodeIntegrator::Impl {
         throw Cancelled(fmt::format("at t = {} of an integration toward t = {}", t_return, t_stop));
       }
       if (system.step_observer && t_return > t_observed) {
-        system.step_observer(CvodeDenseStep(mem, work.get(), system.size, t_observed, t_return));
+        system.step_observer(CvodeDenseStep(mem, work.get(), state.get(), system.size, t_observed, t_return));
         t_observed = t_return;
       }
       // Output times this step reached (within CVODE's own roundoff of the step end).

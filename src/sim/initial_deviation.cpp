@@ -17,9 +17,6 @@ constexpr std::array<std::string_view, kInitialDeviations> kNames = {
     "beta2",      "beta3",     "r_dot",     "phi_dot",   "psi_dot",    "alpha1_dot",  "alpha2_dot",
     "alpha3_dot", "beta1_dot", "beta2_dot", "beta3_dot", "delta3_dot", "epsilon3_dot"};
 
-/// Largest accepted perturbation size: beyond it the "perturbation" is an initial condition of its own.
-constexpr double kMaxPerturbationSize = 1e-3;
-
 }  // namespace
 
 InitialDeviation InitialDeviation::radial(double offset_m) {
@@ -40,7 +37,7 @@ Eigen::Matrix<double, kInitialDeviations, 1> initial_deviation_bounds(const Dive
   Eigen::Matrix<double, kInitialDeviations, 1> bound;
   bound.head<linear::kPaperDofs>().setConstant(bounds.angle_rad);
   bound.segment<linear::kPaperDofs>(linear::kPaperDofs).setConstant(bounds.rate_per_s);
-  bound(model::kR) = bounds.radius_fraction * r0;
+  bound(model::kR) = bounds.separation_fraction * r0;
   bound(linear::kPaperDofs + model::kR) = bounds.rate_per_s * r0;
   bound.tail<2>().setConstant(kMaxWheelRateDeviation_rad_s);
   return bound;
@@ -84,25 +81,6 @@ Eigen::Matrix<double, kInitialDeviations, 1> initial_deviation_scales(const mode
   scale.head<linear::kPaperStates>() = linear::physical_scales(trim).state;
   scale.tail<2>().setConstant(std::max(std::abs(trim.wheel_rate_rad_s), std::abs(trim.spin_rate_rad_s)));
   return scale;
-}
-
-InitialDeviation seeded_perturbation(const model::SteadySpin& trim, const Perturbation& perturbation) {
-  if (!(perturbation.size >= 0.0 && perturbation.size <= kMaxPerturbationSize)) {
-    throw std::invalid_argument(
-        fmt::format("the perturbation size {} is outside [0, {:g}] (a fraction of each "
-                    "state's natural scale; 0 switches it off)",
-                    perturbation.size, kMaxPerturbationSize));
-  }
-  InitialDeviation d;
-  if (perturbation.size == 0.0) return d;
-  std::mt19937_64 engine(perturbation.seed);
-  const auto scale = initial_deviation_scales(trim);
-  for (int i = 0; i < kInitialDeviations; ++i) {
-    // The top 53 bits as a double in [0, 1): portable, unlike std::uniform_real_distribution's algorithm.
-    const double unit = static_cast<double>(engine() >> 11) * 0x1.0p-53;
-    d.values(i) = perturbation.size * scale(i) * (2.0 * unit - 1.0);
-  }
-  return d;
 }
 
 }  // namespace emff::sim

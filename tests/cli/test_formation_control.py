@@ -128,16 +128,19 @@ def test_the_shipped_arrays_converge(name, tmp_path):
     r = run("simulate", "--scenario", SCENARIOS / f"{name}.toml", "--out", tmp_path, "--json")
     assert r.returncode == 0, r.stderr
     summary = json.loads(r.stdout)
-    assert summary["converged"] is True and summary["outcome"]["verdict"] == "converged"
+    assert summary["converged"] is True and summary["outcome"] == "converged" and summary["verdict_class"] == "pass"
     assert summary["final_equilibrium"]["stable"]
-    m = summary["momentum"]
-    assert m["residual_Nms"] <= summary["statistics"]["steps"] * summary["integrator"]["relative_tolerance"] * m["scale_Nms"]
-    assert m["linear_momentum_change_Ns"] <= 1e-10 * m["linear_momentum_scale_Ns"]
+    h, p = summary["angular_momentum_Nms"], summary["linear_momentum_Ns"]
+    assert h["residual"] <= summary["statistics"]["steps"] * summary["relative_tolerance"] * h["scale"]
+    assert p["change"] <= 1e-10 * p["scale"]
+    # The names of the release before, still written beside the schema's own.
+    assert summary["momentum"]["residual_Nms"] == h["residual"] and summary["integrator"]["method"] == "bdf"
     csv = pathlib.Path(summary["files"]["csv"])
     header = csv.read_text().splitlines()[0].split(",")
     names = [c["name"] for c in tomllib.loads((SCENARIOS / f"{name}.toml").read_text())["spacecraft"]]
-    assert header[0] == "time_s" and f"{names[0]}.drho_x" in header and f"linear.{names[-1]}.theta_3" in header
-    assert f"{names[1]}.mu_1_Am2" in header and f"{names[1]}.motor_3_Nm" in header
+    assert header[0] == "time_s" and f"d_{names[0]}.drho_x" in header and f"lin_d_{names[-1]}.theta_3" in header
+    assert f"u_{names[1]}.mu_1_Am2" in header and f"u_{names[1]}.motor_3_Nm" in header
+    assert f"h_{names[1]}.wheel_3" in header
 
 
 def closed_loop_text(extra_craft_key="", extra_root=""):
@@ -189,7 +192,7 @@ def test_boundary_of_the_pair_through_the_n_craft_path_is_the_papers_sec_v():
             "--high", 40, "--step", 5, "--precision", 5, "--horizon", 7200, "--json")
     assert r.returncode == 0, r.stderr
     b = json.loads(r.stdout)
-    assert b["kind"] == "formation_boundary" and b["direction"] == "expansion"
+    assert b["kind"] == "boundary" and b["scenario_kind"] == "formation" and b["direction"] == "expansion"
     assert b["reach_percent"] == pytest.approx(90.0, abs=1e-9)  # 0.9 r0: the paper scan's bound
     assert [t["offset_percent"] for t in b["trials"]] == [35.0, 40.0]
     assert b["trials"][0]["outcome"] == "converged"
@@ -222,11 +225,12 @@ def test_roa_of_the_pair_through_the_n_craft_path_agrees_with_the_paper_paths(tm
 @pytest.mark.parametrize("args, words", [
     (["roa", "--x", "A.spin_x_rad:0:1:3"], ["unknown start coordinate", "expansion_percent", "A.offset_x_m"]),
     (["roa", "--x", "C.offset_x_m:0:1:3"], ["unknown start coordinate"]),
-    (["roa", "--x", "expansion_percent:0:10:3", "--y", "A.offset_y_m:0:1:3"], ["cannot be mapped against"]),
+    (["roa", "--x", "expansion_percent:0:10:3", "--y", "A.offset_y_m:0:1:3"], ["sets A.offset_y_m too",
+                                                                             "cannot be mapped together"]),
     (["roa", "--x", "A.offset_x_m:0:15:3"], ["beyond the divergence bound on A.position"]),
-    (["roa", "--x", "A.offset_x_m:0:1:3", "--initial", "alpha1=0.1"], ["--initial"]),
-    (["boundary", "--high", 95], ["inside ±90 %", "bound on A.position"]),
-    (["boundary", "--initial", "alpha1=0.1"], ["--initial", "initial_* keys"]),
+    (["roa", "--x", "A.offset_x_m:0:1:3", "--initial", "alpha1=0.1"], ["--initial alpha1=0.1", 'unknown name "alpha1"']),
+    (["boundary", "--high", 95], ["strictly inside [-90, 90] %", "A.position outward"]),
+    (["boundary", "--initial", "alpha1=0.1"], ["--initial alpha1=0.1", "A.offset_x_m"]),
 ])
 def test_formation_maps_and_scans_refuse_what_they_cannot_run(args, words, tmp_path):
     out = ["--out", tmp_path] if args[0] == "roa" else []
@@ -236,9 +240,22 @@ def test_formation_maps_and_scans_refuse_what_they_cannot_run(args, words, tmp_p
         assert word in r.stderr, r.stderr
 
 
-def test_boundary_along_start_needs_a_start_and_is_for_formations_only(tmp_path):
-    r = run("boundary", "--along", "start")
-    assert r.returncode == 2 and "--along is for formation scenarios" in r.stderr, r.stderr
+def test_boundary_along_start_needs_a_start_of_either_kind(tmp_path):
+    r = run("boundary", "--along", "start")  # the paper's file gives no start
+    assert r.returncode == 2 and "are all zero" in r.stderr, r.stderr
+    # The pair scans along a start too: 100 % of it is that start's own run.
+    start = ["--initial", "r=0.75", "--initial", "alpha1=0.01", "--horizon", 600]
+    r = run("boundary", "--along", "start", *start, "--low", 50, "--high", 100, "--step", 50, "--precision", 50,
+            "--json")
+    assert r.returncode == 0, r.stderr
+    b = json.loads(r.stdout)
+    assert b["direction"] == "start" and [t["offset_percent"] for t in b["trials"]] == [50.0, 100.0]
+    r = run("simulate", *start, "--out", tmp_path / "run", "--json")
+    assert r.returncode == 0, r.stderr
+    direct = json.loads(r.stdout)
+    assert b["trials"][1]["outcome"] == direct["outcome"]
+    assert b["trials"][1]["final_scaled_deviation"] == direct["final_scaled_deviation"]
+    assert b["trials"][1]["steps"] == direct["statistics"]["steps"]
     text = (SCENARIOS / "pair_closed_loop.toml").read_text()
     still = tmp_path / "still.toml"
     still.write_text(text.replace("initial_offset_m = [0.75, 0.0, 0.0]", "initial_offset_m = [0.0, 0.0, 0.0]")

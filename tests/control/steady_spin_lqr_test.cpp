@@ -9,7 +9,7 @@
 #include <Eigen/Eigenvalues>
 #include <unsupported/Eigen/MatrixFunctions>
 
-#include "emff/io/scenario.hpp"
+#include "emff/io/pair_scenario.hpp"
 #include "emff/linear/physical_scales.hpp"
 #include "support/parameter_sets.hpp"
 #include "support/riccati_reference.hpp"
@@ -28,7 +28,7 @@ linear::Linearization paper_linearization() {
 
 TEST(SteadySpinLqr, PaperWeightsAreTables3And4) {
   // Independent of the code: the scenario file carries the tables too, and the built-in defaults must equal it.
-  const io::Scenario s = io::paper_scenario();
+  const io::PairScenario s = io::paper_scenario();
   const LqrWeights w = paper_lqr_weights();
   EXPECT_EQ((s.lqr.state_weight - w.state_weight).norm(), 0.0);
   EXPECT_EQ((s.lqr.input_weight - w.input_weight).norm(), 0.0);

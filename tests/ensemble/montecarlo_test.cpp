@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <string>
+
 #include "emff/ensemble/grid_axis.hpp"
+#include "emff/io/scenario.hpp"
 
 namespace emff::ensemble {
 namespace {
@@ -19,15 +23,45 @@ TEST(WilsonInterval, MatchesScipy) {
 
 TEST(PaperMonteCarlo, TheShippedDispersionsAreValidAndDrawInsideTheirSupport) {
   const io::Scenario paper = io::paper_scenario();
-  ASSERT_FALSE(paper.montecarlo.dispersions.empty());
+  const io::MonteCarloSpec& spec = paper.common().montecarlo;
+  ASSERT_FALSE(spec.dispersions.empty());
   EXPECT_NO_THROW(check_dispersions(paper));
-  EXPECT_TRUE(disperses_the_design(paper.montecarlo));
-  const auto overrides = sample_overrides(paper.montecarlo, paper.montecarlo.seed, 3);
+  EXPECT_TRUE(disperses_the_design(spec));
+  const auto overrides = sample_overrides(spec, spec.seed, 3);
   const io::Scenario sample = io::reparse_scenario(paper, overrides);
-  ASSERT_TRUE(sample.initial_deviation.has_value());
-  const auto& d = paper.montecarlo.dispersions.front();
+  ASSERT_TRUE(sample.common().start.has_value());
+  const auto& d = spec.dispersions.front();
   EXPECT_EQ(d.key, "simulation.initial.alpha1");  // TOML tables list their keys sorted
-  EXPECT_EQ(sample.initial_deviation->values(3), std::stod(overrides.front().value));
+  const sim::NamedValues& start = *sample.common().start;
+  const auto alpha1 = std::find_if(start.begin(), start.end(), [](const auto& v) { return v.first == "alpha1"; });
+  ASSERT_NE(alpha1, start.end());
+  EXPECT_EQ(alpha1->second, std::stod(overrides.front().value));
+}
+
+TEST(FormationMonteCarlo, TheShippedDispersionsReachCraftByNameAndAxisByName) {
+  // The same [montecarlo] table in a formation file: a start axis of one craft, and a craft's mass by its name.
+  const io::Scenario three = io::load_scenario(std::string(EMFF_SOURCE_DIR) + "/scenarios/collinear_three.toml");
+  const io::MonteCarloSpec& spec = three.common().montecarlo;
+  ASSERT_EQ(spec.dispersions.size(), 3u);
+  EXPECT_NO_THROW(check_dispersions(three));
+  EXPECT_TRUE(disperses_the_design(spec));  // a mass moves the trim
+  const auto overrides = sample_overrides(spec, spec.seed, 0);
+  const io::Scenario sample = io::reparse_scenario(three, overrides);
+  const io::FormationScenario& f = *sample.formation();
+  for (const io::Override& o : overrides) {
+    const double drawn = std::stod(o.value);
+    if (o.key == "spacecraft.west.mass_kg") {
+      const auto west = std::find_if(f.craft.begin(), f.craft.end(), [](const auto& c) { return c.name == "west"; });
+      ASSERT_NE(west, f.craft.end());
+      EXPECT_EQ(west->parameters.mass_kg, drawn);
+    } else {
+      const std::string axis = o.key.substr(std::string("simulation.initial.").size());
+      ASSERT_TRUE(f.start.has_value());
+      const auto it = std::find_if(f.start->begin(), f.start->end(), [&](const auto& v) { return v.first == axis; });
+      ASSERT_NE(it, f.start->end()) << axis;
+      EXPECT_EQ(it->second, drawn) << axis;
+    }
+  }
 }
 
 TEST(PaperMonteCarlo, ADispersionReachingARefusedValueIsRefusedNamingIt) {
@@ -36,8 +70,8 @@ TEST(PaperMonteCarlo, ADispersionReachingARefusedValueIsRefusedNamingIt) {
       "body_inertia_kg_m2 = [7.0, 7.0, 10.0]\nwheel_mass_kg = 8.9\nwheel_inertia_kg_m2 = [0.08, 0.08, 0.1]\n"
       "[montecarlo.dispersions]\n\"spacecraft.body_mass_kg\" = { distribution = \"normal\", sigma = 300.0 }\n";
   const io::Scenario s = io::parse_scenario(minimal, "minimal.toml");
-  ASSERT_EQ(s.montecarlo.dispersions.size(), 1u);
-  EXPECT_EQ(s.montecarlo.dispersions[0].mean, 600.0);  // the nominal
+  ASSERT_EQ(s.common().montecarlo.dispersions.size(), 1u);
+  EXPECT_EQ(s.common().montecarlo.dispersions[0].mean, 600.0);  // the nominal
   try {
     check_dispersions(s);
     FAIL() << "a support down to -300 kg was accepted";

@@ -39,7 +39,7 @@ def clean_environment(**extra):
 
 def test_the_prefix_holds_library_headers_packages_and_programs(prefix):
     for relative in ("lib/libemff.a", "include/emff/version.hpp", "include/emff/io/embedded_scenario.hpp",
-                     "include/emff/reproduction/summary_schema.hpp", "include/emff/sim/closed_loop_simulation.hpp",
+                     "include/emff/reproduction/summary_schema.hpp", "include/emff/sim/closed_loop_run.hpp",
                      "lib/cmake/emff/emffConfig.cmake", "lib/cmake/emff/emffConfigVersion.cmake",
                      "lib/cmake/emff/FindSLICOT.cmake", "lib/pkgconfig/emff.pc", "bin/emff",
                      "share/emff/python/emff_report/__init__.py", "lib/python3/dist-packages/emff/__init__.py",

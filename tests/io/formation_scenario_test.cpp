@@ -9,6 +9,8 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
+#include "emff/io/scenario.hpp"
+
 namespace emff::io {
 namespace {
 
@@ -67,9 +69,9 @@ TEST(FormationScenario, ParsesTheValuesAsWritten) {
   EXPECT_EQ(s.craft[0].parameters.wheel_axial_inertia_kg_m2, (std::array<double, 3>{0.0, 0.0, 0.1}));
   EXPECT_EQ(s.craft[0].body_rate_rad_s, Eigen::Vector3d::Zero());  // defaults
   EXPECT_EQ(s.craft[0].wheel_motor_torque_Nm, Eigen::Vector3d::Zero());
-  EXPECT_EQ(s.simulation.horizon_s, 100.0);
-  EXPECT_EQ(s.simulation.integrator.relative_tolerance, 1e-10);
-  EXPECT_FALSE(s.simulation.absolute_tolerances.position_m.has_value());
+  EXPECT_EQ(s.open_loop.horizon_s, 100.0);
+  EXPECT_EQ(s.open_loop.integrator.relative_tolerance, 1e-10);
+  EXPECT_FALSE(s.open_loop.absolute_tolerances.position_m.has_value());
 
   const Eigen::VectorXd x = s.initial_state(), u = s.inputs();
   ASSERT_EQ(x.size(), 32);
@@ -103,8 +105,10 @@ TEST(FormationScenario, EulerAnglesAndTheirQuaternionGiveTheSameState) {
 }
 
 TEST(FormationScenario, RepositoryScenariosParse) {
-  EXPECT_EQ(load_formation_scenario(std::string(EMFF_SOURCE_DIR) + "/scenarios/formation_three.toml").craft.size(), 3u);
-  EXPECT_EQ(load_formation_scenario(std::string(EMFF_SOURCE_DIR) + "/scenarios/formation_four.toml").craft.size(), 4u);
+  EXPECT_EQ(load_scenario(std::string(EMFF_SOURCE_DIR) + "/scenarios/formation_three.toml").formation()->craft.size(),
+            3u);
+  EXPECT_EQ(load_scenario(std::string(EMFF_SOURCE_DIR) + "/scenarios/formation_four.toml").formation()->craft.size(),
+            4u);
 }
 
 TEST(FormationScenario, TellsFormationFilesFromPaperFiles) {
@@ -170,7 +174,7 @@ TEST(FormationScenario, RefusesMissingTablesAndTooFewCraft) {
           .key(),
       "spacecraft");
   EXPECT_EQ(formation_refusal("[formation\n").key(), "(syntax)");
-  EXPECT_THROW(load_formation_scenario("/nonexistent/f.toml"), ScenarioError);
+  EXPECT_THROW(load_scenario("/nonexistent/f.toml"), ScenarioError);
 }
 
 TEST(FormationScenario, RefusedPositionsStateTheMinimumSeparation) {

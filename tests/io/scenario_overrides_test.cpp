@@ -6,12 +6,12 @@
 
 #include <string>
 
-#include "emff/io/scenario.hpp"
+#include "emff/io/pair_scenario.hpp"
 
 namespace emff::io {
 namespace {
 
-Scenario with(std::initializer_list<const char*> sets) {
+PairScenario with(std::initializer_list<const char*> sets) {
   std::vector<Override> overrides;
   for (const char* s : sets) overrides.push_back(parse_override(s));
   return paper_scenario(overrides);
@@ -33,26 +33,26 @@ std::string without_source(const ScenarioError& e, const std::string& source) {
 }
 
 TEST(ScenarioOverrides, SetNumbersEntriesAndNewKeys) {
-  const Scenario s = with({"array.radius_m=10", "lqr.input_weights[8]=0.3", "simulation.initial.alpha1=0.05",
-                           "simulation.method=adams", "lqr.cost_levels.cheap=0.02"});
+  const PairScenario s = with({"array.radius_m=10", "lqr.input_weights[8]=0.3", "simulation.initial.alpha1=0.05",
+                               "simulation.method=adams", "lqr.cost_levels.cheap=0.02"});
   EXPECT_EQ(s.parameters.radius_m, 10.0);
   EXPECT_EQ(s.lqr.input_weight(8, 8), 0.3);
-  ASSERT_TRUE(s.initial_deviation.has_value());
-  EXPECT_EQ(s.initial_deviation->values(3), 0.05);
+  ASSERT_TRUE(s.start.has_value());
+  EXPECT_EQ(*s.start, (sim::NamedValues{{"alpha1", 0.05}}));
   EXPECT_EQ(s.simulation.integrator.method, sim::Method::kAdams);
   EXPECT_EQ(s.lqr.cost_levels.at("cheap"), 0.02);
   EXPECT_EQ(s.overrides.size(), 5u);
   EXPECT_NE(s.text.find("lqr.input_weights[8] = 0.3"), std::string::npos);  // the report keeps what ran
   EXPECT_EQ(s.file_text, paper_scenario_text());
   // The effective text parses back to the same scenario.
-  const Scenario again = parse_scenario(s.text, "effective");
+  const PairScenario again = parse_pair_scenario(s.text, "effective");
   EXPECT_EQ(again.parameters.radius_m, 10.0);
   EXPECT_EQ(again.lqr.input_weight(8, 8), 0.3);
 }
 
 TEST(ScenarioOverrides, AnOutOfRangeValueIsRefusedAsTheFileIs) {
   try {
-    (void)parse_scenario(paper_with_line("radius_m = 7.5", "radius_m = -1"), "user.toml");
+    (void)parse_pair_scenario(paper_with_line("radius_m = 7.5", "radius_m = -1"), "user.toml");
     FAIL();
   } catch (const ScenarioError& from_file) {
     try {

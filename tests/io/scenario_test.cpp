@@ -5,7 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <map>
 #include <numbers>
+
+#include "emff/io/pair_scenario.hpp"
 
 namespace emff::io {
 namespace {
@@ -30,7 +33,7 @@ std::string replaced(std::string text, const std::string& from, const std::strin
 /// Parses `text` expecting a refusal; returns the error.
 ScenarioError refusal(const std::string& text) {
   try {
-    parse_scenario(text, "test.toml");
+    parse_pair_scenario(text, "test.toml");
   } catch (const ScenarioError& e) {
     return e;
   }
@@ -39,7 +42,7 @@ ScenarioError refusal(const std::string& text) {
 }
 
 TEST(Scenario, EmbeddedPaperScenarioIsTable2) {
-  const Scenario s = paper_scenario();
+  const PairScenario s = paper_scenario();
   const auto& p = s.parameters;
   EXPECT_EQ(p.radius_m, 7.5);
   EXPECT_DOUBLE_EQ(p.spin_rate_rad_s, 2.0 * std::numbers::pi / 7200.0);
@@ -58,7 +61,8 @@ TEST(Scenario, EmbeddedTextIsTheRepositoryFile) {
 }
 
 TEST(Scenario, SpinRateMayBeGivenInsteadOfPeriodWithASign) {
-  const Scenario s = parse_scenario(replaced(kValid, "spin_period_s = 7200.0", "spin_rate_rad_s = -0.001"), "t");
+  const PairScenario s =
+      parse_pair_scenario(replaced(kValid, "spin_period_s = 7200.0", "spin_rate_rad_s = -0.001"), "t");
   EXPECT_EQ(s.parameters.spin_rate_rad_s, -0.001);
   EXPECT_EQ(refusal(replaced(kValid, "spin_period_s = 7200.0", "")).key(), "array.spin_rate_rad_s");
 }
@@ -122,7 +126,7 @@ namespace emff::io {
 namespace {
 
 TEST(ScenarioLqr, DefaultsToTheTablesAndAcceptsFullMatrices) {
-  const Scenario plain = parse_scenario(kValid, "t");
+  const PairScenario plain = parse_pair_scenario(kValid, "t");
   EXPECT_EQ((plain.lqr.state_weight - control::paper_lqr_weights().state_weight).norm(), 0.0);
   EXPECT_EQ(plain.default_cost_level, "reasonable");
   std::string text = std::string(kValid) + "[lqr]\ninput_weight_matrix = [";
@@ -132,7 +136,7 @@ TEST(ScenarioLqr, DefaultsToTheTablesAndAcceptsFullMatrices) {
     text += i < 11 ? "], " : "]";
   }
   text += "]\n[lqr.cost_levels]\nfrugal = 10.0\n";
-  const Scenario full = parse_scenario(text, "t");
+  const PairScenario full = parse_pair_scenario(text, "t");
   EXPECT_EQ(full.lqr.input_weight(0, 1), 0.5);
   EXPECT_EQ(full.lqr.input_weight(5, 5), 2.0);
   EXPECT_EQ(full.lqr.cost_levels.size(), 1u);
@@ -174,24 +178,24 @@ TEST(ScenarioLqr, WeightMatricesObeyTheDiagonalRangesAndTheSignLqrNeeds) {
   e = refusal(base + weight_matrix("state_weight_matrix", 18, "-2.0", "0.0"));  // every entry in range, Q_00 < 0
   EXPECT_NE(std::string(e.what()).find("diagonal entry [0][0] = -2"), std::string::npos) << e.what();
   // Q may be singular (a weight of 0 on a state); coupling 1 makes a semidefinite 2 × 2 block.
-  EXPECT_NO_THROW(parse_scenario(base + weight_matrix("state_weight_matrix", 18, "1.0", "1.0"), "t"));
+  EXPECT_NO_THROW(parse_pair_scenario(base + weight_matrix("state_weight_matrix", 18, "1.0", "1.0"), "t"));
 }
 
 TEST(ScenarioLqr, CostLevelsAreAtMostSixteenAndStartWithALetter) {
   std::string levels = std::string(kValid) + "[lqr.cost_levels]\n";
   for (int i = 0; i < 16; ++i) levels += "level" + std::to_string(i) + " = 1.0\n";
-  EXPECT_EQ(parse_scenario(levels, "t").lqr.cost_levels.size(), 16u);
+  EXPECT_EQ(parse_pair_scenario(levels, "t").lqr.cost_levels.size(), 16u);
   EXPECT_EQ(refusal(levels + "level16 = 1.0\n").key(), "lqr.cost_levels");
   const std::string one = std::string(kValid) + "[lqr.cost_levels]\n";
   EXPECT_EQ(refusal(one + "\"1\" = 1.0\n").key(), "lqr.cost_levels.1");
   EXPECT_EQ(refusal(one + "_x = 1.0\n").key(), "lqr.cost_levels._x");
-  EXPECT_NO_THROW(parse_scenario(one + "nan = 1.0\n", "t"));  // a name; the renderer reads it as text
+  EXPECT_NO_THROW(parse_pair_scenario(one + "nan = 1.0\n", "t"));  // a name; the renderer reads it as text
 }
 
 TEST(ScenarioSimulation, OffsetsAreAtMostSixteenAndDistinctAsPrinted) {
   const std::string base = std::string(kValid) + "[simulation]\n";
   EXPECT_EQ(refusal(base + "offsets_percent = [10.0, 10.0000001]\n").key(), "simulation.offsets_percent");
-  EXPECT_NO_THROW(parse_scenario(base + "offsets_percent = [10.0, 10.001]\n", "t"));
+  EXPECT_NO_THROW(parse_pair_scenario(base + "offsets_percent = [10.0, 10.001]\n", "t"));
   std::string many = base + "offsets_percent = [";
   for (int i = 0; i < 17; ++i) many += (i ? ", " : "") + std::to_string(i + 1) + ".0";
   EXPECT_EQ(refusal(many + "]\n").key(), "simulation.offsets_percent");
@@ -217,20 +221,17 @@ alpha1 = 0.02
 beta3_dot = 1e-4
 epsilon3_dot = 3.0
 )";
-  const Scenario s = parse_scenario(text, "test.toml");
+  const PairScenario s = parse_pair_scenario(text, "test.toml");
   EXPECT_EQ(s.simulation.perturbation.size, 1e-7);
   EXPECT_EQ(s.simulation.perturbation.seed, 42u);
   EXPECT_EQ(s.simulation.bounds.rate_per_s, 2.0);
   EXPECT_EQ(s.simulation.integrator.max_steps, 5000);
   EXPECT_EQ(s.offsets_percent, (std::vector<double>{-20.0, 10.0}));
-  ASSERT_TRUE(s.initial_deviation.has_value());
-  sim::InitialDeviation expected;
-  expected.values(model::kR) = -0.5;
-  expected.values(model::kAlpha1) = 0.02;
-  expected.values(linear::kPaperDofs + model::kBeta3) = 1e-4;
-  expected.values(sim::kWheelRateB) = 3.0;
-  EXPECT_EQ(*s.initial_deviation, expected);
-  EXPECT_FALSE(parse_scenario(kValid, "test.toml").initial_deviation.has_value());
+  ASSERT_TRUE(s.start.has_value());
+  const std::map<std::string, double> start(s.start->begin(), s.start->end());
+  EXPECT_EQ(start,
+            (std::map<std::string, double>{{"r", -0.5}, {"alpha1", 0.02}, {"beta3_dot", 1e-4}, {"epsilon3_dot", 3.0}}));
+  EXPECT_FALSE(parse_pair_scenario(kValid, "test.toml").start.has_value());
 }
 
 TEST(ScenarioSimulation, BadInitialDeviationsAreRefusedWithKeyLineAndRange) {
@@ -263,7 +264,7 @@ TEST(ScenarioSimulation, BadInitialDeviationsAreRefusedWithKeyLineAndRange) {
 }
 
 TEST(Scenario, CoilsChooseTheNearFieldPlantAndTheirDesignGivesTheDipoleLimit) {
-  const Scenario s = parse_scenario(std::string(kValid) + R"(
+  const PairScenario s = parse_pair_scenario(std::string(kValid) + R"(
 [coils]
 radius_m = 0.75
 force_model = "near_field"
@@ -271,23 +272,23 @@ quadrature_nodes = 24
 turns = 600
 max_current_A = 100
 )",
-                                    "t");
+                                             "t");
   EXPECT_EQ(s.force_model, model::ForceModel::kNearField);
-  ASSERT_TRUE(s.simulation.near_field_coils.has_value());
-  EXPECT_EQ(s.simulation.near_field_coils->quadrature_nodes, 24);
+  ASSERT_TRUE(s.near_field_coils.has_value());
+  EXPECT_EQ(s.near_field_coils->quadrature_nodes, 24);
   // Eq. 19: 600 turns × 100 A × π (0.75 m)² = 1.06e5 A·m², the paper's "~1e5" (Sec. V).
-  ASSERT_TRUE(s.simulation.limits.dipole_Am2.has_value());
-  EXPECT_NEAR(*s.simulation.limits.dipole_Am2, 600 * 100 * std::numbers::pi * 0.5625, 1e-9);
+  ASSERT_TRUE(s.limits.dipole_Am2.has_value());
+  EXPECT_NEAR(*s.limits.dipole_Am2, 600 * 100 * std::numbers::pi * 0.5625, 1e-9);
   // Eq. 82 instead: 16,250 A·m/kg × 30 kg × 1 m / 2.
-  const Scenario wire = parse_scenario(std::string(kValid) + R"(
+  const PairScenario wire = parse_pair_scenario(std::string(kValid) + R"(
 [coils]
 radius_m = 1.0
 mass_kg = 30
 wire_technology_A_m_per_kg = 16250
 )",
-                                       "t");
+                                                "t");
   EXPECT_EQ(wire.force_model, model::ForceModel::kFarField);
-  EXPECT_NEAR(*wire.simulation.limits.dipole_Am2, 16250.0 * 30.0 / 2.0, 1e-9);
+  EXPECT_NEAR(*wire.limits.dipole_Am2, 16250.0 * 30.0 / 2.0, 1e-9);
 }
 
 TEST(Scenario, ATrimBeyondTheCoilsOrTheWheelsIsRefusedWithTheNumbers) {
@@ -302,7 +303,7 @@ TEST(Scenario, ATrimBeyondTheCoilsOrTheWheelsIsRefusedWithTheNumbers) {
   e = refusal(std::string(kValid) + "[simulation]\nwheel_speed_limit_rpm = 2000\n");
   EXPECT_EQ(e.key(), "simulation.wheel_speed_limit_rpm");
   EXPECT_NE(std::string(e.what()).find("-2855"), std::string::npos) << e.what();
-  EXPECT_NO_THROW(parse_scenario(std::string(kValid) + "[simulation]\nwheel_speed_limit_rpm = 3000\n", "t"));
+  EXPECT_NO_THROW(parse_pair_scenario(std::string(kValid) + "[simulation]\nwheel_speed_limit_rpm = 3000\n", "t"));
 }
 
 TEST(Scenario, ACoilDesignIsGivenOnceAndWhole) {

@@ -1,20 +1,24 @@
-// The formation's stability boundary (issue 14): the generic grid-and-bisection search against known thresholds,
+// The formation's stability boundary: the generic grid-and-bisection search against known thresholds,
 // the expansion family against the paper's radial offset, and the pair's boundary against the paper's Sec. V.
-#include "emff/sim/formation_boundary.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <stdexcept>
 
 #include "emff/ensemble/parallel_for.hpp"
+#include "emff/sim/boundary_scan.hpp"
 #include "support/formation_setup.hpp"
 
 namespace emff::sim {
 namespace {
 
-using test_support::designed_formation;
+using test_support::formation_plant;
 using test_support::paper_craft_on_a_line;
+
+/// How far along `direction` from the nominal the default bounds let a start go.
+BoundReach reach_from_nominal(const ClosedLoopPlant& plant, const Eigen::VectorXd& direction) {
+  return bound_reach(plant, plant.divergence_bounds({}), Eigen::VectorXd::Zero(plant.start_size()), direction);
+}
 
 VerdictClass pass_if(bool pass) { return pass ? VerdictClass::kPass : VerdictClass::kFail; }
 
@@ -79,17 +83,17 @@ TEST(VerdictScan, ABatchRunnerGivesTheSameTrialsAsOneAfterAnother) {
 
 TEST(FormationBoundary, TwoThreadsGiveTheSameTrialsAsOne) {
   const auto f =
-      designed_formation(paper_craft_on_a_line(2, 15.0), test_support::paper_weights_per_craft(2, 7.5), "reasonable");
-  FormationClosedLoopOptions o;
+      formation_plant(paper_craft_on_a_line(2, 15.0), test_support::paper_weights_per_craft(2, 7.5), "reasonable");
+  RunOptions o;
   o.horizon_s = 1800;
-  FormationBoundaryOptions scan;
+  BoundaryScanOptions scan;
   scan.low_percent = 20;
   scan.high_percent = 40;
   scan.grid_step_percent = 10;
   scan.precision_percent = 5;
-  const FormationBoundaryScan serial = scan_formation_boundary(f->loop(), o, scan);
+  const BoundaryScan serial = scan_boundary(f, o, scan);
   scan.run_tasks = ensemble::task_runner(2);
-  const FormationBoundaryScan threaded = scan_formation_boundary(f->loop(), o, scan);
+  const BoundaryScan threaded = scan_boundary(f, o, scan);
   ASSERT_EQ(threaded.trials.size(), serial.trials.size());
   for (std::size_t i = 0; i < serial.trials.size(); ++i) {
     EXPECT_EQ(threaded.trials[i].offset_percent, serial.trials[i].offset_percent);
@@ -102,44 +106,45 @@ TEST(FormationBoundary, TwoThreadsGiveTheSameTrialsAsOne) {
 
 TEST(FormationExpansion, IsThePapersRadialOffsetForThePairAndReachesItsBound) {
   const auto f =
-      designed_formation(paper_craft_on_a_line(2, 15.0), test_support::paper_weights_per_craft(2, 7.5), "expensive");
-  const Eigen::VectorXd z = formation_expansion(f->chart, 10.0);
+      formation_plant(paper_craft_on_a_line(2, 15.0), test_support::paper_weights_per_craft(2, 7.5), "expensive");
+  const Eigen::VectorXd z = f.expansion(10.0);
   // Each craft 10 % of r0 = 0.75 m outward along its own place (x), nothing else.
-  EXPECT_NEAR(z(f->chart.craft_offset(0)), -0.75, 1e-12);
-  EXPECT_NEAR(z(f->chart.craft_offset(1)), 0.75, 1e-12);
+  EXPECT_NEAR(z(f.design().chart.craft_offset(0)), -0.75, 1e-12);
+  EXPECT_NEAR(z(f.design().chart.craft_offset(1)), 0.75, 1e-12);
   EXPECT_NEAR(z.norm(), 0.75 * std::sqrt(2.0), 1e-12);
   // The position bound is 0.9 of half the separation, r0: the expansion meets it at 90 %, as the paper's scan does.
-  const FormationBoundReach reach = formation_bound_reach(f->loop(), {}, formation_expansion(f->chart, 1.0));
-  EXPECT_NEAR(reach.factor, 90.0, 1e-9);
-  EXPECT_NE(reach.bound.find(".position"), std::string::npos);
+  const BoundReach reach = reach_from_nominal(f, f.expansion(1.0));
+  EXPECT_NEAR(reach.positive, 90.0, 1e-9);
+  EXPECT_NE(reach.positive_bound.find(".position"), std::string::npos);
+  EXPECT_NEAR(reach.negative, 90.0, 1e-9);  // inward too: the craft would meet at 100 %, the bound keeps them apart
 
   // Three craft 10 m apart: the end craft are 10 m out and the bound is 0.9 × 5 m, so 45 %.
   const auto three =
-      designed_formation(paper_craft_on_a_line(3, 10.0), test_support::paper_weights_per_craft(3, 10.0), "reasonable");
-  EXPECT_NEAR(formation_bound_reach(three->loop(), {}, formation_expansion(three->chart, 1.0)).factor, 45.0, 1e-9);
+      formation_plant(paper_craft_on_a_line(3, 10.0), test_support::paper_weights_per_craft(3, 10.0), "reasonable");
+  EXPECT_NEAR(reach_from_nominal(three, three.expansion(1.0)).positive, 45.0, 1e-9);
   // A move of the centre of mass alone is not seen by any bound.
-  Eigen::VectorXd drift = Eigen::VectorXd::Zero(three->chart.size());
-  for (int i = 0; i < 3; ++i) drift(three->chart.craft_offset(i) + 2) = 1.0;
-  EXPECT_TRUE(std::isinf(formation_bound_reach(three->loop(), {}, drift).factor));
+  Eigen::VectorXd drift = Eigen::VectorXd::Zero(three.design().chart.size());
+  for (int i = 0; i < 3; ++i) drift(three.design().chart.craft_offset(i) + 2) = 1.0;
+  EXPECT_TRUE(std::isinf(reach_from_nominal(three, drift).positive));
 }
 
 TEST(FormationBoundary, RefusesWhatItCannotScan) {
   const auto f =
-      designed_formation(paper_craft_on_a_line(2, 15.0), test_support::paper_weights_per_craft(2, 7.5), "expensive");
-  FormationBoundaryOptions scan;
-  scan.start = formation_expansion(f->chart, 5.0);
-  EXPECT_THROW(scan_formation_boundary(f->loop(), {}, scan), std::invalid_argument);  // expansion takes no start
-  scan.direction = FormationScanDirection::kScaledStart;
+      formation_plant(paper_craft_on_a_line(2, 15.0), test_support::paper_weights_per_craft(2, 7.5), "expensive");
+  BoundaryScanOptions scan;
+  scan.start = f.expansion(5.0);
+  EXPECT_THROW((void)scan_boundary(f, {}, scan), std::invalid_argument);  // expansion takes no start
+  scan.direction = ScanDirection::kScaledStart;
   scan.start.setZero();
-  EXPECT_THROW(scan_formation_boundary(f->loop(), {}, scan), std::invalid_argument);  // nothing to scale
-  scan.direction = FormationScanDirection::kExpansion;
+  EXPECT_THROW((void)scan_boundary(f, {}, scan), std::invalid_argument);  // nothing to scale
+  scan.direction = ScanDirection::kExpansion;
   scan.start.resize(0);
   scan.high_percent = 95.0;  // beyond the 90 % bound
-  EXPECT_THROW(scan_formation_boundary(f->loop(), {}, scan), std::invalid_argument);
-  FormationClosedLoopOptions with_start;
-  with_start.initial_deviation = formation_expansion(f->chart, 5.0);
+  EXPECT_THROW((void)scan_boundary(f, {}, scan), std::invalid_argument);
+  RunOptions with_start;
+  with_start.start = f.expansion(5.0);
   scan.high_percent.reset();
-  EXPECT_THROW(scan_formation_boundary(f->loop(), with_start, scan), std::invalid_argument);  // the scan sets it
+  EXPECT_THROW((void)scan_boundary(f, with_start, scan), std::invalid_argument);  // the scan sets it
 }
 
 // The paper's Sec. V through the N-craft path: at the expensive level the pair converges from 35 % and not from 40 %.
@@ -147,15 +152,15 @@ TEST(FormationBoundary, RefusesWhatItCannotScan) {
 // up their momentum and the loop where the run ends is unstable), and a 10 h failing run takes 2 million steps.
 TEST(FormationBoundary, ThePairThroughTheNCraftPathConvergesFrom35PercentAndNotFrom40) {
   const auto f =
-      designed_formation(paper_craft_on_a_line(2, 15.0), test_support::paper_weights_per_craft(2, 7.5), "expensive");
-  FormationClosedLoopOptions o;
+      formation_plant(paper_craft_on_a_line(2, 15.0), test_support::paper_weights_per_craft(2, 7.5), "expensive");
+  RunOptions o;
   o.horizon_s = 7200;
-  FormationBoundaryOptions scan;
+  BoundaryScanOptions scan;
   scan.low_percent = 35;
   scan.high_percent = 40;
   scan.grid_step_percent = 5;
   scan.precision_percent = 5;
-  const FormationBoundaryScan b = scan_formation_boundary(f->loop(), o, scan);
+  const BoundaryScan b = scan_boundary(f, o, scan);
   ASSERT_EQ(b.trials.size(), 2u);
   EXPECT_EQ(b.trials[0].verdict, Verdict::kConverged);
   EXPECT_EQ(b.trials[1].verdict_class(), VerdictClass::kFail) << to_string(b.trials[1].verdict);
@@ -167,24 +172,24 @@ TEST(FormationBoundary, ThePairThroughTheNCraftPathConvergesFrom35PercentAndNotF
 // Scaling the start: 100 % of a start is that start's own run.
 TEST(FormationBoundary, AScaledStartAtOneHundredPercentIsThatStartsRun) {
   const auto f =
-      designed_formation(paper_craft_on_a_line(2, 15.0), test_support::paper_weights_per_craft(2, 7.5), "reasonable");
-  FormationClosedLoopOptions o;
+      formation_plant(paper_craft_on_a_line(2, 15.0), test_support::paper_weights_per_craft(2, 7.5), "reasonable");
+  RunOptions o;
   o.horizon_s = 1800;
-  Eigen::VectorXd start = formation_expansion(f->chart, 20.0);
-  start(f->chart.craft_offset(0) + 6) = 0.02;  // and an attitude error
-  FormationBoundaryOptions scan;
-  scan.direction = FormationScanDirection::kScaledStart;
+  Eigen::VectorXd start = f.expansion(20.0);
+  start(f.design().chart.craft_offset(0) + 6) = 0.02;  // and an attitude error
+  BoundaryScanOptions scan;
+  scan.direction = ScanDirection::kScaledStart;
   scan.start = start;
   scan.low_percent = 50;
   scan.high_percent = 100;
   scan.grid_step_percent = 50;
   scan.precision_percent = 50;
-  const FormationBoundaryScan b = scan_formation_boundary(f->loop(), o, scan);
+  const BoundaryScan b = scan_boundary(f, o, scan);
   ASSERT_EQ(b.trials.size(), 2u);
-  FormationClosedLoopOptions direct = o;
-  direct.initial_deviation = start;
+  RunOptions direct = o;
+  direct.start = start;
   direct.linear = false;
-  const FormationClosedLoopResult r = simulate_formation_closed_loop(f->loop(), direct);
+  const RunResult r = run_closed_loop(f, direct);
   EXPECT_EQ(b.trials[1].verdict, r.outcome.verdict);
   EXPECT_EQ(b.trials[1].steps, r.statistics.steps);
   EXPECT_DOUBLE_EQ(b.trials[1].final_scaled_deviation, r.outcome.final_scaled_deviation);

@@ -1,15 +1,14 @@
-// The N-craft closed loop (issue 14): the nonlinear inertial model under the formation LQR, against the linear loop,
+// The N-craft closed loop: the nonlinear inertial model under the formation LQR, against the linear loop,
 // the conservation laws and the verdicts.
-#include "emff/sim/formation_closed_loop.hpp"
-
 #include <gtest/gtest.h>
 
+#include "emff/sim/closed_loop_run.hpp"
 #include "support/formation_setup.hpp"
 
 namespace emff::sim {
 namespace {
 
-using test_support::designed_formation;
+using test_support::formation_plant;
 using test_support::paper_craft_on_a_line;
 
 /// A deviation of craft `index`'s radial position, and small attitude errors on every craft.
@@ -34,46 +33,48 @@ control::FormationLqrWeights three_craft_weights(double centre_rw3_weight) {
 }
 
 TEST(FormationClosedLoop, ThreeCraftConvergeAndTheMomentumBudgetCloses) {
-  const auto f = designed_formation(paper_craft_on_a_line(3, 15.0), three_craft_weights(3e-4), "reasonable");
+  const auto f = formation_plant(paper_craft_on_a_line(3, 15.0), three_craft_weights(3e-4), "reasonable");
   // Internal forces and the momentum wheels' motors conserve H; the torque-source wheels (RW-1/2) are the only
   // external torques. H_end − H_start − ∫ external is the integration error, so it must shrink with rtol.
   std::vector<double> residual;
   for (double rtol : {1e-9, 1e-11}) {
-    FormationClosedLoopOptions o;
-    o.initial_deviation = radial_and_attitude_start(f->chart, 1.5, 0.01);
+    RunOptions o;
+    o.start = radial_and_attitude_start(f.design().chart, 1.5, 0.01);
     o.horizon_s = 3600;
     o.integrator.relative_tolerance = rtol;
-    const FormationClosedLoopResult r = simulate_formation_closed_loop(f->loop(), o);
+    const RunResult r = run_closed_loop(f, o);
     ASSERT_FALSE(r.outcome.solver_failed()) << r.outcome.solver_message;
-    const FormationMomentumBudget& m = r.momentum;
+    const AngularMomentumBudget& m = r.angular_momentum;
     // The torque sources moved H by far more than the error (RW-1/2 worked), and the budget closes.
     EXPECT_GT(m.external_impulse_Nms.norm(), 1e4 * m.residual_Nms);
     EXPECT_LE(m.residual_Nms, static_cast<double>(r.statistics.steps) * rtol * m.scale_Nms);
-    EXPECT_LE(m.linear_momentum_change_Ns, 1e-12 * m.linear_momentum_scale_Ns);
+    ASSERT_TRUE(r.linear_momentum.has_value());
+    EXPECT_LE(r.linear_momentum->change_Ns, 1e-12 * r.linear_momentum->scale_Ns);
     residual.push_back(m.residual_Nms);
   }
   EXPECT_LT(residual[1], 0.1 * residual[0]);
 
-  FormationClosedLoopOptions o;
+  RunOptions o;
   // 2 h from a radial offset alone: the slowest designed mode (−5.0e-3 1/s) has decayed by e^-36. Longer runs spend
   // their steps on the outer craft's 17 rad/s nutation (60,000 to 110,000 steps for 10 h, depending on rounding).
-  o.initial_deviation = radial_and_attitude_start(f->chart, 1.0, 0.0);
+  o.start = radial_and_attitude_start(f.design().chart, 1.0, 0.0);
   o.horizon_s = 7200;
-  const FormationClosedLoopResult r = simulate_formation_closed_loop(f->loop(), o);
+  const RunResult r = run_closed_loop(f, o);
   EXPECT_EQ(r.outcome.verdict, Verdict::kConverged);
-  EXPECT_TRUE(r.final_equilibrium_stable);
+  ASSERT_TRUE(r.final_equilibrium.has_value());
+  EXPECT_TRUE(r.final_equilibrium->stable);
   EXPECT_LE(r.outcome.final_scaled_deviation, 1e-3 * r.outcome.initial_scaled_deviation);
 }
 
 TEST(FormationClosedLoop, WithThePairsWeightsTheCentreCraftsYawDiverges) {
   // The pair's weights unchanged: from the same start the centre craft's yaw runs away within minutes, and the
   // verdict names the bound it crossed (a root of CVODE, not a sample).
-  const auto f = designed_formation(paper_craft_on_a_line(3, 15.0), three_craft_weights(3.0), "reasonable");
-  FormationClosedLoopOptions o;
-  o.initial_deviation = radial_and_attitude_start(f->chart, 1.5, 0.01);
-  const FormationClosedLoopResult r = simulate_formation_closed_loop(f->loop(), o);
+  const auto f = formation_plant(paper_craft_on_a_line(3, 15.0), three_craft_weights(3.0), "reasonable");
+  RunOptions o;
+  o.start = radial_and_attitude_start(f.design().chart, 1.5, 0.01);
+  const RunResult r = run_closed_loop(f, o);
   EXPECT_EQ(r.outcome.verdict, Verdict::kDiverged);
-  EXPECT_EQ(r.outcome.first_failing_dof.rfind("sc2.", 0), 0u) << r.outcome.first_failing_dof;
+  EXPECT_EQ(r.outcome.first_failing_bound.rfind("sc2.", 0), 0u) << r.outcome.first_failing_bound;
   ASSERT_TRUE(r.outcome.diverged_at_s.has_value());
   EXPECT_LT(*r.outcome.diverged_at_s, 600.0);
   EXPECT_EQ(r.final_time_s, *r.outcome.diverged_at_s);
@@ -81,15 +82,15 @@ TEST(FormationClosedLoop, WithThePairsWeightsTheCentreCraftsYawDiverges) {
 
 TEST(FormationClosedLoop, NonlinearMinusLinearIsSecondOrder) {
   // Both loops share the linearization, so their difference is O(ε²): doubling the start quadruples it.
-  const auto f = designed_formation(paper_craft_on_a_line(3, 15.0), three_craft_weights(3e-4), "reasonable");
+  const auto f = formation_plant(paper_craft_on_a_line(3, 15.0), three_craft_weights(3e-4), "reasonable");
   std::vector<double> difference;
   for (double epsilon : {0.01, 0.02}) {
-    FormationClosedLoopOptions o;
-    o.initial_deviation = radial_and_attitude_start(f->chart, epsilon, 1e-3 * epsilon);
-    o.perturbation_size = 0.0;
+    RunOptions o;
+    o.start = radial_and_attitude_start(f.design().chart, epsilon, 1e-3 * epsilon);
+    o.perturbation.size = 0.0;
     o.horizon_s = 3600;
     o.integrator.relative_tolerance = 1e-12;
-    const FormationClosedLoopResult r = simulate_formation_closed_loop(f->loop(), o);
+    const RunResult r = run_closed_loop(f, o);
     ASSERT_FALSE(r.outcome.solver_failed());
     difference.push_back(r.max_nonlinear_minus_linear);
   }
@@ -100,13 +101,13 @@ TEST(FormationClosedLoop, NonlinearMinusLinearIsSecondOrder) {
 
 TEST(FormationClosedLoop, RefusesAStartOutsideTheBounds) {
   const auto f =
-      designed_formation(paper_craft_on_a_line(2, 15.0), test_support::paper_weights_per_craft(2, 7.5), "reasonable");
-  FormationClosedLoopOptions o;
+      formation_plant(paper_craft_on_a_line(2, 15.0), test_support::paper_weights_per_craft(2, 7.5), "reasonable");
+  RunOptions o;
   // 14 m outward moves the craft 7 m from the pair's centre of mass, beyond 0.9 × (15 m / 2) = 6.75 m.
-  o.initial_deviation = radial_and_attitude_start(f->chart, 14.0, 0.0);
-  EXPECT_THROW(simulate_formation_closed_loop(f->loop(), o), std::invalid_argument);
-  o.initial_deviation.resize(3);
-  EXPECT_THROW(simulate_formation_closed_loop(f->loop(), o), std::invalid_argument);
+  o.start = radial_and_attitude_start(f.design().chart, 14.0, 0.0);
+  EXPECT_THROW((void)run_closed_loop(f, o), std::invalid_argument);
+  o.start.resize(3);
+  EXPECT_THROW((void)run_closed_loop(f, o), std::invalid_argument);
 }
 
 }  // namespace

@@ -8,7 +8,8 @@
 #include <complex>
 #include <numbers>
 
-#include "emff/sim/closed_loop_simulation.hpp"
+#include "emff/sim/closed_loop_run.hpp"
+#include "emff/sim/pair_plant.hpp"
 #include "support/paper_design.hpp"
 
 namespace emff::sim {
@@ -63,18 +64,18 @@ TiltResponse tilt(bool stores_momentum, double horizon, double dt) {
   model::TwoCraftParameters p = test_support::paper_table2();
   p.wheel_stores_momentum = stores_momentum;
   const test_support::PaperDesign design("reasonable", p);
-  const ClosedLoop open(design.model, ClosedLoop::Gain::Zero());
-  SimulationOptions o;
-  o.initial.values(model::kAlpha1) = 1e-3;
+  const PairPlant open(design.model, design.lin, PairClosedLoop::Gain::Zero());
+  RunOptions o;
+  o.start = open.start({{"alpha1", 1e-3}});
   o.perturbation.size = 0.0;
   o.horizon_s = horizon;
   o.initial_output_until_s = 0.0;
   o.output_interval_s = dt;
   o.linear = false;
   o.integrator.relative_tolerance = 1e-11;
-  const SimulationResult r = simulate_closed_loop(open, design.lin, o);
+  const RunResult r = run_closed_loop(open, o);
   EXPECT_EQ(r.times_s.back(), horizon);
-  return {r.times_s, r.nonlinear_deviation.row(model::kAlpha1).transpose(),
+  return {r.times_s, r.deviation.row(model::kAlpha1).transpose(),
           Eigen::EigenSolver<Eigen::MatrixXd>(design.lin.A, false).eigenvalues().imag().cwiseAbs()};
 }
 

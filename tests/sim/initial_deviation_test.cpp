@@ -7,6 +7,8 @@
 #include <random>
 
 #include "emff/linear/physical_scales.hpp"
+#include "emff/sim/pair_plant.hpp"
+#include "support/paper_design.hpp"
 #include "support/parameter_sets.hpp"
 
 namespace emff::sim {
@@ -49,19 +51,25 @@ TEST(InitialDeviation, SeededPerturbationIsReproducibleBoundedAndOffAtZero) {
   engine.discard(9999);
   EXPECT_EQ(engine(), 9981545732273789042ull);
 
-  const model::SteadySpin trim = model::steady_spin(test_support::paper_table2());
-  const auto scale = initial_deviation_scales(trim);
-  const InitialDeviation a = seeded_perturbation(trim, {1e-6, 7});
-  EXPECT_EQ(a, seeded_perturbation(trim, {1e-6, 7}));
-  EXPECT_NE(a, seeded_perturbation(trim, {1e-6, 8}));
-  EXPECT_LE((a.values.cwiseQuotient(scale)).cwiseAbs().maxCoeff(), 1e-6);
-  EXPECT_GT((a.values.cwiseQuotient(scale)).cwiseAbs().minCoeff(), 0.0);  // every state is perturbed
+  const test_support::PaperDesign f;
+  const PairPlant plant(f.model, f.lin, f.gain);
+  const auto scale = initial_deviation_scales(plant.trim());
+  const Eigen::VectorXd a = plant.perturbation({1e-6, 7});
+  EXPECT_EQ(a, plant.perturbation({1e-6, 7}));
+  EXPECT_NE(a, plant.perturbation({1e-6, 8}));
+  EXPECT_LE((a.cwiseQuotient(scale)).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_GT((a.cwiseQuotient(scale)).cwiseAbs().minCoeff(), 0.0);  // every state is perturbed
   // Size only scales it: the direction comes from the seed alone.
-  const InitialDeviation b = seeded_perturbation(trim, {1e-8, 7});
-  EXPECT_LT((b.values * 100.0 - a.values).cwiseAbs().maxCoeff(), 1e-12 * a.values.cwiseAbs().maxCoeff());
-  EXPECT_EQ(seeded_perturbation(trim, {0.0, 7}), InitialDeviation{});
-  EXPECT_THROW((void)seeded_perturbation(trim, {1e-2, 7}), std::invalid_argument);
-  EXPECT_THROW((void)seeded_perturbation(trim, {std::nan(""), 7}), std::invalid_argument);
+  const Eigen::VectorXd b = plant.perturbation({1e-8, 7});
+  EXPECT_LT((b * 100.0 - a).cwiseAbs().maxCoeff(), 1e-12 * a.cwiseAbs().maxCoeff());
+  EXPECT_EQ(plant.perturbation({0.0, 7}), Eigen::VectorXd::Zero(kInitialDeviations));
+  EXPECT_NO_THROW((void)plant.perturbation({kMaxPerturbationSize, 7}));
+  EXPECT_THROW((void)plant.perturbation({2 * kMaxPerturbationSize, 7}), std::invalid_argument);
+  EXPECT_THROW((void)plant.perturbation({std::nan(""), 7}), std::invalid_argument);
+  // The draws are the same numbers std::mt19937_64 gives, top 53 bits mapped to [-1, 1).
+  std::mt19937_64 reference(7);
+  const Eigen::VectorXd u = seeded_unit_draws(7, 3);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(u(i), 2.0 * (static_cast<double>(reference() >> 11) * 0x1.0p-53) - 1.0);
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-// The closed loop with a near-field plant (issue 16): the controller designed on the far field, the plant's loads from
+// The closed loop with a near-field plant : the controller designed on the far field, the plant's loads from
 // the coils' exact fields. Over a run the total angular momentum changes only by the external impulse (the loads are
 // internal), and with the feedback off and the dipoles held the energy from the vector potential is conserved: both
 // check the near-field forces and torques against each other through the integrated motion.
@@ -9,7 +9,8 @@
 #include "emff/control/lqr_weights.hpp"
 #include "emff/control/steady_spin_lqr.hpp"
 #include "emff/linear/linearize.hpp"
-#include "emff/sim/closed_loop_simulation.hpp"
+#include "emff/sim/closed_loop_run.hpp"
+#include "emff/sim/pair_plant.hpp"
 #include "support/parameter_sets.hpp"
 
 namespace emff::sim {
@@ -24,15 +25,16 @@ struct NearFieldSystem {
 TEST(NearFieldPlant, AngularMomentumChangesOnlyByTheExternalImpulseOverARun) {
   NearFieldSystem s;
   const auto design = control::design_steady_spin_lqr(s.lin, control::paper_lqr_weights(), "cheap");
-  const ClosedLoop loop(s.model, design.lqr.K, {}, s.coils);
-  ASSERT_EQ(loop.model().force_model(), model::ForceModel::kNearField);
-  SimulationOptions o;
-  o.initial.values(model::kR) = 0.05 * s.lin.trim.radius_m;
-  o.initial.values(model::kBeta1) = 0.03;
-  o.initial.values(model::kPsi) = 0.01;
+  const PairPlant loop(s.model, s.lin, design.lqr.K, {}, s.coils);
+  ASSERT_EQ(loop.loop().model().force_model(), model::ForceModel::kNearField);
+  RunOptions o;
+  o.start = Eigen::VectorXd::Zero(kInitialDeviations);
+  o.start(model::kR) = 0.05 * s.lin.trim.radius_m;
+  o.start(model::kBeta1) = 0.03;
+  o.start(model::kPsi) = 0.01;
   o.horizon_s = 7200.0;
   o.linear = false;
-  const SimulationResult r = simulate_closed_loop(loop, s.lin, o);
+  const RunResult r = run_closed_loop(loop, o);
   ASSERT_FALSE(r.outcome.solver_failed()) << r.outcome.solver_message;
   const AngularMomentumBudget& H = r.angular_momentum;
   EXPECT_GT(H.external_impulse_Nms.head<2>().norm(), 1e-4 * H.scale_Nms);
@@ -41,28 +43,28 @@ TEST(NearFieldPlant, AngularMomentumChangesOnlyByTheExternalImpulseOverARun) {
 
 TEST(NearFieldPlant, WithTheDipolesHeldTheEnergyIsConserved) {
   NearFieldSystem s;
-  const ClosedLoop off(s.model, ClosedLoop::Gain::Zero(), {}, s.coils);
-  SimulationOptions o;
-  o.initial = InitialDeviation::radial(0.02 * s.lin.trim.radius_m);
-  o.initial.values(model::kAlpha3) = 0.03;  // in-plane attitude: the slow modes (the 4.2 rad/s nutation would need
-                                            // a thousand times more steps)
-  o.initial.values(model::kBeta3) = -0.04;
+  const PairPlant off(s.model, s.lin, PairClosedLoop::Gain::Zero(), {}, s.coils);
+  RunOptions o;
+  o.start = InitialDeviation::radial(0.02 * s.lin.trim.radius_m).values;
+  o.start(model::kAlpha3) = 0.03;  // in-plane attitude: the slow modes (the 4.2 rad/s nutation would need
+                                   // a thousand times more steps)
+  o.start(model::kBeta3) = -0.04;
   o.horizon_s = 3600.0;
   o.output_interval_s = 100.0;
   o.linear = false;
   o.integrator.relative_tolerance = 1e-12;
   o.perturbation.size = 0.0;
-  o.bounds.radius_fraction = 0.95;
-  const SimulationResult r = simulate_closed_loop(off, s.lin, o);
+  o.bounds.separation_fraction = 0.95;
+  const RunResult r = run_closed_loop(off, o);
   ASSERT_FALSE(r.outcome.solver_failed()) << r.outcome.solver_message;
-  const model::StateVector<double> x0 = r.nonlinear_state.col(0);
-  const double E0 = off.model().total_energy<double>(x0, s.lin.trim.input());
+  const model::StateVector<double> x0 = r.states.col(0);
+  const double E0 = off.loop().model().total_energy<double>(x0, s.lin.trim.input());
   const double orbital = 2.0 * s.model.parameters().craft_a.total_mass_kg() * std::pow(s.lin.trim.radius_m, 2) *
                          s.lin.trim.spin_rate_rad_s * s.lin.trim.spin_rate_rad_s;  // 2 m r0² φ̇0², the energy's scale
   double worst = 0.0;
-  for (Eigen::Index j = 0; j < r.nonlinear_state.cols(); ++j) {
-    const model::StateVector<double> x = r.nonlinear_state.col(j);
-    worst = std::max(worst, std::abs(off.model().total_energy<double>(x, s.lin.trim.input()) - E0));
+  for (Eigen::Index j = 0; j < r.states.cols(); ++j) {
+    const model::StateVector<double> x = r.states.col(j);
+    worst = std::max(worst, std::abs(off.loop().model().total_energy<double>(x, s.lin.trim.input()) - E0));
   }
   EXPECT_LT(worst, 1e-8 * orbital);
   // The near field's energy is not the far field's: the check above would fail on the wrong potential.
@@ -83,13 +85,13 @@ TEST(Saturation, TheSummaryTimesMatchTheAppliedSignalsOnAFineGrid) {
   ActuatorLimits limits;
   limits.dipole_Am2 = 1e5;
   limits.torque_Nm = 0.05;
-  const ClosedLoop loop(s.model, design.lqr.K, limits);
-  SimulationOptions o;
-  o.initial = InitialDeviation::radial(0.35 * s.lin.trim.radius_m);
+  const PairPlant loop(s.model, s.lin, design.lqr.K, limits);
+  RunOptions o;
+  o.start = InitialDeviation::radial(0.35 * s.lin.trim.radius_m).values;
   o.horizon_s = 1200.0;
   o.initial_output_interval_s = 0.25;
   o.initial_output_until_s = 1200.0;
-  const SimulationResult r = simulate_closed_loop(loop, s.lin, o);
+  const RunResult r = run_closed_loop(loop, o);
   ASSERT_FALSE(r.outcome.solver_failed());
   ASSERT_EQ(r.limit_use.size(), 12U);
   int saturated = 0;
@@ -99,12 +101,12 @@ TEST(Saturation, TheSummaryTimesMatchTheAppliedSignalsOnAFineGrid) {
     double on_limit = 0.0;
     for (std::size_t k = 1; k < r.times_s.size(); ++k) {
       const auto at = [&](std::size_t j) {
-        return std::abs(r.nonlinear_input(row, static_cast<Eigen::Index>(j))) >= use.limit * (1.0 - 1e-12) ? 1.0 : 0.0;
+        return std::abs(r.inputs(row, static_cast<Eigen::Index>(j))) >= use.limit * (1.0 - 1e-12) ? 1.0 : 0.0;
       };
       on_limit += 0.5 * (r.times_s[k] - r.times_s[k - 1]) * (at(k - 1) + at(k));
     }
     EXPECT_NEAR(use.time_beyond_s, on_limit, 1.0) << use.actuator;
-    EXPECT_LE(r.peaks.input[a].value, use.limit * (1.0 + 1e-12)) << use.actuator;  // applied: never beyond
+    EXPECT_LE(r.peaks.inputs[a].value, use.limit * (1.0 + 1e-12)) << use.actuator;  // applied: never beyond
     if (use.time_beyond_s > 0.0) {
       ++saturated;
       EXPECT_GT(use.peak_demand.value, use.limit) << use.actuator;
@@ -115,7 +117,7 @@ TEST(Saturation, TheSummaryTimesMatchTheAppliedSignalsOnAFineGrid) {
   // The linear loop is not clamped: its demand exceeds the same limits, and its applied input does too.
   ASSERT_EQ(r.linear_limit_use.size(), 12U);
   EXPECT_GT(r.linear_limit_use[0].time_beyond_s, 0.0);
-  EXPECT_GT(r.linear_input.row(0).cwiseAbs().maxCoeff(), *limits.dipole_Am2);
+  EXPECT_GT(r.linear_inputs.row(0).cwiseAbs().maxCoeff(), *limits.dipole_Am2);
 }
 
 }  // namespace

@@ -1,7 +1,7 @@
 // "No allocation in right-hand-side evaluations" (DEVELOPERS.md), in double and in AutoDiff.
 //
 // Eigen allocates with malloc (Eigen::internal::aligned_malloc), not operator new, so counting operator new alone
-// cannot fail (issue 11). Two independent checks:
+// cannot fail. Two independent checks:
 //  - every build: malloc, calloc, realloc and the aligned allocators are interposed (glibc forwards to its
 //    __libc_* entry points) and counted, with operator new on top; a control case proves the counter sees an Eigen
 //    allocation. Under AddressSanitizer, which owns malloc and operator new, both replacements are left out.
@@ -15,9 +15,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <new>
+#include <vector>
 
 #include "emff/model/n_craft_model.hpp"
-#include "emff/sim/closed_loop.hpp"
+#include "emff/sim/pair_closed_loop.hpp"
 #include "support/paper_design.hpp"
 
 namespace {
@@ -96,7 +97,7 @@ namespace {
 /// allocations counted while doing so (with Eigen's runtime guard armed where it exists).
 long allocations_in_rhs_and_jacobian(const test_support::PaperDesign& paper, bool* finite) {
   const model::TwoCraftModel& model = paper.model;
-  const ClosedLoop loop(model, paper.gain);
+  const PairClosedLoop loop(model, paper.gain);
   model::StateVector<double> x = loop.trim().state(100.0);
   x(model::kR) *= 1.1;
   const model::InputVector<double> u = loop.trim().input();
@@ -124,11 +125,15 @@ TEST(NoAllocation, ModelAndClosedLoopRightHandSides) {
   EXPECT_TRUE(finite);
 }
 
-TEST(NoAllocation, NCraftRightHandSideAndJacobian) {
-  // Three craft on a line with dipoles and motor torques: the workspace forms of ẋ and ∂ẋ/∂x (issue 14).
+/// Three craft on a line with dipoles and motor torques, one with torque-source wheels.
+std::vector<model::FreeCraftParameters> three_craft_on_a_line() {
   std::vector<model::FreeCraftParameters> craft(3);
   craft[1].wheel_axial_inertia_kg_m2 = {0.0, 0.0, 0.1};  // one with torque sources
-  const model::NCraftModel model(craft);
+  return craft;
+}
+
+/// Evaluates the N-craft model's workspace forms of ẋ and ∂ẋ/∂x once and checks that nothing was allocated.
+void expect_no_allocation_in_n_craft_evaluations(const model::NCraftModel& model) {
   Eigen::VectorXd x = Eigen::VectorXd::Zero(model.state_size()), u = Eigen::VectorXd::Zero(model.input_size());
   for (int i = 0; i < 3; ++i) {
     x.segment<3>(model::CraftStateLayout::start(i)) = Eigen::Vector3d(15.0 * (i - 1), 0.3 * i, 0.0);
@@ -157,6 +162,17 @@ TEST(NoAllocation, NCraftRightHandSideAndJacobian) {
   EXPECT_EQ(after - before, 0) << "heap allocations in the N-craft right-hand side or Jacobian";
   EXPECT_TRUE(xdot.allFinite() && J.allFinite());
   EXPECT_GT(J.cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST(NoAllocation, NCraftRightHandSideAndJacobian) {
+  expect_no_allocation_in_n_craft_evaluations(model::NCraftModel(three_craft_on_a_line()));
+}
+
+TEST(NoAllocation, NCraftNearFieldRightHandSideAndJacobian) {
+  // The coils' quadrature rule is built once, by with_near_field; the loads' quadrature then allocates nothing.
+  model::CoilGeometry coils;
+  coils.quadrature_nodes = 8;
+  expect_no_allocation_in_n_craft_evaluations(model::NCraftModel(three_craft_on_a_line()).with_near_field(coils));
 }
 
 // The control: the counter does see what Eigen allocates (a run-time-sized vector), so the test above can fail.

@@ -1,4 +1,4 @@
-// The output grid is bounded before anything is allocated (issue 11, defect 1): a tiny interval or a huge horizon
+// The output grid is bounded before anything is allocated : a tiny interval or a huge horizon
 // used to overflow the count of outputs (a long), and the run stopped near t = 600 s while reporting its horizon.
 #include "emff/sim/output_grid.hpp"
 
@@ -7,20 +7,20 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "emff/sim/closed_loop_simulation.hpp"
+#include "emff/sim/run_options.hpp"
 
 namespace emff::sim {
 namespace {
 
-SimulationOptions paper_options() {
-  SimulationOptions o;
+RunOptions paper_options() {
+  RunOptions o;
   o.horizon_s = 36000.0;
   o.output_interval_s = 20.0;
   return o;
 }
 
 TEST(OutputGrid, EndsExactlyAtTheHorizonItReports) {
-  SimulationOptions o = paper_options();
+  RunOptions o = paper_options();
   const std::vector<double> t = closed_loop_output_times(o);
   EXPECT_EQ(t.front(), 0.0);
   EXPECT_EQ(t.back(), o.horizon_s);
@@ -31,7 +31,7 @@ TEST(OutputGrid, EndsExactlyAtTheHorizonItReports) {
 }
 
 TEST(OutputGrid, ATinyIntervalIsRefusedNamingTheLimit) {
-  SimulationOptions o = paper_options();
+  RunOptions o = paper_options();
   o.output_interval_s = 1e-20;  // 3.6e24 points: more than a long holds
   try {
     (void)closed_loop_output_times(o);
@@ -42,7 +42,7 @@ TEST(OutputGrid, ATinyIntervalIsRefusedNamingTheLimit) {
 }
 
 TEST(OutputGrid, AHugeHorizonIsRefusedAndTheLastAcceptedGridReachesIt) {
-  SimulationOptions o = paper_options();
+  RunOptions o = paper_options();
   o.horizon_s = 1e21;
   EXPECT_THROW((void)closed_loop_output_times(o), std::invalid_argument);
   // Just inside the limit the grid still ends at the horizon.

@@ -1,15 +1,15 @@
 // The paper's closed loop (its model, Euler angles, dependent B) against the same LQR gain closed around the
-// independent N-craft model (inertial positions, quaternions, both craft free), from the same initial condition
-// (issue 6). The feedback reads the N-craft state through the inverse map to the paper's coordinates.
+// independent N-craft model (inertial positions, quaternions, both craft free), from the same initial condition. The
+// feedback reads the N-craft state through the inverse map to the paper's coordinates.
 #include <gtest/gtest.h>
 
 #include <numbers>
 #include <random>
 
 #include "emff/model/two_craft_mapping.hpp"
-#include "emff/sim/closed_loop.hpp"
 #include "emff/sim/cvode_integrator.hpp"
-#include "emff/sim/n_craft_closed_loop.hpp"
+#include "emff/sim/pair_closed_loop.hpp"
+#include "emff/sim/paper_law_on_n_craft_model.hpp"
 #include "support/paper_design.hpp"
 
 namespace emff::sim {
@@ -53,7 +53,7 @@ TEST(TwoCraftClosedLoopCrossValidation, SameGainGivesTheSameClosedLoopTrajectori
   // The paper's 10 % radial offset with the "reasonable" design, plus attitude and out-of-plane errors so that
   // every loop works: 3000 s, through the transient's peak dipoles (~1.4e5 A·m²).
   const test_support::PaperDesign paper;
-  const ClosedLoop loop(paper.model, paper.gain);
+  const PairClosedLoop loop(paper.model, paper.gain);
   const model::SteadySpin& trim = loop.trim();
   model::StateVector<double> x0 = trim.state(0.0);
   x0(model::kR) *= 1.10;

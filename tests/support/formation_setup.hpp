@@ -3,12 +3,16 @@
 // storing momentum), on a line or anywhere, with the paper's weights written per craft.
 #include <memory>
 #include <numbers>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "emff/control/formation_lqr.hpp"
 #include "emff/linear/formation_linearization.hpp"
 #include "emff/model/formation_trim.hpp"
 #include "emff/model/two_craft_mapping.hpp"
 #include "emff/sim/designed_formation.hpp"
+#include "emff/sim/formation_plant.hpp"
 #include "support/parameter_sets.hpp"
 
 namespace emff::test_support {
@@ -37,6 +41,22 @@ inline std::unique_ptr<sim::DesignedFormation> designed_formation(const model::F
                                                                   const control::FormationLqrWeights& weights,
                                                                   const std::string& level) {
   return sim::design_formation(request, weights, level);
+}
+
+/// Craft names "sc1", "sc2", ... for `count` craft.
+inline std::vector<std::string> numbered_craft(int count) {
+  std::vector<std::string> names;
+  for (int i = 0; i < count; ++i) names.push_back("sc" + std::to_string(i + 1));
+  return names;
+}
+
+/// The designed formation behind the closed-loop engine, its craft named sc1, sc2, ...
+inline sim::FormationPlant formation_plant(const model::FormationTrimRequest& request,
+                                           const control::FormationLqrWeights& weights, const std::string& level,
+                                           const sim::ActuatorLimits& limits = {},
+                                           const std::optional<model::CoilGeometry>& near_field_coils = {}) {
+  std::shared_ptr<const sim::DesignedFormation> design = sim::design_formation(request, weights, level);
+  return {design, numbered_craft(static_cast<int>(request.craft.size())), limits, near_field_coils};
 }
 
 /// `count` paper craft on the x axis, `spacing_m` apart, centred, spinning once in 2 h (Table 2).

@@ -5,7 +5,7 @@
 #include "emff/control/steady_spin_lqr.hpp"
 #include "emff/linear/linearize.hpp"
 #include "emff/model/two_craft_model.hpp"
-#include "emff/sim/closed_loop.hpp"
+#include "emff/sim/pair_closed_loop.hpp"
 #include "support/parameter_sets.hpp"
 
 namespace emff::test_support {
@@ -21,7 +21,7 @@ struct PaperDesign {
   model::TwoCraftModel model;
   linear::Linearization lin;
   control::SteadySpinLqr design;
-  sim::ClosedLoop::Gain gain;
+  sim::PairClosedLoop::Gain gain;
 };
 
 }  // namespace emff::test_support

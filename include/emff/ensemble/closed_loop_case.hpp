@@ -1,42 +1,59 @@
 #pragma once
-/// One closed-loop case of an ensemble: a validated scenario, its trim, linearization and LQR design at one cost
-/// level, and the run of one start summarised as a record (a flat JSON object) without its trajectory, so that an
-/// ensemble's memory does not grow with its size. The record holds only numbers that the computation determines:
-/// no wall times, no thread or rank, so that records are bitwise the same however they were run.
-#include <nlohmann/json.hpp>
+/// A scenario of either kind designed at one cost level, behind the closed-loop engine's interface: what every
+/// closed-loop command runs (`emff simulate`, `boundary`, `roa`, `sweep`, `montecarlo`, `near-field`) and what the
+/// Python module's functions take. The pair is trimmed, linearized and designed as the paper does (Secs. III-IV); a
+/// formation by the N-craft path (docs/n-craft-control.md). Both become a sim::ClosedLoopPlant with the scenario's
+/// limits and force model.
+#include <Eigen/Core>
+#include <memory>
+#include <optional>
 #include <string>
 
 #include "emff/control/steady_spin_lqr.hpp"
 #include "emff/io/scenario.hpp"
 #include "emff/linear/linearize.hpp"
 #include "emff/model/two_craft_model.hpp"
-#include "emff/sim/closed_loop.hpp"
-#include "emff/sim/closed_loop_simulation.hpp"
+#include "emff/sim/closed_loop_plant.hpp"
+#include "emff/sim/designed_formation.hpp"
+#include "emff/sim/run_options.hpp"
 
 namespace emff::ensemble {
+
+/// The paper's design objects, for what only the pair reports (its LQR design, its spectrum).
+struct PairDesign {
+  model::TwoCraftModel model;
+  linear::Linearization linearization;
+  control::SteadySpinLqr design;
+};
 
 struct ClosedLoopCase {
   io::Scenario scenario;
   std::string level;
-  model::TwoCraftModel model;
-  linear::Linearization linearization;
-  control::SteadySpinLqr design;
-  sim::ClosedLoop loop;
+  std::shared_ptr<const sim::ClosedLoopPlant> plant;
+  std::shared_ptr<const PairDesign> pair;                   ///< set for a pair scenario
+  std::shared_ptr<const sim::DesignedFormation> formation;  ///< set for a formation
+
+  /// The scenario's [simulation] settings (the start left empty).
+  [[nodiscard]] const sim::RunOptions& run_options() const { return scenario.common().simulation; }
+  /// The scenario's start in the plant's start coordinates (zero when it gives none).
+  [[nodiscard]] Eigen::VectorXd scenario_start() const;
+  /// What a run starts from when the command line gives no start: the scenario's, else for the pair the paper's
+  /// Δr = 10 % of r0, else the nominal.
+  [[nodiscard]] Eigen::VectorXd default_start() const;
 };
 
-/// Trim, linearize and design at `level` (empty: the scenario's default). Throws what the design throws.
+/// Trims, linearizes and designs at `level` (empty: the scenario's default) and makes the plant with the scenario's
+/// limits and force model. Throws std::invalid_argument for an unknown level or an open-loop formation, what the trim
+/// and the design throw, and io::ScenarioError when a formation's trim needs more than its hardware's limits.
 ClosedLoopCase prepare_case(io::Scenario scenario, const std::string& level);
 
-/// Runs the nonlinear closed loop (no linear response) and returns the whole run, for a caller that keeps it.
-sim::SimulationResult run_case(const ClosedLoopCase& c, sim::SimulationOptions options);
+/// The case's design on a plant with another force model: the point dipoles (unset) or these coils' exact fields; the
+/// limits stay the scenario's. `emff near-field` runs both.
+std::shared_ptr<const sim::ClosedLoopPlant> plant_with_force_model(const ClosedLoopCase& c,
+                                                                   const std::optional<model::CoilGeometry>& coils);
 
-/// Runs the nonlinear closed loop (no linear response, no trajectory kept) and returns its record:
-/// converged, outcome, class (pass/fail/unresolved), diverged_at_s, first_failing_dof, unstable_mode_dofs,
-/// settling_time_s, initial_ and final_scaled_deviation, final_time_s, final_rw3_momentum_Nms, peak_dipole_Am2,
-/// peak_torque_Nm, steps, solver_message (null where it does not apply).
-nlohmann::json run_record(const ClosedLoopCase& c, sim::SimulationOptions options);
-
-/// The same record from a finished run (for callers that keep the run).
-nlohmann::json run_record(const sim::SimulationResult& r);
+/// The nominal case's trim and design with another scenario's run settings, start, limits and force model (a Monte
+/// Carlo sample whose draws leave the design alone): no new trim or design.
+ClosedLoopCase with_scenario(const ClosedLoopCase& nominal, io::Scenario scenario);
 
 }  // namespace emff::ensemble

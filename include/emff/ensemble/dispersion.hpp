@@ -8,32 +8,14 @@
 #include <string>
 #include <vector>
 
+#include "emff/io/montecarlo_spec.hpp"
+
 namespace emff::ensemble {
 
-enum class Distribution { kNormal, kUniform };
-const char* to_string(Distribution distribution);  ///< "normal", "uniform"
-
-struct Dispersion {
-  std::string key;  ///< the scenario key it sets, as for --set: "simulation.initial.r", "spacecraft.body_mass_kg"
-  Distribution distribution = Distribution::kNormal;
-  double mean = 0.0, sigma = 0.0;  ///< normal (mean: the scenario's nominal value unless given)
-  double truncate_sigma = 3.0;     ///< normal: draws beyond mean ± truncate_sigma·σ are redrawn
-  double low = 0.0, high = 0.0;    ///< uniform on [low, high]
-  /// The values a draw can take: [mean − kσ, mean + kσ] or [low, high].
-  [[nodiscard]] double support_low() const;
-  [[nodiscard]] double support_high() const;
-  /// The distribution's own mean and variance, in closed form (the truncated normal's variance is
-  /// σ²(1 − 2kφ(k)/(2Φ(k) − 1))): what the sample statistics must agree with.
-  [[nodiscard]] double expected_mean() const;
-  [[nodiscard]] double expected_variance() const;
-};
-
-/// A scenario's [montecarlo] table.
-struct MonteCarloSpec {
-  long samples = 100;      ///< the default of `emff montecarlo` (--samples overrides)
-  std::uint64_t seed = 1;  ///< the run's seed (--seed overrides)
-  std::vector<Dispersion> dispersions;
-};
+// The declarations a scenario's [montecarlo] table makes (io/montecarlo_spec.hpp), under the names draws use.
+using io::Dispersion;
+using io::Distribution;
+using io::MonteCarloSpec;
 
 /// The random stream of one sample: std::mt19937_64 seeded through std::seed_seq from the 32-bit halves of (seed,
 /// index) and a stream number (both algorithms are specified bit for bit by the C++ standard). Stream 0 draws the

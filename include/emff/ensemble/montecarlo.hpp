@@ -3,8 +3,11 @@
 /// as overrides (checked like the file), designed and run from its own start; the converged fraction carries a
 /// Wilson score interval (docs/ensembles.md).
 #include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
 #include <vector>
 
+#include "emff/ensemble/closed_loop_case.hpp"
 #include "emff/ensemble/dispersion.hpp"
 #include "emff/io/scenario.hpp"
 
@@ -27,5 +30,21 @@ struct ProportionInterval {
   double low = 0.0, high = 1.0;
 };
 ProportionInterval wilson_interval(long successes, long n, double z = 1.959963984540054);
+
+/// What names a Monte Carlo run in its journal and its outputs: the kind, the scenario's hash, the cost level, the
+/// sample count and seed, the dispersions, whether each sample is designed anew, and the runs' settings.
+nlohmann::json montecarlo_header(const ClosedLoopCase& nominal, const sim::RunOptions& options, long samples,
+                                 std::uint64_t seed);
+
+/// The run's summary: its header (without the emff version), the scenario, the records by index, and the statistics
+/// a run reports: the converged count and fraction with its 95 % Wilson interval, the count of each outcome, the
+/// `worst` worst samples (failures first, then unresolved, then the slowest to converge; within a class the largest
+/// final/initial scaled deviation first), each dispersion's sample mean and variance beside its distribution's, and
+/// histograms (20 bins over each dispersion's support, converged or not, and of the settling times).
+nlohmann::json montecarlo_summary(const io::Scenario& scenario, nlohmann::json header,
+                                  const std::vector<nlohmann::json>& records, int worst);
+
+/// One row per sample: index, the record's keys, then the drawn values.
+std::string montecarlo_csv(const MonteCarloSpec& spec, const std::vector<nlohmann::json>& records);
 
 }  // namespace emff::ensemble

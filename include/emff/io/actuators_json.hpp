@@ -4,11 +4,11 @@
 /// force model, and with [coils] the ratio of the coils' exact attraction at the nominal separation to the dipoles'.
 #include <nlohmann/json.hpp>
 
-#include "emff/io/scenario.hpp"
+#include "emff/io/pair_scenario.hpp"
 #include "emff/model/steady_spin.hpp"
 
 namespace emff::io {
 
-nlohmann::json actuators_to_json(const Scenario& scenario, const model::SteadySpin& trim);
+nlohmann::json actuators_to_json(const PairScenario& scenario, const model::SteadySpin& trim);
 
 }  // namespace emff::io

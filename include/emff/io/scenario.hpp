@@ -1,73 +1,62 @@
 #pragma once
-/// Scenario files (TOML): the physical parameters and, later, designs and runs. Strict: an unknown key, a wrong
-/// type or an out-of-range value is refused with the file, line, key and allowed range (docs/scenarios.md).
+/// A scenario of either kind: the paper's pair (io/pair_scenario.hpp) or a formation (io/formation_scenario.hpp),
+/// told apart by a top-level [formation] table. Every closed-loop command and analysis takes this one type; what the
+/// two kinds share (the run's settings and start, the limits, the coils, the dispersions) is its common() part, read
+/// from the same keys (docs/scenarios.md).
 #include <filesystem>
-#include <optional>
+#include <map>
 #include <span>
-#include <stdexcept>
 #include <string>
 #include <string_view>
+#include <variant>
 #include <vector>
 
-#include "emff/control/lqr_weights.hpp"
-#include "emff/ensemble/dispersion.hpp"
-#include "emff/io/scenario_overrides.hpp"
-#include "emff/model/parameters.hpp"
-#include "emff/sim/closed_loop_simulation.hpp"
-#include "emff/sizing/coil_design.hpp"
+#include "emff/io/formation_scenario.hpp"
+#include "emff/io/pair_scenario.hpp"
+#include "emff/io/scenario_common.hpp"
 
 namespace emff::io {
 
-/// A scenario refused: where (file, line; 0 when unknown), which key, what is allowed.
-class ScenarioError : public std::runtime_error {
+class Scenario {
  public:
-  ScenarioError(std::string source, int line, std::string key, std::string problem, std::string allowed);
-  [[nodiscard]] const std::string& source() const { return source_; }
-  [[nodiscard]] int line() const { return line_; }
-  [[nodiscard]] const std::string& key() const { return key_; }
-  [[nodiscard]] const std::string& allowed() const { return allowed_; }
+  Scenario(PairScenario pair);            // NOLINT(google-explicit-constructor): every pair scenario is a scenario
+  Scenario(FormationScenario formation);  // NOLINT(google-explicit-constructor)
+
+  [[nodiscard]] bool is_pair() const { return std::holds_alternative<PairScenario>(kind_); }
+  [[nodiscard]] bool is_formation() const { return !is_pair(); }
+  /// The pair's or the formation's own part (nullptr for the other kind).
+  [[nodiscard]] const PairScenario* pair() const { return std::get_if<PairScenario>(&kind_); }
+  [[nodiscard]] const FormationScenario* formation() const { return std::get_if<FormationScenario>(&kind_); }
+  [[nodiscard]] const ScenarioCommon& common() const;
+  [[nodiscard]] ScenarioCommon& common();
+
+  /// "paper" (the paper's kind of file: a pair in the paper's coordinates) or "formation".
+  [[nodiscard]] const char* kind() const { return is_pair() ? "paper" : "formation"; }
+  /// The pair's "pair", a formation's [formation] name: what names a run's files.
+  [[nodiscard]] std::string name() const;
+  [[nodiscard]] std::vector<std::string> craft_names() const;
+  /// False for an open-loop formation (no [spin]): it has nothing to design or run closed loop.
+  [[nodiscard]] bool closed_loop() const;
+  /// The cost levels (name → factor on every input weight) and the default one. Throws std::invalid_argument for an
+  /// open-loop formation.
+  [[nodiscard]] const std::map<std::string, double>& cost_levels() const;
+  [[nodiscard]] const std::string& default_cost_level() const;
+  /// `level`, or the default when empty; throws std::invalid_argument naming the scenario's levels for an unknown one.
+  [[nodiscard]] std::string checked_cost_level(const std::string& level) const;
 
  private:
-  std::string source_, key_, allowed_;
-  int line_;
+  std::variant<PairScenario, FormationScenario> kind_;
 };
 
-/// A parsed, validated scenario.
-struct Scenario {
-  std::string source;     ///< file path, or "<embedded paper scenario>"
-  std::string text;       ///< the scenario as run (hashed into reports): the file's text, or with overrides the
-                          ///< document they produced, headed by a comment that lists them
-  std::string file_text;  ///< the TOML text as read, before any override
-  std::vector<Override> overrides;  ///< --set and the like, in the order applied
-  model::TwoCraftParameters parameters;
-  control::LqrWeights lqr;  ///< [lqr]: Tables 3-4 and the cost levels unless the file says otherwise
-  std::string default_cost_level = "reasonable";  ///< [lqr] default_cost_level
-  sim::SimulationOptions simulation;              ///< [simulation]: horizon, solver, limits, bounds, perturbation
-  std::vector<double> offsets_percent = {10.0, 35.0, 40.0};  ///< [simulation] offsets_percent (the paper's runs)
-  /// [simulation.initial]: the start of `emff simulate` when the command line gives none (default: Δr = 10 % of r0)
-  std::optional<sim::InitialDeviation> initial_deviation;
-  /// [coils]: each craft's coils as built (docs/near-field.md). Unset: no [coils] table (point dipoles, no design).
-  std::optional<sizing::CoilDesign> coil_design;
-  /// The plant's force model ([coils] force_model); when near field, simulation.near_field_coils holds the geometry.
-  model::ForceModel force_model = model::ForceModel::kFarField;
-  /// [montecarlo]: the dispersions of `emff montecarlo` (the paper scenario ships a documented default; none if the
-  /// file has no such table). The means default to the scenario's nominal values (0 for an initial deviation).
-  ensemble::MonteCarloSpec montecarlo;
-};
-
-/// Parses and validates TOML text with the overrides applied first; `source` names it in error messages, and an
-/// overridden key's errors name its override's origin instead.
+/// Parses and validates TOML text of either kind, with the overrides applied first (checked like the file); `source`
+/// names it in error messages. Throws ScenarioError.
 Scenario parse_scenario(std::string_view text, const std::string& source, std::span<const Override> overrides = {});
 /// Reads a file and parses it; a missing or unreadable file, one that is not a regular file (a directory, a device)
 /// or one larger than 1 MiB is a ScenarioError too, before anything is parsed.
 Scenario load_scenario(const std::filesystem::path& path, std::span<const Override> overrides = {});
 /// The text of a scenario file under the same rules, without parsing it.
 std::string read_scenario_text(const std::filesystem::path& path);
-/// The paper's scenario (scenarios/paper.toml, embedded at build time).
-Scenario paper_scenario(std::span<const Override> overrides = {});
 /// The same scenario again with more overrides after its own (a sweep value, a Monte Carlo sample's draws).
 Scenario reparse_scenario(const Scenario& scenario, std::span<const Override> more);
-/// The embedded text of scenarios/paper.toml.
-std::string_view paper_scenario_text();
 
 }  // namespace emff::io

@@ -40,4 +40,10 @@ struct ModalAnalysis {
 ModalAnalysis analyze_modes(const Eigen::MatrixXd& A, const std::vector<std::string>& dof_names,
                             const Eigen::VectorXd& state_scale, double relative_tolerance = 1e-7);
 
+/// The same for any state vector (no [positions; rates] structure): each state is named, its share of a mode is
+/// measured over the whole scaled eigenvector, and states of the same name are pooled. `state_scale` conditions the
+/// eigenvalue problem by the similarity diag(state_scale) as above.
+ModalAnalysis analyze_state_modes(const Eigen::MatrixXd& A, const std::vector<std::string>& state_names,
+                                  const Eigen::VectorXd& state_scale, double relative_tolerance = 1e-7);
+
 }  // namespace emff::linear

@@ -15,18 +15,21 @@ nlohmann::json write_spectrum(const std::filesystem::path& folder, const Spectru
 /// data/closed_loop_eigenvalues.csv; returns designs (each `emff design --json` without P).
 nlohmann::json write_designs(const std::filesystem::path& folder, const DesignsStep& step);
 /// data/simulation_<level>_<offset>pct[_attitude].csv; returns runs[] (each `emff simulate --json` plus csv, start).
-nlohmann::json write_runs(const std::filesystem::path& folder, const RunsStep& step, double radius_m);
+nlohmann::json write_runs(const std::filesystem::path& folder, const RunsStep& step, const io::PairScenario& scenario);
 /// data/stiffening_<momentum>_<loop>.csv; returns stiffening.
 nlohmann::json write_stiffening(const std::filesystem::path& folder, const StiffeningStep& step);
 /// Returns n_craft (no files).
 nlohmann::json n_craft_json(const NCraftStep& step);
 /// data/boundary_<level>.csv; returns boundary (per level, `emff boundary --json`).
 nlohmann::json write_boundary(const std::filesystem::path& folder, const BoundaryStep& step,
-                              const sim::Perturbation& perturbation);
+                              const io::PairScenario& scenario, const sim::RunOptions& options);
 /// data/coil_force_vs_separation.csv and data/coil_worked_example.json; returns sizing.
 nlohmann::json write_sizing(const std::filesystem::path& folder, const SizingStep& step);
 
 nlohmann::json failure_json(const StepFailure& failure);
+
+/// The pair's 20 start coordinates by name (sim::initial_deviation_names).
+nlohmann::json initial_deviation_json(const sim::InitialDeviation& deviation);
 
 /// The figures the renderer draws, each {name, section, kind, caption, ...}: Figs. 4, 5, 12, the response figures of
 /// the runs that exist (6-11 for the paper's level, radial; 6t-11t with the attitude error), the boundary scan and

@@ -7,7 +7,7 @@
 #include <optional>
 #include <string>
 
-#include "emff/io/scenario.hpp"
+#include "emff/io/pair_scenario.hpp"
 #include "emff/reproduction/renderer.hpp"
 
 namespace emff::reproduction {
@@ -37,6 +37,6 @@ struct ReproductionResult {
 /// Throws std::invalid_argument for a --out that emff may not replace, io::OutputError for the environment (a folder
 /// that cannot be written, a renderer that fails), sim::Cancelled when interrupted; in every case the previous
 /// report stays as it was and no staging folder is left.
-ReproductionResult reproduce_paper(const io::Scenario& scenario, const ReproductionOptions& options);
+ReproductionResult reproduce_paper(const io::PairScenario& scenario, const ReproductionOptions& options);
 
 }  // namespace emff::reproduction

@@ -7,6 +7,7 @@
 #include <array>
 #include <complex>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -14,20 +15,22 @@
 
 #include "emff/control/steady_spin_lqr.hpp"
 #include "emff/ensemble/grid_axis.hpp"
-#include "emff/io/scenario.hpp"
+#include "emff/io/pair_scenario.hpp"
 #include "emff/linear/open_loop.hpp"
 #include "emff/reproduction/comparison.hpp"
-#include "emff/sim/closed_loop_simulation.hpp"
-#include "emff/sim/stability_boundary.hpp"
+#include "emff/sim/boundary_scan.hpp"
+#include "emff/sim/closed_loop_run.hpp"
+#include "emff/sim/initial_deviation.hpp"
+#include "emff/sim/pair_plant.hpp"
 #include "emff/sizing/near_field_error.hpp"
 
 namespace emff::reproduction {
 
 /// What every step reads: the scenario, its model, and the report's simulation options.
 struct Context {
-  const io::Scenario& scenario;
+  const io::PairScenario& scenario;
   model::TwoCraftModel model;
-  sim::SimulationOptions base;  ///< the scenario's [simulation] with the report's overrides (horizon, caps)
+  sim::RunOptions base;  ///< the scenario's [simulation] with the report's overrides (horizon, caps)
   double boundary_precision_percent = 0.5;
   long roa_points_r = 9, roa_points_attitude = 5;  ///< the region-of-attraction grid (coarse by default)
   int threads = 0;                                 ///< for the region of attraction (0: all cores)
@@ -43,7 +46,12 @@ struct StepFailure {
 };
 
 /// The cost level whose runs the paper's own figures resemble ("reasonable" when the scenario has it).
-std::string paper_level(const io::Scenario& scenario);
+std::string paper_level(const io::PairScenario& scenario);
+
+/// The scenario's plant under a design's gain (its limits and force model), as every closed-loop step runs it.
+std::shared_ptr<const sim::PairPlant> pair_plant(const Context& context, const model::TwoCraftModel& model,
+                                                 const linear::Linearization& linearization,
+                                                 const sim::PairClosedLoop::Gain& gain);
 
 // --- Parameters (Tables 2-4, the offsets of Sec. V) ----------------------------------------------------------------
 struct ParametersStep {
@@ -78,7 +86,8 @@ struct RunRecord {
   std::string cost_level;
   double offset_percent = 0.0;
   std::string start;  ///< "radial" or "attitude"
-  sim::SimulationResult result;
+  std::shared_ptr<const sim::PairPlant> plant;
+  sim::RunResult result;
 };
 struct RunsStep {
   std::vector<RunRecord> runs;
@@ -93,7 +102,8 @@ RunsStep runs_step(const Context& context, const linear::Linearization& lineariz
 struct StiffeningRun {
   std::string momentum;  ///< "stored" (RW-3 stores momentum) or "lumped" (RW-3 part of the body)
   std::string loop;      ///< "open" (K = 0, u = u0) or "closed"
-  sim::SimulationResult result;
+  std::shared_ptr<const sim::PairPlant> plant;
+  sim::RunResult result;
   double fastest_open_loop_frequency_rad_s = 0.0;       ///< largest |Im λ| of the model's open-loop linearization
   std::complex<double> fastest_closed_loop_eigenvalue;  ///< of its design, largest |Im λ|
 };
@@ -126,6 +136,7 @@ NCraftStep n_craft_step(const Context& context, const SpectrumStep& spectrum, co
 // --- Stability boundary (Sec. V) -----------------------------------------------------------------------------------
 struct BoundaryStep {
   std::map<std::string, sim::BoundaryScan> scans;
+  std::map<std::string, std::shared_ptr<const sim::PairPlant>> plants;  ///< the plant each scan ran on
   std::vector<StepFailure> failures;
   std::vector<Comparison> comparisons;
 };
@@ -159,7 +170,7 @@ struct RoaMap {
   /// Δr(0) in m over ±2/3 of the divergence bound (±60 % of r0 in the paper's scenario); Δα1(0) in rad over ±0.3
   /// of its bound (±0.3 rad).
   ensemble::GridAxis r, attitude;
-  std::vector<nlohmann::json> points;  ///< ensemble::run_record of each point, index = j · r.points + i
+  std::vector<nlohmann::json> points;  ///< io::run_record of each point, index = j · r.points + i
   double r0_m = 0.0;
 };
 struct RoaStep {

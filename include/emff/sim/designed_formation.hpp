@@ -1,14 +1,14 @@
 #pragma once
 /// A formation taken from its request to a closed loop in one call (issue 14): the trim, its rotating-frame chart,
-/// the linearization with the unreachable modes set apart, and the LQR at one cost level, owned together because
-/// FormationLoop refers into them.
+/// the linearization with the unreachable modes set apart, and the LQR at one cost level, owned together because the
+/// chart and the design refer to one another (sim::FormationPlant puts them behind the closed-loop engine).
 #include <memory>
 #include <string>
 
 #include "emff/control/formation_lqr.hpp"
 #include "emff/linear/formation_linearization.hpp"
 #include "emff/model/formation_trim.hpp"
-#include "emff/sim/formation_closed_loop.hpp"
+#include "emff/model/rotating_frame.hpp"
 
 namespace emff::sim {
 
@@ -18,7 +18,6 @@ struct DesignedFormation {
   model::RotatingFrameChart chart;
   linear::FormationLinearization linearization;
   control::FormationLqr design;
-  [[nodiscard]] FormationLoop loop() const { return {chart, trim.input, linearization, design}; }
 };
 
 /// Throws what trim_formation, linearize_formation and design_formation_lqr throw.

@@ -84,8 +84,10 @@ struct FormationSimulationResult {
   Eigen::MatrixXd states;                    ///< 16N × k, column j is x(times_s[j])
   Eigen::MatrixXd linear_momentum_Ns;        ///< 3 × k, inertial components
   Eigen::MatrixXd angular_momentum_kg_m2_s;  ///< 3 × k, about the inertial origin
-  Eigen::VectorXd energy_J;                  ///< k: kinetic (orbits, bodies, wheels) + Σ_{i<j} −μ_i·B_j(r_i)
-  Eigen::MatrixXd quaternion_norms;          ///< N × k
+  /// k: kinetic (orbits, bodies, wheels) + Σ_{i<j} −μ_i·B_j(r_i), or for a near-field model the coils' interaction
+  /// energy from the vector potential (NCraftModel::energy)
+  Eigen::VectorXd energy_J;
+  Eigen::MatrixXd quaternion_norms;  ///< N × k
   ConservationDrift linear_momentum_drift, angular_momentum_drift, energy_drift;
   double max_quaternion_norm_error = 0.0;  ///< max over craft and times of | |q| − 1 |
   ExpectedConservation expected;

@@ -1,7 +1,6 @@
 #pragma once
-/// Where a closed-loop run starts: any deviation from the steady spin (Eqs. 39-42) in the paper's 18 states plus
-/// the two RW-3 rates, and the small seeded perturbation that every run adds by default so that no subspace is left
-/// unexcited (a pure radial start keeps ψ, α1, α2, β1, β2 at exactly zero; docs/simulation.md).
+/// Where a run of the paper's pair starts: any deviation from the steady spin (Eqs. 39-42) in the paper's 18 states
+/// plus the two RW-3 rates (sim::PairPlant's start coordinates, docs/simulation.md).
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
@@ -11,7 +10,7 @@
 
 #include "emff/linear/linearize.hpp"
 #include "emff/model/steady_spin.hpp"
-#include "emff/sim/closed_loop.hpp"
+#include "emff/sim/run_options.hpp"
 
 namespace emff::sim {
 
@@ -47,7 +46,7 @@ std::string_view initial_deviation_unit(int index);
 /// An RW-3 rate deviation beyond this (about 9500 rpm) is faster than any reaction wheel.
 inline constexpr double kMaxWheelRateDeviation_rad_s = 1000.0;
 
-/// The largest |value| each entry may start with (exclusive): the divergence bounds (r: radius_fraction · r0, the
+/// The largest |value| each entry may start with (exclusive): the divergence bounds (r: separation_fraction · r0, the
 /// collision bound inward and the escape bound outward; angles: angle_rad; ṙ: rate_per_s · r0; angle rates:
 /// rate_per_s), and kMaxWheelRateDeviation_rad_s for the wheel rates. One rule for the library, the CLI and the
 /// scenario reader.
@@ -61,19 +60,5 @@ InitialDeviation deviation_of(const model::SteadySpin& trim, double time_s, cons
 /// The natural size of each entry: the paper states' physical scales (r0, 1 rad, r0 |φ̇0|, |φ̇0|) and, for the wheel
 /// rates, the larger of |δ̇3,0| and |φ̇0|.
 Eigen::Matrix<double, kInitialDeviations, 1> initial_deviation_scales(const model::SteadySpin& trim);
-
-/// A small random deviation added to every run's start; size 0 switches it off.
-struct Perturbation {
-  /// Fraction of each entry's natural scale: entry i gets size · scale_i · u_i, u_i uniform in [−1, 1]. Its default
-  /// 1e-6 is far below anything physical (7.5 µm, 1 µrad) and far above the integrator's absolute tolerances
-  /// (rtol · scale); docs/simulation.md shows that the verdicts are the same from 1e-9 to 1e-5 (and with none), and
-  /// that 1e-4 starts to move a transition.
-  double size = 1e-6;
-  std::uint64_t seed = 1;  ///< the same seed gives the same perturbation on every machine
-};
-
-/// The perturbation itself: u_i from std::mt19937_64(seed) (its output is specified bit for bit by the standard),
-/// mapped to [−1, 1) by its top 53 bits. Throws std::invalid_argument for a size outside [0, 1e-3].
-InitialDeviation seeded_perturbation(const model::SteadySpin& trim, const Perturbation& perturbation);
 
 }  // namespace emff::sim

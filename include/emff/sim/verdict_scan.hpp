@@ -10,7 +10,7 @@
 #include <optional>
 #include <vector>
 
-#include "emff/sim/closed_loop_simulation.hpp"
+#include "emff/sim/verdict.hpp"
 
 namespace emff::sim {
 

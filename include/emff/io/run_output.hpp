@@ -1,0 +1,47 @@
+#pragma once
+/// What a closed-loop run writes, whichever plant ran it: its CSV time series, its JSON summary (`emff simulate
+/// --json`) and its record (one flat JSON object: a map point's, a Monte Carlo sample's), under the names of
+/// docs/schemas/records.schema.json, with the scenario's craft names (docs/simulation.md, "Outputs").
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "emff/io/scenario.hpp"
+#include "emff/sim/closed_loop_plant.hpp"
+#include "emff/sim/closed_loop_run.hpp"
+
+namespace emff::io {
+
+/// time_s, the deviations d_<name>, the applied inputs u_<name>, the storing wheels' momenta h_<name> (N·m·s), then
+/// lin_d_<name> and lin_u_<name> of the linear closed loop (SI units; angles in rad).
+std::string run_csv(const sim::ClosedLoopPlant& plant, const sim::RunResult& result);
+
+/// Values by the start coordinates' names.
+nlohmann::json start_to_json(const sim::ClosedLoopPlant& plant, const Eigen::VectorXd& start);
+
+/// The wheels' momenta there, stability, max Re λ, the eigenvalues and the modes that are not strictly stable with
+/// their DOFs.
+nlohmann::json equilibrium_to_json(const sim::EquilibriumStability& equilibrium);
+
+/// The plant's force model, coils and limits, as the run used them.
+nlohmann::json plant_to_json(const sim::ClosedLoopPlant& plant);
+
+/// Each limited actuator's limit, peak demand and time beyond.
+nlohmann::json limit_use_to_json(const std::vector<sim::LimitUse>& uses);
+
+/// `emff simulate --json`: the scenario and design, the verdict, the start and its perturbation, peaks over the dense
+/// output, saturation, the wheels' momenta (initial, final, predicted), the momentum budgets, the predicted and final
+/// equilibria, nonlinear minus linear, solver settings and statistics.
+nlohmann::json run_summary_json(const Scenario& scenario, const std::string& cost_level,
+                                const sim::ClosedLoopPlant& plant, const sim::RunResult& result);
+
+/// The run as one flat record (an ensemble's map point or sample; no trajectory, no wall time, so that records are
+/// bitwise the same however they were run): converged, outcome, class, diverged_at_s, first_failing_bound,
+/// unstable_mode_dofs, settling_time_s, initial_ and final_scaled_deviation, final_spectral_abscissa, final_time_s,
+/// final_wheel_momentum_Nms, peak_dipole_Am2, peak_torque_Nm, steps, solver_message (null where it does not apply).
+nlohmann::json run_record(const sim::ClosedLoopPlant& plant, const sim::RunResult& result);
+
+/// What names the run's numbers in a journal's header: the start, the perturbation, the output grid, the solver's
+/// settings, the divergence bounds and the verdict's fractions.
+nlohmann::json run_options_identity(const sim::ClosedLoopPlant& plant, const sim::RunOptions& options);
+
+}  // namespace emff::io

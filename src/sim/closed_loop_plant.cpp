@@ -1,0 +1,143 @@
+#include "emff/sim/closed_loop_plant.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace emff::sim {
+
+std::string unstable_dofs(const EquilibriumStability& e) {
+  std::vector<std::string> names;
+  for (const auto& mode : e.unstable_modes) {
+    for (const auto& p : mode.dominant) {
+      if (std::find(names.begin(), names.end(), p.dof) == names.end()) names.push_back(p.dof);
+    }
+  }
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : " ") + n;
+  return out;
+}
+
+void ClosedLoopPlant::demand_of_deviation(Eigen::Ref<const Eigen::VectorXd> z, Eigen::Ref<Eigen::VectorXd> u) const {
+  u = nominal_input();
+  u.noalias() -= deviation_gain() * z;
+}
+
+void ClosedLoopPlant::clamp_at_limits(Eigen::Ref<Eigen::VectorXd> u) const {
+  const std::vector<InputChannel>& channels = input_channels();
+  for (std::size_t i = 0; i < channels.size(); ++i) {
+    if (!channels[i].limit) continue;
+    double& value = u(static_cast<Eigen::Index>(i));
+    value = std::clamp(value, -*channels[i].limit, *channels[i].limit);
+  }
+}
+
+void ClosedLoopPlant::input(double time_s, Eigen::Ref<const Eigen::VectorXd> x, Eigen::Ref<Eigen::VectorXd> u) const {
+  demand(time_s, x, u);
+  clamp_at_limits(u);
+}
+
+void ClosedLoopPlant::demand(double time_s, Eigen::Ref<const Eigen::VectorXd> x, Eigen::Ref<Eigen::VectorXd> u) const {
+  Eigen::VectorXd z(deviation_size());
+  deviation(time_s, x, z);
+  demand_of_deviation(z, u);
+}
+
+Eigen::VectorXd bound_view_of(const ClosedLoopPlant& plant, const Eigen::VectorXd& z) {
+  Eigen::VectorXd view(plant.bound_view_size());
+  plant.bound_view(z, view);
+  return view;
+}
+
+namespace {
+
+/// The largest s > 0 with |b + s d| < limit, for |b| < limit (a root of |d|² s² + 2 b·d s + |b|² − limit²).
+double reach_along(const Eigen::VectorXd& b, const Eigen::VectorXd& d, double limit) {
+  const double dd = d.squaredNorm();
+  if (!(dd > 0.0)) return std::numeric_limits<double>::infinity();
+  const double bd = b.dot(d), c = b.squaredNorm() - limit * limit;  // c < 0 inside
+  const double discriminant = bd * bd - dd * c;
+  // The positive root; the form with no cancellation for either sign of bd.
+  return bd > 0.0 ? -c / (bd + std::sqrt(discriminant)) : (std::sqrt(discriminant) - bd) / dd;
+}
+
+Eigen::VectorXd entries_of(const Eigen::VectorXd& view, const std::vector<int>& entries) {
+  Eigen::VectorXd out(static_cast<Eigen::Index>(entries.size()));
+  for (std::size_t k = 0; k < entries.size(); ++k) out(static_cast<Eigen::Index>(k)) = view(entries[k]);
+  return out;
+}
+
+}  // namespace
+
+BoundReach bound_reach(const ClosedLoopPlant& plant, const std::vector<DivergenceBound>& bounds,
+                       const Eigen::VectorXd& base, const Eigen::VectorXd& direction) {
+  // The start deviation and the bound view are linear in the start, so the view of base + s·direction is
+  // view(base) + s·view(direction).
+  const Eigen::VectorXd view_base =
+      base.size() ? bound_view_of(plant, plant.start_deviation(base)) : Eigen::VectorXd::Zero(plant.bound_view_size());
+  const Eigen::VectorXd view_direction = bound_view_of(plant, plant.start_deviation(direction));
+  BoundReach reach{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(), {}, {}};
+  for (const DivergenceBound& b : bounds) {
+    const Eigen::VectorXd at = entries_of(view_base, b.entries), along = entries_of(view_direction, b.entries);
+    if (!(at.norm() < b.limit)) {
+      reach.positive = reach.negative = 0.0;
+      reach.positive_bound = reach.negative_bound = b.name;
+      return reach;
+    }
+    double up = std::numeric_limits<double>::infinity(), down = up;
+    if (at.isZero(0.0)) {
+      // From the nominal the reach is the bound over the direction's size, both ways (no root to round).
+      if (along.norm() > 0.0) up = down = b.limit / along.norm();
+    } else {
+      up = reach_along(at, along, b.limit);
+      down = reach_along(at, Eigen::VectorXd(-along), b.limit);
+    }
+    if (up < reach.positive) reach = {up, reach.negative, b.name, reach.negative_bound};
+    if (down < reach.negative) reach = {reach.positive, down, reach.positive_bound, b.name};
+  }
+  return reach;
+}
+
+void require_inside_bounds(const ClosedLoopPlant& plant, const std::vector<DivergenceBound>& bounds,
+                           const Eigen::VectorXd& start) {
+  const Eigen::VectorXd view = bound_view_of(plant, plant.start_deviation(start));
+  for (const DivergenceBound& b : bounds) {
+    const Eigen::VectorXd at = entries_of(view, b.entries);
+    const double size = at.size() == 1 ? at(0) : at.norm();
+    if (!(std::abs(size) < b.limit)) {
+      throw std::invalid_argument(fmt::format(
+          "the start's {} = {:g}{}{} is at or beyond its bound ±{:g}{}{}; start inside the bound or widen it", b.name,
+          size, b.unit.empty() ? "" : " ", b.unit, b.limit, b.unit.empty() ? "" : " ", b.unit));
+    }
+  }
+}
+
+int start_axis_index(const ClosedLoopPlant& plant, const std::string& name) {
+  const auto& axes = plant.start_axes();
+  for (std::size_t i = 0; i < axes.size(); ++i) {
+    if (axes[i].name == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+void refuse_replaced_axes(const ClosedLoopPlant& plant, const NamedValues& values) {
+  const auto& axes = plant.start_axes();
+  auto given = [&values](const std::string& name) {
+    return std::any_of(values.begin(), values.end(), [&](const auto& v) { return v.first == name && v.second != 0.0; });
+  };
+  for (const StartAxis& axis : axes) {
+    if (axis.replaces.empty() || !given(axis.name)) continue;
+    for (const int r : axis.replaces) {
+      const std::string& other = axes[static_cast<std::size_t>(r)].name;
+      if (given(other)) {
+        throw std::invalid_argument(
+            fmt::format("the start gives {} and {}, which both set {}; give one", axis.name, other, other));
+      }
+    }
+  }
+}
+
+}  // namespace emff::sim
