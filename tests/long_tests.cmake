@@ -33,6 +33,7 @@ set(EMFF_LONG_CXX_TESTS
   ClosedLoopSimulation.FinalWheelMomentaEqualTheConservationPrediction
   FormationLqr.ThePairsSpectrumIsThePapersAtEveryCostLevel
   FormationSimulation.AdamsAndBdfAgree
+  FormationNearField.MomentumChangesOnlyByTheExternalImpulseUpToTheQuadraturesError
 )
 foreach(name IN LISTS EMFF_LONG_CXX_TESTS)
   set_tests_properties(${name} PROPERTIES LABELS "unit;long" TIMEOUT @EMFF_LONG_UNIT_TIMEOUT@)

@@ -23,6 +23,7 @@
 #include "emff/io/atomic_file.hpp"
 #include "emff/io/csv_text.hpp"
 #include "emff/io/json.hpp"
+#include "emff/io/run_output.hpp"
 #include "emff/sim/boundary_scan.hpp"
 #include "emff/sim/closed_loop_run.hpp"
 #include "emff/sizing/near_field_error.hpp"
@@ -49,15 +50,12 @@ struct PlantRun {
   sim::RunResult far, near;
 };
 
+/// A run's record (the fields every record has) with the pair's final Δr and the run's wall time.
 nlohmann::json run_json(const sim::RunResult& r, bool pair) {
-  return {{"outcome", sim::to_string(r.outcome.verdict)},
-          {"final_scaled_deviation", io::finite_or_null(r.outcome.final_scaled_deviation)},
-          {"final_radial_deviation_m", pair ? nlohmann::json(r.final_deviation(0)) : nlohmann::json()},
-          {"peak_dipole_Am2", r.peaks.max_dipole_Am2},
-          {"peak_torque_Nm", r.peaks.max_torque_Nm},
-          {"final_wheel_momentum_Nms", io::vector_to_json(r.final_wheel_momenta_Nms)},
-          {"final_rw3_momentum_Nms", io::vector_to_json(r.final_wheel_momenta_Nms)},  // its older name, one release
-          {"wall_time_s", r.wall_time_s}};
+  nlohmann::json record = io::run_record(sim::summarize(r));
+  record["final_radial_deviation_m"] = pair ? nlohmann::json(r.final_deviation(0)) : nlohmann::json();
+  record["wall_time_s"] = r.wall_time_s;
+  return record;
 }
 
 /// The closest nominal separation of two craft (the pair's 2 r0).
@@ -170,7 +168,8 @@ void register_near_field(CLI::App& app) {
                            {"far_field_plant", run_json(run.far, c.pair != nullptr)},
                            {"near_field_plant", run_json(run.near, c.pair != nullptr)}});
     }
-    nlohmann::json j = {{"scenario", scenario.source},
+    nlohmann::json j = {{"kind", "near_field"},
+                        {"scenario", scenario.source},
                         {"scenario_kind", c.scenario.kind()},
                         {"cost_level", c.level},
                         {"coil_radius_m", coils.radius_m},

@@ -261,8 +261,6 @@ void simulate(const CommandOptions& o) {
   p.options.start = checked_command_line_start(o, *c.plant).value_or(c.default_start());
   const sim::RunResult r = sim::run_closed_loop(*c.plant, p.options);
   nlohmann::json summary = io::run_summary_json(c.scenario, c.level, *c.plant, r);
-  if (c.pair)
-    summary["radial_offset_percent"] = 100.0 * p.options.start(model::kR) / c.pair->linearization.trim.radius_m;
   const std::string stem = run_stem(c, p.options.start);
   const std::filesystem::path csv = std::filesystem::path(o.out) / (stem + ".csv");
   const std::filesystem::path json = std::filesystem::path(o.out) / (stem + "_summary.json");

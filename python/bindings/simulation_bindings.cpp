@@ -53,13 +53,7 @@ py::dict peaks_dict(const sim::ClosedLoopPlant& plant, const sim::Peaks& p) {
   return out;
 }
 
-nlohmann::json summary_of(const Run& r) {
-  nlohmann::json j = io::run_summary_json(r.scenario, r.cost, *r.plant, r.result);
-  if (const auto* pair = dynamic_cast<const sim::PairPlant*>(r.plant.get())) {
-    j["radial_offset_percent"] = 100.0 * r.result.options.start(model::kR) / pair->trim().radius_m;
-  }
-  return j;
-}
+nlohmann::json summary_of(const Run& r) { return io::run_summary_json(r.scenario, r.cost, *r.plant, r.result); }
 
 std::vector<std::string> names_of_inputs(const sim::ClosedLoopPlant& plant) {
   std::vector<std::string> names;

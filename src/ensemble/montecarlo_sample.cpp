@@ -11,7 +11,7 @@ namespace emff::ensemble {
 namespace {
 
 nlohmann::json unrun_record(const char* outcome, const std::exception& e) {
-  return {{"converged", false}, {"outcome", outcome}, {"class", "unresolved"}, {"solver_message", e.what()}};
+  return io::unrun_record(outcome, e.what());
 }
 
 /// The sample's case: its own trim and design when its draws change more than the start and the run's settings.
@@ -49,7 +49,7 @@ MonteCarloSample run_montecarlo_sample(const io::Scenario& scenario, const Close
     run.linear = false;
     if (options.derive_perturbation_seed) run.perturbation.seed = sample_perturbation_seed(options.seed, index);
     sim::RunResult result = sim::run_closed_loop(*c->plant, run);
-    out.record = io::run_record(*c->plant, result);
+    out.record = io::run_record(sim::summarize(result));
     out.record["perturbation_seed"] = run.perturbation.seed;
     if (options.keep_run) {
       out.run = std::move(result);

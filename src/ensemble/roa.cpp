@@ -104,7 +104,7 @@ nlohmann::json roa_point_record(const ClosedLoopCase& c, const sim::RunOptions& 
   sim::RunOptions run = options;
   run.linear = false;
   run.start = roa_start(c, grid, index);
-  nlohmann::json record = io::run_record(*c.plant, sim::run_closed_loop(*c.plant, run));
+  nlohmann::json record = io::run_record(sim::summarize(sim::run_closed_loop(*c.plant, run)));
   record[grid.x.name] = grid.x.values()[static_cast<std::size_t>(index % grid.x.points)];
   if (grid.y) record[grid.y->name] = grid.y->values()[static_cast<std::size_t>(index / grid.x.points)];
   return record;

@@ -23,21 +23,9 @@ json boundary_transitions_json(const std::vector<sim::BoundaryTransition>& trans
 }
 
 json boundary_trial_json(const sim::BoundaryTrial& t) {
-  return {{"offset_percent", t.offset_percent},
-          {"outcome", sim::to_string(t.verdict)},
-          {"verdict_class", sim::to_string(t.verdict_class())},
-          {"converged", t.verdict == sim::Verdict::kConverged},
-          {"first_failing_bound", optional_text_json(t.first_failing_bound)},
-          {"first_failing_dof", optional_text_json(t.first_failing_bound)},  // its older name, for one release
-          {"diverged_at_s", optional_number_json(t.diverged_at_s)},
-          {"unstable_mode_dofs", optional_text_json(t.unstable_mode_dofs)},
-          {"final_spectral_abscissa", optional_number_json(t.final_spectral_abscissa)},
-          {"final_scaled_deviation", finite_or_null(t.final_scaled_deviation)},
-          {"final_time_s", t.final_time_s},
-          {"final_wheel_momentum_Nms", vector_to_json(t.final_wheel_momenta_Nms)},
-          {"final_rw3_momentum_Nms", vector_to_json(t.final_wheel_momenta_Nms)},  // its older name, for one release
-          {"solver_message", optional_text_json(t.solver_message)},
-          {"steps", t.steps}};
+  json trial = run_record(t);
+  trial["offset_percent"] = t.offset_percent;
+  return trial;
 }
 
 json boundary_json(const Scenario& scenario, const std::string& cost_level, const sim::ClosedLoopPlant& plant,

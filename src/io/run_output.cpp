@@ -7,6 +7,7 @@
 #include "emff/io/csv_text.hpp"
 #include "emff/io/digest.hpp"
 #include "emff/io/json.hpp"
+#include "emff/sim/pair_plant.hpp"
 
 namespace emff::io {
 
@@ -164,7 +165,10 @@ json run_summary_json(const Scenario& scenario, const std::string& cost_level, c
   const sim::IntegratorOptions& integrator = r.options.integrator;
   const sim::Outcome& o = r.outcome;
   const ScenarioCommon& common = scenario.common();
-  const int r_index = scenario.is_pair() ? 0 : -1;  // the pair's start coordinate 0 is Δr
+  // The pair's radial offset Δr(0) (its start coordinate r), as the paper gives its runs; null for a formation.
+  const auto* pair = dynamic_cast<const sim::PairPlant*>(&plant);
+  std::optional<double> radial_offset_m;
+  if (pair) radial_offset_m = r.options.start.size() ? r.options.start(model::kR) : 0.0;
   json linear_momentum = nullptr, momentum_alias = nullptr;
   const double relative_residual = H.scale_Nms > 0 ? H.residual_Nms / H.scale_Nms : 0.0;
   if (r.linear_momentum)
@@ -178,113 +182,112 @@ json run_summary_json(const Scenario& scenario, const std::string& cost_level, c
       {"scale_Nms", H.scale_Nms},
       {"linear_momentum_change_Ns", r.linear_momentum ? json(r.linear_momentum->change_Ns) : json(nullptr)},
       {"linear_momentum_scale_Ns", r.linear_momentum ? json(r.linear_momentum->scale_Ns) : json(nullptr)}};
-  return {{"kind", "closed_loop_run"},
-          {"scenario", common.source},
-          {"scenario_sha256", sha256_hex(common.text)},
-          {"scenario_kind", scenario.kind()},
-          {"formation", scenario.is_formation() ? json(scenario.name()) : json(nullptr)},
-          {"spacecraft", plant.craft_names()},
-          {"spacecraft_count", plant.craft_names().size()},
-          {"cost_level", cost_level},
-          {"outcome", sim::to_string(o.verdict)},
-          {"verdict_class", sim::to_string(sim::classify(o.verdict))},
-          {"converged", o.converged()},
-          {"diverged_at_s", optional_number_json(o.diverged_at_s)},
-          {"first_failing_bound", optional_text_json(o.first_failing_bound)},
-          {"first_failing_dof", optional_text_json(o.first_failing_bound)},  // its older name, for one release
-          {"solver_failed", o.solver_failed()},
-          {"solver_flag", optional_text_json(o.solver_flag)},
-          {"solver_message", o.solver_message},
-          {"horizon_s", r.options.horizon_s},
-          {"radial_offset_m", r_index >= 0 && r.options.start.size() ? json(r.options.start(r_index))
-                              : r_index >= 0                         ? json(0.0)
-                                                                     : json(nullptr)},
-          {"initial_deviation", start_to_json(plant, r.options.start)},
-          {"perturbation",
-           {{"size", r.options.perturbation.size},
-            {"seed", r.options.perturbation.seed},
-            {"values", start_to_json(plant, r.perturbation)}}},
-          {"initial_scaled_deviation", o.initial_scaled_deviation},
-          {"final_scaled_deviation", finite_or_null(o.final_scaled_deviation)},
-          {"convergence_fraction", r.options.convergence_fraction},
-          {"settling_time_s", optional_number_json(o.settling_time_s)},
-          {"settling_fraction", r.options.settling_fraction},
-          {"final_time_s", r.final_time_s},
-          {"final_deviation", named(plant.deviation_names(), r.final_deviation)},
-          {"plant", plant_to_json(plant)},
-          {"saturation",
-           {{"nonlinear", limit_use_to_json(r.limit_use)},
-            {"nonlinear_taken_over",
-             "the dense output of every internal step; coils and motors are clamped at their limits, wheel speeds are "
-             "only checked (the plant does not cut the motor)"},
-            {"linear_is_saturated", false},
-            {"linear", limit_use_to_json(r.linear_limit_use)},
-            {"linear_taken_over",
-             "the output samples; the linear loop is u0 - K dz unclamped, so these are the times its demand exceeds a "
-             "limit"}}},
-          {"peak_dipole_Am2", r.peaks.max_dipole_Am2},
-          {"peak_torque_Nm", r.peaks.max_torque_Nm},
-          {"peak_dipole_per_coil_Am2", peaks_dipole},
-          {"peak_torque_per_wheel_Nm", peaks_torque},
-          {"peaks",
-           {{"inputs", input_peaks},
-            {"deviations", named_peaks(plant.deviation_names(), r.peaks.deviations)},
-            {"wheel_momentum_Nms", wheel_peaks},
-            {"rw3_momentum_Nms", wheel_peaks},  // its older name, for one release
-            {"dense_samples", r.peaks.samples},
-            {"taken_over", "the dense output of every internal step"}}},
-          {"wheels", wheels},
-          {"wheel_momentum_Nms", wheel_momenta},
-          {"rw3_momentum_Nms", wheel_momenta},  // its older name, for one release
-          {"angular_momentum_Nms",
-           {{"initial", vector_to_json(H.initial_Nms)},
-            {"final", vector_to_json(H.final_Nms)},
-            {"external_impulse", vector_to_json(H.external_impulse_Nms)},
-            {"residual", H.residual_Nms},
-            {"relative_residual", relative_residual},
-            {"scale", H.scale_Nms}}},
-          {"linear_momentum_Ns", linear_momentum},
-          {"momentum", momentum_alias},
-          {"max_nonlinear_minus_linear", r.max_nonlinear_minus_linear},
-          {"predicted_equilibrium", r.predicted ? equilibrium_to_json(r.predicted->equilibrium) : json(nullptr)},
-          {"final_equilibrium", r.final_equilibrium ? equilibrium_to_json(*r.final_equilibrium) : json(nullptr)},
-          {"wall_time_s", r.wall_time_s},
-          {"relative_tolerance", integrator.relative_tolerance},
-          {"max_steps_per_output", integrator.max_steps},
-          {"method", method_name(integrator)},
-          {"jacobian", jacobian_name(integrator)},
-          {"integrator",  // a formation summary's older grouping, for one release
-           {{"method", method_name(integrator)},
-            {"jacobian", jacobian_name(integrator)},
-            {"relative_tolerance", integrator.relative_tolerance}}},
-          {"statistics", integrator_statistics_to_json(r.statistics)}};
+  // Every field of a run's record (run_record), then what only a whole run's summary has.
+  json summary = run_record(sim::summarize(r));
+  summary.update(
+      json{{"kind", "closed_loop_run"},
+           {"scenario", common.source},
+           {"scenario_sha256", sha256_hex(common.text)},
+           {"scenario_kind", scenario.kind()},
+           {"formation", scenario.is_formation() ? json(scenario.name()) : json(nullptr)},
+           {"spacecraft", plant.craft_names()},
+           {"spacecraft_count", plant.craft_names().size()},
+           {"cost_level", cost_level},
+           {"solver_failed", o.solver_failed()},
+           {"solver_flag", optional_text_json(o.solver_flag)},
+           {"horizon_s", r.options.horizon_s},
+           {"radial_offset_m", radial_offset_m ? json(*radial_offset_m) : json(nullptr)},
+           {"radial_offset_percent",
+            radial_offset_m ? json(100.0 * *radial_offset_m / pair->trim().radius_m) : json(nullptr)},
+           {"initial_deviation", start_to_json(plant, r.options.start)},
+           {"perturbation",
+            {{"size", r.options.perturbation.size},
+             {"seed", r.options.perturbation.seed},
+             {"values", start_to_json(plant, r.perturbation)}}},
+           {"convergence_fraction", r.options.convergence_fraction},
+           {"settling_fraction", r.options.settling_fraction},
+           {"final_deviation", named(plant.deviation_names(), r.final_deviation)},
+           {"plant", plant_to_json(plant)},
+           {"saturation",
+            {{"nonlinear", limit_use_to_json(r.limit_use)},
+             {"nonlinear_taken_over",
+              "the dense output of every internal step; coils and motors are clamped at their limits, wheel speeds are "
+              "only checked (the plant does not cut the motor)"},
+             {"linear_is_saturated", false},
+             {"linear", limit_use_to_json(r.linear_limit_use)},
+             {"linear_taken_over",
+              "the output samples; the linear loop is u0 - K dz unclamped, so these are the times its demand exceeds a "
+              "limit"}}},
+           {"peak_dipole_per_coil_Am2", peaks_dipole},
+           {"peak_torque_per_wheel_Nm", peaks_torque},
+           {"peaks",
+            {{"inputs", input_peaks},
+             {"deviations", named_peaks(plant.deviation_names(), r.peaks.deviations)},
+             {"wheel_momentum_Nms", wheel_peaks},
+             {"rw3_momentum_Nms", wheel_peaks},  // its older name, for one release
+             {"dense_samples", r.peaks.samples},
+             {"taken_over", "the dense output of every internal step"}}},
+           {"wheels", wheels},
+           {"wheel_momentum_Nms", wheel_momenta},
+           {"rw3_momentum_Nms", wheel_momenta},  // its older name, for one release
+           {"angular_momentum_Nms",
+            {{"initial", vector_to_json(H.initial_Nms)},
+             {"final", vector_to_json(H.final_Nms)},
+             {"external_impulse", vector_to_json(H.external_impulse_Nms)},
+             {"residual", H.residual_Nms},
+             {"relative_residual", relative_residual},
+             {"scale", H.scale_Nms}}},
+           {"linear_momentum_Ns", linear_momentum},
+           {"momentum", momentum_alias},
+           {"max_nonlinear_minus_linear", r.max_nonlinear_minus_linear},
+           {"predicted_equilibrium", r.predicted ? equilibrium_to_json(r.predicted->equilibrium) : json(nullptr)},
+           {"final_equilibrium", r.final_equilibrium ? equilibrium_to_json(*r.final_equilibrium) : json(nullptr)},
+           {"wall_time_s", r.wall_time_s},
+           {"relative_tolerance", integrator.relative_tolerance},
+           {"max_steps_per_output", integrator.max_steps},
+           {"method", method_name(integrator)},
+           {"jacobian", jacobian_name(integrator)},
+           {"integrator",  // a formation summary's older grouping, for one release
+            {{"method", method_name(integrator)},
+             {"jacobian", jacobian_name(integrator)},
+             {"relative_tolerance", integrator.relative_tolerance}}},
+           {"statistics", integrator_statistics_to_json(r.statistics)}});
+  return summary;
 }
 
-json run_record(const sim::ClosedLoopPlant& plant, const sim::RunResult& r) {
-  (void)plant;
-  const sim::Outcome& o = r.outcome;
-  std::string unstable;
-  if (r.final_equilibrium && !r.final_equilibrium->stable) unstable = sim::unstable_dofs(*r.final_equilibrium);
+json run_record(const sim::RunSummary& r) {
+  const char* verdict_class = sim::to_string(r.verdict_class());
   return {
-      {"converged", o.converged()},
-      {"outcome", sim::to_string(o.verdict)},
-      {"class", sim::to_string(sim::classify(o.verdict))},
-      {"diverged_at_s", optional_number_json(o.diverged_at_s)},
-      {"first_failing_bound", optional_text_json(o.first_failing_bound)},
-      {"first_failing_dof", optional_text_json(o.first_failing_bound)},  // its older name, for one release
-      {"unstable_mode_dofs", optional_text_json(unstable)},
-      {"settling_time_s", optional_number_json(o.settling_time_s)},
-      {"initial_scaled_deviation", o.initial_scaled_deviation},
-      {"final_scaled_deviation", finite_or_null(o.final_scaled_deviation)},
-      {"final_spectral_abscissa", r.final_equilibrium ? json(r.final_equilibrium->max_real_part) : json(nullptr)},
+      {"converged", r.verdict == sim::Verdict::kConverged},
+      {"outcome", sim::to_string(r.verdict)},
+      {"verdict_class", verdict_class},
+      {"class", verdict_class},  // its older name, for one release
+      {"diverged_at_s", optional_number_json(r.diverged_at_s)},
+      {"first_failing_bound", optional_text_json(r.first_failing_bound)},
+      {"first_failing_dof", optional_text_json(r.first_failing_bound)},  // its older name, for one release
+      {"unstable_mode_dofs", optional_text_json(r.unstable_mode_dofs)},
+      {"settling_time_s", optional_number_json(r.settling_time_s)},
+      {"initial_scaled_deviation", finite_or_null(r.initial_scaled_deviation)},
+      {"final_scaled_deviation", finite_or_null(r.final_scaled_deviation)},
+      {"final_spectral_abscissa", optional_number_json(r.final_spectral_abscissa)},
       {"final_time_s", r.final_time_s},
       {"final_wheel_momentum_Nms", vector_to_json(r.final_wheel_momenta_Nms)},
       {"final_rw3_momentum_Nms", vector_to_json(r.final_wheel_momenta_Nms)},  // its older name, for one release
-      {"peak_dipole_Am2", r.peaks.max_dipole_Am2},
-      {"peak_torque_Nm", r.peaks.max_torque_Nm},
-      {"steps", r.statistics.steps},
-      {"solver_message", optional_text_json(o.solver_message)},
+      {"peak_dipole_Am2", r.peak_dipole_Am2},
+      {"peak_torque_Nm", r.peak_torque_Nm},
+      {"steps", r.steps},
+      {"solver_message", optional_text_json(r.solver_message)},
   };
+}
+
+json unrun_record(const std::string& outcome, const std::string& reason) {
+  json record = run_record(sim::RunSummary{});
+  for (auto& [key, value] : record.items()) value = nullptr;
+  record["converged"] = false;
+  record["outcome"] = outcome;
+  record["verdict_class"] = record["class"] = "unresolved";
+  record["solver_message"] = reason;
+  return record;
 }
 
 json run_options_identity(const sim::ClosedLoopPlant& plant, const sim::RunOptions& s) {

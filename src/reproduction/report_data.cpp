@@ -67,7 +67,6 @@ json write_runs(const fs::path& folder, const RunsStep& step, const io::PairScen
     json s = io::run_summary_json(scenario, r.cost_level, *r.plant, r.result);
     s["csv"] = name;
     s["offset_percent"] = r.offset_percent;
-    s["radial_offset_percent"] = 100.0 * r.result.options.start(model::kR) / scenario.parameters.radius_m;
     s["start"] = r.start;
     runs.push_back(s);
   }

@@ -42,7 +42,7 @@ RoaStep roa_step(const Context& context, const linear::Linearization& linearizat
         initial.values(model::kR) = rs[static_cast<std::size_t>(index % r.points)];
         initial.values(attitude_index) = as[static_cast<std::size_t>(index / r.points)];
         o.start = initial.values;
-        nlohmann::json record = io::run_record(*plant, sim::run_closed_loop(*plant, o));
+        nlohmann::json record = io::run_record(sim::summarize(sim::run_closed_loop(*plant, o)));
         record["index"] = index;
         record["r"] = initial.values(model::kR);
         record[kRoaAttitudeDof] = initial.values(attitude_index);

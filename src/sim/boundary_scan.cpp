@@ -43,19 +43,8 @@ void check_family(const ClosedLoopPlant& plant, const BoundaryScanOptions& scan)
 
 BoundaryTrial trial_of(double percent, const RunResult& r) {
   BoundaryTrial t;
+  static_cast<RunSummary&>(t) = summarize(r);
   t.offset_percent = percent;
-  t.verdict = r.outcome.verdict;
-  t.first_failing_bound = r.outcome.first_failing_bound;
-  t.diverged_at_s = r.outcome.diverged_at_s;
-  if (r.final_equilibrium) {
-    t.final_spectral_abscissa = r.final_equilibrium->max_real_part;
-    if (!r.final_equilibrium->stable) t.unstable_mode_dofs = unstable_dofs(*r.final_equilibrium);
-  }
-  t.final_wheel_momenta_Nms = r.final_wheel_momenta_Nms;
-  t.final_scaled_deviation = r.outcome.final_scaled_deviation;
-  t.final_time_s = r.final_time_s;
-  t.solver_message = r.outcome.solver_message;
-  t.steps = r.statistics.steps;
   return t;
 }
 

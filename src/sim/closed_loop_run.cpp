@@ -98,6 +98,27 @@ OdeSystem closed_loop_system_with_bounds(const ClosedLoopPlant& plant, const std
   return system;
 }
 
+RunSummary summarize(const RunResult& r) {
+  RunSummary s;
+  s.verdict = r.outcome.verdict;
+  s.first_failing_bound = r.outcome.first_failing_bound;
+  s.diverged_at_s = r.outcome.diverged_at_s;
+  s.settling_time_s = r.outcome.settling_time_s;
+  s.initial_scaled_deviation = r.outcome.initial_scaled_deviation;
+  s.final_scaled_deviation = r.outcome.final_scaled_deviation;
+  if (r.final_equilibrium) {
+    s.final_spectral_abscissa = r.final_equilibrium->max_real_part;
+    if (!r.final_equilibrium->stable) s.unstable_mode_dofs = unstable_dofs(*r.final_equilibrium);
+  }
+  s.final_time_s = r.final_time_s;
+  s.final_wheel_momenta_Nms = r.final_wheel_momenta_Nms;
+  s.peak_dipole_Am2 = r.peaks.max_dipole_Am2;
+  s.peak_torque_Nm = r.peaks.max_torque_Nm;
+  s.steps = r.statistics.steps;
+  s.solver_message = r.outcome.solver_message;
+  return s;
+}
+
 RunResult run_closed_loop(const ClosedLoopPlant& plant, const RunOptions& options) {
   validate(options);
   const int starts = plant.start_size();

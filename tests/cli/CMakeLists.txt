@@ -20,10 +20,12 @@ set(EMFF_CLI_SECONDS_test_simulate 2)
 set(EMFF_CLI_SECONDS_test_analyze 1)
 set(EMFF_CLI_SECONDS_test_design 1)
 set(EMFF_CLI_SECONDS_test_actuators 10)
+set(EMFF_CLI_SECONDS_test_both_kinds 32)
 # Left out under the sanitizers (label `long`): they repeat the report pipeline or the formation closed loops at full
 # length; their C++ runs there in shorter tests.
 set(EMFF_LONG_CLI_TESTS cli.test_reproduce cli.test_readme cli.test_simulate_formation cli.test_ensembles
-                        cli.test_reliability_renders cli.test_reliability_folders cli.test_formation_control_runs)
+                        cli.test_reliability_renders cli.test_reliability_folders cli.test_formation_control_runs
+                        cli.test_both_kinds)
 set(EMFF_LONG_CLI_TESTS ${EMFF_LONG_CLI_TESTS} PARENT_SCOPE)
 # Those that draw a report with matplotlib (label `render`).
 set(EMFF_RENDER_CLI_TESTS cli.test_reproduce cli.test_reliability_renders cli.test_formation_control_runs)

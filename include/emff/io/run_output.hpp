@@ -34,11 +34,16 @@ nlohmann::json limit_use_to_json(const std::vector<sim::LimitUse>& uses);
 nlohmann::json run_summary_json(const Scenario& scenario, const std::string& cost_level,
                                 const sim::ClosedLoopPlant& plant, const sim::RunResult& result);
 
-/// The run as one flat record (an ensemble's map point or sample; no trajectory, no wall time, so that records are
-/// bitwise the same however they were run): converged, outcome, class, diverged_at_s, first_failing_bound,
-/// unstable_mode_dofs, settling_time_s, initial_ and final_scaled_deviation, final_spectral_abscissa, final_time_s,
-/// final_wheel_momentum_Nms, peak_dipole_Am2, peak_torque_Nm, steps, solver_message (null where it does not apply).
-nlohmann::json run_record(const sim::ClosedLoopPlant& plant, const sim::RunResult& result);
+/// The run as one flat record (a map's point, a Monte Carlo sample, a boundary scan's trial; no trajectory, no wall
+/// time, so that records are bitwise the same however they were run): converged, outcome, verdict_class,
+/// diverged_at_s, first_failing_bound, unstable_mode_dofs, settling_time_s, initial_ and final_scaled_deviation,
+/// final_spectral_abscissa, final_time_s, final_wheel_momentum_Nms, peak_dipole_Am2, peak_torque_Nm, steps,
+/// solver_message (null where it does not apply), and the older names class, first_failing_dof and
+/// final_rw3_momentum_Nms for one release (docs/schemas/records.schema.json, "run_record").
+nlohmann::json run_record(const sim::RunSummary& summary);
+/// The same fields for a run that never started (a Monte Carlo sample whose values the scenario refuses, or whose
+/// design failed): converged false, the outcome given, class "unresolved", the reason in solver_message, the rest null.
+nlohmann::json unrun_record(const std::string& outcome, const std::string& reason);
 
 /// What names the run's numbers in a journal's header: the start, the perturbation, the output grid, the solver's
 /// settings, the divergence bounds and the verdict's fractions.

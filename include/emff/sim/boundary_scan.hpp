@@ -34,22 +34,9 @@ struct BoundaryScanOptions {
   TaskRunner run_tasks;  ///< runs each batch of trials (the grid, a round of bisection) on threads; unset: serially
 };
 
-/// One simulated start.
-struct BoundaryTrial {
+/// One simulated start: the run's summary at its offset.
+struct BoundaryTrial : RunSummary {
   double offset_percent = 0.0;
-  Verdict verdict = Verdict::kSolverFailure;
-  std::string first_failing_bound;      ///< for kDiverged: the bound crossed first
-  std::optional<double> diverged_at_s;  ///< for kDiverged
-  /// For runs that reached the horizon: the largest real part of the loop at the equilibrium they ended on, and the
-  /// dominant DOFs of its modes that are not strictly stable (e.g. "alpha1 beta1").
-  std::optional<double> final_spectral_abscissa;
-  std::string unstable_mode_dofs;
-  Eigen::VectorXd final_wheel_momenta_Nms;  ///< where the run ended, wheel_channels() order
-  double final_scaled_deviation = 0.0;
-  double final_time_s = 0.0;
-  std::string solver_message;  ///< for kStepLimit, kTimeLimit and kSolverFailure
-  long steps = 0;
-  [[nodiscard]] VerdictClass verdict_class() const { return classify(verdict); }
 };
 
 /// The offsets whose predicted final equilibrium is closed-loop stable under the design (a transient can still fail

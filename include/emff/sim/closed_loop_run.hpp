@@ -95,6 +95,29 @@ struct RunResult {
   double wall_time_s = 0.0;  ///< nonlinear integration only
 };
 
+/// What a record keeps of one run (a map's point, a Monte Carlo sample, a boundary scan's trial): its verdict and the
+/// few numbers beside it, the same fields whichever plant ran it (docs/schemas/records.schema.json, "run_record").
+struct RunSummary {
+  Verdict verdict = Verdict::kSolverFailure;
+  std::string first_failing_bound;      ///< for kDiverged: the bound crossed first
+  std::optional<double> diverged_at_s;  ///< for kDiverged
+  std::optional<double> settling_time_s;
+  double initial_scaled_deviation = 0.0;
+  double final_scaled_deviation = 0.0;
+  /// For runs that reached the horizon: the largest real part of the loop at the equilibrium they ended on, and the
+  /// dominant DOFs of its modes that are not strictly stable (e.g. "alpha1 beta1").
+  std::optional<double> final_spectral_abscissa;
+  std::string unstable_mode_dofs;
+  double final_time_s = 0.0;
+  Eigen::VectorXd final_wheel_momenta_Nms;  ///< where the run ended, wheel_channels() order
+  double peak_dipole_Am2 = 0.0;             ///< Peaks::max_dipole_Am2
+  double peak_torque_Nm = 0.0;              ///< Peaks::max_torque_Nm
+  long steps = 0;
+  std::string solver_message;  ///< for kStepLimit, kTimeLimit and kSolverFailure
+  [[nodiscard]] VerdictClass verdict_class() const { return classify(verdict); }
+};
+RunSummary summarize(const RunResult& result);
+
 /// The closed loop as an ODE with the divergence bounds as root functions (g = limit² − |view|², one per bound), as
 /// run_closed_loop integrates it; for tests and benchmarks that drive the integrator themselves.
 OdeSystem closed_loop_system_with_bounds(const ClosedLoopPlant& plant, const std::vector<DivergenceBound>& bounds);
