@@ -61,6 +61,6 @@ void register_simulate(CLI::App& app);
 void register_boundary(CLI::App& app);
 void register_reproduce(CLI::App& app);
 void register_ensembles(CLI::App& app);   // roa, sweep, montecarlo (ensemble_commands.cpp)
-void register_near_field(CLI::App& app);  // near_field_command.cpp (issue 16)
+void register_near_field(CLI::App& app);  // near_field_command.cpp
 
 }  // namespace emff::cli

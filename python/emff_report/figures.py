@@ -354,7 +354,7 @@ def fig_response(ctx, spec):
     axes = fig.subplots(nrows, ncols, sharex=True, squeeze=False)
     div_t = as_float(run.get("diverged_at_s")) if run else math.nan
     failing = (run or {}).get("first_failing_dof")
-    # The actuators' limits as the run used them (issue 16): drawn on the inputs they clamp.
+    # The actuators' limits as the run used them: drawn on the inputs they clamp.
     limits = (((run or {}).get("plant") or {}).get("limits")) or {}
     drew_limit = False
     for k, (name, col) in enumerate(zip(names, cols)):
@@ -423,7 +423,7 @@ def fig_response(ctx, spec):
 
 
 def fig_near_field_error(ctx):
-    """The far field's relative force error against the exact coils, over the separation (issue 16)."""
+    """The far field's relative force error against the exact coils, over the separation."""
     data = read_csv(ctx.data("near_field_error.csv"),
                     required=["separation_m", "axial_force_error", "equatorial_force_error"])
     near = ctx.summary["sizing"].get("near_field") or {}

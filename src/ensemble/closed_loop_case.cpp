@@ -28,6 +28,19 @@ std::shared_ptr<const sim::ClosedLoopPlant> formation_plant(const std::shared_pt
 /// its trim at load).
 void require_trim_within_limits(const io::FormationScenario& s, const sim::DesignedFormation& f) {
   const sim::ActuatorLimits& limits = s.limits;
+  // The key the limit came from: the craft's own, else the array's ([simulation], or the coil design's current).
+  auto key = [&limits, &s](std::size_t craft, int axis, const char* own, const char* array) {
+    const auto member = std::string(own) == "dipole_limit_Am2"  ? &sim::CraftActuatorLimits::dipole_Am2
+                        : std::string(own) == "torque_limit_Nm" ? &sim::CraftActuatorLimits::torque_Nm
+                                                                : &sim::CraftActuatorLimits::wheel_speed_rad_s;
+    if (craft < limits.craft.size() && (limits.craft[craft].*member)[static_cast<std::size_t>(axis)]) {
+      return fmt::format("spacecraft[{}].{}", craft + 1, own);
+    }
+    if (member == &sim::CraftActuatorLimits::dipole_Am2 && limits.dipole_limit_origin.rfind("[coils]", 0) == 0) {
+      return std::string(s.coil_design && s.coil_design->turns ? "coils.max_current_A" : "coils.mass_kg");
+    }
+    return std::string(array);
+  };
   for (std::size_t i = 0; i < s.craft.size(); ++i) {
     const int craft = static_cast<int>(i);
     const std::string& name = s.craft[i].name;
@@ -36,16 +49,17 @@ void require_trim_within_limits(const io::FormationScenario& s, const sim::Desig
       const double dipole = std::abs(f.trim.dipole_B_Am2[i](a));
       if (const auto limit = limits.dipole(craft, a); limit && dipole > *limit) {
         throw io::ScenarioError(
-            s.source, 0, fmt::format("spacecraft[{}].dipole_limit_Am2", i + 1),
-            fmt::format("the steady spin needs {:.4g} A·m² from {}'s coil {}, more than its limit {:.4g} A·m²", dipole,
-                        name, a + 1, *limit),
+            s.source, 0, key(i, a, "dipole_limit_Am2", "simulation.dipole_limit_Am2"),
+            fmt::format("the steady spin needs {:.4g} A·m² from {}'s coil {}, more than its limit {:.4g} A·m² ({})",
+                        dipole, name, a + 1, *limit,
+                        limits.dipole_limit_origin.empty() ? "its own" : limits.dipole_limit_origin),
             fmt::format("a limit of at least {:.4g} A·m² (per craft, or [simulation] dipole_limit_Am2 or [coils])",
                         dipole));
       }
       const double torque = std::abs(f.trim.motor_torque_Nm[i](a));
       if (const auto limit = limits.torque(craft, a); limit && torque > *limit) {
         throw io::ScenarioError(
-            s.source, 0, fmt::format("spacecraft[{}].torque_limit_Nm", i + 1),
+            s.source, 0, key(i, a, "torque_limit_Nm", "simulation.torque_limit_Nm"),
             fmt::format("the steady spin needs {:.4g} N·m from {}'s wheel motor {}, more than its limit {:.4g} N·m",
                         torque, name, a + 1, *limit),
             fmt::format("a limit of at least {:.4g} N·m", torque));
@@ -54,7 +68,7 @@ void require_trim_within_limits(const io::FormationScenario& s, const sim::Desig
       if (const auto limit = limits.wheel_speed(craft, a); p.wheel_stores_momentum(a) && limit && rate > *limit) {
         const double rpm = 60.0 / (2.0 * std::numbers::pi);
         throw io::ScenarioError(
-            s.source, 0, fmt::format("spacecraft[{}].wheel_speed_limit_rpm", i + 1),
+            s.source, 0, key(i, a, "wheel_speed_limit_rpm", "simulation.wheel_speed_limit_rpm"),
             fmt::format("the steady spin runs {}'s wheel {} at {:.6g} rpm relative to its body, beyond its speed limit "
                         "{:.6g} rpm",
                         name, a + 1, rate * rpm, *limit * rpm),

@@ -152,7 +152,7 @@ json write_sizing(const fs::path& folder, const SizingStep& step) {
   }
   json out = example;
   out["curves"] = curves;
-  // The far field's error against the exact coils (issue 16).
+  // The far field's error against the exact coils.
   std::string errors = "separation_over_radius,separation_m,axial_force_error,equatorial_force_error\n";
   const double radius = step.near_field_coil_radius_m;
   for (std::size_t i = 0; i < step.near_field_axial.size(); ++i) {

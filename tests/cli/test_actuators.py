@@ -1,4 +1,4 @@
-"""Actuators as built (issue 16), as a user meets them: coil designs and wheel limits checked against the trim, the
+"""Actuators as built, as a user meets them: coil designs and wheel limits checked against the trim, the
 saturation of every limited actuator in a run's summary, the near-field plant, and `emff near-field`.
 
 Expected values are computed here: Eq. 19 (N I pi R^2), Eq. 49's trim dipole and Eq. 56's wheel rate from Table 2, and

@@ -253,3 +253,20 @@ def test_a_formation_with_coils_gets_its_far_field_error_and_both_plants_runs(co
     run_pair = n["runs"][0]
     assert run_pair["far_field_plant"]["outcome"] and run_pair["near_field_plant"]["outcome"]
     assert run_pair["near_field_plant"]["peak_dipole_Am2"] <= 600 * 100.0 * math.pi * 0.75 ** 2 * (1 + 1e-12)
+
+
+@pytest.mark.parametrize("edit, key, need", [
+    (("relative_tolerance = 1e-10\n", "relative_tolerance = 1e-10\ndipole_limit_Am2 = 8000.0\n"),
+     "simulation.dipole_limit_Am2", "9998 A·m²"),  # the centre craft's trim dipole (the file's own comment)
+    (('position_m = [0.0, 0.0, 0.0]\n', 'position_m = [0.0, 0.0, 0.0]\ndipole_limit_Am2 = [8000.0, 1e5, 1e5]\n'),
+     "spacecraft[2].dipole_limit_Am2", "9998 A·m²"),
+    (("relative_tolerance = 1e-10\n", "relative_tolerance = 1e-10\nwheel_speed_limit_rpm = 3000.0\n"),
+     "simulation.wheel_speed_limit_rpm", "5075"),  # the end wheels' −531.5 rad/s
+    (("[formation]", '[coils]\nradius_m = 0.75\nturns = 100\nmax_current_A = 1.0\n\n[formation]'),
+     "coils.max_current_A", "7389 A·m²"),  # 100 turns of 1 A: 177 A·m² (Eq. 19), below every craft's need
+])
+def test_a_formation_trim_beyond_its_limits_is_refused_naming_the_key(edit, key, need, tmp_path):
+    path = tmp_path / "limited.toml"
+    path.write_text(THREE.read_text().replace(*edit, 1))
+    r = subprocess.run([EXE, "simulate", "--scenario", path, "--out", tmp_path], capture_output=True, text=True)
+    assert r.returncode == 2 and f": {key}: " in r.stderr and need in r.stderr, r.stderr

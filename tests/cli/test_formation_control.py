@@ -1,4 +1,4 @@
-"""Closed-loop formations (issue 14) through the CLI, as a user runs them, checked against independent routes:
+"""Closed-loop formations through the CLI, as a user runs them, checked against independent routes:
 
 - the pair's N-craft design against the paper path's `emff design --json` (two formulations of one array);
 - the trim's dipoles against the centripetal forces, with the far-field force written out again here in NumPy;

@@ -1,4 +1,4 @@
-"""`emff reproduce` end to end (issue 5): the report folder, its numbers beside the paper's, atomic replacement.
+"""`emff reproduce` end to end: the report folder, its numbers beside the paper's, atomic replacement.
 
 The paper's values are written here from the paper (Eqs. 49, 56, 73, 74, 76, Sec. V, Sec. VI), not from emff.
 The run is the paper's default (10 h horizon), so that README's counts can be checked against it.

@@ -1,4 +1,4 @@
-// The N-craft design (issue 14) against the paper's: the paper's pair, trimmed, linearized and designed through the
+// The N-craft design against the paper's: the paper's pair, trimmed, linearized and designed through the
 // formation path with Table 3's weights mapped onto each craft, has the paper design's closed-loop spectrum, plus the
 // modes the mapping predicts (the centre of mass's six and the two RW-3 rates' zeros).
 #include "emff/control/formation_lqr.hpp"

@@ -19,7 +19,7 @@ namespace {
 
 /// The issue's bar for every cost level.
 constexpr double kResidualBar = 1e-10;
-/// Agreement of two independent Riccati solvers (issue 3: 1e-8 relative), compared in scaled coordinates.
+/// Agreement of two independent Riccati solvers (1e-8 relative), compared in scaled coordinates.
 constexpr double kReferenceAgreement = 1e-8;
 
 linear::Linearization paper_linearization() {

@@ -1,4 +1,4 @@
-// The report folder (issue 11, defect 2): emff replaces only what it made, in one atomic exchange.
+// The report folder: emff replaces only what it made, in one atomic exchange.
 #include "emff/io/report_folder.hpp"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// The N-craft model linearized in the rotating frame against the paper's linearization (issue 6): the paper's 22
+// The N-craft model linearized in the rotating frame against the paper's linearization: the paper's 22
 // linear states embed exactly in the free model's 26, the free model's centre of mass is the only other invariant
 // subspace, and so the spectra are the paper's plus the centre of mass's known modes.
 #include "emff/linear/rotating_frame_linearization.hpp"

@@ -1,4 +1,4 @@
-// Steady spins of N craft (issue 14): the least-norm dipoles meet the centripetal forces, the wheels hold the
+// Steady spins of N craft: the least-norm dipoles meet the centripetal forces, the wheels hold the
 // attitudes, and the result is a relative equilibrium of the inertial N-craft model to rounding. The paper's pair is
 // checked against the paper's closed forms (Eqs. 49, 56), not against emff's two-craft trim.
 #include "emff/model/formation_trim.hpp"

@@ -1,4 +1,4 @@
-// The N-spacecraft inertial model (issue 6, first part): conservation of linear momentum, angular momentum
+// The N-spacecraft inertial model: conservation of linear momentum, angular momentum
 // (orbits, bodies, wheels) and energy, instantaneously (AutoDiff along the flow) and over long CVODE runs, N = 3, 4.
 #include "emff/model/n_craft_model.hpp"
 

@@ -18,7 +18,8 @@ namespace {
 using test_support::formation_plant;
 using test_support::paper_craft_on_a_line;
 
-/// The pair's weights on three craft 15 m apart, the centre craft's RW-3 10⁴ times cheaper (formation_closed_loop_test).
+/// The pair's weights on three craft 15 m apart, the centre craft's RW-3 10⁴ times cheaper
+/// (formation_closed_loop_test).
 control::FormationLqrWeights three_craft_weights() {
   auto w = test_support::paper_weights_per_craft(3, 15.0);
   w.craft[1].motor_torque_per_N2m2.z() = 3e-4;
@@ -38,8 +39,8 @@ TEST(FormationSaturation, EachCraftsLimitsClampItsActuatorsAndTheTimesMatchTheAp
   limits.dipole_Am2 = 5e4;  // the array's coils
   limits.craft.resize(3);
   limits.craft[1].torque_Nm = {0.05, 0.05, 0.5};  // the centre craft's own motors
-  const FormationPlant plant = formation_plant(paper_craft_on_a_line(3, 15.0), three_craft_weights(), "reasonable",
-                                               limits);
+  const FormationPlant plant =
+      formation_plant(paper_craft_on_a_line(3, 15.0), three_craft_weights(), "reasonable", limits);
   RunOptions o;
   o.start = outward_start(plant);
   o.horizon_s = 600.0;
@@ -75,7 +76,8 @@ TEST(FormationSaturation, EachCraftsLimitsClampItsActuatorsAndTheTimesMatchTheAp
       EXPECT_TRUE(use.first_beyond_s.has_value()) << use.actuator;
     }
   }
-  EXPECT_GE(saturated, 3) << "the 1.5 m start asks more than 5e4 A·m² of several coils and 0.5 N·m of the centre's RW-3";
+  EXPECT_GE(saturated, 3)
+      << "the 1.5 m start asks more than 5e4 A·m² of several coils and 0.5 N·m of the centre's RW-3";
   // The linear loop is not clamped: its demand passes the same limits.
   ASSERT_EQ(r.linear_limit_use.size(), 12u);
   EXPECT_GT(r.linear_inputs.cwiseAbs().maxCoeff(), 5e4);

@@ -1,5 +1,5 @@
 #pragma once
-/// LQR for an N-craft steady spin (issue 14; docs/n-craft-control.md §3): weights per craft and per degree of
+/// LQR for an N-craft steady spin (docs/n-craft-control.md §3): weights per craft and per degree of
 /// freedom, named cost levels as in the paper's scenario, the Riccati solve on the reduced state of
 /// linear::FormationLinearization, and the closed loop's spectrum with every mode accounted for.
 #include <Eigen/Core>

@@ -1,5 +1,5 @@
 #pragma once
-/// The actuators as built against the trim (issue 16), for `emff analyze --json` and the Python module's analyze:
+/// The actuators as built against the trim, for `emff analyze --json` and the Python module's analyze:
 /// each limit beside what the steady spin needs of it (the trim dipole, Eq. 49; RW-3's rate, Eqs. 56-57), the plant's
 /// force model, and with [coils] the ratio of the coils' exact attraction at the nominal separation to the dipoles'.
 #include <nlohmann/json.hpp>

@@ -1,6 +1,6 @@
 #pragma once
 /// The linearization of an N-craft steady spin in the rotating frame, with the modes that the craft's own actuators
-/// cannot reach set apart (issue 14; docs/n-craft-control.md §2).
+/// cannot reach set apart (docs/n-craft-control.md §2).
 ///
 /// Chart coordinates z (model::RotatingFrameChart) split three ways:
 /// - **Coordinates nothing depends on**: a column of A that is zero (in scaled units, to rounding). On a spin about a

@@ -1,7 +1,7 @@
 #pragma once
 /// Linearization of the N-craft model about a steady spin, in the rotating frame's deviation coordinates
-/// (model::RotatingFrameChart), and the tangent map that carries the paper's 22 states into them (issue 6;
-/// docs/n-craft-model.md §4). Both by one forward AutoDiff pass each: no finite differences.
+/// (model::RotatingFrameChart), and the tangent map that carries the paper's 22 states into them
+/// (docs/n-craft-model.md §4). Both by one forward AutoDiff pass each: no finite differences.
 #include <Eigen/Core>
 
 #include "emff/model/rotating_frame.hpp"

@@ -1,5 +1,5 @@
 #pragma once
-/// Steady-spin relative equilibria of N free spacecraft (issue 14; docs/n-craft-control.md §1): the array spins
+/// Steady-spin relative equilibria of N free spacecraft (docs/n-craft-control.md §1): the array spins
 /// rigidly at Ω about the inertial axis 3 through its centre of mass, every craft fixed in the spinning frame G.
 ///
 /// - **Forces.** Craft i needs the centripetal force F_i = −m_i Ω² ρ_i⊥ (ρ_i from the centre of mass, ⊥ the part

@@ -1,5 +1,5 @@
 #pragma once
-/// N free spacecraft in inertial coordinates (issue 6): each a gyrostat with three reaction wheels on its body axes
+/// N free spacecraft in inertial coordinates: each a gyrostat with three reaction wheels on its body axes
 /// and three orthogonal body-fixed electromagnets, attitude as a unit quaternion. Pairwise far-field dipole forces and
 /// torques (the same physics functions as the paper's model), or with with_near_field the exact loads between each
 /// pair's coils (physics/coil_triad.hpp, as TwoCraftModel::with_near_field); no assumption of identical craft or a
@@ -101,8 +101,8 @@ class NCraftModel {
   [[nodiscard]] int input_size() const { return kCraftInputs * craft_count(); }
   [[nodiscard]] const std::vector<FreeCraftParameters>& craft() const { return craft_; }
 
-  /// The same craft with the loads between every pair from their coils' exact fields (issue 16,
-  /// physics/coil_triad.hpp) instead of the point dipoles: each craft carries three orthogonal, co-centred circular
+  /// The same craft with the loads between every pair from their coils' exact fields
+  /// (physics/coil_triad.hpp) instead of the point dipoles: each craft carries three orthogonal, co-centred circular
   /// coils of radius R on its body axes, centred on its centre of mass. The inputs stay the coils' dipoles
   /// μ = N I π R² (body components). Each craft's force and torque (about its centre) are integrated over its own
   /// wires in the other's field, so Newton's third law and the balance of angular momentum hold only to the

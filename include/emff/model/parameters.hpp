@@ -30,7 +30,7 @@ struct TwoCraftParameters {
   bool wheel_stores_momentum = true;
 };
 
-/// How the plant computes the forces and torques between the two craft's coils (issue 16).
+/// How the plant computes the forces and torques between the two craft's coils.
 enum class ForceModel {
   kFarField,   ///< point dipoles (paper Eqs. 21-26): the default, and always the controller's design model
   kNearField,  ///< three orthogonal circular coils per craft, exact fields and quadrature (physics/coil_triad.hpp)

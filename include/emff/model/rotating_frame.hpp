@@ -1,6 +1,6 @@
 #pragma once
 /// Deviation coordinates of the N-craft model about a relative equilibrium spinning at a constant rate about the
-/// inertial axis 3, expressed in the frame G that spins with it (issue 6; docs/n-craft-model.md §4). In G the
+/// inertial axis 3, expressed in the frame G that spins with it (docs/n-craft-model.md §4). In G the
 /// steady spin is a fixed point, so the linearization is time invariant, as the paper's is (Sec. III.B).
 ///
 /// Per craft, in this order:

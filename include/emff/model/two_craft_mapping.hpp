@@ -1,6 +1,6 @@
 #pragma once
 /// Maps between the paper's coordinates (TwoCraftModel) and the N-spacecraft inertial model (NCraftModel), for
-/// cross-validating the two formulations (issue 6; docs/n-craft-model.md §3).
+/// cross-validating the two formulations (docs/n-craft-model.md §3).
 #include <Eigen/Core>
 #include <array>
 #include <cmath>

@@ -62,7 +62,7 @@ class TwoCraftModel {
 
   [[nodiscard]] const TwoCraftParameters& parameters() const { return parameters_; }
 
-  /// The same model with its electromagnetic loads from the coils' exact fields (issue 16, physics/coil_triad.hpp)
+  /// The same model with its electromagnetic loads from the coils' exact fields (physics/coil_triad.hpp)
   /// instead of the point dipoles. The inputs stay the coils' dipoles μ = N I π R². The steady spin, the
   /// linearization and the controller are still those of the far field (they use parameters(), not the coils): a
   /// near-field plant is what a far-field design meets in practice. Throws std::invalid_argument for a radius not in

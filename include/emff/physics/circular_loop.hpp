@@ -1,5 +1,5 @@
 #pragma once
-/// The exact magnetic field of a thin circular current loop (issue 16: near-field coils), in closed form with the
+/// The exact magnetic field of a thin circular current loop (near-field coils), in closed form with the
 /// complete elliptic integrals K and E (Smythe, Static and Dynamic Electricity, §7.10; in the Cartesian form of
 /// Simpson, Lane, Immer and Youngquist, NASA/TM-2013-217919). Far from the loop it tends to the field of the point
 /// dipole m = I π a² ẑ that the paper's model uses (physics/dipole.hpp); the difference falls as (a/d)².

@@ -1,5 +1,5 @@
 #pragma once
-/// Near-field electromagnetic loads between two craft's coils (issue 16). Each craft carries three orthogonal,
+/// Near-field electromagnetic loads between two craft's coils. Each craft carries three orthogonal,
 /// co-centred circular coils of one radius R on its body axes; coil i's dipole μ_i = N_i I_i π R² (paper Eq. 19) is
 /// the input the controller commands, so its ampere-turns are μ_i / (π R²). The field of a source coil is exact
 /// (physics/circular_loop.hpp); the force and torque on a target coil are the Lorentz integrals over its wire,

@@ -151,7 +151,7 @@ struct SizingStep {
   Eigen::MatrixXd force_N;  ///< separations × (factors · designs), column (f, m) at f · designs + m
   double technology_A_m_per_kg = 0.0;
   double example_force_N = 0.0, example_mass_radius_kg_m = 0.0, separation_today_m = 0.0, separation_3x_m = 0.0;
-  /// The far field's error against the paper's coils (R = 0.75 m, issue 16; docs/near-field.md): axial (the trim's
+  /// The far field's error against the paper's coils (R = 0.75 m; docs/near-field.md): axial (the trim's
   /// arrangement) and equatorial, over d/R, and the separations where each reaches 1 %, 10 % and 50 %.
   double near_field_coil_radius_m = 0.75;
   std::vector<sizing::FarFieldError> near_field_axial, near_field_equatorial;

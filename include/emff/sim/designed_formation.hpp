@@ -1,5 +1,5 @@
 #pragma once
-/// A formation taken from its request to a closed loop in one call (issue 14): the trim, its rotating-frame chart,
+/// A formation taken from its request to a closed loop in one call: the trim, its rotating-frame chart,
 /// the linearization with the unreachable modes set apart, and the LQR at one cost level, owned together because the
 /// chart and the design refer to one another (sim::FormationPlant puts them behind the closed-loop engine).
 #include <memory>

@@ -1,5 +1,5 @@
 #pragma once
-/// Open-loop runs of the N-spacecraft inertial model (issue 6): constant body-fixed dipoles and constant wheel motor
+/// Open-loop runs of the N-spacecraft inertial model: constant body-fixed dipoles and constant wheel motor
 /// torques, integrated with CVODE BDF (the exact AutoDiff Jacobian). Alongside the trajectory it records, at every
 /// output time, the quantities the physics conserves (total linear momentum P, angular momentum H about the inertial
 /// origin, energy E, each quaternion's norm) and summarizes how far each drifted: the integrator's accuracy check.

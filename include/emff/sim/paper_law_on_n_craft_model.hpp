@@ -1,6 +1,6 @@
 #pragma once
 /// The paper's law on a second plant: the same feedback law (PairClosedLoop) closed around the independent
-/// N-craft model of the same two spacecraft (issue 6; docs/n-craft-model.md §5). The law reads the free model's state
+/// N-craft model of the same two spacecraft (docs/n-craft-model.md §5). The law reads the free model's state
 /// through model::to_paper_state, so the controller is unchanged and any difference is a difference of plants. The
 /// law reads angles on the 2π branch nearest the nominal, so the two loops see the same deviations while every angle
 /// deviation stays below π (the simulator's divergence bound is 1 rad).

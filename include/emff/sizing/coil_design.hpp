@@ -1,5 +1,5 @@
 #pragma once
-/// A coil as built, and the largest dipole it can carry (issue 16; paper Sec. VI). Each craft has three such coils on
+/// A coil as built, and the largest dipole it can carry (paper Sec. VI). Each craft has three such coils on
 /// its body axes; the loop may command at most this dipole from each.
 #include <optional>
 #include <string>

@@ -1,5 +1,5 @@
 #pragma once
-/// Where the point-dipole idealization fails (issue 16): the difference between the exact loads of two craft's coil
+/// Where the point-dipole idealization fails: the difference between the exact loads of two craft's coil
 /// triads (physics/coil_triad.hpp) and the far-field dipole law (physics/dipole.hpp, paper Eqs. 21-26), against the
 /// separation in coil radii, and the separations at which it reaches a given fraction.
 #include <string>
