@@ -44,17 +44,9 @@ json boundary_json(const Scenario& scenario, const std::string& cost_level, cons
         {"equilibrium_there",
          b.prediction->at_first_unstable ? equilibrium_to_json(*b.prediction->at_first_unstable) : json(nullptr)}};
   }
-  std::vector<std::string> wheels;
-  for (const auto& w : plant.wheel_channels()) wheels.push_back(w.name);
-  const ScenarioCommon& common = scenario.common();
-  return {
+  json out = scenario_identity_json(scenario, plant);
+  out.update(json{
       {"kind", "boundary"},
-      {"scenario", common.source},
-      {"scenario_sha256", sha256_hex(common.text)},
-      {"scenario_kind", scenario.kind()},
-      {"formation", scenario.is_formation() ? json(scenario.name()) : json(nullptr)},
-      {"spacecraft", plant.craft_names()},
-      {"spacecraft_count", plant.craft_names().size()},
       {"cost_level", cost_level},
       {"direction", sim::to_string(b.direction)},
       {"low_percent", b.low_percent},
@@ -84,9 +76,9 @@ json boundary_json(const Scenario& scenario, const std::string& cost_level, cons
       {"perturbation", {{"size", options.perturbation.size}, {"seed", options.perturbation.seed}}},
       {"horizon_s", options.horizon_s},
       {"relative_tolerance", options.integrator.relative_tolerance},
-      {"wheels", wheels},
       {"trials", trials},
-      {"wall_time_s", b.wall_time_s}};
+      {"wall_time_s", b.wall_time_s}});
+  return out;
 }
 
 std::string boundary_csv(const sim::ClosedLoopPlant& plant, const sim::BoundaryScan& b) {

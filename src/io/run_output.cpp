@@ -151,8 +151,7 @@ json run_summary_json(const Scenario& scenario, const std::string& cost_level, c
     (inputs[i].kind == sim::ActuatorKind::kDipole ? peaks_dipole : peaks_torque)[inputs[i].name] = p.value;
     input_peaks[inputs[i].name] = peak_json(p);
   }
-  const std::vector<std::string> wheels = wheel_names(plant);
-  const json wheel_peaks = named_peaks(wheels, r.peaks.wheel_momenta);
+  const json wheel_peaks = named_peaks(wheel_names(plant), r.peaks.wheel_momenta);
   const bool any = !r.times_s.empty();
   const json wheel_momenta = {
       {"initial", any ? vector_to_json(r.wheel_momenta_Nms.col(0)) : json(nullptr)},
@@ -164,7 +163,6 @@ json run_summary_json(const Scenario& scenario, const std::string& cost_level, c
   const sim::AngularMomentumBudget& H = r.angular_momentum;
   const sim::IntegratorOptions& integrator = r.options.integrator;
   const sim::Outcome& o = r.outcome;
-  const ScenarioCommon& common = scenario.common();
   // The pair's radial offset Δr(0) (its start coordinate r), as the paper gives its runs; null for a formation.
   const auto* pair = dynamic_cast<const sim::PairPlant*>(&plant);
   std::optional<double> radial_offset_m;
@@ -184,14 +182,9 @@ json run_summary_json(const Scenario& scenario, const std::string& cost_level, c
       {"linear_momentum_scale_Ns", r.linear_momentum ? json(r.linear_momentum->scale_Ns) : json(nullptr)}};
   // Every field of a run's record (run_record), then what only a whole run's summary has.
   json summary = run_record(sim::summarize(r));
+  summary.update(scenario_identity_json(scenario, plant));
   summary.update(
       json{{"kind", "closed_loop_run"},
-           {"scenario", common.source},
-           {"scenario_sha256", sha256_hex(common.text)},
-           {"scenario_kind", scenario.kind()},
-           {"formation", scenario.is_formation() ? json(scenario.name()) : json(nullptr)},
-           {"spacecraft", plant.craft_names()},
-           {"spacecraft_count", plant.craft_names().size()},
            {"cost_level", cost_level},
            {"solver_failed", o.solver_failed()},
            {"solver_flag", optional_text_json(o.solver_flag)},
@@ -227,7 +220,6 @@ json run_summary_json(const Scenario& scenario, const std::string& cost_level, c
              {"rw3_momentum_Nms", wheel_peaks},  // its older name, for one release
              {"dense_samples", r.peaks.samples},
              {"taken_over", "the dense output of every internal step"}}},
-           {"wheels", wheels},
            {"wheel_momentum_Nms", wheel_momenta},
            {"rw3_momentum_Nms", wheel_momenta},  // its older name, for one release
            {"angular_momentum_Nms",
@@ -253,6 +245,17 @@ json run_summary_json(const Scenario& scenario, const std::string& cost_level, c
              {"relative_tolerance", integrator.relative_tolerance}}},
            {"statistics", integrator_statistics_to_json(r.statistics)}});
   return summary;
+}
+
+json scenario_identity_json(const Scenario& scenario, const sim::ClosedLoopPlant& plant) {
+  const ScenarioCommon& common = scenario.common();
+  return {{"scenario", common.source},
+          {"scenario_sha256", sha256_hex(common.text)},
+          {"scenario_kind", scenario.kind()},
+          {"formation", scenario.is_formation() ? json(scenario.name()) : json(nullptr)},
+          {"spacecraft", plant.craft_names()},
+          {"spacecraft_count", plant.craft_names().size()},
+          {"wheels", wheel_names(plant)}};
 }
 
 json run_record(const sim::RunSummary& r) {

@@ -123,21 +123,39 @@ int start_axis_index(const ClosedLoopPlant& plant, const std::string& name) {
   return -1;
 }
 
-void refuse_replaced_axes(const ClosedLoopPlant& plant, const NamedValues& values) {
+std::vector<int> start_axis_indices(const ClosedLoopPlant& plant, const NamedValues& values) {
   const auto& axes = plant.start_axes();
-  auto given = [&values](const std::string& name) {
-    return std::any_of(values.begin(), values.end(), [&](const auto& v) { return v.first == name && v.second != 0.0; });
+  std::vector<int> indices;
+  for (const auto& [name, value] : values) {
+    const int axis = start_axis_index(plant, name);
+    if (axis < 0) {
+      throw std::invalid_argument(
+          fmt::format("unknown name \"{}\" of a start coordinate; use {}", name, plant.start_axis_summary()));
+    }
+    if (std::find(indices.begin(), indices.end(), axis) != indices.end()) {
+      throw std::invalid_argument(fmt::format("the start gives {} twice", name));
+    }
+    if (!std::isfinite(value)) throw std::invalid_argument(fmt::format("the start's {} is not finite", name));
+    indices.push_back(axis);
+  }
+  // An axis that replaces others (the expansion replaces every position offset) beside one of them is ambiguous.
+  auto given = [&](int axis) {
+    for (std::size_t k = 0; k < indices.size(); ++k) {
+      if (indices[k] == axis && values[k].second != 0.0) return true;
+    }
+    return false;
   };
-  for (const StartAxis& axis : axes) {
-    if (axis.replaces.empty() || !given(axis.name)) continue;
-    for (const int r : axis.replaces) {
-      const std::string& other = axes[static_cast<std::size_t>(r)].name;
-      if (given(other)) {
+  for (std::size_t a = 0; a < axes.size(); ++a) {
+    if (axes[a].replaces.empty() || !given(static_cast<int>(a))) continue;
+    for (const int r : axes[a].replaces) {
+      if (given(r)) {
+        const std::string& other = axes[static_cast<std::size_t>(r)].name;
         throw std::invalid_argument(
-            fmt::format("the start gives {} and {}, which both set {}; give one", axis.name, other, other));
+            fmt::format("the start gives {} and {}, which both set {}; give one", axes[a].name, other, other));
       }
     }
   }
+  return indices;
 }
 
 }  // namespace emff::sim

@@ -206,22 +206,13 @@ Eigen::VectorXd FormationPlant::start(const NamedValues& values) const {
   const model::NCraftModel& model = design_->model;
   Eigen::VectorXd z = Eigen::VectorXd::Zero(chart.size());
   std::vector<Eigen::Vector3d> rotation(static_cast<std::size_t>(model.craft_count()), Eigen::Vector3d::Zero());
-  refuse_replaced_axes(*this, values);
-  std::vector<std::string> seen;
-  for (const auto& [name, value] : values) {
-    if (std::find(seen.begin(), seen.end(), name) != seen.end()) {
-      throw std::invalid_argument(fmt::format("the start gives {} twice", name));
-    }
-    seen.push_back(name);
-    if (!std::isfinite(value)) throw std::invalid_argument(fmt::format("the start's {} is not finite", name));
-    if (name == kExpansionAxis) {
+  const std::vector<int> axes = start_axis_indices(*this, values);
+  for (std::size_t k = 0; k < axes.size(); ++k) {
+    const int axis = axes[k];
+    const double value = values[k].second;
+    if (axis == 0) {  // the expansion
       z += value * expansion_per_percent_;
       continue;
-    }
-    const int axis = start_axis_index(*this, name);
-    if (axis < 0) {
-      throw std::invalid_argument(
-          fmt::format("unknown name \"{}\" of a start coordinate; use {}", name, start_axis_summary()));
     }
     // The axis's craft and place: the axes of craft i follow the expansion, twelve and then its wheels'.
     int first = 1;

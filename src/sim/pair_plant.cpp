@@ -100,24 +100,14 @@ std::string PairPlant::start_axis_summary() const { return initial_deviation_nam
 
 Eigen::VectorXd PairPlant::start(const NamedValues& values) const {
   Eigen::VectorXd start = Eigen::VectorXd::Zero(kInitialDeviations);
-  refuse_replaced_axes(*this, values);
-  std::vector<std::string> seen;
-  for (const auto& [name, value] : values) {
-    if (std::find(seen.begin(), seen.end(), name) != seen.end()) {
-      throw std::invalid_argument(fmt::format("the start gives {} twice", name));
+  const std::vector<int> axes = start_axis_indices(*this, values);
+  for (std::size_t k = 0; k < axes.size(); ++k) {
+    // The 20 initial deviations are axes 0-19, in their own order; the expansion is the last.
+    if (axes[k] < kInitialDeviations) {
+      start(axes[k]) += values[k].second;
+    } else {
+      start += expansion(values[k].second);
     }
-    seen.push_back(name);
-    if (!std::isfinite(value)) throw std::invalid_argument(fmt::format("the start's {} is not finite", name));
-    if (name == kExpansionAxis) {
-      start(model::kR) += value / 100.0 * trim().radius_m;
-      continue;
-    }
-    const std::optional<int> index = initial_deviation_index(name);
-    if (!index) {
-      throw std::invalid_argument(
-          fmt::format("unknown name \"{}\" of a start coordinate; the pair's are {}", name, start_axis_summary()));
-    }
-    start(*index) += value;
   }
   return start;
 }

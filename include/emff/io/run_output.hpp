@@ -41,6 +41,9 @@ nlohmann::json run_summary_json(const Scenario& scenario, const std::string& cos
 /// solver_message (null where it does not apply), and the older names class, first_failing_dof and
 /// final_rw3_momentum_Nms for one release (docs/schemas/records.schema.json, "run_record").
 nlohmann::json run_record(const sim::RunSummary& summary);
+/// Which scenario and craft a document is about (records.schema.json's scenario_identity and craft_identity):
+/// scenario, scenario_sha256, scenario_kind, formation (null for the pair), spacecraft, spacecraft_count, wheels.
+nlohmann::json scenario_identity_json(const Scenario& scenario, const sim::ClosedLoopPlant& plant);
 /// The same fields for a run that never started (a Monte Carlo sample whose values the scenario refuses, or whose
 /// design failed): converged false, the outcome given, class "unresolved", the reason in solver_message, the rest null.
 nlohmann::json unrun_record(const std::string& outcome, const std::string& reason);

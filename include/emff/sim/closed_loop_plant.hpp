@@ -238,8 +238,9 @@ void require_inside_bounds(const ClosedLoopPlant& plant, const std::vector<Diver
 /// The plant's start axis of this name, or -1.
 int start_axis_index(const ClosedLoopPlant& plant, const std::string& name);
 
-/// Throws std::invalid_argument when `values` give an axis and one it replaces (the expansion and a position offset
-/// it sets), which would leave the start ambiguous; for the plants' start().
-void refuse_replaced_axes(const ClosedLoopPlant& plant, const NamedValues& values);
+/// The start axes `values` name, by index into start_axes(), in their order: what the plants' start() builds on.
+/// Throws std::invalid_argument for an unknown name (listing the plant's axes), a name given twice, a value that is
+/// not finite, and an axis given beside one it replaces (the expansion and a position offset it sets).
+std::vector<int> start_axis_indices(const ClosedLoopPlant& plant, const NamedValues& values);
 
 }  // namespace emff::sim
