@@ -6,6 +6,7 @@
 #include <cmath>
 #include <map>
 
+#include "emff/ensemble/ensemble_records.hpp"
 #include "emff/io/digest.hpp"
 #include "emff/io/json.hpp"
 #include "emff/io/run_output.hpp"
@@ -101,33 +102,24 @@ double sample_variance(const std::vector<double>& v) {
 nlohmann::json montecarlo_header(const ClosedLoopCase& nominal, const sim::RunOptions& options, long samples,
                                  std::uint64_t seed) {
   const MonteCarloSpec& spec = nominal.scenario.common().montecarlo;
-  return {{"kind", "montecarlo"},
-          {"emff_version", kVersion},
-          {"scenario_sha256", io::sha256_hex(nominal.scenario.common().text)},
-          {"scenario_kind", nominal.scenario.kind()},
-          {"formation", nominal.scenario.is_formation() ? nlohmann::json(nominal.scenario.name()) : nlohmann::json()},
-          {"cost", nominal.level},
-          {"samples", samples},
-          {"seed", seed},
-          {"dispersions", io::dispersions_to_json(spec)},
-          {"redesign_per_sample", disperses_the_design(spec)},
-          {"simulation", io::run_options_identity(*nominal.plant, options)}};
+  nlohmann::json header = ensemble_header("montecarlo", nominal, nominal.level);
+  header.update(nlohmann::json{{"samples", samples},
+                               {"seed", seed},
+                               {"dispersions", io::dispersions_to_json(spec)},
+                               {"redesign_per_sample", disperses_the_design(spec)},
+                               {"simulation", io::run_options_identity(*nominal.plant, options)}});
+  return header;
 }
 
 nlohmann::json montecarlo_summary(const io::Scenario& scenario, nlohmann::json header,
                                   const std::vector<nlohmann::json>& records, int worst_count) {
   const MonteCarloSpec& spec = scenario.common().montecarlo;
-  header.erase("emff_version");
+  nlohmann::json summary = ensemble_summary(scenario, std::move(header));
   const long samples = static_cast<long>(records.size());
-  long converged = 0;
-  std::map<std::string, long> outcomes;
+  const OutcomeCounts counts = count_outcomes(records);
+  const long converged = counts.converged;
   std::vector<bool> passed;
-  for (const auto& r : records) {
-    const bool c = r["converged"].get<bool>();
-    converged += c ? 1 : 0;
-    passed.push_back(c);
-    ++outcomes[r["outcome"].get<std::string>()];
-  }
+  for (const auto& r : records) passed.push_back(r["converged"].get<bool>());
   const ProportionInterval ci = wilson_interval(converged, samples);
   // The worst samples: failures first (diverged, unstable), then unresolved, then the slowest to converge; within a
   // class the largest final/initial scaled deviation first, then the index.
@@ -180,55 +172,26 @@ nlohmann::json montecarlo_summary(const io::Scenario& scenario, nlohmann::json h
     histograms["settling_time_s"] = histogram(settling, std::vector<bool>(settling.size(), true), 0.0,
                                               *std::max_element(settling.begin(), settling.end()), 20);
   }
-  header["scenario"] = scenario.common().source;
-  header["samples"] = records;
-  header["sample_count"] = samples;
-  header["converged_count"] = converged;
-  header["converged_fraction"] = samples > 0 ? static_cast<double>(converged) / static_cast<double>(samples) : 0.0;
-  header["converged_fraction_interval"] = {
+  summary["samples"] = records;
+  summary["sample_count"] = samples;
+  summary["converged_count"] = converged;
+  summary["converged_fraction"] = samples > 0 ? static_cast<double>(converged) / static_cast<double>(samples) : 0.0;
+  summary["converged_fraction_interval"] = {
       {"low", ci.low}, {"high", ci.high}, {"confidence", 0.95}, {"method", "Wilson score"}};
-  header["outcome_counts"] = outcomes;
-  header["worst_samples"] = worst;
-  header["dispersion_statistics"] = statistics;
-  header["histograms"] = histograms;
-  return header;
+  summary["outcome_counts"] = counts.by_outcome;
+  summary["worst_samples"] = worst;
+  summary["dispersion_statistics"] = statistics;
+  summary["histograms"] = histograms;
+  return summary;
 }
 
 std::string montecarlo_csv(const MonteCarloSpec& spec, const std::vector<nlohmann::json>& records) {
-  static const char* const kKeys[] = {"converged",
-                                      "outcome",
-                                      "class",
-                                      "diverged_at_s",
-                                      "first_failing_bound",
-                                      "first_failing_dof",
-                                      "settling_time_s",
-                                      "final_scaled_deviation",
-                                      "peak_dipole_Am2",
-                                      "peak_torque_Nm",
-                                      "steps"};
-  std::string csv = "index";
-  for (const char* key : kKeys) {
-    csv += ',';
-    csv += key;
-  }
-  for (const auto& d : spec.dispersions) {
-    csv += ',';
-    csv += d.key;
-  }
-  csv += "\n";
-  for (const auto& r : records) {
-    csv += fmt::format("{}", r["index"].get<long>());
-    for (const char* key : kKeys) {
-      csv += ',';
-      if (r.contains(key)) csv += io::csv_cell(r[key]);
-    }
-    for (const auto& d : spec.dispersions) {
-      csv += ',';
-      csv += io::csv_cell(r["values"][d.key]);
-    }
-    csv += "\n";
-  }
-  return csv;
+  std::vector<std::string> columns;
+  for (const char* key : {"converged", "outcome", "class", "diverged_at_s", "first_failing_bound", "first_failing_dof",
+                          "settling_time_s", "final_scaled_deviation", "peak_dipole_Am2", "peak_torque_Nm", "steps"})
+    columns.emplace_back(key);
+  for (const auto& d : spec.dispersions) columns.push_back("values/" + d.key);
+  return records_csv(records, columns);
 }
 
 }  // namespace emff::ensemble

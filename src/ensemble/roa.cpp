@@ -6,7 +6,7 @@
 #include <map>
 #include <stdexcept>
 
-#include "emff/io/digest.hpp"
+#include "emff/ensemble/ensemble_records.hpp"
 #include "emff/io/json.hpp"
 #include "emff/io/run_output.hpp"
 #include "emff/sim/closed_loop_run.hpp"
@@ -121,69 +121,33 @@ nlohmann::json roa_header(const ClosedLoopCase& c, const sim::RunOptions& option
   identity.start = c.plant->start(grid.base);
   nlohmann::json base = nlohmann::json::object();
   for (const auto& [name, value] : grid.base) base[name] = value;
-  return {{"kind", "roa"},
-          {"emff_version", kVersion},
-          {"scenario_sha256", io::sha256_hex(c.scenario.common().text)},
-          {"scenario_kind", c.scenario.kind()},
-          {"formation", c.scenario.is_formation() ? nlohmann::json(c.scenario.name()) : nlohmann::json()},
-          {"cost", c.level},
-          {"x", axis_to_json(grid.x, axes[static_cast<std::size_t>(grid.x_axis)].unit)},
-          {"y", grid.y ? axis_to_json(*grid.y, axes[static_cast<std::size_t>(grid.y_axis)].unit) : nlohmann::json()},
-          {"base_start", base},
-          {"simulation", io::run_options_identity(*c.plant, identity)}};
-}
-
-nlohmann::json roa_summary(const ClosedLoopCase& c, nlohmann::json header, const std::vector<nlohmann::json>& records) {
-  header.erase("emff_version");
-  long converged = 0;
-  std::map<std::string, long> outcomes;
-  for (const auto& r : records) {
-    converged += r["converged"].get<bool>() ? 1 : 0;
-    ++outcomes[r["outcome"].get<std::string>()];
-  }
-  header["scenario"] = c.scenario.common().source;
-  header["points"] = records;
-  header["points_count"] = static_cast<long>(records.size());
-  header["converged_count"] = converged;
-  header["outcome_counts"] = outcomes;
+  nlohmann::json header = ensemble_header("roa", c, c.level);
+  header.update(nlohmann::json{
+      {"x", axis_to_json(grid.x, axes[static_cast<std::size_t>(grid.x_axis)].unit)},
+      {"y", grid.y ? axis_to_json(*grid.y, axes[static_cast<std::size_t>(grid.y_axis)].unit) : nlohmann::json()},
+      {"base_start", base},
+      {"simulation", io::run_options_identity(*c.plant, identity)}});
   return header;
 }
 
+nlohmann::json roa_summary(const ClosedLoopCase& c, nlohmann::json header, const std::vector<nlohmann::json>& records) {
+  nlohmann::json summary = ensemble_summary(c.scenario, std::move(header));
+  const OutcomeCounts counts = count_outcomes(records);
+  summary["points"] = records;
+  summary["points_count"] = static_cast<long>(records.size());
+  summary["converged_count"] = counts.converged;
+  summary["outcome_counts"] = counts.by_outcome;
+  return summary;
+}
+
 std::string roa_csv(const RoaGrid& grid, const std::vector<nlohmann::json>& records) {
-  static const char* const kKeys[] = {"converged",
-                                      "outcome",
-                                      "class",
-                                      "diverged_at_s",
-                                      "first_failing_bound",
-                                      "first_failing_dof",
-                                      "unstable_mode_dofs",
-                                      "settling_time_s",
-                                      "initial_scaled_deviation",
-                                      "final_scaled_deviation",
-                                      "final_spectral_abscissa",
-                                      "final_time_s",
-                                      "peak_dipole_Am2",
-                                      "peak_torque_Nm",
-                                      "steps"};
-  std::string csv = "index," + grid.x.name + (grid.y ? "," + grid.y->name : std::string());
-  for (const char* key : kKeys) {
-    csv += ',';
-    csv += key;
-  }
-  csv += "\n";
-  for (const auto& r : records) {
-    csv += fmt::format("{},{}", r["index"].get<long>(), io::csv_cell(r[grid.x.name]));
-    if (grid.y) {
-      csv += ',';
-      csv += io::csv_cell(r[grid.y->name]);
-    }
-    for (const char* key : kKeys) {
-      csv += ',';
-      if (r.contains(key)) csv += io::csv_cell(r[key]);
-    }
-    csv += "\n";
-  }
-  return csv;
+  std::vector<std::string> columns{grid.x.name};
+  if (grid.y) columns.push_back(grid.y->name);
+  for (const char* key : {"converged", "outcome", "class", "diverged_at_s", "first_failing_bound", "first_failing_dof",
+                          "unstable_mode_dofs", "settling_time_s", "initial_scaled_deviation", "final_scaled_deviation",
+                          "final_spectral_abscissa", "final_time_s", "peak_dipole_Am2", "peak_torque_Nm", "steps"})
+    columns.emplace_back(key);
+  return records_csv(records, columns);
 }
 
 }  // namespace emff::ensemble

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "emff/control/riccati.hpp"
+#include "emff/ensemble/ensemble_records.hpp"
 #include "emff/ensemble/roa.hpp"
 #include "emff/io/boundary_output.hpp"
 #include "emff/io/digest.hpp"
@@ -74,20 +75,16 @@ nlohmann::json sweep_header(const ClosedLoopCase& nominal, const SweepSpec& swee
   sim::RunOptions identity = adjusted(nominal, run);
   identity.start = nominal.plant->start(run.base);
   const sim::BoundaryScanOptions& scan = run.scan;
-  return {{"kind", "sweep"},
-          {"emff_version", kVersion},
-          {"scenario_sha256", io::sha256_hex(nominal.scenario.common().text)},
-          {"scenario_kind", nominal.scenario.kind()},
-          {"formation", nominal.scenario.is_formation() ? nlohmann::json(nominal.scenario.name()) : nlohmann::json()},
-          {"cost", run.level},
-          {"parameter", axis_to_json(sweep.axis, "")},
-          {"scan",
-           {{"direction", sim::to_string(scan.direction)},
-            {"low_percent", io::optional_number_json(scan.low_percent)},
-            {"high_percent", io::optional_number_json(scan.high_percent)},
-            {"grid_step_percent", scan.grid_step_percent},
-            {"precision_percent", scan.precision_percent}}},
-          {"simulation", io::run_options_identity(*nominal.plant, identity)}};
+  nlohmann::json header = ensemble_header("sweep", nominal, run.level);
+  header.update(nlohmann::json{{"parameter", axis_to_json(sweep.axis, "")},
+                               {"scan",
+                                {{"direction", sim::to_string(scan.direction)},
+                                 {"low_percent", io::optional_number_json(scan.low_percent)},
+                                 {"high_percent", io::optional_number_json(scan.high_percent)},
+                                 {"grid_step_percent", scan.grid_step_percent},
+                                 {"precision_percent", scan.precision_percent}}},
+                               {"simulation", io::run_options_identity(*nominal.plant, identity)}});
+  return header;
 }
 
 nlohmann::json sweep_record(const io::Scenario& scenario, const SweepSpec& sweep, const SweepRun& run, long index) {
@@ -140,10 +137,9 @@ nlohmann::json sweep_record(const io::Scenario& scenario, const SweepSpec& sweep
 
 nlohmann::json sweep_summary(const io::Scenario& scenario, nlohmann::json header,
                              const std::vector<nlohmann::json>& records) {
-  header.erase("emff_version");
-  header["scenario"] = scenario.common().source;
-  header["values"] = records;
-  return header;
+  nlohmann::json summary = ensemble_summary(scenario, std::move(header));
+  summary["values"] = records;
+  return summary;
 }
 
 std::string sweep_csv(const SweepSpec& sweep, const std::vector<nlohmann::json>& records) {

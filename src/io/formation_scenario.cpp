@@ -453,19 +453,8 @@ bool is_formation_scenario_text(std::string_view text) {
 
 FormationScenario parse_formation_scenario(std::string_view text, const std::string& source,
                                            std::span<const Override> overrides) {
-  toml::table document;
-  try {
-    document = toml::parse(text, source);
-  } catch (const toml::parse_error& e) {
-    throw detail::syntax_error(e, source);
-  }
-  detail::OverrideOrigins origins;
-  detail::apply_overrides(document, overrides, origins);
   FormationScenario scenario;
-  scenario.source = source;
-  scenario.file_text = std::string(text);
-  scenario.overrides.assign(overrides.begin(), overrides.end());
-  scenario.text = overrides.empty() ? scenario.file_text : detail::effective_text(document, overrides);
+  const auto [document, origins] = detail::open_document(text, source, overrides, scenario);
   TableReader root(document, "", source, &origins);
   reject_unknown_root_keys(document, source);
 

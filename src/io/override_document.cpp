@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "emff/io/scenario_error.hpp"
+#include "toml_reader.hpp"
 
 namespace emff::io::detail {
 namespace {
@@ -176,6 +177,22 @@ std::string effective_text(const toml::table& document, std::span<const Override
   }
   out << document << "\n";
   return out.str();
+}
+
+OpenedDocument open_document(std::string_view text, const std::string& source, std::span<const Override> overrides,
+                             ScenarioCommon& common) {
+  OpenedDocument opened;
+  try {
+    opened.document = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    throw syntax_error(e, source);
+  }
+  apply_overrides(opened.document, overrides, opened.origins);
+  common.source = source;
+  common.file_text = std::string(text);
+  common.overrides.assign(overrides.begin(), overrides.end());
+  common.text = overrides.empty() ? common.file_text : effective_text(opened.document, overrides);
+  return opened;
 }
 
 }  // namespace emff::io::detail

@@ -7,6 +7,7 @@
 #include <span>
 #include <string>
 
+#include "emff/io/scenario_common.hpp"
 #include "emff/io/scenario_overrides.hpp"
 
 namespace emff::io::detail {
@@ -25,5 +26,15 @@ std::optional<double> number_at(const toml::table& document, const std::string& 
 
 /// The document as TOML text, headed by a comment listing the overrides: what a report stores as the scenario it ran.
 std::string effective_text(const toml::table& document, std::span<const Override> overrides);
+
+/// A scenario's text parsed and overridden, ready for its reader: the document, where each overridden key came
+/// from, and the common identity fields (source, file_text, overrides, text) filled in `common`. Throws ScenarioError
+/// for a syntax error (with the file and line) or a refused override.
+struct OpenedDocument {
+  toml::table document;
+  OverrideOrigins origins;
+};
+OpenedDocument open_document(std::string_view text, const std::string& source, std::span<const Override> overrides,
+                             ScenarioCommon& common);
 
 }  // namespace emff::io::detail

@@ -208,20 +208,9 @@ void check_trim_within_limits(const PairScenario& scenario, TableReader& root) {
 
 PairScenario parse_pair_scenario(std::string_view text, const std::string& source,
                                  std::span<const Override> overrides) {
-  toml::table document;
-  try {
-    document = toml::parse(text, source);
-  } catch (const toml::parse_error& e) {
-    throw detail::syntax_error(e, source);
-  }
-  detail::OverrideOrigins origins;
-  detail::apply_overrides(document, overrides, origins);
   PairScenario scenario;
   scenario.offsets_percent = {10.0, 35.0, 40.0};  // the paper's runs (Sec. V)
-  scenario.source = source;
-  scenario.file_text = std::string(text);
-  scenario.overrides.assign(overrides.begin(), overrides.end());
-  scenario.text = overrides.empty() ? scenario.file_text : detail::effective_text(document, overrides);
+  const auto [document, origins] = detail::open_document(text, source, overrides, scenario);
   TableReader root(document, "", source, &origins);
   model::TwoCraftParameters& p = scenario.parameters;
 

@@ -11,6 +11,7 @@
 
 #include "emff/sim/closed_loop_run.hpp"
 #include "support/formation_setup.hpp"
+#include "support/limit_use_checks.hpp"
 
 namespace emff::sim {
 namespace {
@@ -60,21 +61,7 @@ TEST(FormationSaturation, EachCraftsLimitsClampItsActuatorsAndTheTimesMatchTheAp
     if (channel->kind == ActuatorKind::kMotorTorque) {
       EXPECT_EQ(use.actuator.rfind("sc2.", 0), 0u) << use.actuator;
     }
-    // The applied input never passes the limit, at any sample or peak.
-    EXPECT_LE(r.peaks.inputs[static_cast<std::size_t>(row)].value, use.limit * (1 + 1e-12)) << use.actuator;
-    double on_limit = 0.0;
-    for (std::size_t k = 1; k < r.times_s.size(); ++k) {
-      const auto at = [&](std::size_t j) {
-        return std::abs(r.inputs(row, static_cast<Eigen::Index>(j))) >= use.limit * (1.0 - 1e-12) ? 1.0 : 0.0;
-      };
-      on_limit += 0.5 * (r.times_s[k] - r.times_s[k - 1]) * (at(k - 1) + at(k));
-    }
-    EXPECT_NEAR(use.time_beyond_s, on_limit, 1.0) << use.actuator;
-    if (use.time_beyond_s > 0.0) {
-      ++saturated;
-      EXPECT_GT(use.peak_demand.value, use.limit) << use.actuator;
-      EXPECT_TRUE(use.first_beyond_s.has_value()) << use.actuator;
-    }
+    if (test::expect_consistent_limit_use(r, row, use)) ++saturated;
   }
   EXPECT_GE(saturated, 3)
       << "the 1.5 m start asks more than 5e4 A·m² of several coils and 0.5 N·m of the centre's RW-3";

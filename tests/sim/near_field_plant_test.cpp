@@ -11,6 +11,7 @@
 #include "emff/linear/linearize.hpp"
 #include "emff/sim/closed_loop_run.hpp"
 #include "emff/sim/pair_plant.hpp"
+#include "support/limit_use_checks.hpp"
 #include "support/parameter_sets.hpp"
 
 namespace emff::sim {
@@ -97,21 +98,7 @@ TEST(Saturation, TheSummaryTimesMatchTheAppliedSignalsOnAFineGrid) {
   int saturated = 0;
   for (std::size_t a = 0; a < r.limit_use.size(); ++a) {
     const LimitUse& use = r.limit_use[a];
-    const auto row = static_cast<Eigen::Index>(a);
-    double on_limit = 0.0;
-    for (std::size_t k = 1; k < r.times_s.size(); ++k) {
-      const auto at = [&](std::size_t j) {
-        return std::abs(r.inputs(row, static_cast<Eigen::Index>(j))) >= use.limit * (1.0 - 1e-12) ? 1.0 : 0.0;
-      };
-      on_limit += 0.5 * (r.times_s[k] - r.times_s[k - 1]) * (at(k - 1) + at(k));
-    }
-    EXPECT_NEAR(use.time_beyond_s, on_limit, 1.0) << use.actuator;
-    EXPECT_LE(r.peaks.inputs[a].value, use.limit * (1.0 + 1e-12)) << use.actuator;  // applied: never beyond
-    if (use.time_beyond_s > 0.0) {
-      ++saturated;
-      EXPECT_GT(use.peak_demand.value, use.limit) << use.actuator;
-      ASSERT_TRUE(use.first_beyond_s.has_value()) << use.actuator;
-    }
+    if (test::expect_consistent_limit_use(r, static_cast<Eigen::Index>(a), use)) ++saturated;
   }
   EXPECT_GE(saturated, 4);  // both craft's coil 1 and RW-3 at least (the paper's 35 % run needs 4.4e5 A·m²)
   // The linear loop is not clamped: its demand exceeds the same limits, and its applied input does too.
