@@ -162,14 +162,18 @@ void add_common(CLI::App* cmd, CommandOptions& o, bool with_perturbation_seed) {
   cmd->add_flag("--json", o.json, "Print the summary as one JSON object on stdout");
 }
 
-void print_verdict_changes(std::size_t trials, int unresolved,
-                           const std::vector<sim::BoundaryTransition>& transitions) {
-  fmt::print("  {} trials, {} unresolved; verdict changes:\n", trials, unresolved);
-  for (const auto& t : transitions) {
-    fmt::print("    {:8.3f} %  {} → {} (between {:.3f} % and {:.3f} %)\n", t.at_percent(), sim::to_string(t.below),
-               sim::to_string(t.above), t.below_percent, t.above_percent);
+void print_verdict_changes(const sim::BoundaryScan& scan) {
+  fmt::print("  {} trials, {} unresolved; verdict changes:\n", scan.trials.size(), scan.unresolved);
+  for (const auto& t : scan.transitions) {
+    const sim::BoundaryTrial* failing = sim::failing_trial(scan, t);
+    fmt::print("    {:8.3f} %  {} → {} (between {:.3f} % and {:.3f} %){}\n", t.at_percent(), sim::to_string(t.below),
+               sim::to_string(t.above), t.below_percent, t.above_percent,
+               failing && failing->cause ? fmt::format(": {}", failing->cause->detail) : std::string());
   }
-  if (transitions.empty()) fmt::print("    none: one verdict over the whole range\n");
+  if (scan.transitions.empty()) {
+    fmt::print("    none: one verdict over the whole scanned range, {:g} % to {:g} %\n", scan.low_percent,
+               scan.high_percent);
+  }
 }
 
 }  // namespace emff::cli

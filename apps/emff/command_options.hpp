@@ -10,6 +10,7 @@
 
 #include "commands.hpp"
 #include "emff/ensemble/closed_loop_case.hpp"
+#include "emff/sim/boundary_scan.hpp"
 #include "emff/sim/run_options.hpp"
 #include "emff/sim/verdict_scan.hpp"
 
@@ -49,7 +50,8 @@ std::optional<Eigen::VectorXd> checked_command_line_start(const CommandOptions& 
 /// The command-line overrides of the scenario's [simulation] settings (horizon, tolerances, caps, perturbation).
 void apply_run_options(const CommandOptions& o, sim::RunOptions& options);
 /// What `emff boundary` prints of a scan's verdict changes: the trial count, then one line per change.
-void print_verdict_changes(std::size_t trials, int unresolved, const std::vector<sim::BoundaryTransition>& transitions);
+/// The scan's trial count and each verdict change, with the cause of the failure beside it.
+void print_verdict_changes(const sim::BoundaryScan& scan);
 
 /// A closed-loop command's design and run settings: the scenario (with --set) designed at --cost, and its
 /// [simulation] with the command line's overrides.

@@ -81,7 +81,9 @@ std::string verdict_line(const sim::RunResult& r) {
       return fmt::format("converged (final scaled deviation {:.2e}) on a closed-loop-stable equilibrium",
                          o.final_scaled_deviation);
     case sim::Verdict::kDiverged:
-      return fmt::format("diverged at t = {:.6g} s, first in {}", *o.diverged_at_s, o.first_failing_bound);
+      return fmt::format("diverged at t = {:.6g} s ({})", *o.diverged_at_s, o.cause->detail);
+    case sim::Verdict::kLimitExceeded:
+      return fmt::format("failed at t = {:.6g} s: {}", *o.diverged_at_s, o.cause->detail);
     case sim::Verdict::kUnstableEquilibrium: {
       std::string dofs;
       for (const auto& m : r.final_equilibrium->unstable_modes) {
@@ -283,7 +285,8 @@ void simulate(const CommandOptions& o) {
 std::string describe(const sim::BoundaryTrial& t) {
   switch (t.verdict) {
     case sim::Verdict::kDiverged:
-      return fmt::format("diverged at t = {:.5g} s in {}", *t.diverged_at_s, t.first_failing_bound);
+    case sim::Verdict::kLimitExceeded:
+      return fmt::format("{} at t = {:.5g} s ({})", sim::to_string(t.verdict), *t.diverged_at_s, t.cause->detail);
     case sim::Verdict::kUnstableEquilibrium: {
       std::string h;
       for (Eigen::Index k = 0; k < t.final_wheel_momenta_Nms.size() && k < 4; ++k) {
@@ -343,7 +346,7 @@ void boundary(const CommandOptions& o, const std::string& along, int threads) {
                 : "p % of the start",
       b.low_percent, b.high_percent, b.reach_bound, b.reach_percent, b.grid_step_percent, b.precision_percent,
       p.options.perturbation.size, p.options.perturbation.seed);
-  print_verdict_changes(b.trials.size(), b.unresolved, b.transitions);
+  print_verdict_changes(b);
   if (b.critical_offset_percent) {
     fmt::print(
         "  critical offset: {:.3f} % (the smallest outward offset from which the loop fails; {} at {:.3f} %, fails "
@@ -403,11 +406,11 @@ void register_boundary(CLI::App& app) {
   cmd->add_option("--step", o->step_percent, "Spacing of the first scan, percent (default 2.5)")
       ->check(CLI::Range(1e-3, 100.0));
   o->low_given = cmd->add_option("--low", o->low_percent,
-                                 "Lowest offset, percent (default: just above the inward divergence bound, -89.5 "
-                                 "for the paper)");
+                                 "Lowest offset, percent (default: just above the collision bound, -89.5 for the "
+                                 "paper)");
   o->high_given = cmd->add_option("--high", o->high_percent,
-                                  "Highest offset, percent (default: just below the outward divergence bound, 89.5 "
-                                  "for the paper)");
+                                  "Highest offset, percent (default: just below the escape bound, 299.5 for the "
+                                  "paper)");
   auto threads = std::make_shared<int>(0);
   cmd->add_option("--threads", *threads,
                   "Threads of the scan's trials: the grid, then each round of bisection (default 0: all cores); the "

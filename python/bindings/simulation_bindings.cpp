@@ -155,7 +155,15 @@ void bind_simulation(py::module_& m) {
       .def_property_readonly("converged", [](const Run& r) { return r.result.outcome.converged(); })
       .def_property_readonly(
           "outcome", [](const Run& r) { return sim::to_string(r.result.outcome.verdict); },
-          "converged, diverged, unstable_equilibrium, not_settled, step_limit, time_limit or solver_failure")
+          "converged, diverged, limit_exceeded, unstable_equilibrium, not_settled, step_limit, time_limit or "
+          "solver_failure")
+      .def_property_readonly(
+          "cause", [](const Run& r) { return to_python(io::cause_json(r.result.outcome.cause)); },
+          "Why the run failed ({kind, detail, bound, ...}; docs/simulation.md, 'Causes'), or None")
+      .def_property_readonly(
+          "limits_exceeded", [](const Run& r) { return to_python(io::limits_exceeded_json(r.result.limits_exceeded)); },
+          "Each deviation limit the run exceeded: {bound, kind, limit, unit, peak, at_s, first_s, duration_s, "
+          "beyond_at_end}")
       .def_property_readonly(
           "verdict_class", [](const Run& r) { return sim::to_string(sim::classify(r.result.outcome.verdict)); },
           "pass, fail or unresolved")

@@ -1,7 +1,9 @@
 #include "emff/ensemble/ensemble_records.hpp"
 
-#include "emff/io/json.hpp"
+#include <algorithm>
+
 #include "emff/io/digest.hpp"
+#include "emff/io/json.hpp"
 #include "emff/version.hpp"
 
 namespace emff::ensemble {
@@ -36,8 +38,16 @@ std::string records_csv(const std::vector<nlohmann::json>& records, std::span<co
     const auto slash = column.find('/');
     return slash == std::string::npos ? column : column.substr(slash + 1);
   };
+  // A column below "values" (a Monte Carlo sample's drawn values) is headed by the scenario key alone; another nested
+  // one by both parts ("cause/kind": cause_kind).
+  auto header = [&](const std::string& column) {
+    if (column.rfind("values/", 0) == 0) return last_part(column);
+    std::string h = column;
+    std::replace(h.begin(), h.end(), '/', '_');
+    return h;
+  };
   std::string csv = "index";
-  for (const auto& column : columns) csv += ',' + last_part(column);
+  for (const auto& column : columns) csv += ',' + header(column);
   csv += '\n';
   for (const auto& r : records) {
     csv += std::to_string(r["index"].get<long>());

@@ -187,8 +187,9 @@ nlohmann::json montecarlo_summary(const io::Scenario& scenario, nlohmann::json h
 
 std::string montecarlo_csv(const MonteCarloSpec& spec, const std::vector<nlohmann::json>& records) {
   std::vector<std::string> columns;
-  for (const char* key : {"converged", "outcome", "class", "diverged_at_s", "first_failing_bound", "first_failing_dof",
-                          "settling_time_s", "final_scaled_deviation", "peak_dipole_Am2", "peak_torque_Nm", "steps"})
+  for (const char* key :
+       {"converged", "outcome", "class", "cause/kind", "diverged_at_s", "first_failing_bound", "first_failing_dof",
+        "settling_time_s", "final_scaled_deviation", "peak_dipole_Am2", "peak_torque_Nm", "steps"})
     columns.emplace_back(key);
   for (const auto& d : spec.dispersions) columns.push_back("values/" + d.key);
   return records_csv(records, columns);

@@ -143,9 +143,10 @@ nlohmann::json roa_summary(const ClosedLoopCase& c, nlohmann::json header, const
 std::string roa_csv(const RoaGrid& grid, const std::vector<nlohmann::json>& records) {
   std::vector<std::string> columns{grid.x.name};
   if (grid.y) columns.push_back(grid.y->name);
-  for (const char* key : {"converged", "outcome", "class", "diverged_at_s", "first_failing_bound", "first_failing_dof",
-                          "unstable_mode_dofs", "settling_time_s", "initial_scaled_deviation", "final_scaled_deviation",
-                          "final_spectral_abscissa", "final_time_s", "peak_dipole_Am2", "peak_torque_Nm", "steps"})
+  for (const char* key :
+       {"converged", "outcome", "class", "cause/kind", "diverged_at_s", "first_failing_bound", "first_failing_dof",
+        "unstable_mode_dofs", "settling_time_s", "initial_scaled_deviation", "final_scaled_deviation",
+        "final_spectral_abscissa", "final_time_s", "peak_dipole_Am2", "peak_torque_Nm", "steps"})
     columns.emplace_back(key);
   return records_csv(records, columns);
 }

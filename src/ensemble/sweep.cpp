@@ -109,13 +109,7 @@ nlohmann::json sweep_record(const io::Scenario& scenario, const SweepSpec& sweep
     scan.start = c->plant->start(run.base);
     if (scan.start.isZero(0.0)) scan.start.resize(0);
     const sim::BoundaryScan b = sim::scan_boundary(*c->plant, adjusted(*c, run), scan);
-    nlohmann::json transitions = nlohmann::json::array();
-    for (const auto& t : b.transitions) {
-      transitions.push_back({{"below_percent", t.below_percent},
-                             {"above_percent", t.above_percent},
-                             {"below", sim::to_string(t.below)},
-                             {"above", sim::to_string(t.above)}});
-    }
+    const nlohmann::json transitions = io::boundary_transitions_json(b);
     record = {
         {"design", "ok"},
         {"critical_offset_percent", io::optional_number_json(b.critical_offset_percent)},

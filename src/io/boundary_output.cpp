@@ -10,14 +10,16 @@ namespace emff::io {
 
 using nlohmann::json;
 
-json boundary_transitions_json(const std::vector<sim::BoundaryTransition>& transitions) {
+json boundary_transitions_json(const sim::BoundaryScan& scan) {
   json out = json::array();
-  for (const auto& t : transitions) {
+  for (const auto& t : scan.transitions) {
+    const sim::BoundaryTrial* failing = sim::failing_trial(scan, t);
     out.push_back({{"below_percent", t.below_percent},
                    {"above_percent", t.above_percent},
                    {"at_percent", t.at_percent()},
                    {"below", sim::to_string(t.below)},
-                   {"above", sim::to_string(t.above)}});
+                   {"above", sim::to_string(t.above)},
+                   {"cause", failing ? cause_json(failing->cause) : json(nullptr)}});
   }
   return out;
 }
@@ -71,7 +73,7 @@ json boundary_json(const Scenario& scenario, const std::string& cost_level, cons
       {"fails_at_low_end", b.fails_at_low_end},
       {"nothing_fails", b.nothing_fails},
       {"unresolved_trials", b.unresolved},
-      {"transitions", boundary_transitions_json(b.transitions)},
+      {"transitions", boundary_transitions_json(b)},
       {"prediction", prediction},
       {"perturbation", {{"size", options.perturbation.size}, {"seed", options.perturbation.seed}}},
       {"horizon_s", options.horizon_s},

@@ -155,21 +155,6 @@ void read_start(TableReader& t, const std::string& craft, sim::NamedValues& star
   }
 }
 
-/// One of a craft's limits: a number for all three axes, or three numbers (one per coil, motor or wheel).
-std::array<std::optional<double>, 3> read_craft_limit(TableReader& t, const std::string& key, const NumberRule& rule,
-                                                      double to_si = 1.0) {
-  std::array<std::optional<double>, 3> out;
-  if (!t.has(key)) return out;
-  if (t.is_array(key)) {
-    const auto v = t.triple(key, rule);
-    for (std::size_t a = 0; a < 3; ++a) out[a] = v[a] * to_si;
-  } else {
-    const double v = t.number(key, rule);
-    out.fill(v * to_si);
-  }
-  return out;
-}
-
 /// `control` is set for a closed-loop file: the craft's weights are read into `weights`.
 FormationCraft read_craft(const toml::table& table, std::size_t index, const std::string& source,
                           const FormationControl* control, control::CraftLqrWeights* weights,
@@ -190,10 +175,7 @@ FormationCraft read_craft(const toml::table& table, std::size_t index, const std
     const bool attitude_given = t.has("attitude_quaternion_wxyz") || t.has("attitude_euler_321_rad");
     c.attitude_quaternion_wxyz = attitude_given ? read_attitude(t) : Eigen::Vector4d(1, 0, 0, 0);
     read_start(t, c.name, *start);
-    limits->dipole_Am2 = read_craft_limit(t, "dipole_limit_Am2", detail::in_range(1e-3, 1e12));
-    limits->torque_Nm = read_craft_limit(t, "torque_limit_Nm", detail::in_range(1e-9, 1e6));
-    limits->wheel_speed_rad_s =
-        read_craft_limit(t, "wheel_speed_limit_rpm", detail::in_range(1.0, 1e6), 2.0 * std::numbers::pi / 60.0);
+    *limits = detail::read_craft_limits(t, true);
     *weights = control->weights.craft.front();
     if (auto w = t.table("weights")) *weights = detail::read_craft_weights(*w, *weights);
   } else {
@@ -304,7 +286,9 @@ detail::SharedKeyRules formation_key_rules(const std::vector<FormationCraft>& cr
   rules.angle_reason = "below π: the chart of attitude errors ends there";
   rules.max_coil_radius_m = 0.5 * closest;
   rules.coil_radius_reason = "half the closest nominal separation: the craft's coils must not overlap";
-  rules.max_offset_percent = [](const ScenarioCommon&) { return 100.0; };
+  rules.offset_range_percent = [](const ScenarioCommon& s) {
+    return std::pair{-100.0, 100.0 * s.simulation.bounds.escape_fraction};
+  };
   rules.offset_reason = "the array's expansion about its centre of mass; a run refuses one beyond its bounds";
   return rules;
 }

@@ -33,8 +33,10 @@ constexpr double kMinWheelMass_kg = 1e-3, kMaxWheelMass_kg = 1e3;
 constexpr double kMinWheelInertia_kg_m2 = 1e-7, kMaxWheelInertia_kg_m2 = 1e4;
 constexpr double kMaxStateWeight = 1e15, kMinInputWeight = 1e-30, kMaxInputWeight = 1e15;  // Q, R entries
 
-model::CraftParameters read_craft(TableReader& t) {
+/// A [spacecraft] table: the craft's parameters, and its own actuator limits (per coil and per wheel motor).
+model::CraftParameters read_craft(TableReader& t, sim::CraftActuatorLimits& limits) {
   model::CraftParameters c;
+  limits = detail::read_craft_limits(t, false);
   c.body_mass_kg = t.number("body_mass_kg", detail::in_range(kMinBodyMass_kg, kMaxBodyMass_kg));
   c.body_inertia_kg_m2 = t.triple("body_inertia_kg_m2", detail::in_range(kMinBodyInertia_kg_m2, kMaxBodyInertia_kg_m2));
   c.wheel_mass_kg = t.number("wheel_mass_kg", detail::in_range(kMinWheelMass_kg, kMaxWheelMass_kg));
@@ -125,14 +127,15 @@ void read_lqr(TableReader& t, PairScenario& scenario) {
 /// divergence bounds just read.
 sim::NamedValues read_initial(TableReader& t, const sim::DivergenceBounds& bounds, double r0) {
   sim::NamedValues start;
-  const auto limit = sim::initial_deviation_bounds(bounds, r0);
+  const auto limit = sim::initial_deviation_bounds(bounds.separation_fraction, bounds.angle_rad, bounds.rate_per_s, r0);
+  const sim::RadialRange radial = sim::radial_start_range(bounds, r0);
   for (const auto& key : t.all_keys()) {
-    if (key == "expansion_percent") {
-      const double bound = 100.0 * bounds.separation_fraction;
-      start.emplace_back(key,
-                         t.optional_number(key, {fmt::format("finite, |value| < {:g} % (the divergence bound)", bound),
-                                                 [bound](double v) { return std::isfinite(v) && std::abs(v) < bound; }})
-                             .value());
+    if (key == "expansion_percent" || key == "r") {
+      const double scale = key == "r" ? 1.0 : 100.0 / r0, low = radial.low_m * scale, high = radial.high_m * scale;
+      const detail::NumberRule rule{fmt::format("finite, {:g} < value < {:g} {} (the collision and escape bounds)", low,
+                                                high, key == "r" ? "m" : "%"),
+                                    [low, high](double v) { return std::isfinite(v) && v > low && v < high; }};
+      start.emplace_back(key, t.optional_number(key, rule).value());
       continue;
     }
     const std::optional<int> index = sim::initial_deviation_index(key);
@@ -160,8 +163,11 @@ detail::SharedKeyRules pair_key_rules(double r0) {
   rules.angle_reason = "below π/2: α2 = ±π/2 is the Euler angles' gimbal lock";
   rules.max_coil_radius_m = r0;
   rules.coil_radius_reason = "r0: the craft's coils must not overlap";
-  rules.max_offset_percent = [](const ScenarioCommon& s) { return 100.0 * s.simulation.bounds.separation_fraction; };
-  rules.offset_reason = "the divergence bound, 100 × divergence_separation_fraction";
+  rules.offset_range_percent = [](const ScenarioCommon& s) {
+    return std::pair{-100.0 * s.simulation.bounds.separation_fraction, 100.0 * s.simulation.bounds.escape_fraction};
+  };
+  rules.offset_reason =
+      "the collision and escape bounds, −100 × divergence_separation_fraction and 100 × divergence_escape_fraction";
   return rules;
 }
 
@@ -179,28 +185,42 @@ void read_simulation(TableReader& t, PairScenario& scenario) {
 /// rate (Eqs. 56-57) within its speed limit.
 void check_trim_within_limits(const PairScenario& scenario, TableReader& root) {
   const auto& limits = scenario.limits;
-  if (!limits.dipole_Am2 && !limits.wheel_speed_rad_s) return;
+  if (!limits.any()) return;
   const model::SteadySpin trim = model::steady_spin(scenario.parameters);
-  if (limits.dipole_Am2 && std::abs(trim.dipole_Am2) > *limits.dipole_Am2) {
-    const bool from_coils = scenario.coil_design && limits.dipole_limit_origin.rfind("[coils]", 0) == 0;
-    auto table = root.table(from_coils ? "coils" : "simulation");
-    const std::string key = !from_coils                   ? "dipole_limit_Am2"
-                            : scenario.coil_design->turns ? "max_current_A"
-                                                          : "mass_kg";
-    throw table->error(
-        key,
-        fmt::format("the steady spin needs {:.4g} A·m² from coil 1 of each craft (Eq. 49), more than the "
-                    "limit {:.4g} A·m² ({})",
-                    std::abs(trim.dipole_Am2), *limits.dipole_Am2, limits.dipole_limit_origin),
-        fmt::format("a limit of at least {:.4g} A·m²", std::abs(trim.dipole_Am2)));
-  }
-  if (limits.wheel_speed_rad_s && std::abs(trim.wheel_rate_rad_s) > *limits.wheel_speed_rad_s) {
-    auto table = root.table("simulation");
-    throw table->error("wheel_speed_limit_rpm",
-                       fmt::format("the steady spin runs RW-3 at {:.6g} rpm relative to its body (Eqs. 56-57), beyond "
-                                   "the speed limit {:.6g} rpm",
-                                   trim.wheel_rate_rpm(), *limits.wheel_speed_rad_s * 60.0 / (2.0 * std::numbers::pi)),
-                       fmt::format("a limit of at least {:.6g} rpm", std::abs(trim.wheel_rate_rpm())));
+  for (int craft = 0; craft < 2; ++craft) {
+    // A craft's own limit is in its table ([spacecraft_b] for B when there is one), the array's in [simulation] or
+    // [coils].
+    const bool own_table = craft < static_cast<int>(limits.craft.size());
+    const std::string craft_table = craft == 1 && root.has("spacecraft_b") ? "spacecraft_b" : "spacecraft";
+    const char* name = craft == 0 ? "A" : "B";
+    const std::optional<double> dipole = limits.dipole(craft, 0);
+    if (dipole && std::abs(trim.dipole_Am2) > *dipole) {
+      const bool from_craft = own_table && limits.craft[static_cast<std::size_t>(craft)].dipole_Am2[0].has_value();
+      const bool from_coils =
+          !from_craft && scenario.coil_design && limits.dipole_limit_origin.rfind("[coils]", 0) == 0;
+      auto table = root.table(from_craft ? craft_table : from_coils ? "coils" : "simulation");
+      const std::string key = !from_coils                   ? "dipole_limit_Am2"
+                              : scenario.coil_design->turns ? "max_current_A"
+                                                            : "mass_kg";
+      throw table->error(
+          key,
+          fmt::format("the steady spin needs {:.4g} A·m² from coil 1 of {} (Eq. 49), more than the limit {:.4g} A·m² "
+                      "({})",
+                      std::abs(trim.dipole_Am2), name, *dipole,
+                      from_craft ? "[" + craft_table + "] dipole_limit_Am2" : limits.dipole_limit_origin),
+          fmt::format("a limit of at least {:.4g} A·m²", std::abs(trim.dipole_Am2)));
+    }
+    const std::optional<double> speed = limits.wheel_speed(craft, 2);
+    if (speed && std::abs(trim.wheel_rate_rad_s) > *speed) {
+      const bool from_craft =
+          own_table && limits.craft[static_cast<std::size_t>(craft)].wheel_speed_rad_s[2].has_value();
+      auto table = root.table(from_craft ? craft_table : "simulation");
+      throw table->error("wheel_speed_limit_rpm",
+                         fmt::format("the steady spin runs RW-3 of {} at {:.6g} rpm relative to its body (Eqs. "
+                                     "56-57), beyond the speed limit {:.6g} rpm",
+                                     name, trim.wheel_rate_rpm(), *speed * 60.0 / (2.0 * std::numbers::pi)),
+                         fmt::format("a limit of at least {:.6g} rpm", std::abs(trim.wheel_rate_rpm())));
+    }
   }
 }
 
@@ -235,9 +255,14 @@ PairScenario parse_pair_scenario(std::string_view text, const std::string& sourc
 
   auto craft = root.table("spacecraft");
   if (!craft) throw root.error("spacecraft", "required table [spacecraft] is missing", "a table of craft parameters");
-  p.craft_a = read_craft(*craft);
+  sim::CraftActuatorLimits limits_a, limits_b;
+  p.craft_a = read_craft(*craft, limits_a);
   auto craft_b = root.table("spacecraft_b");
-  p.craft_b = craft_b ? read_craft(*craft_b) : p.craft_a;
+  p.craft_b = craft_b ? read_craft(*craft_b, limits_b) : p.craft_a;
+  if (!craft_b) limits_b = limits_a;
+  if (limits_a != sim::CraftActuatorLimits{} || limits_b != sim::CraftActuatorLimits{}) {
+    scenario.limits.craft = {limits_a, limits_b};
+  }
 
   scenario.lqr = control::paper_lqr_weights();
   if (auto lqr = root.table("lqr")) read_lqr(*lqr, scenario);

@@ -41,6 +41,17 @@ std::vector<std::string> wheel_names(const sim::ClosedLoopPlant& plant) {
   return names;
 }
 
+json deviation_limits_json(const sim::DeviationLimits& l) {
+  json criteria = json::array();
+  if (l.fail_on_separation) criteria.push_back("separation_fraction");
+  if (l.fail_on_angle) criteria.push_back("angle_rad");
+  if (l.fail_on_rate) criteria.push_back("rate_per_s");
+  return {{"separation_fraction", l.separation_fraction},
+          {"angle_rad", l.angle_rad},
+          {"rate_per_s", l.rate_per_s},
+          {"fail_when_exceeded", criteria}};
+}
+
 }  // namespace
 
 std::string run_csv(const sim::ClosedLoopPlant& plant, const sim::RunResult& r) {
@@ -258,9 +269,41 @@ json scenario_identity_json(const Scenario& scenario, const sim::ClosedLoopPlant
           {"wheels", wheel_names(plant)}};
 }
 
+json cause_json(const std::optional<sim::FailureCause>& cause) {
+  if (!cause) return nullptr;
+  const sim::FailureCause& c = *cause;
+  json out = {{"kind", sim::to_string(c.kind)}, {"detail", c.detail}, {"bound", optional_text_json(c.bound)}};
+  if (c.kind == sim::CauseKind::kCriterion) out["criterion"] = c.criterion;
+  if (!c.modes.empty()) out["modes"] = c.modes;
+  if (c.kind == sim::CauseKind::kSaturation) {
+    out["actuator"] = c.actuator;
+    out["saturated_s"] = c.saturated_s;
+    out["then"] = c.then ? json(sim::to_string(*c.then)) : json(nullptr);
+  }
+  return out;
+}
+
+json limits_exceeded_json(const std::vector<sim::LimitExceeded>& limits) {
+  json out = json::array();
+  for (const sim::LimitExceeded& e : limits) {
+    out.push_back({{"bound", e.bound},
+                   {"kind", sim::to_string(e.kind)},
+                   {"limit", e.limit},
+                   {"unit", e.unit},
+                   {"peak", finite_or_null(e.peak.value)},
+                   {"at_s", e.peak.time_s},
+                   {"first_s", e.first_s},
+                   {"duration_s", e.duration_s},
+                   {"beyond_at_end", e.beyond_at_end}});
+  }
+  return out;
+}
+
 json run_record(const sim::RunSummary& r) {
   const char* verdict_class = sim::to_string(r.verdict_class());
   return {
+      {"cause", cause_json(r.cause)},
+      {"limits_exceeded", limits_exceeded_json(r.limits_exceeded)},
       {"converged", r.verdict == sim::Verdict::kConverged},
       {"outcome", sim::to_string(r.verdict)},
       {"verdict_class", verdict_class},
@@ -290,6 +333,7 @@ json unrun_record(const std::string& outcome, const std::string& reason) {
   record["outcome"] = outcome;
   record["verdict_class"] = record["class"] = "unresolved";
   record["solver_message"] = reason;
+  record["limits_exceeded"] = json::array();
   return record;
 }
 
@@ -314,8 +358,10 @@ json run_options_identity(const sim::ClosedLoopPlant& plant, const sim::RunOptio
       {"force_model", plant_to_json(plant)["force_model"]},
       {"divergence",
        {{"separation_fraction", s.bounds.separation_fraction},
+        {"escape_fraction", s.bounds.escape_fraction},
         {"angle_rad", s.bounds.angle_rad},
         {"rate_per_s", s.bounds.rate_per_s}}},
+      {"limits", deviation_limits_json(s.limits)},
       {"convergence_fraction", s.convergence_fraction},
       {"settling_fraction", s.settling_fraction},
   };

@@ -35,19 +35,36 @@ void read_run_keys(TableReader& t, const SharedKeyRules& rules, ScenarioCommon& 
   if (auto v = t.optional_number("wheel_speed_limit_rpm", in_range(1.0, 1e6))) {
     limits.wheel_speed_rad_s = *v * 2.0 * std::numbers::pi / 60.0;
   }
-  // A craft may move this fraction of half the closest nominal separation (the pair: of r0, its older name).
+  // Collision: two craft closer than (1 − this) of their nominal distance (the pair: Δr ≤ −this · r0; its older
+  // name). Escape: farther apart than (1 + divergence_escape_fraction) of it.
   if (t.has("divergence_separation_fraction") && t.has("divergence_radius_fraction")) {
     throw t.error("divergence_radius_fraction",
                   "give divergence_separation_fraction or its older name divergence_radius_fraction, not both",
                   "one of the two keys");
   }
+  const NumberRule collision{"in [0.001, 0.999] (at 1 the craft would touch centre to centre)",
+                             [](double v) { return std::isfinite(v) && v >= 1e-3 && v <= 0.999; }};
   for (const char* key : {"divergence_separation_fraction", "divergence_radius_fraction"}) {
-    if (auto v = t.optional_number(key, in_range(1e-3, 1.0))) o.bounds.separation_fraction = *v;
+    if (auto v = t.optional_number(key, collision)) o.bounds.separation_fraction = *v;
   }
+  if (auto v = t.optional_number("divergence_escape_fraction", in_range(1e-3, 100.0))) o.bounds.escape_fraction = *v;
   const NumberRule angle{fmt::format("in [0.001, {:g}] ({})", rules.max_angle_rad, rules.angle_reason),
                          [max = rules.max_angle_rad](double v) { return std::isfinite(v) && v >= 1e-3 && v <= max; }};
   if (auto v = t.optional_number("divergence_angle_rad", angle)) o.bounds.angle_rad = *v;
-  if (auto v = t.optional_number("divergence_rate_per_s", in_range(1e-9, 1e3))) o.bounds.rate_per_s = *v;
+  if (auto v = t.optional_number("divergence_rate_per_s", in_range(1e-9, 1e4))) o.bounds.rate_per_s = *v;
+  if (auto deviation_limits = t.table("limits")) {
+    sim::DeviationLimits& l = o.limits;
+    if (auto v = deviation_limits->optional_number("separation_fraction", in_range(1e-3, 100.0)))
+      l.separation_fraction = *v;
+    if (auto v = deviation_limits->optional_number("angle_rad", angle)) l.angle_rad = *v;
+    if (auto v = deviation_limits->optional_number("rate_per_s", in_range(1e-9, 1e4))) l.rate_per_s = *v;
+    const std::set<std::string> criteria =
+        deviation_limits->string_set("fail_when_exceeded", {"separation_fraction", "angle_rad", "rate_per_s"});
+    l.fail_on_separation = criteria.count("separation_fraction") > 0;
+    l.fail_on_angle = criteria.count("angle_rad") > 0;
+    l.fail_on_rate = criteria.count("rate_per_s") > 0;
+    deviation_limits->reject_unknown_keys();
+  }
   if (auto v = t.optional_number("convergence_fraction", in_range(1e-12, 1.0))) o.convergence_fraction = *v;
   if (auto v = t.optional_number("perturbation_size", in_range(0.0, sim::kMaxPerturbationSize))) {
     o.perturbation.size = *v;
@@ -60,9 +77,9 @@ void read_run_keys(TableReader& t, const SharedKeyRules& rules, ScenarioCommon& 
   const std::string jacobian = t.string("jacobian", {"exact", "difference-quotient"}, "exact");
   o.integrator.jacobian = jacobian == "exact" ? sim::JacobianSource::kExact : sim::JacobianSource::kDifferenceQuotient;
   if (t.has("offsets_percent")) {
-    const double bound = rules.max_offset_percent(out);
-    const NumberRule inside{fmt::format("finite, |value| < {:g} ({})", bound, rules.offset_reason),
-                            [bound](double v) { return std::isfinite(v) && std::abs(v) < bound; }};
+    const auto [low, high] = rules.offset_range_percent(out);
+    const NumberRule inside{fmt::format("finite, {:g} < value < {:g} ({})", low, high, rules.offset_reason),
+                            [low, high](double v) { return std::isfinite(v) && v > low && v < high; }};
     out.offsets_percent = t.number_list("offsets_percent", 1, kMaxOffsets, inside);
     // Each offset names the report's files and figures with 6 significant digits: two that print alike would
     // overwrite each other's runs.
@@ -74,6 +91,32 @@ void read_run_keys(TableReader& t, const SharedKeyRules& rules, ScenarioCommon& 
       }
     }
   }
+}
+
+namespace {
+
+std::array<std::optional<double>, 3> read_axis_limits(TableReader& t, const std::string& key, const NumberRule& rule,
+                                                      bool per_axis, double to_si = 1.0) {
+  std::array<std::optional<double>, 3> out;
+  if (!t.has(key)) return out;
+  if (per_axis && t.is_array(key)) {
+    const auto v = t.triple(key, rule);
+    for (std::size_t a = 0; a < 3; ++a) out[a] = v[a] * to_si;
+  } else {
+    out.fill(t.number(key, rule) * to_si);
+  }
+  return out;
+}
+
+}  // namespace
+
+sim::CraftActuatorLimits read_craft_limits(TableReader& t, bool speed_per_axis) {
+  sim::CraftActuatorLimits limits;
+  limits.dipole_Am2 = read_axis_limits(t, "dipole_limit_Am2", in_range(1e-3, 1e12), true);
+  limits.torque_Nm = read_axis_limits(t, "torque_limit_Nm", in_range(1e-9, 1e6), true);
+  limits.wheel_speed_rad_s =
+      read_axis_limits(t, "wheel_speed_limit_rpm", in_range(1.0, 1e6), speed_per_axis, 2.0 * std::numbers::pi / 60.0);
+  return limits;
 }
 
 void read_coils(TableReader& t, const SharedKeyRules& rules, ScenarioCommon& out) {

@@ -201,6 +201,29 @@ std::string TableReader::string(const std::string& key, const std::set<std::stri
   return value;
 }
 
+std::set<std::string> TableReader::string_set(const std::string& key, const std::set<std::string>& allowed) {
+  const toml::node* n = node(key);
+  std::string choices;
+  for (const auto& a : allowed) choices += (choices.empty() ? "" : ", ") + ("\"" + a + "\"");
+  const std::string expected = "an array of distinct strings, each one of " + choices;
+  std::set<std::string> out;
+  if (!n) return out;
+  const toml::array* array = n->as_array();
+  if (!array) throw error(key, fmt::format("expected an array, got {}", type_name(*n)), expected);
+  for (std::size_t i = 0; i < array->size(); ++i) {
+    const toml::node& element = *array->get(i);
+    const std::string label = fmt::format("{}[{}]", key, i);
+    if (!element.is_string()) {
+      throw element_error(key, label, fmt::format("expected a string, got {}", type_name(element)), expected);
+    }
+    const std::string value = element.as_string()->get();
+    if (!allowed.count(value)) throw element_error(key, label, fmt::format("unknown value \"{}\"", value), expected);
+    if (!out.insert(value).second)
+      throw element_error(key, label, fmt::format("\"{}\" is given twice", value), expected);
+  }
+  return out;
+}
+
 namespace {
 /// Reads an array node of `size` numbers; `label` names it in messages (e.g. "Q[3]").
 std::vector<double> number_array(const TableReader& reader, const toml::node& n, const std::string& key,

@@ -59,6 +59,8 @@ class TableReader {
   std::optional<double> optional_number(const std::string& key, const NumberRule& rule);
   bool boolean(const std::string& key, bool default_value);
   std::string string(const std::string& key, const std::set<std::string>& allowed, const std::string& default_value);
+  /// An array of distinct strings, each one of `allowed`; empty when absent.
+  std::set<std::string> string_set(const std::string& key, const std::set<std::string>& allowed);
   std::array<double, 3> triple(const std::string& key, const NumberRule& rule);
   /// An array of exactly `size` numbers, each obeying `rule`.
   std::vector<double> numbers(const std::string& key, std::size_t size, const NumberRule& rule);

@@ -23,7 +23,8 @@ namespace {
 std::string verdict_text(const sim::Outcome& o) {
   switch (o.verdict) {
     case sim::Verdict::kDiverged:
-      return fmt::format("diverged at {:.4g} s in {}", *o.diverged_at_s, o.first_failing_bound);
+    case sim::Verdict::kLimitExceeded:
+      return fmt::format("{} at {:.4g} s ({})", sim::to_string(o.verdict), *o.diverged_at_s, o.cause->detail);
     case sim::Verdict::kUnstableEquilibrium:
       return "settled on an unstable equilibrium";
     default:
@@ -307,11 +308,10 @@ BoundaryStep boundary_step(const Context& context, const linear::Linearization& 
                         : fmt::format("Nothing fails outward up to {:g} %.", b.high_percent);
       } else {
         const sim::BoundaryTrial& f = *b.critical_failure;
-        mechanism = f.verdict == sim::Verdict::kDiverged
-                        ? fmt::format("From {:.3g} % the loop diverges (at {:.4g} s, first in {}).", f.offset_percent,
-                                      *f.diverged_at_s, f.first_failing_bound)
-                        : fmt::format("From {:.3g} % the loop {} ({}).", f.offset_percent, sim::to_string(f.verdict),
-                                      f.unstable_mode_dofs.empty() ? f.solver_message : f.unstable_mode_dofs);
+        mechanism = f.diverged_at_s ? fmt::format("From {:.3g} % the loop fails at {:.4g} s: {}.", f.offset_percent,
+                                                  *f.diverged_at_s, f.cause ? f.cause->detail : f.first_failing_bound)
+                                    : fmt::format("From {:.3g} % the loop fails: {}.", f.offset_percent,
+                                                  f.cause ? f.cause->detail : sim::to_string(f.verdict));
       }
       const std::optional<double> predicted =
           b.prediction ? b.prediction->first_unstable_outward_percent : std::optional<double>();

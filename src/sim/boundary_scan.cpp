@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <stdexcept>
@@ -52,6 +53,16 @@ BoundaryTrial trial_of(double percent, const RunResult& r) {
 
 const char* to_string(ScanDirection direction) {
   return direction == ScanDirection::kExpansion ? "expansion" : "start";
+}
+
+const BoundaryTrial* failing_trial(const BoundaryScan& scan, const BoundaryTransition& transition) {
+  const double at = transition.below == VerdictClass::kFail   ? transition.below_percent
+                    : transition.above == VerdictClass::kFail ? transition.above_percent
+                                                              : std::numeric_limits<double>::quiet_NaN();
+  for (const BoundaryTrial& t : scan.trials) {
+    if (t.offset_percent == at) return &t;
+  }
+  return nullptr;
 }
 
 Eigen::VectorXd boundary_start(const ClosedLoopPlant& plant, const BoundaryScanOptions& scan, double percent) {

@@ -52,23 +52,61 @@ Eigen::VectorXd bound_view_of(const ClosedLoopPlant& plant, const Eigen::VectorX
   return view;
 }
 
+const char* to_string(BoundKind kind) {
+  switch (kind) {
+    case BoundKind::kSeparation:
+      return "separation";
+    case BoundKind::kAttitude:
+      return "attitude";
+    case BoundKind::kRate:
+      return "rate";
+  }
+  return "unknown";
+}
+
+double bound_norm(const DivergenceBound& bound, Eigen::Ref<const Eigen::VectorXd> view) {
+  double squared = 0.0;
+  for (std::size_t k = 0; k < bound.entries.size(); ++k) {
+    double w = view(bound.entries[k]);
+    if (!bound.subtracted.empty()) w -= view(bound.subtracted[k]);
+    if (!bound.offset.empty()) w += bound.offset[k];
+    squared += w * w;
+  }
+  return std::sqrt(squared);
+}
+
 namespace {
 
-/// The largest s > 0 with |b + s d| < limit, for |b| < limit (a root of |d|² s² + 2 b·d s + |b|² − limit²).
-double reach_along(const Eigen::VectorXd& b, const Eigen::VectorXd& d, double limit) {
-  const double dd = d.squaredNorm();
-  if (!(dd > 0.0)) return std::numeric_limits<double>::infinity();
-  const double bd = b.dot(d), c = b.squaredNorm() - limit * limit;  // c < 0 inside
-  const double discriminant = bd * bd - dd * c;
-  // The positive root; the form with no cancellation for either sign of bd.
-  return bd > 0.0 ? -c / (bd + std::sqrt(discriminant)) : (std::sqrt(discriminant) - bd) / dd;
+/// w of a bound at a bound view, with or without its constant offset (a direction has none).
+Eigen::VectorXd components(const DivergenceBound& bound, const Eigen::VectorXd& view, bool with_offset) {
+  Eigen::VectorXd w(static_cast<Eigen::Index>(bound.entries.size()));
+  for (std::size_t k = 0; k < bound.entries.size(); ++k) {
+    double v = view(bound.entries[k]);
+    if (!bound.subtracted.empty()) v -= view(bound.subtracted[k]);
+    if (with_offset && !bound.offset.empty()) v += bound.offset[k];
+    w(static_cast<Eigen::Index>(k)) = v;
+  }
+  return w;
 }
 
-Eigen::VectorXd entries_of(const Eigen::VectorXd& view, const std::vector<int>& entries) {
-  Eigen::VectorXd out(static_cast<Eigen::Index>(entries.size()));
-  for (std::size_t k = 0; k < entries.size(); ++k) out(static_cast<Eigen::Index>(k)) = view(entries[k]);
-  return out;
+/// The smallest s > 0 at which |a + s d| leaves (lower, limit), for a inside; infinite if it never does. The roots of
+/// |d|² s² + 2 a·d s + |a|² − bound² in the forms without cancellation.
+double first_exit(const Eigen::VectorXd& a, const Eigen::VectorXd& d, std::optional<double> lower, double limit) {
+  const double dd = d.squaredNorm();
+  if (!(dd > 0.0)) return std::numeric_limits<double>::infinity();
+  const double ad = a.dot(d);
+  const double c = a.squaredNorm() - limit * limit;  // < 0 inside
+  const double discriminant = ad * ad - dd * c;
+  double s = ad > 0.0 ? -c / (ad + std::sqrt(discriminant)) : (std::sqrt(discriminant) - ad) / dd;
+  if (lower && ad < 0.0) {  // moving toward w = 0: it may pass inside the lower bound first
+    const double c_lower = a.squaredNorm() - *lower * *lower;  // > 0 inside
+    const double disc_lower = ad * ad - dd * c_lower;
+    if (disc_lower >= 0.0) s = std::min(s, c_lower / (std::sqrt(disc_lower) - ad));
+  }
+  return s;
 }
+
+bool inside(const DivergenceBound& b, double norm) { return norm < b.limit && (!b.lower || norm > *b.lower); }
 
 }  // namespace
 
@@ -81,19 +119,19 @@ BoundReach bound_reach(const ClosedLoopPlant& plant, const std::vector<Divergenc
   const Eigen::VectorXd view_direction = bound_view_of(plant, plant.start_deviation(direction));
   BoundReach reach{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(), {}, {}};
   for (const DivergenceBound& b : bounds) {
-    const Eigen::VectorXd at = entries_of(view_base, b.entries), along = entries_of(view_direction, b.entries);
-    if (!(at.norm() < b.limit)) {
+    const Eigen::VectorXd at = components(b, view_base, true), along = components(b, view_direction, false);
+    if (!inside(b, at.norm())) {
       reach.positive = reach.negative = 0.0;
       reach.positive_bound = reach.negative_bound = b.name;
       return reach;
     }
     double up = std::numeric_limits<double>::infinity(), down = up;
-    if (at.isZero(0.0)) {
+    if (at.isZero(0.0) && !b.lower) {
       // From the nominal the reach is the bound over the direction's size, both ways (no root to round).
       if (along.norm() > 0.0) up = down = b.limit / along.norm();
     } else {
-      up = reach_along(at, along, b.limit);
-      down = reach_along(at, Eigen::VectorXd(-along), b.limit);
+      up = first_exit(at, along, b.lower, b.limit);
+      down = first_exit(at, Eigen::VectorXd(-along), b.lower, b.limit);
     }
     if (up < reach.positive) reach = {up, reach.negative, b.name, reach.negative_bound};
     if (down < reach.negative) reach = {reach.positive, down, reach.positive_bound, b.name};
@@ -105,13 +143,17 @@ void require_inside_bounds(const ClosedLoopPlant& plant, const std::vector<Diver
                            const Eigen::VectorXd& start) {
   const Eigen::VectorXd view = bound_view_of(plant, plant.start_deviation(start));
   for (const DivergenceBound& b : bounds) {
-    const Eigen::VectorXd at = entries_of(view, b.entries);
-    const double size = at.size() == 1 ? at(0) : at.norm();
-    if (!(std::abs(size) < b.limit)) {
+    const double size = bound_norm(b, view);
+    if (inside(b, size)) continue;
+    const char* space = b.unit.empty() ? "" : " ";
+    if (b.lower && !(size > *b.lower)) {
       throw std::invalid_argument(fmt::format(
-          "the start's {} = {:g}{}{} is at or beyond its bound ±{:g}{}{}; start inside the bound or widen it", b.name,
-          size, b.unit.empty() ? "" : " ", b.unit, b.limit, b.unit.empty() ? "" : " ", b.unit));
+          "the start's {} = {:g}{}{} is at or inside its collision bound {:g}{}{}; start outside it or narrow it",
+          b.name, size, space, b.unit, *b.lower, space, b.unit));
     }
+    throw std::invalid_argument(fmt::format(
+        "the start's {} = {:g}{}{} is at or beyond its bound {}{:g}{}{}; start inside the bound or widen it", b.name,
+        size, space, b.unit, b.offset.empty() ? "±" : "", b.limit, space, b.unit));
   }
 }
 

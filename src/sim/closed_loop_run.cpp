@@ -63,39 +63,128 @@ void describe_solver_failure(const IntegrationResult& run, const RunOptions& opt
   }
 }
 
+/// The bound whose root fired first, and whether it was its lower limit (roots: every bound's limit, then the lower
+/// limits in bound order).
+struct CrossedBound {
+  std::size_t index = 0;
+  bool lower = false;
+};
+CrossedBound crossed_bound(const std::vector<DivergenceBound>& bounds, const RootEvent& event) {
+  std::vector<std::size_t> lower_of;
+  for (std::size_t k = 0; k < bounds.size(); ++k) {
+    if (bounds[k].lower) lower_of.push_back(k);
+  }
+  for (std::size_t i = 0; i < event.directions.size(); ++i) {
+    if (event.directions[i] == 0) continue;
+    if (i < bounds.size()) return {i, false};
+    return {lower_of[i - bounds.size()], true};
+  }
+  return {0, false};
+}
+
+/// The [simulation.limits] key of a family of bounds.
+const char* criterion_key(BoundKind kind) {
+  switch (kind) {
+    case BoundKind::kSeparation:
+      return "separation_fraction";
+    case BoundKind::kAttitude:
+      return "angle_rad";
+    case BoundKind::kRate:
+      return "rate_per_s";
+  }
+  return "";
+}
+
+/// A failure after a coil or motor was held at its limit is the saturation's: the cause names the actuator held
+/// longest before the failure (the run ends there, so its whole time beyond counts), and keeps what then happened.
+void attribute_to_saturation(const std::vector<LimitUse>& uses, double failed_at_s, Outcome& outcome) {
+  if (classify(outcome.verdict) != VerdictClass::kFail || !outcome.cause) return;
+  const LimitUse* longest = nullptr;
+  for (const LimitUse& use : uses) {
+    if (use.unit == "rad/s") continue;  // a wheel's speed limit is checked, not enforced: it changes nothing
+    if (!use.first_beyond_s || *use.first_beyond_s > failed_at_s || !(use.time_beyond_s > 0.0)) continue;
+    if (longest == nullptr || use.time_beyond_s > longest->time_beyond_s) longest = &use;
+  }
+  if (longest == nullptr) return;
+  FailureCause& cause = *outcome.cause;
+  cause.then = cause.kind;
+  cause.kind = CauseKind::kSaturation;
+  cause.actuator = longest->actuator;
+  cause.saturated_s = longest->time_beyond_s;
+  cause.detail = fmt::format("{} held at its limit {:g} {} for {:.4g} s, then: {}", longest->actuator, longest->limit,
+                             longest->unit, longest->time_beyond_s, cause.detail);
+}
+
 }  // namespace
 
 OdeSystem closed_loop_system_with_bounds(const ClosedLoopPlant& plant, const std::vector<DivergenceBound>& bounds) {
   OdeSystem system = plant.system();
-  system.root_count = static_cast<int>(bounds.size());
-  // Divergence bounds as smooth roots g = limit² − |view entries|²; outside the chart (NaN) is beyond every bound.
-  // The bounds flattened once: bound k squares the view entries entries[first[k]] .. entries[first[k + 1] − 1].
-  std::vector<int> entries, first{0};
+  // Each bound's components flattened once: component c of bound k is view(entry[c]) − view(minus[c]) + offset[c]
+  // (minus −1: nothing subtracted), for c in [first[k], first[k + 1]). Root k is limit_k² − |w_k|²; a bound with a
+  // lower limit adds a root |w_k|² − lower_k² after all the others.
+  std::vector<int> entry, minus, first{0}, lower_of;
+  std::vector<double> offset;
   Eigen::VectorXd squared_limit(static_cast<Eigen::Index>(bounds.size()));
+  std::vector<double> squared_lower;
   for (std::size_t k = 0; k < bounds.size(); ++k) {
-    entries.insert(entries.end(), bounds[k].entries.begin(), bounds[k].entries.end());
-    first.push_back(static_cast<int>(entries.size()));
-    squared_limit(static_cast<Eigen::Index>(k)) = bounds[k].limit * bounds[k].limit;
+    const DivergenceBound& b = bounds[k];
+    for (std::size_t c = 0; c < b.entries.size(); ++c) {
+      entry.push_back(b.entries[c]);
+      minus.push_back(b.subtracted.empty() ? -1 : b.subtracted[c]);
+      offset.push_back(b.offset.empty() ? 0.0 : b.offset[c]);
+    }
+    first.push_back(static_cast<int>(entry.size()));
+    squared_limit(static_cast<Eigen::Index>(k)) = b.limit * b.limit;
+    if (b.lower) {
+      lower_of.push_back(static_cast<int>(k));
+      squared_lower.push_back(*b.lower * *b.lower);
+    }
   }
-  system.roots = [&plant, entries = std::move(entries), first = std::move(first), squared_limit,
+  system.root_count = static_cast<int>(bounds.size() + lower_of.size());
+  system.roots = [&plant, entry = std::move(entry), minus = std::move(minus), offset = std::move(offset),
+                  first = std::move(first), lower_of = std::move(lower_of), squared_lower = std::move(squared_lower),
+                  squared_limit, squared = Eigen::VectorXd(static_cast<Eigen::Index>(bounds.size())),
                   z = Eigen::VectorXd(plant.deviation_size()), view = Eigen::VectorXd(plant.bound_view_size())](
                      double t, Eigen::Ref<const Eigen::VectorXd> x, Eigen::Ref<Eigen::VectorXd> g) mutable {
     plant.deviation(t, x, z);
-    if (!z.allFinite()) {
+    if (!z.allFinite()) {  // outside the chart: beyond every bound
       g.setConstant(-1.0);
       return;
     }
     plant.bound_view(z, view);
-    for (Eigen::Index k = 0; k < squared_limit.size(); ++k) {
-      double squared = 0.0;
-      for (int e = first[static_cast<std::size_t>(k)]; e < first[static_cast<std::size_t>(k) + 1]; ++e) {
-        const double v = view(entries[static_cast<std::size_t>(e)]);
-        squared += v * v;
+    const Eigen::Index count = squared_limit.size();
+    for (Eigen::Index k = 0; k < count; ++k) {
+      double sum = 0.0;
+      for (int c = first[static_cast<std::size_t>(k)]; c < first[static_cast<std::size_t>(k) + 1]; ++c) {
+        const auto i = static_cast<std::size_t>(c);
+        double w = view(entry[i]) + offset[i];
+        if (minus[i] >= 0) w -= view(minus[i]);
+        sum += w * w;
       }
-      g(k) = squared_limit(k) - squared;
+      squared(k) = sum;
+      g(k) = squared_limit(k) - sum;
+    }
+    for (std::size_t l = 0; l < lower_of.size(); ++l) {
+      g(count + static_cast<Eigen::Index>(l)) = squared(lower_of[l]) - squared_lower[l];
     }
   };
   return system;
+}
+
+TerminalBounds terminal_bounds(const ClosedLoopPlant& plant, const RunOptions& options) {
+  TerminalBounds out;
+  out.bounds = plant.divergence_bounds(options.bounds);
+  out.divergence_count = out.bounds.size();
+  const DeviationLimits& limits = options.limits;
+  if (limits.fail_on_separation || limits.fail_on_angle || limits.fail_on_rate) {
+    for (DivergenceBound& b : plant.deviation_limits(limits)) {
+      const bool criterion = (b.kind == BoundKind::kSeparation && limits.fail_on_separation) ||
+                             (b.kind == BoundKind::kAttitude && limits.fail_on_angle) ||
+                             (b.kind == BoundKind::kRate && limits.fail_on_rate);
+      if (criterion) out.bounds.push_back(std::move(b));
+    }
+  }
+  return out;
 }
 
 RunSummary summarize(const RunResult& r) {
@@ -116,6 +205,8 @@ RunSummary summarize(const RunResult& r) {
   s.peak_torque_Nm = r.peaks.max_torque_Nm;
   s.steps = r.statistics.steps;
   s.solver_message = r.outcome.solver_message;
+  s.cause = r.outcome.cause;
+  s.limits_exceeded = r.limits_exceeded;
   return s;
 }
 
@@ -131,13 +222,15 @@ RunResult run_closed_loop(const ClosedLoopPlant& plant, const RunOptions& option
   const Eigen::VectorXd requested = options.start.size() ? options.start : Eigen::VectorXd::Zero(starts);
   result.perturbation = plant.perturbation(options.perturbation);
   result.start = requested + result.perturbation;
-  const std::vector<DivergenceBound> bounds = plant.divergence_bounds(options.bounds);
+  const TerminalBounds terminal = terminal_bounds(plant, options);
+  const std::vector<DivergenceBound>& bounds = terminal.bounds;
   require_inside_bounds(plant, bounds, result.start);
+  const std::vector<DivergenceBound> limits = plant.deviation_limits(options.limits);
 
   const std::vector<double> times = closed_loop_output_times(options);
   const Eigen::VectorXd x0 = plant.initial_state(result.start);
   const double initial_scaled = plant.scaled_deviation(plant.start_deviation(result.start));
-  detail::StepMonitor monitor(plant, times.front(), x0, options.settling_fraction * initial_scaled);
+  detail::StepMonitor monitor(plant, limits, times.front(), x0, options.settling_fraction * initial_scaled);
 
   // The bounds the roots refer to live until the integration returns.
   OdeSystem system = closed_loop_system_with_bounds(plant, bounds);
@@ -157,6 +250,7 @@ RunResult run_closed_loop(const ClosedLoopPlant& plant, const RunOptions& option
   result.states = run.states;
   result.peaks = monitor.peaks();
   result.limit_use = monitor.limit_use();
+  result.limits_exceeded = monitor.limits_exceeded();
 
   const auto k = static_cast<Eigen::Index>(run.times.size());
   const int wheels = static_cast<int>(plant.wheel_channels().size());
@@ -199,32 +293,97 @@ RunResult run_closed_loop(const ClosedLoopPlant& plant, const RunOptions& option
   if (run.status == IntegrationStatus::kSuccess) outcome.settling_time_s = monitor.settling_time();
   const double final_scaled = plant.scaled_deviation(result.final_deviation);
   outcome.final_scaled_deviation = std::isfinite(final_scaled) ? final_scaled : std::numeric_limits<double>::infinity();
+  const LimitExceeded* beyond_at_end = nullptr;  // the first deviation limit the run ended beyond
+  for (const LimitExceeded& e : result.limits_exceeded) {
+    if (e.beyond_at_end) {
+      beyond_at_end = &e;
+      break;
+    }
+  }
   if (run.status == IntegrationStatus::kRootFound) {
-    outcome.verdict = Verdict::kDiverged;
     const RootEvent& event = run.root_events.front();
     outcome.diverged_at_s = event.time;
-    for (std::size_t i = 0; i < event.directions.size(); ++i) {
-      if (event.directions[i] != 0) {
-        outcome.first_failing_bound = bounds[i].name;
-        break;
-      }
+    const auto crossed = crossed_bound(bounds, event);
+    const DivergenceBound& b = bounds[crossed.index];
+    outcome.first_failing_bound = b.name;
+    FailureCause cause;
+    cause.bound = b.name;
+    if (crossed.index < terminal.divergence_count) {
+      outcome.verdict = Verdict::kDiverged;
+      cause.kind = b.kind != BoundKind::kSeparation ? CauseKind::kRunaway
+                   : crossed.lower                  ? CauseKind::kCollision
+                                                    : CauseKind::kEscape;
+      const char* space = b.unit.empty() ? "" : " ";
+      cause.detail =
+          cause.kind == CauseKind::kCollision
+              ? fmt::format("{} below the collision bound {:.4g}{}{}", b.name, *b.lower, space, b.unit)
+          : cause.kind == CauseKind::kEscape
+              ? fmt::format("{} beyond the escape bound {:.4g}{}{}", b.name, b.limit, space, b.unit)
+          : b.kind == BoundKind::kRate
+              ? fmt::format("a runaway: {} beyond the runaway rate bound {:.4g}{}{}", b.name, b.limit, space, b.unit)
+              : fmt::format("a runaway: {} beyond the attitude bound {:.4g} rad", b.name, options.bounds.angle_rad);
+    } else {
+      outcome.verdict = Verdict::kLimitExceeded;
+      cause.kind = CauseKind::kCriterion;
+      cause.criterion = criterion_key(b.kind);
+      cause.detail = fmt::format("{} beyond its limit {:g}{}{} ([simulation.limits] {}, a failure criterion)", b.name,
+                                 b.limit, b.unit.empty() ? "" : " ", b.unit, cause.criterion);
     }
+    outcome.cause = cause;
   } else if (run.status == IntegrationStatus::kFailed) {
     describe_solver_failure(run, options, outcome);
+    FailureCause cause;
+    if (beyond_at_end != nullptr) {
+      // The step collapsed while a deviation was beyond its limit: the solution blows up there.
+      outcome.verdict = Verdict::kDiverged;
+      outcome.diverged_at_s = run.final_time;
+      outcome.first_failing_bound = beyond_at_end->bound;
+      cause.kind = CauseKind::kRunaway;
+      cause.bound = beyond_at_end->bound;
+      cause.detail = fmt::format("a finite-time blow-up: the solver stopped ({}) with {} beyond its limit",
+                                 run.flag_name, beyond_at_end->bound);
+    } else {
+      cause.kind = CauseKind::kSolverFailure;
+      cause.detail = outcome.solver_message;
+    }
+    outcome.cause = cause;
   } else {
     result.final_equilibrium = plant.final_equilibrium(run.final_time, result.final_state);
     // From the nominal itself (no deviation asked for) "converged" means it stayed within convergence_fraction of it:
     // the seeded perturbation only breaks symmetry.
     const double requested_scaled = plant.scaled_deviation(plant.start_deviation(requested));
     const double reference = requested_scaled > 0 ? requested_scaled : 1.0;
-    if (!result.final_equilibrium->stable) {
+    if (beyond_at_end != nullptr) {
+      // It did not come back: at the horizon a deviation is still beyond its limit.
+      outcome.verdict = Verdict::kDiverged;
+      outcome.diverged_at_s = beyond_at_end->first_s;
+      outcome.first_failing_bound = beyond_at_end->bound;
+      outcome.cause = FailureCause{CauseKind::kRunaway,
+                                   beyond_at_end->bound,
+                                   {},
+                                   {},
+                                   {},
+                                   0.0,
+                                   std::nullopt,
+                                   fmt::format("{} still beyond its limit at the horizon", beyond_at_end->bound)};
+    } else if (!result.final_equilibrium->stable) {
       outcome.verdict = Verdict::kUnstableEquilibrium;
+      const std::string modes = unstable_dofs(*result.final_equilibrium);
+      outcome.cause = FailureCause{CauseKind::kUnstableEquilibrium,
+                                   {},
+                                   {},
+                                   modes,
+                                   {},
+                                   0.0,
+                                   std::nullopt,
+                                   fmt::format("ended on an equilibrium whose closed loop is unstable ({})", modes)};
     } else if (outcome.final_scaled_deviation <= options.convergence_fraction * reference) {
       outcome.verdict = Verdict::kConverged;
     } else {
       outcome.verdict = Verdict::kNotSettled;
     }
   }
+  attribute_to_saturation(result.limit_use, run.final_time, outcome);
 
   if (options.linear && k > 0) {
     result.linear_deviation =

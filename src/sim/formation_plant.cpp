@@ -39,14 +39,20 @@ std::string with_craft_name(const std::string& generic, const std::vector<std::s
   return names[static_cast<std::size_t>(craft)] + generic.substr(dot);
 }
 
-double closest_separation(const model::RotatingFrameChart& chart) {
+/// Every craft's nominal place (3 × N), in G axes at t = 0 (where G and the inertial frame coincide).
+Eigen::Matrix3Xd nominal_places(const model::RotatingFrameChart& chart) {
   const Eigen::VectorXd x = chart.state<double>(Eigen::VectorXd::Zero(chart.size()), 0.0);
-  double closest = std::numeric_limits<double>::infinity();
+  Eigen::Matrix3Xd places(3, chart.model().craft_count());
   for (int i = 0; i < chart.model().craft_count(); ++i) {
-    for (int j = 0; j < i; ++j) {
-      closest = std::min(closest,
-                         (x.segment<3>(CraftStateLayout::start(i)) - x.segment<3>(CraftStateLayout::start(j))).norm());
-    }
+    places.col(i) = x.segment<3>(CraftStateLayout::start(i) + CraftStateLayout::kPosition);
+  }
+  return places;
+}
+
+double closest_separation(const Eigen::Matrix3Xd& places) {
+  double closest = std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < places.cols(); ++i) {
+    for (Eigen::Index j = 0; j < i; ++j) closest = std::min(closest, (places.col(i) - places.col(j)).norm());
   }
   return closest;
 }
@@ -189,7 +195,8 @@ FormationPlant::FormationPlant(std::shared_ptr<const DesignedFormation> design, 
   }
   state_scale_ = natural_state_scales(chart);
   expansion_per_percent_ = one_percent_expansion(chart);
-  closest_separation_m_ = closest_separation(chart);
+  nominal_places_m_ = nominal_places(chart);
+  closest_separation_m_ = closest_separation(nominal_places_m_);
   angular_momentum_scale_ = momentum_scale(chart);
   linear_closed_loop_ = design_->linearization.full.A - design_->linearization.full.B * design_->design.chart_gain;
 }
@@ -356,16 +363,54 @@ double FormationPlant::scaled_deviation(Eigen::Ref<const Eigen::VectorXd> z) con
 }
 
 std::vector<DivergenceBound> FormationPlant::divergence_bounds(const DivergenceBounds& settings) const {
+  DeviationLimits as_limits;
+  as_limits.angle_rad = settings.angle_rad;
+  as_limits.rate_per_s = settings.rate_per_s;
+  std::vector<DivergenceBound> bounds;
+  // Every two craft: their distance (the nominal one plus the position offsets, which rotate with G) must stay above
+  // (1 − separation_fraction) and below (1 + escape_fraction) of the nominal.
+  for (int i = 0; i < design_->model.craft_count(); ++i) {
+    for (int j = i + 1; j < design_->model.craft_count(); ++j) {
+      const int oi = design_->chart.craft_offset(i), oj = design_->chart.craft_offset(j);
+      const Eigen::Vector3d nominal = nominal_places_m_.col(i) - nominal_places_m_.col(j);
+      DivergenceBound b;
+      b.name = craft_names_[static_cast<std::size_t>(i)] + "-" + craft_names_[static_cast<std::size_t>(j)];
+      b.kind = BoundKind::kSeparation;
+      b.entries = {oi, oi + 1, oi + 2};
+      b.subtracted = {oj, oj + 1, oj + 2};
+      b.offset = {nominal(0), nominal(1), nominal(2)};
+      b.lower = (1.0 - settings.separation_fraction) * nominal.norm();
+      b.limit = (1.0 + settings.escape_fraction) * nominal.norm();
+      b.unit = "m";
+      bounds.push_back(b);
+    }
+  }
+  for (DivergenceBound& b : deviation_limits(as_limits)) {
+    if (b.kind != BoundKind::kSeparation) bounds.push_back(std::move(b));
+  }
+  return bounds;
+}
+
+std::vector<DivergenceBound> FormationPlant::deviation_limits(const DeviationLimits& settings) const {
   const double d = closest_separation_m_;
   std::vector<DivergenceBound> bounds;
+  auto add = [&bounds](std::string name, BoundKind kind, int first, double limit, std::string unit) {
+    DivergenceBound b;
+    b.name = std::move(name);
+    b.kind = kind;
+    b.entries = {first, first + 1, first + 2};
+    b.limit = limit;
+    b.unit = std::move(unit);
+    bounds.push_back(std::move(b));
+  };
   for (int i = 0; i < design_->model.craft_count(); ++i) {
     const std::string& name = craft_names_[static_cast<std::size_t>(i)];
     const int o = design_->chart.craft_offset(i);
+    add(name + ".position", BoundKind::kSeparation, o, settings.separation_fraction * 0.5 * d, "m");
     // The chart's θ is 2 tan(angle/2) along the rotation axis.
-    bounds.push_back({name + ".position", {o, o + 1, o + 2}, settings.separation_fraction * 0.5 * d, "m"});
-    bounds.push_back({name + ".attitude", {o + 6, o + 7, o + 8}, 2.0 * std::tan(0.5 * settings.angle_rad), ""});
-    bounds.push_back({name + ".body_rate", {o + 9, o + 10, o + 11}, settings.rate_per_s, "rad/s"});
-    bounds.push_back({name + ".velocity", {o + 3, o + 4, o + 5}, settings.rate_per_s * d, "m/s"});
+    add(name + ".attitude", BoundKind::kAttitude, o + 6, 2.0 * std::tan(0.5 * settings.angle_rad), "");
+    add(name + ".body_rate", BoundKind::kRate, o + 9, settings.rate_per_s, "rad/s");
+    add(name + ".velocity", BoundKind::kRate, o + 3, settings.rate_per_s * d, "m/s");
   }
   return bounds;
 }

@@ -33,14 +33,19 @@ std::string initial_deviation_name_list() {
   return out;
 }
 
-Eigen::Matrix<double, kInitialDeviations, 1> initial_deviation_bounds(const DivergenceBounds& bounds, double r0) {
+Eigen::Matrix<double, kInitialDeviations, 1> initial_deviation_bounds(double separation_fraction, double angle_rad,
+                                                                      double rate_per_s, double r0) {
   Eigen::Matrix<double, kInitialDeviations, 1> bound;
-  bound.head<linear::kPaperDofs>().setConstant(bounds.angle_rad);
-  bound.segment<linear::kPaperDofs>(linear::kPaperDofs).setConstant(bounds.rate_per_s);
-  bound(model::kR) = bounds.separation_fraction * r0;
-  bound(linear::kPaperDofs + model::kR) = bounds.rate_per_s * r0;
+  bound.head<linear::kPaperDofs>().setConstant(angle_rad);
+  bound.segment<linear::kPaperDofs>(linear::kPaperDofs).setConstant(rate_per_s);
+  bound(model::kR) = separation_fraction * r0;
+  bound(linear::kPaperDofs + model::kR) = rate_per_s * r0;
   bound.tail<2>().setConstant(kMaxWheelRateDeviation_rad_s);
   return bound;
+}
+
+RadialRange radial_start_range(const DivergenceBounds& bounds, double r0) {
+  return {-bounds.separation_fraction * r0, bounds.escape_fraction * r0};
 }
 
 std::optional<int> initial_deviation_index(std::string_view name) {

@@ -173,12 +173,42 @@ double PairPlant::scaled_deviation(Eigen::Ref<const Eigen::VectorXd> z) const {
   return largest;
 }
 
+namespace {
+
+BoundKind pair_bound_kind(int i) {
+  if (i == model::kR) return BoundKind::kSeparation;
+  return i < linear::kPaperDofs ? BoundKind::kAttitude : BoundKind::kRate;
+}
+
+}  // namespace
+
 std::vector<DivergenceBound> PairPlant::divergence_bounds(const DivergenceBounds& settings) const {
-  const auto limit = initial_deviation_bounds(settings, trim().radius_m);
+  const double r0 = trim().radius_m;
+  const auto limit =
+      initial_deviation_bounds(settings.separation_fraction, settings.angle_rad, settings.rate_per_s, r0);
+  std::vector<DivergenceBound> bounds = deviation_limits({});
+  for (int i = 0; i < linear::kPaperStates; ++i) bounds[static_cast<std::size_t>(i)].limit = limit(i);
+  // r itself (Δr + r0, half the distance between the craft): a collision below (1 − separation_fraction) r0, an
+  // escape beyond (1 + escape_fraction) r0.
+  DivergenceBound& r = bounds[model::kR];
+  r.offset = {r0};
+  r.lower = (1.0 - settings.separation_fraction) * r0;
+  r.limit = (1.0 + settings.escape_fraction) * r0;
+  return bounds;
+}
+
+std::vector<DivergenceBound> PairPlant::deviation_limits(const DeviationLimits& settings) const {
+  const auto limit =
+      initial_deviation_bounds(settings.separation_fraction, settings.angle_rad, settings.rate_per_s, trim().radius_m);
   std::vector<DivergenceBound> bounds;
   for (int i = 0; i < linear::kPaperStates; ++i) {
-    bounds.push_back(
-        {deviation_names_[static_cast<std::size_t>(i)], {i}, limit(i), deviation_units_[static_cast<std::size_t>(i)]});
+    DivergenceBound b;
+    b.name = deviation_names_[static_cast<std::size_t>(i)];
+    b.kind = pair_bound_kind(i);
+    b.entries = {i};
+    b.limit = limit(i);
+    b.unit = deviation_units_[static_cast<std::size_t>(i)];
+    bounds.push_back(b);
   }
   return bounds;
 }

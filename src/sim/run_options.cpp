@@ -53,8 +53,13 @@ void validate(const RunOptions& o) {
     throw std::invalid_argument("closed-loop run: the initial output grid must be finite and >= 0 (0: off)");
   }
   if (!o.start.allFinite()) throw std::invalid_argument("closed-loop run: the start is not finite");
-  if (!positive(o.bounds.separation_fraction) || !positive(o.bounds.angle_rad) || !positive(o.bounds.rate_per_s)) {
-    throw std::invalid_argument("closed-loop run: the divergence bounds must be finite and > 0");
+  if (!positive(o.bounds.separation_fraction) || !(o.bounds.separation_fraction < 1.0) ||
+      !positive(o.bounds.escape_fraction) || !positive(o.bounds.angle_rad) || !positive(o.bounds.rate_per_s)) {
+    throw std::invalid_argument(
+        "closed-loop run: the divergence bounds must be finite and > 0, the collision fraction below 1");
+  }
+  if (!positive(o.limits.separation_fraction) || !positive(o.limits.angle_rad) || !positive(o.limits.rate_per_s)) {
+    throw std::invalid_argument("closed-loop run: the deviation limits must be finite and > 0");
   }
   if (!(o.convergence_fraction > 0.0 && o.convergence_fraction <= 1.0)) {
     throw std::invalid_argument("closed-loop run: convergence_fraction must lie in (0, 1]");

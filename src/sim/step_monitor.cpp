@@ -6,14 +6,16 @@
 
 namespace emff::sim::detail {
 
-StepMonitor::StepMonitor(const ClosedLoopPlant& plant, double t0, const Eigen::VectorXd& x0, double settling_bar)
-    : plant_(plant), settling_bar_(settling_bar) {
+StepMonitor::StepMonitor(const ClosedLoopPlant& plant, const std::vector<DivergenceBound>& limits, double t0,
+                         const Eigen::VectorXd& x0, double settling_bar)
+    : plant_(plant), deviation_limits_(limits), settling_bar_(settling_bar) {
   const auto& inputs = plant.input_channels();
   const auto& wheels = plant.wheel_channels();
   inputs_ = static_cast<int>(inputs.size());
   deviations_ = plant.deviation_size();
   wheels_ = static_cast<int>(wheels.size());
-  signals_ = inputs_ + deviations_ + wheels_;
+  bounds_ = static_cast<int>(limits.size());
+  signals_ = inputs_ + deviations_ + wheels_ + bounds_;
   limited_ = inputs_ + wheels_;  // the actuators' demands, then the wheels' speeds
   limit_.assign(static_cast<std::size_t>(limited_), std::numeric_limits<double>::infinity());
   for (int i = 0; i < inputs_; ++i) {
@@ -33,6 +35,10 @@ StepMonitor::StepMonitor(const ClosedLoopPlant& plant, double t0, const Eigen::V
   h_.resize(wheels_);
   demand_.resize(inputs_);
   speeds_.resize(wheels_);
+  view_.resize(plant.bound_view_size());
+  limit_first_.assign(static_cast<std::size_t>(bounds_), std::nullopt);
+  limit_duration_.assign(static_cast<std::size_t>(bounds_), 0.0);
+  limit_beyond_now_.assign(static_cast<std::size_t>(bounds_), 0);
   auto make = [this] {
     Sample s;
     s.value = Eigen::VectorXd::Zero(signals_);
@@ -55,6 +61,13 @@ StepMonitor::StepMonitor(const ClosedLoopPlant& plant, double t0, const Eigen::V
     if (first.demand(s) > limit_[i]) first_beyond_[i] = t0;
   }
   track_settling(first);
+  for (int k = 0; k < bounds_; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    if (first.value(signals_ - bounds_ + k) > deviation_limits_[i].limit) {
+      limit_first_[i] = t0;
+      limit_beyond_now_[i] = 1;
+    }
+  }
   peak_value_ = first.value.array();
   peak_time_.setConstant(t0);
   samples_ = 1;
@@ -76,6 +89,7 @@ void StepMonitor::observe(const DenseStep& step) {
   for (int j = 1; j <= 4; ++j) {
     track_settling(at_[static_cast<std::size_t>(j)]);
     if (any_limit_) track_limits(at_[static_cast<std::size_t>(j - 1)], at_[static_cast<std::size_t>(j)]);
+    if (bounds_ > 0) track_deviation_limits(at_[static_cast<std::size_t>(j - 1)], at_[static_cast<std::size_t>(j)]);
   }
   // A signal whose running peak now sits on one of this step's samples: evaluate the vertex of the parabola through
   // that sample and its neighbours (at an end of the step, the three nearest samples), if the vertex lies in the
@@ -106,7 +120,7 @@ Peaks StepMonitor::peaks() const {
   auto peak = [this](int s) { return Peak{peak_value_(s), peak_time_(s)}; };
   for (int s = 0; s < inputs_; ++s) p.inputs.push_back(peak(s));
   for (int s = inputs_; s < inputs_ + deviations_; ++s) p.deviations.push_back(peak(s));
-  for (int s = inputs_ + deviations_; s < signals_; ++s) p.wheel_momenta.push_back(peak(s));
+  for (int s = inputs_ + deviations_; s < signals_ - bounds_; ++s) p.wheel_momenta.push_back(peak(s));
   p.samples = samples_;
   const auto& channels = plant_.input_channels();
   for (int i = 0; i < inputs_; ++i) {
@@ -142,6 +156,25 @@ std::vector<LimitUse> StepMonitor::limit_use() const {
   return out;
 }
 
+std::vector<LimitExceeded> StepMonitor::limits_exceeded() const {
+  std::vector<LimitExceeded> out;
+  for (int k = 0; k < bounds_; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    if (!limit_first_[i]) continue;
+    const DivergenceBound& b = deviation_limits_[i];
+    const int s = signals_ - bounds_ + k;
+    out.push_back({b.name,
+                   b.kind,
+                   b.unit,
+                   b.limit,
+                   {peak_value_(s), peak_time_(s)},
+                   *limit_first_[i],
+                   limit_duration_[i],
+                   limit_beyond_now_[i] != 0});
+  }
+  return out;
+}
+
 void StepMonitor::sample(double t, const Eigen::VectorXd& x, Sample& s) {
   // One chart evaluation per sample: the demand and the applied input follow from z.
   plant_.deviation(t, x, z_);
@@ -152,7 +185,17 @@ void StepMonitor::sample(double t, const Eigen::VectorXd& x, Sample& s) {
   s.t = t;
   s.value.head(inputs_) = u_.cwiseAbs();
   s.value.segment(inputs_, deviations_) = z_.cwiseAbs();
-  s.value.tail(wheels_) = h_.cwiseAbs();
+  s.value.segment(inputs_ + deviations_, wheels_) = h_.cwiseAbs();
+  if (bounds_ > 0) {
+    if (z_.allFinite()) {
+      plant_.bound_view(z_, view_);
+      for (int k = 0; k < bounds_; ++k) {
+        s.value(signals_ - bounds_ + k) = bound_norm(deviation_limits_[static_cast<std::size_t>(k)], view_);
+      }
+    } else {
+      s.value.tail(bounds_).setConstant(std::numeric_limits<double>::infinity());  // outside the chart
+    }
+  }
   s.scaled_deviation = plant_.scaled_deviation(z_);
   if (any_limit_) {
     plant_.wheel_speeds(x, speeds_);
@@ -181,6 +224,19 @@ void StepMonitor::track_limits(const Sample& a, const Sample& b) {
     time_beyond_[i] += 0.5 * (b.t - a.t) * ((was ? 1.0 : 0.0) + (is ? 1.0 : 0.0));
     if (is && !first_beyond_[i]) first_beyond_[i] = b.t;
     if (b.demand(s) > peak_demand_[i].value) peak_demand_[i] = {b.demand(s), b.t};
+  }
+}
+
+/// Time beyond each deviation limit over [a.t, b.t], as track_limits counts an actuator's.
+void StepMonitor::track_deviation_limits(const Sample& a, const Sample& b) {
+  for (int k = 0; k < bounds_; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    const int s = signals_ - bounds_ + k;
+    const double limit = deviation_limits_[i].limit;
+    const bool was = a.value(s) > limit, is = b.value(s) > limit;
+    limit_duration_[i] += 0.5 * (b.t - a.t) * ((was ? 1.0 : 0.0) + (is ? 1.0 : 0.0));
+    if (is && !limit_first_[i]) limit_first_[i] = b.t;
+    limit_beyond_now_[i] = is ? 1 : 0;
   }
 }
 

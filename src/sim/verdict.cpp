@@ -8,6 +8,8 @@ const char* to_string(Verdict verdict) {
       return "converged";
     case Verdict::kDiverged:
       return "diverged";
+    case Verdict::kLimitExceeded:
+      return "limit_exceeded";
     case Verdict::kUnstableEquilibrium:
       return "unstable_equilibrium";
     case Verdict::kNotSettled:
@@ -27,6 +29,7 @@ VerdictClass classify(Verdict verdict) {
     case Verdict::kConverged:
       return VerdictClass::kPass;
     case Verdict::kDiverged:
+    case Verdict::kLimitExceeded:
     case Verdict::kUnstableEquilibrium:
       return VerdictClass::kFail;
     case Verdict::kNotSettled:
@@ -46,6 +49,26 @@ const char* to_string(VerdictClass verdict_class) {
       return "fail";
     case VerdictClass::kUnresolved:
       return "unresolved";
+  }
+  return "unknown";
+}
+
+const char* to_string(CauseKind kind) {
+  switch (kind) {
+    case CauseKind::kSaturation:
+      return "saturation";
+    case CauseKind::kRunaway:
+      return "runaway";
+    case CauseKind::kCollision:
+      return "collision";
+    case CauseKind::kEscape:
+      return "escape";
+    case CauseKind::kUnstableEquilibrium:
+      return "unstable_equilibrium";
+    case CauseKind::kCriterion:
+      return "criterion";
+    case CauseKind::kSolverFailure:
+      return "solver_failure";
   }
   return "unknown";
 }

@@ -96,3 +96,59 @@ def test_near_field_refuses_a_start_it_would_ignore(tmp_path):
     refused = run("near-field", "--out", str(tmp_path), "--initial", "r=0.5", expect=2)
     assert "offsets_percent" in refused.stderr
     assert not (tmp_path / "near_field.json").exists()
+
+
+SCENARIO = pathlib.Path(os.environ.get("EMFF_SOURCE_DIR", pathlib.Path(__file__).parents[2])) / "scenarios" / "paper.toml"
+
+
+def with_craft_keys(tmp_path, craft_a, craft_b=None):
+    """The paper's scenario with keys added to [spacecraft] (both craft), and a [spacecraft_b] for B's own."""
+    lines = SCENARIO.read_text().splitlines(keepends=True)
+    at = next(i for i, line in enumerate(lines) if line.startswith("[spacecraft]"))
+    body = []
+    for line in lines[at + 1:]:
+        if line.startswith("["):
+            break
+        body.append(line)
+    lines.insert(at + 1, craft_a)
+    if craft_b is not None:
+        lines.append("\n[spacecraft_b]\n" + "".join(body) + craft_b)
+    path = tmp_path / "limits.toml"
+    path.write_text("".join(lines))
+    return path
+
+
+def test_each_wheel_motor_and_coil_of_each_craft_has_its_own_limit(tmp_path):
+    # RW-1, RW-2, RW-3 of A at 0.5, 0.4, 0.14 N·m; B's own table limits its RW-3 to 0.2 and its coils to 1e5 A·m².
+    path = with_craft_keys(tmp_path, "torque_limit_Nm = [0.5, 0.4, 0.14]\n",
+                           "torque_limit_Nm = [0.5, 0.5, 0.2]\ndipole_limit_Am2 = 1e5\n")
+    summary = json.loads(run("simulate", "--scenario", path, "--offset", "35", "--horizon", "600", "--json",
+                             "--out", tmp_path).stdout)
+    per = summary["plant"]["limits_per_actuator"]
+    assert per == {"T_Am1": 0.5, "T_Am2": 0.4, "T_Am3": 0.14, "T_Bm1": 0.5, "T_Bm2": 0.5, "T_Bm3": 0.2,
+                   "mu_B1": 1e5, "mu_B2": 1e5, "mu_B3": 1e5}
+    uses = {u["actuator"]: u for u in summary["saturation"]["nonlinear"]}
+    assert set(uses) == set(per)
+    assert uses["T_Am3"]["time_beyond_s"] > 0 and uses["T_Am3"]["limit"] == 0.14
+
+
+def test_a_craft_limit_for_every_wheel_runs_as_the_same_limit_for_the_array(tmp_path):
+    # Two routes to the same clamp: 0.14 N·m on every motor of both craft from [spacecraft], or from [simulation].
+    path = with_craft_keys(tmp_path, "torque_limit_Nm = 0.14\n")
+    by_craft = json.loads(run("simulate", "--scenario", path, "--offset", "35", "--horizon", "3600", "--json",
+                              "--out", tmp_path / "a").stdout)
+    by_array = json.loads(run("simulate", "--scenario", SCENARIO, "--offset", "35", "--horizon", "3600", "--json",
+                              "--set", "simulation.torque_limit_Nm=0.14", "--out", tmp_path / "b").stdout)
+    assert by_craft["outcome"] == by_array["outcome"] and by_craft["steps"] == by_array["steps"]
+    assert by_craft["final_deviation"] == by_array["final_deviation"]
+
+
+@pytest.mark.parametrize("line, words", [
+    ("torque_limit_Nm = [0.5, 0.14]\n", ["spacecraft.torque_limit_Nm", "3"]),
+    ("torque_limit_Nm = -0.1\n", ["spacecraft.torque_limit_Nm", "1e-09"]),
+    ("wheel_speed_limit_rpm = [6000, 6000, 6000]\n", ["spacecraft.wheel_speed_limit_rpm", "number"]),
+])
+def test_a_bad_craft_limit_is_refused_with_its_key(tmp_path, line, words):
+    r = run("analyze", "--scenario", with_craft_keys(tmp_path, line), expect=2)
+    for word in words:
+        assert word in r.stderr, r.stderr

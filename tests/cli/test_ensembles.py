@@ -202,7 +202,7 @@ def test_roa_map_files_and_figure(tmp_path):
 
 
 def test_roa_refuses_bad_axes(tmp_path):
-    for axis, message in (("q:0:1:3", "unknown start coordinate \"q\""), ("r:0:7:3", "divergence bound"),
+    for axis, message in (("q:0:1:3", "unknown start coordinate \"q\""), ("r:0:23:3", "divergence bound"),
                           ("r:1:0:3", "above"), ("r:0:1", "NAME:LO:HI:N")):
         r = run("roa", "--x", axis, "--out", tmp_path, "--no-figures")
         assert r.returncode == 2 and message in r.stderr, (axis, r.stderr)

@@ -193,7 +193,7 @@ def test_boundary_of_the_pair_through_the_n_craft_path_is_the_papers_sec_v():
     assert r.returncode == 0, r.stderr
     b = json.loads(r.stdout)
     assert b["kind"] == "boundary" and b["scenario_kind"] == "formation" and b["direction"] == "expansion"
-    assert b["reach_percent"] == pytest.approx(90.0, abs=1e-9)  # 0.9 r0: the paper scan's bound
+    assert b["reach_percent"] == pytest.approx(300.0, abs=1e-9)  # r = 4 r0: the paper scan's escape bound
     assert [t["offset_percent"] for t in b["trials"]] == [35.0, 40.0]
     assert b["trials"][0]["outcome"] == "converged"
     assert b["trials"][1]["verdict_class"] == "fail"
@@ -218,7 +218,7 @@ def test_roa_of_the_pair_through_the_n_craft_path_agrees_with_the_paper_paths(tm
     paper = json.loads(r.stdout)
     assert [p["class"] for p in formation["points"]] == [p["class"] for p in paper["points"]] == ["pass", "pass", "fail"]
     csv = (tmp_path / "f" / "roa_pair_closed_loop_reasonable_expansion_percent.csv").read_text().splitlines()
-    assert csv[0].startswith("index,expansion_percent,converged,outcome,class,diverged_at_s,first_failing_bound")
+    assert csv[0].startswith("index,expansion_percent,converged,outcome,class,cause_kind,diverged_at_s,first_failing_bound")
     assert len(csv) == 4
 
 
@@ -227,9 +227,10 @@ def test_roa_of_the_pair_through_the_n_craft_path_agrees_with_the_paper_paths(tm
     (["roa", "--x", "C.offset_x_m:0:1:3"], ["unknown start coordinate"]),
     (["roa", "--x", "expansion_percent:0:10:3", "--y", "A.offset_y_m:0:1:3"], ["sets A.offset_y_m too",
                                                                              "cannot be mapped together"]),
-    (["roa", "--x", "A.offset_x_m:0:15:3"], ["beyond the divergence bound on A.position"]),
+    # A 50 m out puts the craft 65 m apart, beyond the escape bound (1 + 3) × 15 m.
+    (["roa", "--x", "A.offset_x_m:0:50:3"], ["beyond the divergence bound on A-B"]),
     (["roa", "--x", "A.offset_x_m:0:1:3", "--initial", "alpha1=0.1"], ["--initial alpha1=0.1", 'unknown name "alpha1"']),
-    (["boundary", "--high", 95], ["strictly inside [-90, 90] %", "A.position outward"]),
+    (["boundary", "--high", 300], ["strictly inside [-90, 300] %", "A-B outward"]),
     (["boundary", "--initial", "alpha1=0.1"], ["--initial alpha1=0.1", "A.offset_x_m"]),
 ])
 def test_formation_maps_and_scans_refuse_what_they_cannot_run(args, words, tmp_path):
@@ -283,8 +284,8 @@ def test_the_report_of_the_pair_holds_the_trim_designs_runs_and_a_boundary_like_
     direct = design_json("--scenario", SCENARIOS / "pair_closed_loop.toml", "--cost", "reasonable")
     assert reasonable["closed_loop_eigenvalues"] == direct["closed_loop_eigenvalues"]
     # The boundary along the expansion against the paper path's along Δr, over the whole range: the same sequence of
-    # verdict changes (measured: two brackets identical, two within 1.3 %, the one near the collision bound within
-    # 5.5 %, where the two feedback laws' second-order difference is largest).
+    # verdict changes (measured over 10 h runs: the two inward brackets identical, the outward edge 1.25 % apart, where
+    # the two feedback laws' second-order difference shows).
     b = s["boundary"]
     paper = run("boundary", "--cost", "reasonable", "--horizon", 7200, "--json")
     assert paper.returncode == 0, paper.stderr

@@ -131,8 +131,10 @@ def check_boundary_expensive(text):
 
 def check_boundary_cheap(text):
     b = boundary("cheap")
-    assert "none" in text and b["critical_offset_percent"] is None
-    assert shown(b["high_percent"], numbers(text)[0])
+    assert shown(b["critical_offset_percent"], numbers(text)[0])
+    failure = b["critical_failure"]
+    assert "runaway" in text and failure["cause"]["kind"] == "runaway"
+    assert shown(failure["diverged_at_s"], numbers(text)[-1])
 
 
 CHECKS = {

@@ -400,7 +400,7 @@ def test_an_interrupted_simulate_exits_130_and_writes_nothing(tmp_path):
     ("state_weights = [5.0,", "state_weights = [1.7e308,", "lqr.state_weights"),
     ("input_weights = [1e-10,", "input_weights = [1e-320,", "lqr.input_weights"),
     ("horizon_s = 36000.0", "horizon_s = 1e21", "simulation.horizon_s"),
-    ("offsets_percent = [10.0, 35.0, 40.0]", "offsets_percent = [10.0, 35.0, 95.0]", "simulation.offsets_percent"),
+    ("offsets_percent = [10.0, 35.0, 40.0]", "offsets_percent = [10.0, 35.0, 300.0]", "simulation.offsets_percent"),
     ("offsets_percent = [10.0, 35.0, 40.0]", "offsets_percent = [10.0, 35.0, -95.0]", "simulation.offsets_percent"),
 ])
 def test_non_physical_numbers_are_refused_at_load(tmp_path, old, new, key):

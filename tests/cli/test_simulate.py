@@ -143,4 +143,4 @@ def test_boundary_says_when_nothing_fails():
 def test_bad_option_is_bad_input():
     assert run("simulate", "--method", "euler").returncode == 2
     assert run("boundary", "--initial", "r=0.1").returncode == 2
-    assert run("boundary", "--high", "95").returncode == 2
+    assert run("boundary", "--high", "300").returncode == 2  # at the escape bound (r = 4 r0)

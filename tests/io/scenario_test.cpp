@@ -241,10 +241,12 @@ TEST(ScenarioSimulation, BadInitialDeviationsAreRefusedWithKeyLineAndRange) {
   };
   const std::vector<Case> cases = {
       {"gamma = 0.1", "simulation.initial.gamma", "alpha1"},  // unknown name: the allowed names listed
-      {"r = 7.0", "simulation.initial.r", "6.75 m"},          // beyond 0.9 r0: the collision/escape bound
-      {"r = -7.0", "simulation.initial.r", "6.75 m"},
-      {"alpha2 = 1.2", "simulation.initial.alpha2", "1 rad"},      // beyond the divergence angle
-      {"psi_dot = 5.0", "simulation.initial.psi_dot", "1 rad/s"},  // beyond the divergence rate
+      // r0 = 7.5 m: inward the collision bound −0.9 r0, outward the escape bound 3 r0.
+      {"r = -7.0", "simulation.initial.r", "-6.75 < value < 22.5 m"},
+      {"r = 23.0", "simulation.initial.r", "-6.75 < value < 22.5 m"},
+      {"expansion_percent = 300.0", "simulation.initial.expansion_percent", "-90 < value < 300 %"},
+      {"alpha2 = 1.2", "simulation.initial.alpha2", "1 rad"},          // beyond the divergence angle
+      {"psi_dot = 150.0", "simulation.initial.psi_dot", "100 rad/s"},  // beyond the runaway rate
       {"delta3_dot = 5000.0", "simulation.initial.delta3_dot", "1000 rad/s"},
       {"alpha1 = \"small\"", "simulation.initial.alpha1", "rad"},  // wrong type
       {"alpha1 = nan", "simulation.initial.alpha1", "finite"},

@@ -189,8 +189,11 @@ TEST(StabilityBoundary, RefusesWhatItCannotScan) {
   o.start = loop.expansion(0.1);  // a scan sets the start itself
   EXPECT_THROW((void)scan_boundary(loop, o, BoundaryScanOptions{}), std::invalid_argument);
   BoundaryScanOptions beyond;
-  beyond.high_percent = 95.0;  // past the divergence bound (90 % of r0)
+  beyond.high_percent = 300.0;  // at the escape bound (r = 4 r0)
   EXPECT_THROW((void)scan_boundary(loop, RunOptions{}, beyond), std::invalid_argument);
+  BoundaryScanOptions inside_collision;
+  inside_collision.low_percent = -90.0;  // at the collision bound (r = 0.1 r0)
+  EXPECT_THROW((void)scan_boundary(loop, RunOptions{}, inside_collision), std::invalid_argument);
   BoundaryScanOptions empty;
   empty.low_percent = 10.0;
   empty.high_percent = 10.0;

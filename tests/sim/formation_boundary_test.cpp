@@ -112,16 +112,26 @@ TEST(FormationExpansion, IsThePapersRadialOffsetForThePairAndReachesItsBound) {
   EXPECT_NEAR(z(f.design().chart.craft_offset(0)), -0.75, 1e-12);
   EXPECT_NEAR(z(f.design().chart.craft_offset(1)), 0.75, 1e-12);
   EXPECT_NEAR(z.norm(), 0.75 * std::sqrt(2.0), 1e-12);
-  // The position bound is 0.9 of half the separation, r0: the expansion meets it at 90 %, as the paper's scan does.
+  // An expansion by p % multiplies the craft's distance by 1 + p/100: it meets the escape bound (1 + 3) d0 at 300 %
+  // and the collision bound (1 − 0.9) d0 at −90 %, as the pair's scan meets r = 4 r0 and r = 0.1 r0.
   const BoundReach reach = reach_from_nominal(f, f.expansion(1.0));
-  EXPECT_NEAR(reach.positive, 90.0, 1e-9);
-  EXPECT_NE(reach.positive_bound.find(".position"), std::string::npos);
-  EXPECT_NEAR(reach.negative, 90.0, 1e-9);  // inward too: the craft would meet at 100 %, the bound keeps them apart
+  EXPECT_NEAR(reach.positive, 300.0, 1e-9);
+  EXPECT_EQ(reach.positive_bound, "sc1-sc2");
+  EXPECT_NEAR(reach.negative, 90.0, 1e-9);
+  EXPECT_EQ(reach.negative_bound, "sc1-sc2");
 
-  // Three craft 10 m apart: the end craft are 10 m out and the bound is 0.9 × 5 m, so 45 %.
+  // Three craft 10 m apart: every distance scales alike, so the same reach; moving one end craft alone toward the
+  // centre, it meets the centre craft (10 m away) at 9 m, the collision bound 1 m.
   const auto three =
       formation_plant(paper_craft_on_a_line(3, 10.0), test_support::paper_weights_per_craft(3, 10.0), "reasonable");
-  EXPECT_NEAR(reach_from_nominal(three, three.expansion(1.0)).positive, 45.0, 1e-9);
+  const BoundReach three_reach = reach_from_nominal(three, three.expansion(1.0));
+  EXPECT_NEAR(three_reach.positive, 300.0, 1e-9);
+  EXPECT_NEAR(three_reach.negative, 90.0, 1e-9);
+  Eigen::VectorXd one_end = Eigen::VectorXd::Zero(three.design().chart.size());
+  const Eigen::VectorXd unit_expansion = three.expansion(10.0);  // the end craft 1 m out each
+  one_end.segment<3>(three.design().chart.craft_offset(0)) =
+      unit_expansion.segment<3>(three.design().chart.craft_offset(0)).normalized();
+  EXPECT_NEAR(reach_from_nominal(three, one_end).negative, 9.0, 1e-9);
   // A move of the centre of mass alone is not seen by any bound.
   Eigen::VectorXd drift = Eigen::VectorXd::Zero(three.design().chart.size());
   for (int i = 0; i < 3; ++i) drift(three.design().chart.craft_offset(i) + 2) = 1.0;
@@ -139,7 +149,7 @@ TEST(FormationBoundary, RefusesWhatItCannotScan) {
   EXPECT_THROW((void)scan_boundary(f, {}, scan), std::invalid_argument);  // nothing to scale
   scan.direction = ScanDirection::kExpansion;
   scan.start.resize(0);
-  scan.high_percent = 95.0;  // beyond the 90 % bound
+  scan.high_percent = 300.0;  // at the escape bound
   EXPECT_THROW((void)scan_boundary(f, {}, scan), std::invalid_argument);
   RunOptions with_start;
   with_start.start = f.expansion(5.0);
@@ -166,7 +176,7 @@ TEST(FormationBoundary, ThePairThroughTheNCraftPathConvergesFrom35PercentAndNotF
   EXPECT_EQ(b.trials[1].verdict_class(), VerdictClass::kFail) << to_string(b.trials[1].verdict);
   ASSERT_TRUE(b.critical_offset_percent);
   EXPECT_DOUBLE_EQ(*b.critical_offset_percent, 37.5);
-  EXPECT_NEAR(b.reach_percent, 90.0, 1e-9);
+  EXPECT_NEAR(b.reach_percent, 300.0, 1e-9);  // the escape bound, (1 + 3) × the nominal distance
 }
 
 // Scaling the start: 100 % of a start is that start's own run.

@@ -2,6 +2,8 @@
 // the conservation laws and the verdicts.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "emff/sim/closed_loop_run.hpp"
 #include "support/formation_setup.hpp"
 
@@ -67,14 +69,22 @@ TEST(FormationClosedLoop, ThreeCraftConvergeAndTheMomentumBudgetCloses) {
 }
 
 TEST(FormationClosedLoop, WithThePairsWeightsTheCentreCraftsYawDiverges) {
-  // The pair's weights unchanged: from the same start the centre craft's yaw runs away within minutes, and the
-  // verdict names the bound it crossed (a root of CVODE, not a sample).
+  // The pair's weights unchanged: from the same start the centre craft's yaw runs away within minutes (its body rate
+  // is the first beyond the 1 rad/s limit), and the verdict names the bound it crossed (a root of CVODE, not a
+  // sample) as a runaway.
   const auto f = formation_plant(paper_craft_on_a_line(3, 15.0), three_craft_weights(3.0), "reasonable");
   RunOptions o;
   o.start = radial_and_attitude_start(f.design().chart, 1.5, 0.01);
   const RunResult r = run_closed_loop(f, o);
   EXPECT_EQ(r.outcome.verdict, Verdict::kDiverged);
-  EXPECT_EQ(r.outcome.first_failing_bound.rfind("sc2.", 0), 0u) << r.outcome.first_failing_bound;
+  ASSERT_TRUE(r.outcome.cause.has_value());
+  EXPECT_EQ(r.outcome.cause->kind, CauseKind::kRunaway);
+  EXPECT_NE(r.outcome.first_failing_bound.find(".body_rate"), std::string::npos) << r.outcome.first_failing_bound;
+  ASSERT_FALSE(r.limits_exceeded.empty());
+  const auto first =
+      std::min_element(r.limits_exceeded.begin(), r.limits_exceeded.end(),
+                       [](const LimitExceeded& a, const LimitExceeded& b) { return a.first_s < b.first_s; });
+  EXPECT_EQ(first->bound, "sc2.body_rate");
   ASSERT_TRUE(r.outcome.diverged_at_s.has_value());
   EXPECT_LT(*r.outcome.diverged_at_s, 600.0);
   EXPECT_EQ(r.final_time_s, *r.outcome.diverged_at_s);
@@ -103,8 +113,13 @@ TEST(FormationClosedLoop, RefusesAStartOutsideTheBounds) {
   const auto f =
       formation_plant(paper_craft_on_a_line(2, 15.0), test_support::paper_weights_per_craft(2, 7.5), "reasonable");
   RunOptions o;
-  // 14 m outward moves the craft 7 m from the pair's centre of mass, beyond 0.9 × (15 m / 2) = 6.75 m.
-  o.start = radial_and_attitude_start(f.design().chart, 14.0, 0.0);
+  // The craft 15 m apart: 46 m outward puts them 61 m apart, beyond the escape bound (1 + 3) × 15 m = 60 m; 14 m
+  // inward 1 m apart, inside the collision bound (1 − 0.9) × 15 m = 1.5 m.
+  o.start = radial_and_attitude_start(f.design().chart, 46.0, 0.0);
+  EXPECT_THROW((void)run_closed_loop(f, o), std::invalid_argument);
+  o.start = radial_and_attitude_start(f.design().chart, 44.0, 0.0);
+  EXPECT_NO_THROW((void)require_inside_bounds(f, f.divergence_bounds({}), o.start));
+  o.start = radial_and_attitude_start(f.design().chart, -14.0, 0.0);
   EXPECT_THROW((void)run_closed_loop(f, o), std::invalid_argument);
   o.start.resize(3);
   EXPECT_THROW((void)run_closed_loop(f, o), std::invalid_argument);

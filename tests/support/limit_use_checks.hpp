@@ -17,7 +17,8 @@ inline double time_on_limit(const sim::RunResult& r, Eigen::Index row, double li
     return std::abs(r.inputs(row, static_cast<Eigen::Index>(j))) >= limit * (1.0 - 1e-12) ? 1.0 : 0.0;
   };
   double on_limit = 0.0;
-  for (std::size_t k = 1; k < r.times_s.size(); ++k) on_limit += 0.5 * (r.times_s[k] - r.times_s[k - 1]) * (at(k - 1) + at(k));
+  for (std::size_t k = 1; k < r.times_s.size(); ++k)
+    on_limit += 0.5 * (r.times_s[k] - r.times_s[k - 1]) * (at(k - 1) + at(k));
   return on_limit;
 }
 

@@ -28,7 +28,8 @@ struct OutcomeCounts {
 OutcomeCounts count_outcomes(const std::vector<nlohmann::json>& records);
 
 /// One CSV row per record: "index", then each of `columns` (a record key, or "a/b" for key b of the record's object
-/// a), empty where the record has none. The header row names the columns by their last part.
+/// a), empty where the record has none. The header row names a column by its key ("a_b" for "a/b"; a drawn value
+/// "values/<key>" by its scenario key alone).
 std::string records_csv(const std::vector<nlohmann::json>& records, std::span<const std::string> columns);
 
 }  // namespace emff::ensemble

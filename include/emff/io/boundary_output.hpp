@@ -11,7 +11,7 @@
 namespace emff::io {
 
 /// A scan's verdict changes: below_percent, above_percent, at_percent, below, above (classes).
-nlohmann::json boundary_transitions_json(const std::vector<sim::BoundaryTransition>& transitions);
+nlohmann::json boundary_transitions_json(const sim::BoundaryScan& scan);
 
 /// One trial: offset_percent, outcome, verdict_class, converged, first_failing_bound, diverged_at_s,
 /// unstable_mode_dofs, final_spectral_abscissa, final_scaled_deviation, final_time_s, final_wheel_momentum_Nms,

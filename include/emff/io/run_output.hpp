@@ -41,6 +41,10 @@ nlohmann::json run_summary_json(const Scenario& scenario, const std::string& cos
 /// solver_message (null where it does not apply), and the older names class, first_failing_dof and
 /// final_rw3_momentum_Nms for one release (docs/schemas/records.schema.json, "run_record").
 nlohmann::json run_record(const sim::RunSummary& summary);
+/// A failure's cause: {kind, detail, bound, and by kind criterion, modes, or actuator/saturated_s/then}; null for none.
+nlohmann::json cause_json(const std::optional<sim::FailureCause>& cause);
+/// [{bound, kind, limit, unit, peak, at_s, first_s, duration_s, beyond_at_end}, ...]
+nlohmann::json limits_exceeded_json(const std::vector<sim::LimitExceeded>& limits);
 /// Which scenario and craft a document is about (records.schema.json's scenario_identity and craft_identity):
 /// scenario, scenario_sha256, scenario_kind, formation (null for the pair), spacecraft, spacecraft_count, wheels.
 nlohmann::json scenario_identity_json(const Scenario& scenario, const sim::ClosedLoopPlant& plant);

@@ -6,8 +6,9 @@
 /// - kExpansion: the array expanded about its centre of mass by p % (ClosedLoopPlant::expansion; for the pair the
 ///   paper's radial offset Δr(0) in percent of r0), on top of a fixed base start;
 /// - kScaledStart: p % of a given start, so 100 % is that start.
-/// The range defaults to just inside the divergence bounds, ±(reach − 0.5) %, with reach the percent at which the
-/// family meets its first bound (89.5 % for the paper's scan). Beside the trials, where the plant predicts the
+/// The range defaults to just inside the divergence bounds, from −(inward reach − 0.5) % to (outward reach − 0.5) %,
+/// with each reach the percent at which the family meets its first bound (the paper's scan: the collision bound at
+/// −90 %, the escape bound at 300 %, so −89.5 % to 299.5 %). Beside the trials, where the plant predicts the
 /// equilibrium a run ends on, the offsets whose predicted equilibrium is stable.
 #include <Eigen/Core>
 #include <optional>
@@ -75,6 +76,9 @@ struct BoundaryScan {
   std::optional<StableOffsetPrediction> prediction;
   double wall_time_s = 0.0;
 };
+
+/// The failing trial that brackets a verdict change (the one on its fail side), if either side fails.
+const BoundaryTrial* failing_trial(const BoundaryScan& scan, const BoundaryTransition& transition);
 
 /// The start of offset `percent` on the scan's family.
 Eigen::VectorXd boundary_start(const ClosedLoopPlant& plant, const BoundaryScanOptions& scan, double percent);

@@ -61,15 +61,28 @@ struct WheelChannel {
   std::optional<double> speed_limit_rad_s;  ///< checked, not enforced
 };
 
-/// A divergence bound: the Euclidean norm of some entries of the bound view (ClosedLoopPlant::bound_view) must stay
-/// below `limit`. The pair has one per deviation; a formation four per craft (its position, attitude, body rate and
-/// velocity relative to the centre of mass).
+/// What a bound measures: a separation (too close is a collision, too far an escape), an attitude, or a rate.
+enum class BoundKind { kSeparation, kAttitude, kRate };
+const char* to_string(BoundKind kind);  ///< "separation", "attitude", "rate"
+
+/// A bound on the Euclidean norm of w = view[entries] − view[subtracted] + offset, where view is the bound view
+/// (ClosedLoopPlant::bound_view): |w| must stay below `limit` and, where `lower` is set, above it. The divergence
+/// bounds (ClosedLoopPlant::divergence_bounds) end a run; the deviation limits (ClosedLoopPlant::deviation_limits)
+/// are reported. For a deviation limit w is a deviation (the pair: one per deviation; a formation: four per craft,
+/// its position, attitude, body rate and velocity relative to the centre of mass); for a separation bound it is the
+/// vector between two craft, their nominal separation included.
 struct DivergenceBound {
-  std::string name;          ///< "r", "alpha3_dot" (pair); "<craft>.position", "<craft>.attitude", ... (formation)
-  std::vector<int> entries;  ///< indices into the bound view
-  double limit = 0.0;        ///< in `unit`
-  std::string unit;          ///< "m", "rad", "m/s", "rad/s"; for a formation's attitude the chart's Cayley vector, ""
+  std::string name;  ///< "r", "alpha3_dot" (pair); "<craft>.position", "<craft>.attitude", "<a>-<b>" (formation)
+  BoundKind kind = BoundKind::kRate;
+  std::vector<int> entries;     ///< indices into the bound view
+  std::vector<int> subtracted;  ///< empty, or one view index per entry, subtracted from it (a relative position)
+  std::vector<double> offset;   ///< empty, or one constant per entry (the nominal relative position)
+  std::optional<double> lower;  ///< |w| must stay above this (a collision below it)
+  double limit = 0.0;           ///< |w| must stay below this, in `unit`
+  std::string unit;  ///< "m", "rad", "m/s", "rad/s"; for a formation's attitude the chart's Cayley vector, ""
 };
+/// |w| of a bound at a bound view (no allocation).
+double bound_norm(const DivergenceBound& bound, Eigen::Ref<const Eigen::VectorXd> view);
 
 /// A named coordinate of a start: what --initial NAME=VALUE, a scenario's [simulation.initial] and a map's axis set.
 struct StartAxis {
@@ -171,8 +184,12 @@ class ClosedLoopPlant {
   /// paper state over its physical scale; a formation: every reduced coordinate, relative to the centre of mass).
   [[nodiscard]] virtual double scaled_deviation(Eigen::Ref<const Eigen::VectorXd> z) const = 0;
 
-  // --- Divergence -------------------------------------------------------------------------------------------------
+  // --- Divergence and limits -------------------------------------------------------------------------------------
+  /// The bounds whose crossing ends a run as diverged: the separations of every two craft (collision, escape), the
+  /// attitudes, and the runaway rates.
   [[nodiscard]] virtual std::vector<DivergenceBound> divergence_bounds(const DivergenceBounds& settings) const = 0;
+  /// The bounds a run is measured against (RunResult::limits_exceeded), one per deviation or craft quantity.
+  [[nodiscard]] virtual std::vector<DivergenceBound> deviation_limits(const DeviationLimits& settings) const = 0;
   [[nodiscard]] virtual int bound_view_size() const = 0;
   /// What the bounds measure, a linear function of z (the pair: z itself; a formation: z relative to the centre of
   /// mass, which internal forces cannot move).
@@ -220,9 +237,9 @@ class ClosedLoopPlant {
 /// The bound view of z (ClosedLoopPlant::bound_view) into a new vector.
 Eigen::VectorXd bound_view_of(const ClosedLoopPlant& plant, const Eigen::VectorXd& z);
 
-/// The largest s ≥ 0 such that base + s · direction (start coordinates) lies strictly inside every bound, and the bound
-/// met there; and the largest such |s| for s ≤ 0 (`negative`, a magnitude). Infinite, with no bound, along a direction
-/// no bound sees.
+/// The largest s ≥ 0 such that base + s · direction (start coordinates) lies strictly inside every bound (above its
+/// lower limit, below its limit), and the bound met there; and the largest such |s| for s ≤ 0 (`negative`, a
+/// magnitude). Infinite, with no bound, along a direction no bound sees.
 struct BoundReach {
   double positive = 0.0, negative = 0.0;
   std::string positive_bound, negative_bound;

@@ -43,6 +43,19 @@ struct LimitUse {
   std::optional<double> first_beyond_s;  ///< when it first did; unset if never
 };
 
+/// A deviation limit the run exceeded (ClosedLoopPlant::deviation_limits), over the dense output of every internal
+/// step: its peak and when, when it was first crossed, and for how long the run was beyond it.
+struct LimitExceeded {
+  std::string bound;  ///< the limit's name ("alpha3_dot", "<craft>.body_rate")
+  BoundKind kind = BoundKind::kRate;
+  std::string unit;
+  double limit = 0.0;
+  Peak peak;                   ///< the largest |w| over the run
+  double first_s = 0.0;        ///< when it was first beyond
+  double duration_s = 0.0;     ///< how long it was beyond (trapezoidal in the indicator, as LimitUse)
+  bool beyond_at_end = false;  ///< still beyond where the run ended
+};
+
 /// Total angular momentum at the start and at the end of the run, and the impulse of the torques from outside the
 /// modelled array: H_end − H_start − impulse is the integration error.
 struct AngularMomentumBudget {
@@ -88,6 +101,8 @@ struct RunResult {
   /// The linear loop is never saturated: it is u0 − K z_linear however large. Its demand against the same coil and
   /// motor limits, read off the output samples (so each crossing errs by up to one output interval).
   std::vector<LimitUse> linear_limit_use;
+  /// Every deviation limit the run exceeded, in deviation_limits() order (none: empty).
+  std::vector<LimitExceeded> limits_exceeded;
   std::optional<EquilibriumPrediction> predicted;  ///< where conservation says the run ends (where the plant knows)
   /// The closed loop at the equilibrium the run ended on; set when the run reached the horizon.
   std::optional<EquilibriumStability> final_equilibrium;
@@ -113,14 +128,25 @@ struct RunSummary {
   double peak_dipole_Am2 = 0.0;             ///< Peaks::max_dipole_Am2
   double peak_torque_Nm = 0.0;              ///< Peaks::max_torque_Nm
   long steps = 0;
-  std::string solver_message;  ///< for kStepLimit, kTimeLimit and kSolverFailure
+  std::string solver_message;                  ///< for kStepLimit, kTimeLimit and kSolverFailure
+  std::optional<FailureCause> cause;           ///< Outcome::cause
+  std::vector<LimitExceeded> limits_exceeded;  ///< RunResult::limits_exceeded
   [[nodiscard]] VerdictClass verdict_class() const { return classify(verdict); }
 };
 RunSummary summarize(const RunResult& result);
 
-/// The closed loop as an ODE with the divergence bounds as root functions (g = limit² − |view|², one per bound), as
-/// run_closed_loop integrates it; for tests and benchmarks that drive the integrator themselves.
+/// The closed loop as an ODE with the bounds as root functions (g = limit² − |w|² for each bound, and |w|² − lower²
+/// for one with a lower limit, in that order), as run_closed_loop integrates it; for tests and benchmarks that drive
+/// the integrator themselves.
 OdeSystem closed_loop_system_with_bounds(const ClosedLoopPlant& plant, const std::vector<DivergenceBound>& bounds);
+
+/// The bounds that end a run with these options: the plant's divergence bounds, then the deviation limits of each
+/// family the options make a failure criterion.
+struct TerminalBounds {
+  std::vector<DivergenceBound> bounds;
+  std::size_t divergence_count = 0;  ///< bounds[0, divergence_count) are divergence bounds, the rest criteria
+};
+TerminalBounds terminal_bounds(const ClosedLoopPlant& plant, const RunOptions& options);
 
 /// Runs the nonlinear closed loop (and the linear one) from the nominal plus options.start plus the seeded
 /// perturbation. Throws std::invalid_argument for bad options or a start outside the divergence bounds; solver

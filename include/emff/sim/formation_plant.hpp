@@ -9,8 +9,11 @@
 ///   and per craft `<craft>.offset_{x,y,z}_m` (G axes), `.velocity_{x,y,z}_m_s` (relative to G),
 ///   `.attitude_{x,y,z}_rad` (a rotation vector, body axes), `.rate_{x,y,z}_rad_s` (body axes) and, for each
 ///   momentum wheel, `.wheel_rate_<k>_rad_s` (relative to its body);
-/// - bounds: per craft, relative to the centre of mass (which internal forces cannot move), its position (a fraction
-///   of half the closest nominal separation, so no two craft can meet), attitude, body rate and velocity;
+/// - divergence bounds: the distance of every two craft (a collision below, an escape above a fraction of their
+///   nominal distance), and per craft its attitude, body rate and velocity relative to the centre of mass (which
+///   internal forces cannot move);
+/// - deviation limits (reported): per craft, relative to the centre of mass, its position (a fraction of half the
+///   closest nominal separation), attitude, body rate and velocity;
 /// - the scaled deviation: the reduced coordinates y = W z over their natural sizes (the centre of mass and the
 ///   wheel rates nothing depends on left out);
 /// - the equilibrium a run ends on: the loop linearized at the final state, in the reduced coordinates.
@@ -65,6 +68,7 @@ class FormationPlant final : public ClosedLoopPlant {
   [[nodiscard]] double scaled_deviation(Eigen::Ref<const Eigen::VectorXd> z) const override;
 
   [[nodiscard]] std::vector<DivergenceBound> divergence_bounds(const DivergenceBounds& settings) const override;
+  [[nodiscard]] std::vector<DivergenceBound> deviation_limits(const DeviationLimits& settings) const override;
   [[nodiscard]] int bound_view_size() const override { return design_->chart.size(); }
   void bound_view(Eigen::Ref<const Eigen::VectorXd> z, Eigen::Ref<Eigen::VectorXd> view) const override;
 
@@ -100,6 +104,7 @@ class FormationPlant final : public ClosedLoopPlant {
   Eigen::VectorXd state_scale_;
   Eigen::MatrixXd linear_closed_loop_;
   Eigen::VectorXd expansion_per_percent_;  // the chart deviation of a 1 % expansion
+  Eigen::Matrix3Xd nominal_places_m_;      // each craft's nominal place in G at t = 0
   double closest_separation_m_ = 0.0;
   double angular_momentum_scale_ = 0.0;
 };

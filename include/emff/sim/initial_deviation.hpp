@@ -46,11 +46,17 @@ std::string_view initial_deviation_unit(int index);
 /// An RW-3 rate deviation beyond this (about 9500 rpm) is faster than any reaction wheel.
 inline constexpr double kMaxWheelRateDeviation_rad_s = 1000.0;
 
-/// The largest |value| each entry may start with (exclusive): the divergence bounds (r: separation_fraction · r0, the
-/// collision bound inward and the escape bound outward; angles: angle_rad; ṙ: rate_per_s · r0; angle rates:
-/// rate_per_s), and kMaxWheelRateDeviation_rad_s for the wheel rates. One rule for the library, the CLI and the
-/// scenario reader.
-Eigen::Matrix<double, kInitialDeviations, 1> initial_deviation_bounds(const DivergenceBounds& bounds, double r0);
+/// The largest |value| of each entry under bounds of these sizes (r: separation_fraction · r0; angles: angle_rad;
+/// ṙ: rate_per_s · r0; angle rates: rate_per_s), and kMaxWheelRateDeviation_rad_s for the wheel rates: the pair's
+/// deviation limits, and (but for r, whose divergence bounds differ inward and outward) its divergence bounds.
+Eigen::Matrix<double, kInitialDeviations, 1> initial_deviation_bounds(double separation_fraction, double angle_rad,
+                                                                      double rate_per_s, double r0);
+/// The range Δr(0) may start in (exclusive): above the collision bound −separation_fraction · r0, below the escape
+/// bound escape_fraction · r0.
+struct RadialRange {
+  double low_m = 0.0, high_m = 0.0;
+};
+RadialRange radial_start_range(const DivergenceBounds& bounds, double r0);
 
 /// The model state x0(0) + deviation (22 states; the wheel angles start at 0).
 model::StateVector<double> initial_state(const model::SteadySpin& trim, const InitialDeviation& deviation);

@@ -66,6 +66,7 @@ class PairPlant final : public ClosedLoopPlant {
   [[nodiscard]] double scaled_deviation(Eigen::Ref<const Eigen::VectorXd> z) const override;
 
   [[nodiscard]] std::vector<DivergenceBound> divergence_bounds(const DivergenceBounds& settings) const override;
+  [[nodiscard]] std::vector<DivergenceBound> deviation_limits(const DeviationLimits& settings) const override;
   [[nodiscard]] int bound_view_size() const override { return linear::kPaperStates; }
   void bound_view(Eigen::Ref<const Eigen::VectorXd> z, Eigen::Ref<Eigen::VectorXd> view) const override { view = z; }
 

@@ -14,17 +14,31 @@ namespace emff::sim {
 /// exact AutoDiff Jacobian, rtol 1e-10, at most 100 000 steps between two output times.
 IntegratorOptions closed_loop_integrator_defaults();
 
-/// Deviation bounds: leaving any of them counts as divergence (CVODE root functions watch them). Each plant turns
-/// them into its own bounds (ClosedLoopPlant::divergence_bounds).
+/// Where a run has diverged: crossing any of these ends it (CVODE root functions watch them), because the trajectory
+/// cannot come back from there (docs/simulation.md, "Verdicts"). Each plant turns them into its own bounds
+/// (ClosedLoopPlant::divergence_bounds).
 struct DivergenceBounds {
-  /// How far a craft may move from its nominal place, as a fraction of half the closest nominal separation (for the
-  /// pair: |Δr| / r0). Outward the craft escape; inward two craft would meet at 1.
+  /// Collision: two craft closer than (1 − this) of their nominal distance (the pair: Δr ≤ −this · r0).
   double separation_fraction = 0.9;
+  /// Escape: two craft farther apart than (1 + this) of their nominal distance (the pair: Δr ≥ this · r0). The far
+  /// field falls as 1/d⁴; at 4 × the nominal distance the same dipoles give 1/256 of the nominal force.
+  double escape_fraction = 3.0;
   double angle_rad = 1.0;  ///< attitude error (the pair: |Δψ|, |Δφ|, |Δα_i|, |Δβ_i|; α2 = ±π/2 is gimbal lock)
-  /// Rate deviations in rad/s (body and angle rates) and velocities per half separation in 1/s: a runaway whose
-  /// rates blow up in finite time while the angles are still small (the dipole feedback's bilinear yaw torque,
-  /// docs/simulation.md) crosses this.
-  double rate_per_s = 1.0;
+  /// A runaway: rate deviations in rad/s (body and angle rates) and velocities per half separation in 1/s. The
+  /// dipole feedback's bilinear yaw torque blows the rates up in finite time while the angles are still small; from
+  /// 1 to 1000 rad/s takes well under a second there, while the transients that come back stay below about
+  /// 10 rad/s (docs/simulation.md).
+  double rate_per_s = 100.0;
+};
+
+/// Limits a run is measured against but not ended by: each run reports, for every bound it exceeded, the peak, when,
+/// and for how long (RunResult::limits_exceeded). A family listed as a failure criterion ends the run when crossed,
+/// with the verdict limit_exceeded naming it.
+struct DeviationLimits {
+  double separation_fraction = 0.9;  ///< |Δ position| per half the closest nominal separation (the pair: |Δr| / r0)
+  double angle_rad = 1.0;            ///< attitude errors, as DivergenceBounds::angle_rad
+  double rate_per_s = 1.0;           ///< rates and velocities per half separation, as DivergenceBounds::rate_per_s
+  bool fail_on_separation = false, fail_on_angle = false, fail_on_rate = false;
 };
 
 /// A small random deviation added to every run's start; size 0 switches it off.
@@ -61,6 +75,7 @@ struct RunOptions {
   /// unless absolute_tolerance has one entry per plant state; root_action is always kStop.
   IntegratorOptions integrator = closed_loop_integrator_defaults();
   DivergenceBounds bounds;  ///< leaving them is divergence
+  DeviationLimits limits;   ///< exceeding them is reported (and is failure where the scenario says so)
   /// Converged: no divergence, the equilibrium the run ends on is closed-loop stable, and at the horizon the largest
   /// scaled deviation is below this fraction of the requested start's (of 1 when the start is the nominal itself:
   /// the seeded perturbation only breaks symmetry, as in the paper's runs).
