@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -82,6 +83,9 @@ CrossedBound crossed_bound(const std::vector<DivergenceBound>& bounds, const Roo
   return {0, false};
 }
 
+/// How long before a failure an actuator must have been saturated for the failure to be the saturation's.
+constexpr double kSaturationLead_s = 1.0;
+
 /// The [simulation.limits] key of a family of bounds.
 const char* criterion_key(BoundKind kind) {
   switch (kind) {
@@ -95,14 +99,22 @@ const char* criterion_key(BoundKind kind) {
   return "";
 }
 
-/// A failure after a coil or motor was held at its limit is the saturation's: the cause names the actuator held
-/// longest before the failure (the run ends there, so its whole time beyond counts), and keeps what then happened.
-void attribute_to_saturation(const std::vector<LimitUse>& uses, double failed_at_s, Outcome& outcome) {
+/// A failure after a coil or motor was held at its limit is the saturation's, if the saturation began before the
+/// transient left its deviation limits and at least kSaturationLead_s before the failure: a runaway drives the
+/// actuators to their limits in its last tens of milliseconds (66 ms before the end for the reasonable design's RW-3
+/// motors limited to 0.5 N·m, a limit that does not move its boundary), and that saturation is its consequence, not
+/// its cause. The cause names the actuator held longest (the run ends at the failure, so its whole time beyond
+/// counts), and keeps what then happened.
+void attribute_to_saturation(const std::vector<LimitUse>& uses, const std::vector<LimitExceeded>& exceeded,
+                             double failed_at_s, Outcome& outcome) {
   if (classify(outcome.verdict) != VerdictClass::kFail || !outcome.cause) return;
+  double onset = failed_at_s;  // when the trajectory first left a deviation limit
+  for (const LimitExceeded& e : exceeded) onset = std::min(onset, e.first_s);
   const LimitUse* longest = nullptr;
   for (const LimitUse& use : uses) {
     if (use.unit == "rad/s") continue;  // a wheel's speed limit is checked, not enforced: it changes nothing
-    if (!use.first_beyond_s || *use.first_beyond_s > failed_at_s || !(use.time_beyond_s > 0.0)) continue;
+    if (!use.first_beyond_s || *use.first_beyond_s > onset || !(use.time_beyond_s > 0.0)) continue;
+    if (failed_at_s - *use.first_beyond_s < kSaturationLead_s) continue;
     if (longest == nullptr || use.time_beyond_s > longest->time_beyond_s) longest = &use;
   }
   if (longest == nullptr) return;
@@ -383,7 +395,7 @@ RunResult run_closed_loop(const ClosedLoopPlant& plant, const RunOptions& option
       outcome.verdict = Verdict::kNotSettled;
     }
   }
-  attribute_to_saturation(result.limit_use, run.final_time, outcome);
+  attribute_to_saturation(result.limit_use, result.limits_exceeded, run.final_time, outcome);
 
   if (options.linear && k > 0) {
     result.linear_deviation =

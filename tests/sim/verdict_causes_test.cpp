@@ -56,9 +56,9 @@ TEST(Verdicts, ATransientAboveTheRateLimitIsFollowedAndComesBackAsWithTheBoundFa
   EXPECT_NEAR(f.final_time_s, r.final_time_s, 0.0);
   EXPECT_LT(plant.scaled_deviation(Eigen::VectorXd(f.final_deviation - r.final_deviation)), 1e-9);
   // The peak the limit reported is the run's own peak of that deviation.
-  const auto row = static_cast<std::size_t>(
-      std::find(plant.deviation_names().begin(), plant.deviation_names().end(), "alpha3_dot") -
-      plant.deviation_names().begin());
+  const auto row =
+      static_cast<std::size_t>(std::find(plant.deviation_names().begin(), plant.deviation_names().end(), "alpha3_dot") -
+                               plant.deviation_names().begin());
   EXPECT_NEAR(yaw->peak.value, f.peaks.deviations[row].value, 1e-9 * yaw->peak.value);
 }
 
@@ -177,6 +177,26 @@ TEST(Verdicts, ASaturatedFailureNamesTheActuatorAndConvergesWithoutTheLimit) {
   EXPECT_EQ(cause.saturated_s, use->time_beyond_s);
   for (const LimitUse& u : r.limit_use) EXPECT_LE(u.time_beyond_s, cause.saturated_s) << u.actuator;
   EXPECT_EQ(run_closed_loop(ideal, from_offset(ideal, 20.0)).outcome.verdict, Verdict::kConverged);
+}
+
+TEST(Verdicts, ASaturationOnlyInARunawaysLastMomentsIsNotItsCause) {
+  // RW-3 motors limited to 0.5 N·m: the 31 % run's demand stays below it until the yaw blow-up's last 66 ms, and the
+  // same start fails without the limit, so the cause is the runaway, not the motor.
+  const PaperDesign p;
+  ActuatorLimits limits;
+  limits.torque_Nm = 0.5;
+  const PairPlant limited(p.model, p.lin, p.gain, limits);
+  const PairPlant ideal(p.model, p.lin, p.gain);
+  const RunResult r = run_closed_loop(limited, from_offset(limited, 31.0));
+  ASSERT_EQ(r.outcome.verdict, Verdict::kDiverged);
+  ASSERT_TRUE(r.outcome.cause);
+  EXPECT_EQ(r.outcome.cause->kind, CauseKind::kRunaway);
+  const auto motor =
+      std::find_if(r.limit_use.begin(), r.limit_use.end(), [](const LimitUse& u) { return u.actuator == "T_Am3"; });
+  ASSERT_NE(motor, r.limit_use.end());
+  ASSERT_TRUE(motor->first_beyond_s) << "the motor does saturate, in the blow-up";
+  EXPECT_LT(*r.outcome.diverged_at_s - *motor->first_beyond_s, 1.0);
+  EXPECT_EQ(run_closed_loop(ideal, from_offset(ideal, 31.0)).outcome.verdict, Verdict::kDiverged);
 }
 
 }  // namespace

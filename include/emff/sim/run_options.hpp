@@ -26,8 +26,8 @@ struct DivergenceBounds {
   double angle_rad = 1.0;  ///< attitude error (the pair: |Δψ|, |Δφ|, |Δα_i|, |Δβ_i|; α2 = ±π/2 is gimbal lock)
   /// A runaway: rate deviations in rad/s (body and angle rates) and velocities per half separation in 1/s. The
   /// dipole feedback's bilinear yaw torque blows the rates up in finite time while the angles are still small; from
-  /// 1 to 1000 rad/s takes well under a second there, while the transients that come back stay below about
-  /// 10 rad/s (docs/simulation.md).
+  /// 1 to 100 rad/s takes 26 ms there, while the transients that come back peak at 4.1 rad/s at most over the
+  /// paper's three designs (docs/simulation.md, "Verdicts").
   double rate_per_s = 100.0;
 };
 
