@@ -28,6 +28,25 @@ OUTCOME_STYLE = {
 }
 
 
+# One colour per cause of a failure (docs/simulation.md, "Causes"): a map colours its failing points by why they fail.
+CAUSE_STYLE = {
+    "runaway": ("#d62728", "fails: runaway"),
+    "collision": ("#67000d", "fails: collision"),
+    "escape": ("#9467bd", "fails: escape"),
+    "unstable_equilibrium": ("#ff7f0e", "fails: unstable final equilibrium"),
+    "saturation": ("#8c564b", "fails: actuator saturation"),
+    "criterion": ("#e377c2", "fails: a limit made a criterion"),
+}
+
+
+def _point_style(p):
+    """A map point's colour and legend label: converged, its failure's cause, or its other outcome."""
+    cause = p.get("cause")
+    if p.get("verdict_class") == "fail" and cause and cause.get("kind") in CAUSE_STYLE:
+        return CAUSE_STYLE[cause["kind"]]
+    return OUTCOME_STYLE.get(p["outcome"], ("#cccccc", p["outcome"]))
+
+
 def _unit_label(name, unit):
     if "." in name or name == "expansion_percent":  # a formation's start coordinate: plain text, not paper notation
         return f"{name.replace('_percent', '')} ({unit})"
@@ -36,11 +55,14 @@ def _unit_label(name, unit):
 
 
 def fig_roa(result):
+    """The map's points coloured by verdict and, for a failure, by its cause; beside a 2-D map, the settling time of
+    every converging point. The nominal (every start coordinate 0) is marked where it lies in the map."""
     x = result["x"]
     y = result.get("y")
     points = result["points"]
-    fig = Figure(figsize=(6.4, 4.8 if y else 3.4))
-    ax = fig.add_subplot()
+    base = result.get("base_start") or {}
+    fig = Figure(figsize=(10.4, 4.6) if y else (6.4, 3.4))
+    ax = fig.add_subplot(1, 2, 1) if y else fig.add_subplot()
     seen = {}
     if y:
         xs, ys = np.array(x["values"]), np.array(y["values"])
@@ -51,57 +73,130 @@ def fig_roa(result):
             mid = 0.5 * (v[1:] + v[:-1])
             return np.concatenate([[v[0] - (mid[0] - v[0])], mid, [v[-1] + (v[-1] - mid[-1])]])
         ex, ey = edges(xs), edges(ys)
+        settling = np.full((len(ys), len(xs)), np.nan)
         for p in points:
             i, j = p["index"] % len(xs), p["index"] // len(xs)
-            color, label = OUTCOME_STYLE.get(p["outcome"], ("#cccccc", p["outcome"]))
+            color, label = _point_style(p)
             ax.fill_between([ex[i], ex[i + 1]], ey[j], ey[j + 1], color=color, linewidth=0,
                             label=None if label in seen else label)
             seen[label] = True
-        ax.set_ylabel(_unit_label(y["name"], y["unit"]))
-        ax.set_xlim(ex[0], ex[-1])
-        ax.set_ylim(ey[0], ey[-1])
-        ax.grid(False)
+            if p["outcome"] == "converged" and p.get("settling_time_s") is not None:
+                settling[j, i] = p["settling_time_s"]
+        for a in (ax,):
+            a.set_ylabel(_unit_label(y["name"], y["unit"]))
+            a.set_xlim(ex[0], ex[-1])
+            a.set_ylim(ey[0], ey[-1])
+            a.grid(False)
+        nominal = (base.get(x["name"], 0.0), base.get(y["name"], 0.0))
+        ts = fig.add_subplot(1, 2, 2)
+        mesh = ts.pcolormesh(ex, ey, settling / 3600.0, cmap="viridis", shading="flat")
+        fig.colorbar(mesh, ax=ts, label="settling time (h); blank: not converged")
+        ts.set_xlabel(_unit_label(x["name"], x["unit"]))
+        ts.set_ylabel(_unit_label(y["name"], y["unit"]))
+        ts.set_title("settling time of the converging starts", fontsize=9)
+        ts.grid(False)
+        for a in (ax, ts):
+            if ex[0] <= nominal[0] <= ex[-1] and ey[0] <= nominal[1] <= ey[-1]:
+                a.plot([nominal[0]], [nominal[1]], marker="+", color="black", markersize=10, linestyle="none",
+                       label="nominal" if a is ax else None)
     else:
         for p in points:
-            color, label = OUTCOME_STYLE.get(p["outcome"], ("#cccccc", p["outcome"]))
+            color, label = _point_style(p)
             t = p.get("settling_time_s")
             ax.scatter([p[x["name"]]], [t / 3600.0 if t is not None else 0.0], color=color, s=18,
                        marker="o" if t is not None else "x", label=None if label in seen else label)
             seen[label] = True
         ax.set_ylabel("settling time (h); × not settled")
+        nominal = base.get(x["name"], 0.0)
+        if x["values"][0] <= nominal <= x["values"][-1]:
+            ax.axvline(nominal, color="black", linewidth=0.8, linestyle=":", label="nominal")
     ax.set_xlabel(_unit_label(x["name"], x["unit"]))
+    _percent_axes(result, x, y, fig.axes[:2] if y else [ax])
     ax.set_title(f"Region of attraction{' of ' + result['formation'] if result.get('formation') else ''}, cost \"{result['cost']}\": {result['converged_count']} of "
-                 f"{result['points_count']} converge")
-    ax.legend(loc="best")
+                 f"{result['points_count']} converge", fontsize=9)
+    ax.legend(loc="best", fontsize=7)
+    if y:
+        fig.tight_layout()
     return fig
 
 
+def _percent_axes(result, x, y, axes):
+    """For the pair, an axis over r (m) also in % of r0, the unit of the boundary and the sweep."""
+    r0 = result.get("r0_m")
+    if not r0:
+        return
+    for a in axes:
+        if x["name"] == "r":
+            top = a.secondary_xaxis("top", functions=(lambda v: 100.0 * v / r0, lambda p: p * r0 / 100.0))
+            top.set_xlabel("Δr (% of r0)", fontsize=8)
+        if y is not None and y["name"] == "r":
+            right = a.secondary_yaxis("right", functions=(lambda v: 100.0 * v / r0, lambda p: p * r0 / 100.0))
+            right.set_ylabel("Δr (% of r0)", fontsize=8)
+
+
+def _converging_intervals(record, low, high):
+    """The offsets (% of r0) from which a sweep value's scan converges: the stretches of [low, high] between its
+    verdict changes whose class is pass."""
+    transitions = record.get("transitions") or []
+    if not transitions:
+        return [(low, high)] if record.get("nothing_fails") else []
+    out, start = [], low
+    cls = transitions[0]["below"]
+    for t in transitions:
+        if cls == "pass":
+            out.append((start, t["at_percent"]))
+        start, cls = t["at_percent"], t["above"]
+    if cls == "pass":
+        out.append((start, high))
+    return out
+
+
 def fig_sweep(result):
+    """For each value of the parameter, the offsets from which the loop converges (vertical bars, from the value's
+    scan and its verdict changes), with the critical offset and the predicted first unstable final equilibrium as
+    markers: a boundary that jumps between values shows as bars that change, not as a line through the jumps."""
     param = result["parameter"]
     values = result["values"]
+    scan = result.get("scan") or {}
     fig = Figure(figsize=(6.4, 4.0))
     ax = fig.add_subplot()
-    xs, crit, pred = [], [], []
+    ok = [r for r in values if r.get("design") == "ok"]
+    xs = [r["value"] for r in ok]
+    # Bar width: a third of the spacing to the neighbouring value (in log space for a geometric sweep).
+    def span(k):
+        if len(xs) < 2:
+            return (xs[k] * 0.9, xs[k] * 1.1) if xs[k] else (-0.5, 0.5)
+        if param.get("geometric"):
+            step = math.log(xs[1] / xs[0]) / 6
+            return xs[k] * math.exp(-step), xs[k] * math.exp(step)
+        step = (xs[1] - xs[0]) / 6
+        return xs[k] - step, xs[k] + step
+    labelled = False
+    for k, r in enumerate(ok):
+        low = r.get("low_percent", scan.get("low_percent"))
+        high = r.get("high_percent", scan.get("high_percent"))
+        if low is None or high is None:
+            continue
+        left, right = span(k)
+        for a, b in _converging_intervals(r, low, high):
+            ax.fill_between([left, right], a, b, color=OUTCOME_STYLE["converged"][0], alpha=0.6, linewidth=0,
+                            label=None if labelled else "converges from these offsets")
+            labelled = True
     for r in values:
         if r.get("design") != "ok":
             ax.axvline(r["value"], color=OUTCOME_STYLE["design_failed"][0], linestyle=":", linewidth=1.0)
-            continue
-        xs.append(r["value"])
-        crit.append(r["critical_offset_percent"] if r["critical_offset_percent"] is not None else math.nan)
-        p = r.get("predicted_first_unstable_outward_percent")
-        pred.append(p if p is not None else math.nan)
-        for t in r["transitions"]:
-            mid = 0.5 * (t["below_percent"] + t["above_percent"])
-            ax.plot([r["value"]], [mid], linestyle="none", marker="_", markersize=9, color="#7f7f7f")
-    ax.plot(xs, crit, marker="o", color="#1f77b4", label="critical offset (simulated)")
-    ax.plot(xs, pred, marker="^", linestyle="--", color="#ff7f0e", label="first unstable final equilibrium (predicted)")
-    ax.plot([], [], linestyle="none", marker="_", markersize=9, color="#7f7f7f", label="every verdict change")
+    crit = [r["critical_offset_percent"] if r["critical_offset_percent"] is not None else math.nan for r in ok]
+    pred = [r.get("predicted_first_unstable_outward_percent") for r in ok]
+    pred = [p if p is not None else math.nan for p in pred]
+    ax.plot(xs, crit, marker="o", linestyle="none", color="#1f77b4", label="critical offset (simulated)")
+    ax.plot(xs, pred, marker="^", linestyle="none", color="#ff7f0e", label="first unstable final equilibrium (predicted)")
     if param.get("geometric"):
         ax.set_xscale("log")
     ax.set_xlabel(param["name"])
     ax.set_ylabel("initial radial offset (% of r0)")
-    ax.set_title(f"Stability boundary against {param['name']}, cost \"{result['cost']}\"")
-    ax.legend(loc="best")
+    ax.set_title(f"Where the loop converges against {param['name']}, cost \"{result['cost']}\"", fontsize=9)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=3, fontsize=7)
+    fig.tight_layout()
     return fig
 
 

@@ -521,6 +521,17 @@ VERDICT_STYLE = {
     "step_limit": {"color": "#7f7f7f", "marker": "^", "label": "unresolved: step limit"},
     "time_limit": {"color": "#7f7f7f", "marker": "<", "label": "unresolved: wall-time limit"},
     "solver_failure": {"color": "#000000", "marker": "v", "label": "unresolved: solver failure"},
+    "limit_exceeded": {"color": "#e377c2", "marker": "P", "label": "a limit made a criterion"},
+}
+
+# A failing point of a map by its cause (docs/simulation.md, "Causes"), where its record names one.
+CAUSE_STYLE = {
+    "runaway": {"color": "#d62728", "label": "fails: runaway"},
+    "collision": {"color": "#67000d", "label": "fails: collision"},
+    "escape": {"color": "#bcbd22", "label": "fails: escape"},
+    "unstable_equilibrium": {"color": "#9467bd", "label": "fails: unstable final equilibrium"},
+    "saturation": {"color": "#8c564b", "label": "fails: actuator saturation"},
+    "criterion": {"color": "#e377c2", "label": "fails: a limit made a criterion"},
 }
 
 
@@ -584,7 +595,8 @@ def fig_boundary(ctx):
 
 
 def fig_roa(ctx):
-    """One panel per design: the verdict of every grid point over the initial Δr (% of r0) and Δα1, as cells."""
+    """One panel per design: the verdict of every grid point over the initial Δr (% of r0) and Δα1, as cells, a
+    failing point coloured by its cause; the nominal marked."""
     levels = ctx.roa_levels()
     n = max(len(levels), 1)
     fig = Figure(figsize=(3.6 * n + 0.8, 3.6))
@@ -594,17 +606,24 @@ def fig_roa(ctx):
         m = ctx.summary["roa"][level]
         r0 = as_float(m.get("r0_m"))
         y_name = m["y"]["name"]
-        data = read_csv(ctx.out / m["csv"], required=("r_m", f"{y_name}_rad", "outcome"), text=("outcome",))
+        data = read_csv(ctx.out / m["csv"], required=("r_m", f"{y_name}_rad", "outcome"),
+                        text=("outcome", "cause_kind"))
         xs = 100.0 * data["r_m"] / r0
         ys = data[f"{y_name}_rad"]
         ux, uy = np.unique(xs), np.unique(ys)
         dx = (ux[1] - ux[0]) / 2 if len(ux) > 1 else 1.0
         dy = (uy[1] - uy[0]) / 2 if len(uy) > 1 else 0.01
-        for x, y, outcome in zip(xs, ys, data["outcome"]):
-            st = VERDICT_STYLE.get(outcome, {"color": "#cccccc", "label": outcome})
+        causes = data["cause_kind"] if "cause_kind" in data else [""] * len(xs)
+        for x, y, outcome, cause in zip(xs, ys, data["outcome"], causes):
+            key = cause if cause in CAUSE_STYLE and outcome != "converged" else outcome
+            st = CAUSE_STYLE.get(key) or VERDICT_STYLE.get(key, {"color": "#cccccc", "label": key})
             ax.add_patch(Rectangle((x - dx, y - dy), 2 * dx, 2 * dy, facecolor=st["color"], edgecolor="white",
-                                   linewidth=0.5, label=None if outcome in seen else st["label"]))
-            seen.add(outcome)
+                                   linewidth=0.5, label=None if key in seen else st["label"]))
+            seen.add(key)
+        if ux[0] - dx <= 0.0 <= ux[-1] + dx and uy[0] - dy <= 0.0 <= uy[-1] + dy:
+            ax.plot([0.0], [0.0], marker="+", color="black", markersize=9, linestyle="none",
+                    label=None if "nominal" in seen else "nominal")
+            seen.add("nominal")
         ax.set_xlim(ux[0] - dx, ux[-1] + dx)
         ax.set_ylim(uy[0] - dy, uy[-1] + dy)
         ax.grid(False)

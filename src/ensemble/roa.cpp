@@ -126,6 +126,8 @@ nlohmann::json roa_header(const ClosedLoopCase& c, const sim::RunOptions& option
       {"x", axis_to_json(grid.x, axes[static_cast<std::size_t>(grid.x_axis)].unit)},
       {"y", grid.y ? axis_to_json(*grid.y, axes[static_cast<std::size_t>(grid.y_axis)].unit) : nlohmann::json()},
       {"base_start", base},
+      // The pair's r0, so that a map over r can also be read in % of r0 (the boundary's unit).
+      {"r0_m", c.pair ? nlohmann::json(c.pair->linearization.trim.radius_m) : nlohmann::json()},
       {"simulation", io::run_options_identity(*c.plant, identity)}});
   return header;
 }

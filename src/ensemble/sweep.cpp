@@ -119,6 +119,8 @@ nlohmann::json sweep_record(const io::Scenario& scenario, const SweepSpec& sweep
         {"nothing_fails", b.nothing_fails},
         {"transitions", transitions},
         {"trials", b.trials.size()},
+        {"low_percent", b.low_percent},
+        {"high_percent", b.high_percent},
         {"unresolved", b.unresolved},
         {"predicted_first_unstable_outward_percent",
          b.prediction ? io::optional_number_json(b.prediction->first_unstable_outward_percent) : nlohmann::json()},

@@ -183,7 +183,8 @@ json write_roa(const fs::path& folder, const RoaStep& step) {
   json roa = json::object();
   for (const RoaMap& map : step.maps) {
     const std::string a = map.attitude.name;
-    std::string csv = "index,r_m," + a + "_rad,outcome,converged,settling_time_s,diverged_at_s,first_failing_dof\n";
+    std::string csv =
+        "index,r_m," + a + "_rad,outcome,converged,settling_time_s,diverged_at_s,first_failing_dof,cause_kind\n";
     long converged = 0;
     for (const json& p : map.points) {
       auto cell = [&p](const char* key) {
@@ -194,9 +195,11 @@ json write_roa(const fs::path& folder, const RoaStep& step) {
                                      : v.dump();
       };
       converged += p.at("converged").get<bool>() ? 1 : 0;
-      csv += fmt::format("{},{:.10g},{:.10g},{},{},{},{},{}\n", p.at("index").get<long>(), p.at("r").get<double>(),
+      const json& cause = p.at("cause");
+      csv += fmt::format("{},{:.10g},{:.10g},{},{},{},{},{},{}\n", p.at("index").get<long>(), p.at("r").get<double>(),
                          p.at(a).get<double>(), cell("outcome"), cell("converged"), cell("settling_time_s"),
-                         cell("diverged_at_s"), cell("first_failing_dof"));
+                         cell("diverged_at_s"), cell("first_failing_dof"),
+                         cause.is_object() ? cause.at("kind").get<std::string>() : std::string());
     }
     const std::string name = fmt::format("roa_{}.csv", map.cost_level);
     io::write_file_atomically(folder / "data" / name, csv);
