@@ -28,15 +28,9 @@ OUTCOME_STYLE = {
 }
 
 
-# One colour per cause of a failure (docs/simulation.md, "Causes"): a map colours its failing points by why they fail.
-CAUSE_STYLE = {
-    "runaway": ("#d62728", "fails: runaway"),
-    "collision": ("#67000d", "fails: collision"),
-    "escape": ("#9467bd", "fails: escape"),
-    "unstable_equilibrium": ("#ff7f0e", "fails: unstable final equilibrium"),
-    "saturation": ("#8c564b", "fails: actuator saturation"),
-    "criterion": ("#e377c2", "fails: a limit made a criterion"),
-}
+# One colour per cause of a failure (docs/simulation.md, "Causes"), the report's own (figures.CAUSE_STYLE): a map
+# colours its failing points by why they fail.
+CAUSE_STYLE = {kind: (style["color"], style["label"]) for kind, style in figures.CAUSE_STYLE.items()}
 
 
 def _point_style(p):
