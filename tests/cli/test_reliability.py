@@ -1,4 +1,4 @@
-"""Issue 11: the CLI as a careless user and as an attacker would run it (docs/reliability.md lists each attack, what
+"""The CLI as a careless user and as an attacker would run it (docs/reliability.md lists each attack, what
 emff does, and the test here that holds it).
 
 Every expectation is a property a user can check without emff's numbers: an exit code of the documented class, a file
