@@ -77,7 +77,8 @@ void read_run_keys(TableReader& t, const SharedKeyRules& rules, ScenarioCommon& 
   const std::string jacobian = t.string("jacobian", {"exact", "difference-quotient"}, "exact");
   o.integrator.jacobian = jacobian == "exact" ? sim::JacobianSource::kExact : sim::JacobianSource::kDifferenceQuotient;
   if (t.has("offsets_percent")) {
-    const auto [low, high] = rules.offset_range_percent(out);
+    const std::pair<double, double> range = rules.offset_range_percent(out);
+    const double low = range.first, high = range.second;  // named, not bound: a lambda captures them below
     const NumberRule inside{fmt::format("finite, {:g} < value < {:g} ({})", low, high, rules.offset_reason),
                             [low, high](double v) { return std::isfinite(v) && v > low && v < high; }};
     out.offsets_percent = t.number_list("offsets_percent", 1, kMaxOffsets, inside);
