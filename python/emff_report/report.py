@@ -29,6 +29,14 @@ SECTIONS = (
                                  "a run counts as converged only if the equilibrium it ends on (the RW-3 momenta "
                                  "conservation leaves it) is closed-loop stable. Figs. 6t-11t repeat Figs. 6-11 "
                                  "with an attitude error added to the start."),
+    ("saturation", "Saturation", "Paper Sec. V judges the actuator signals of Fig. 7 “of reasonable magnitude” for "
+                                 "coils of 600 turns carrying 100 A with a 0.75 m radius (Eq. 19: N I π R²) and "
+                                 "wheel motors of about 140 mN·m. emff flies every design's radial runs on that "
+                                 "hardware: every coil's dipole clamped at N I π R² and every wheel motor (RW-1, "
+                                 "RW-2 and RW-3 of both craft) at 140 mN·m; the scenario's own limits are not used "
+                                 "here. Beside each run: the ideal-actuator run's largest demand of a coil and of a "
+                                 "motor against those limits, the limited run's verdict and cause, and how long each "
+                                 "actuator was held at its limit."),
     ("boundary", "Stability boundary", "Paper Sec. V: 35 % converges, 40 % does not. emff scans the offset from "
                                        "the collision bound inward to the divergence bound outward, bisects every "
                                        "change of verdict, and predicts the offsets whose final equilibrium is "
@@ -255,6 +263,13 @@ def _section_body(doc, ctx, key):
         doc.table(("cost level", "start", "Δr(0)", "nonlinear loop", "at [s]", "first failing DOF",
                    "RW-3 h_A end / predicted [N·m·s]", "peak dipole [A·m²]", "peak torque [N·m]", "time series"),
                   _runs_rows(ctx))
+    elif key == "saturation" and "saturation" in s:
+        hw = s["saturation"]["hardware"]
+        doc.p(f"Hardware: coils {fmt_sig(as_float(hw['dipole_limit_Am2']))} A·m² ({hw['dipole_formula']}), wheel "
+              f"motors {fmt_sig(as_float(hw['torque_limit_Nm']))} N·m; clamped: {hw['clamped']}.")
+        doc.table(("cost level", "Δr(0)", "ideal actuators", "largest coil demand / limit",
+                   "largest motor demand / limit", "on the paper's hardware", "cause", "held at the limit",
+                   "time series"), _saturation_rows(ctx))
     elif key == "boundary" and s.get("boundary"):
         doc.p(_bracket_statement(ctx))
         doc.table(("cost level", "critical offset", "bracket", "how it fails", "RW-3 h at the failure [N·m·s]",
@@ -347,6 +362,48 @@ def _runs_rows(ctx):
                      f"{fmt_value(final[0])} / {fmt_value(predicted[0])}",
                      fmt_value(r.get("peak_dipole_Am2")), fmt_value(r.get("peak_torque_Nm")),
                      f"[{pathlib.PurePosixPath(csv).name}]({csv})" if csv else "—"])
+    return rows
+
+
+def _largest_demand(actuators, unit, ideal_outcome):
+    """'mu_A1 1.3 (at 0.8 s)': the actuator of this unit whose ideal peak demand is the largest fraction of its limit.
+    A failing ideal run's peaks are those of its runaway, not a demand of the paper's run: not shown."""
+    if ideal_outcome != "converged":
+        return "— (the ideal run fails)"
+    best = None
+    for a in actuators:
+        demand, limit = as_float(a.get("ideal_peak_demand")), as_float(a.get("limit"))
+        if a.get("unit") != unit or not (math.isfinite(demand) and math.isfinite(limit) and limit > 0):
+            continue
+        if best is None or demand / limit > best[0]:
+            best = (demand / limit, a["actuator"], as_float(a.get("ideal_peak_at_s")))
+    if best is None:
+        return "—"
+    ratio, name, at = best
+    text = f"`{name}` {fmt_sig(ratio, 3)}" + (f" (at {fmt_sig(at, 3)} s)" if math.isfinite(at) else "")
+    return f"**{text}**" if ratio > 1 else text
+
+
+def _saturation_rows(ctx):
+    runs = ctx.summary["saturation"]["runs"]
+    levels = order_levels([r["cost_level"] for r in runs])
+    rows = []
+    for r in sorted(runs, key=lambda r: (levels.index(r["cost_level"]), as_float(r["offset_percent"]))):
+        ideal = (r.get("ideal_outcome") or "—").replace("_", " ")
+        outcome = r["outcome"].replace("_", " ")
+        at = as_float(r.get("diverged_at_s"))
+        if math.isfinite(at):
+            outcome += f" at {fmt_sig(at)} s"
+        if r["outcome"] != "converged":
+            outcome = f"**{outcome}**"
+        held = [a for a in r["actuators"] if as_float(a.get("saturated_s")) > 0]
+        held.sort(key=lambda a: -as_float(a["saturated_s"]))
+        held_text = ", ".join(f"`{a['actuator']}` {fmt_sig(as_float(a['saturated_s']), 3)} s" for a in held) or "none"
+        csv = r["csv"]
+        rows.append([r["cost_level"], fmt_value(as_float(r["offset_percent"]), "%"), ideal,
+                     _largest_demand(r["actuators"], "A·m²", r.get("ideal_outcome")),
+                     _largest_demand(r["actuators"], "N·m", r.get("ideal_outcome")), outcome,
+                     r.get("cause") or "—", held_text, f"[{pathlib.PurePosixPath(csv).name}]({csv})"])
     return rows
 
 

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -19,6 +20,10 @@ namespace emff::reproduction {
 
 std::string paper_level(const io::PairScenario& scenario) {
   return scenario.lqr.cost_levels.count("reasonable") ? "reasonable" : scenario.default_cost_level;
+}
+
+bool has_offset(const io::PairScenario& scenario, double percent) {
+  return std::count(scenario.offsets_percent.begin(), scenario.offsets_percent.end(), percent) > 0;
 }
 
 ParametersStep parameters_step(const Context& context) {
@@ -204,7 +209,9 @@ SizingStep sizing_step() {
   step.separation_3x_m = sizing::separation_for_force_m(3 * step.technology_A_m_per_kg, 30.0, 0.01);
   step.comparisons.push_back(compare(reference("coil_43m"), step.separation_today_m));
   step.comparisons.push_back(compare(reference("coil_77m"), step.separation_3x_m));
-  step.comparisons.push_back(compare(reference("coil_1e5"), 600.0 * 100.0 * std::numbers::pi * 0.75 * 0.75));
+  // The coils by which the paper judges its runs (Sec. V): the same coil the saturation step limits the runs to.
+  step.comparisons.push_back(
+      compare(reference("coil_1e5"), sizing::dipole_capability(paper_hardware().coil)->max_dipole_Am2));
   std::vector<double> grid;
   for (int i = 0; i < 61; ++i) grid.push_back(2.2 * std::pow(200.0 / 2.2, i / 60.0));
   step.near_field_axial = sizing::far_field_errors(sizing::CoilArrangement::kAxial, grid);

@@ -7,10 +7,13 @@
 #include <cmath>
 #include <deque>
 #include <future>
+#include <initializer_list>
 #include <map>
 #include <optional>
+#include <stdexcept>
 
 #include "emff/ensemble/parallel_for.hpp"
+#include "emff/model/steady_spin.hpp"
 #include "emff/reproduction/reference_values.hpp"
 #include "emff/reproduction/steps.hpp"
 #include "emff/sim/cancellation.hpp"
@@ -44,8 +47,14 @@ bool is_yaw(const std::string& dof) { return dof.rfind("alpha3", 0) == 0 || dof.
 std::shared_ptr<const sim::PairPlant> pair_plant(const Context& context, const model::TwoCraftModel& model,
                                                  const linear::Linearization& linearization,
                                                  const sim::PairClosedLoop::Gain& gain) {
-  return std::make_shared<sim::PairPlant>(model, linearization, gain, context.scenario.limits,
-                                          context.scenario.near_field_coils);
+  return pair_plant(context, model, linearization, gain, context.scenario.limits);
+}
+
+std::shared_ptr<const sim::PairPlant> pair_plant(const Context& context, const model::TwoCraftModel& model,
+                                                 const linear::Linearization& linearization,
+                                                 const sim::PairClosedLoop::Gain& gain,
+                                                 const sim::ActuatorLimits& limits) {
+  return std::make_shared<sim::PairPlant>(model, linearization, gain, limits, context.scenario.near_field_coils);
 }
 
 sim::InitialDeviation report_attitude_error() {
@@ -62,13 +71,18 @@ const RunRecord* RunsStep::find(const std::string& level, double offset, const s
   return nullptr;
 }
 
-RunsStep runs_step(const Context& context, const linear::Linearization& linearization,
-                   const std::map<std::string, control::SteadySpinLqr>& designs) {
-  RunsStep step;
+namespace {
+
+/// Every design's runs from every offset of the scenario, from each of `starts` ("radial", "attitude"), on
+/// `limits`. The runs are independent: they run on the context's threads, each into its own slot, and are gathered
+/// in the order of the loops, so the records and failures are the same for any thread count. A run the solver
+/// could not finish is kept (its series up to there are shown) and also named as a failure of `step_name`.
+void run_offsets(const Context& context, const linear::Linearization& linearization,
+                 const std::map<std::string, control::SteadySpinLqr>& designs, const sim::ActuatorLimits& limits,
+                 std::initializer_list<const char*> starts, const std::string& step_name, std::vector<RunRecord>& runs,
+                 std::vector<StepFailure>& failures) {
   const double r0 = context.scenario.parameters.radius_m;
   const sim::InitialDeviation attitude = report_attitude_error();
-  // Every run is independent: they run on the context's threads, each into its own slot, and are gathered in the
-  // order of the loops below, so the step's records and failures are the same for any thread count.
   struct Task {
     std::string level;
     std::shared_ptr<const sim::PairPlant> plant;
@@ -79,11 +93,15 @@ RunsStep runs_step(const Context& context, const linear::Linearization& lineariz
   };
   std::vector<Task> tasks;
   for (const auto& [level, design] : designs) {
-    const auto plant = pair_plant(context, context.model, linearization, design.lqr.K);
+    std::shared_ptr<const sim::PairPlant> plant;
+    try {
+      plant = pair_plant(context, context.model, linearization, design.lqr.K, limits);
+    } catch (const std::invalid_argument& e) {  // e.g. a trim beyond these limits: this design only
+      failures.push_back({step_name, level, std::nullopt, "", e.what()});
+      continue;
+    }
     for (double offset : context.scenario.offsets_percent) {
-      for (const std::string start : {"radial", "attitude"}) {
-        tasks.push_back({level, plant, offset, start, std::nullopt, ""});
-      }
+      for (const std::string start : starts) tasks.push_back({level, plant, offset, start, std::nullopt, ""});
     }
   }
   std::vector<long> indices(tasks.size());
@@ -104,15 +122,23 @@ RunsStep runs_step(const Context& context, const linear::Linearization& lineariz
   });
   for (Task& t : tasks) {
     if (!t.result) {
-      step.failures.push_back({"closed-loop runs", t.level, t.offset, t.start, t.error});
+      failures.push_back({step_name, t.level, t.offset, t.start, t.error});
       continue;
     }
-    step.runs.push_back({t.level, t.offset, t.start, t.plant, std::move(*t.result)});
-    // A run the solver could not finish is kept (its series up to there are shown) and marked as a failure.
-    if (const sim::Outcome& out = step.runs.back().result.outcome; out.solver_failed()) {
-      step.failures.push_back({"closed-loop runs", t.level, t.offset, t.start, solver_cause(out)});
+    runs.push_back({t.level, t.offset, t.start, t.plant, std::move(*t.result)});
+    if (const sim::Outcome& out = runs.back().result.outcome; out.solver_failed()) {
+      failures.push_back({step_name, t.level, t.offset, t.start, solver_cause(out)});
     }
   }
+}
+
+}  // namespace
+
+RunsStep runs_step(const Context& context, const linear::Linearization& linearization,
+                   const std::map<std::string, control::SteadySpinLqr>& designs) {
+  RunsStep step;
+  run_offsets(context, linearization, designs, context.scenario.limits, {"radial", "attitude"}, "closed-loop runs",
+              step.runs, step.failures);
 
   // The paper's claims of Sec. V, for its own design and for every level (the paper does not say which it used).
   // A run the solver could not finish (or that threw) decides nothing: its rows are "not computed", naming why.
@@ -139,8 +165,7 @@ RunsStep runs_step(const Context& context, const linear::Linearization& lineariz
       step.comparisons.push_back(compare(reference("run10_peak_torque", level), r.peaks.max_torque_Nm));
     }
   }
-  const bool has35 = std::count(context.scenario.offsets_percent.begin(), context.scenario.offsets_percent.end(), 35.0);
-  const bool has40 = std::count(context.scenario.offsets_percent.begin(), context.scenario.offsets_percent.end(), 40.0);
+  const bool has35 = has_offset(context.scenario, 35.0), has40 = has_offset(context.scenario, 40.0);
   if (designs.count(level) && has35) {
     if (const auto why = unfinished(level, 35.0)) {
       step.comparisons.push_back(not_computed(reference("run35_converges", level), *why));
@@ -163,8 +188,7 @@ RunsStep runs_step(const Context& context, const linear::Linearization& lineariz
                         is_yaw(o.first_failing_bound)));
     }
   }
-  if (!has35 || !has40 ||
-      !std::count(context.scenario.offsets_percent.begin(), context.scenario.offsets_percent.end(), 10.0)) {
+  if (!has35 || !has40 || !has_offset(context.scenario, 10.0)) {
     return step;  // the Sec. V verdict rows need the paper's three offsets
   }
   for (const auto& [name, design] : designs) {
@@ -186,6 +210,63 @@ RunsStep runs_step(const Context& context, const linear::Linearization& lineariz
     step.comparisons.push_back(
         compare_claim(reference("sec5_verdicts_{level}", name),
                       fmt::format("{} / {} / {}", verdict_text(a), verdict_text(b), verdict_text(c)), agrees));
+  }
+  return step;
+}
+
+PaperHardware paper_hardware() {
+  PaperHardware h;
+  h.coil.radius_m = 0.75;
+  h.coil.turns = 600.0;
+  h.coil.max_current_A = 100.0;
+  return h;
+}
+
+SaturationStep saturation_step(const Context& context, const linear::Linearization& linearization,
+                               const std::map<std::string, control::SteadySpinLqr>& designs) {
+  SaturationStep step;
+  const std::string level = paper_level(context.scenario);
+  const PaperHardware hardware = paper_hardware();
+  const std::optional<sizing::DipoleCapability> coil = sizing::dipole_capability(hardware.coil);
+  step.limits.dipole_Am2 = coil->max_dipole_Am2;
+  step.limits.dipole_limit_origin = coil->formula;
+  step.limits.torque_Nm = hardware.motor_torque_Nm;
+  step.dipole_formula = coil->formula;
+  // A scenario whose steady spin needs more than these coils carry would be saturated before any offset: said so.
+  const double trim_dipole_Am2 = std::abs(model::steady_spin(context.scenario.parameters).dipole_Am2);
+  if (trim_dipole_Am2 > *step.limits.dipole_Am2) {
+    const std::string cause = fmt::format(
+        "the steady spin needs {:.4g} A·m² from coil 1 of each craft (Eq. 49), more than the paper's "
+        "coils carry ({:.4g} A·m², {}): this scenario cannot be flown on the paper's hardware",
+        trim_dipole_Am2, *step.limits.dipole_Am2, coil->formula);
+    step.failures.push_back({"saturation", "", std::nullopt, "", cause});
+    if (designs.count(level) && has_offset(context.scenario, 10.0)) {
+      step.comparisons.push_back(not_computed(reference("run10_on_paper_hardware", level), cause));
+    }
+    return step;
+  }
+  run_offsets(context, linearization, designs, step.limits, {"radial"}, "saturation", step.runs, step.failures);
+  if (!designs.count(level) || !has_offset(context.scenario, 10.0)) return step;
+  const auto run = std::find_if(step.runs.begin(), step.runs.end(),
+                                [&](const RunRecord& r) { return r.cost_level == level && r.offset_percent == 10.0; });
+  const ReferenceValue& ref = reference("run10_on_paper_hardware", level);
+  if (run == step.runs.end()) {
+    step.comparisons.push_back(not_computed(ref, "the 10 % run on the paper's hardware failed (see the failed steps)"));
+  } else if (run->result.outcome.solver_failed()) {
+    step.comparisons.push_back(not_computed(ref, fmt::format("the 10 % run on the paper's hardware could not be "
+                                                             "finished: {}",
+                                                             solver_cause(run->result.outcome))));
+  } else {
+    double longest_s = 0.0;
+    std::string longest = "none";
+    for (const sim::LimitUse& u : run->result.limit_use) {
+      if (u.time_beyond_s > longest_s) longest_s = u.time_beyond_s, longest = u.actuator;
+    }
+    const std::string ours =
+        longest_s > 0.0
+            ? fmt::format("{}; {} saturated longest, {:.3g} s", verdict_text(run->result.outcome), longest, longest_s)
+            : fmt::format("{}; no actuator reached its limit", verdict_text(run->result.outcome));
+    step.comparisons.push_back(compare_claim(ref, ours, run->result.outcome.converged()));
   }
   return step;
 }

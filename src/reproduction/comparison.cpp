@@ -18,6 +18,8 @@ const char* to_string(Section section) {
       return "lqr";
     case Section::kRuns:
       return "runs";
+    case Section::kSaturation:
+      return "saturation";
     case Section::kBoundary:
       return "boundary";
     case Section::kRoa:

@@ -101,6 +101,13 @@ std::vector<ReferenceValue> make_table() {
        "", std::nullopt, "converges / converges / unstable (Figs. 6-11)", "Sec. V", Rule::kClaim, std::nullopt,
        "Every run starts with the seeded perturbation, and converged requires the equilibrium it ends on to be "
        "closed-loop stable (docs/simulation.md)."},
+      // Saturation: the paper's judgement of its signals (Sec. V) tested by flying the run on that hardware.
+      {"run10_on_paper_hardware", S::kSaturation, K::kIndependent,
+       "10 % run ({level}) with its coils and wheel motors limited to the paper's hardware", "", std::nullopt,
+       "the actuator signals are of reasonable magnitude for 1e5 A·m² coils and 140 mN·m wheels", "Sec. V, Fig. 7",
+       Rule::kClaim, std::nullopt,
+       "Pass when the run converges with every coil clamped at N I π R² (600 turns, 100 A, R = 0.75 m) and every "
+       "wheel motor at 0.14 N·m; the saturation table gives each actuator's ideal peak demand and time at its limit."},
       // The independent N-craft model (not in the paper: the paper's numbers from emff's second formulation).
       {"n_craft_eq73", S::kNCraft, K::kIndependent, "unstable eigenvalue of the N-craft model (rotating frame)", "1/s",
        std::nullopt, "Eq. 73 evaluated for the scenario", "Eq. 73", Rule::kRelative, 1e-8, ""},

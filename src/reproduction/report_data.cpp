@@ -73,6 +73,59 @@ json write_runs(const fs::path& folder, const RunsStep& step, const io::PairScen
   return runs;
 }
 
+json write_saturation(const fs::path& folder, const SaturationStep& step, const RunsStep* ideal,
+                      const io::PairScenario& scenario) {
+  const sim::ActuatorLimits& l = step.limits;
+  json runs = json::array();
+  for (const RunRecord& r : step.runs) {
+    const std::string name = fmt::format("data/saturation_{}_{:g}pct.csv", r.cost_level, r.offset_percent);
+    io::write_file_atomically(folder / name, io::run_csv(*r.plant, r.result));
+    const RunRecord* free = ideal ? ideal->find(r.cost_level, r.offset_percent, r.start) : nullptr;
+    // Each limited actuator: what the ideal loop asked of it (over the same dense output) and how long the limited
+    // loop held it at its limit. The channels are the same plant's, so they match by index.
+    const std::vector<sim::InputChannel>& channels = r.plant->input_channels();
+    json actuators = json::array();
+    for (const sim::LimitUse& use : r.result.limit_use) {
+      json a = {{"actuator", use.actuator},
+                {"unit", use.unit},
+                {"limit", use.limit},
+                {"saturated_s", use.time_beyond_s},
+                {"first_saturated_s", io::optional_number_json(use.first_beyond_s)},
+                {"ideal_peak_demand", nullptr},
+                {"ideal_peak_at_s", nullptr}};
+      for (std::size_t c = 0; free && c < channels.size(); ++c) {
+        if (channels[c].name != use.actuator) continue;
+        const sim::Peak& p = free->result.peaks.inputs[c];
+        a["ideal_peak_demand"] = p.value;
+        a["ideal_peak_at_s"] = p.time_s;
+      }
+      actuators.push_back(a);
+    }
+    json record = io::run_summary_json(scenario, r.cost_level, *r.plant, r.result);
+    record["csv"] = name;
+    record["offset_percent"] = r.offset_percent;
+    record["start"] = r.start;
+    runs.push_back(
+        {{"cost_level", r.cost_level},
+         {"offset_percent", r.offset_percent},
+         {"outcome", sim::to_string(r.result.outcome.verdict)},
+         {"ideal_outcome", free ? json(sim::to_string(free->result.outcome.verdict)) : json(nullptr)},
+         {"cause_kind", r.result.outcome.cause ? json(sim::to_string(r.result.outcome.cause->kind)) : json(nullptr)},
+         {"cause", r.result.outcome.cause ? json(r.result.outcome.cause->detail) : json(nullptr)},
+         {"diverged_at_s", io::optional_number_json(r.result.outcome.diverged_at_s)},
+         {"actuators", actuators},
+         {"csv", name},
+         {"record", record}});
+  }
+  return {{"hardware",
+           {{"dipole_limit_Am2", *l.dipole_Am2},
+            {"dipole_formula", step.dipole_formula},
+            {"coil_radius_m", paper_hardware().coil.radius_m},
+            {"torque_limit_Nm", *l.torque_Nm},
+            {"clamped", "every coil (mu_A1..3, mu_B1..3) and every wheel motor (RW-1, RW-2 and RW-3 of A and B)"}}},
+          {"runs", runs}};
+}
+
 json write_stiffening(const fs::path& folder, const StiffeningStep& step) {
   json runs = json::array();
   for (const StiffeningRun& r : step.runs) {

@@ -35,10 +35,6 @@ using nlohmann::json;
 /// The most output rows the closed-loop runs of one report may hold together (about 2 GB of CSV).
 constexpr std::size_t kMaxReportRows = 2'000'000;
 
-bool has_offset(const io::PairScenario& scenario, double percent) {
-  return std::count(scenario.offsets_percent.begin(), scenario.offsets_percent.end(), percent) > 0;
-}
-
 /// Every row a complete reproduction of this scenario writes: the table's rows, one per cost level for per-level
 /// ids, less those the scenario does not ask for (the 35 % and 40 % verdicts without those offsets, the N-craft
 /// cross-check when RW-3 stores no momentum). A row missing at the end is reported "not computed", never dropped.
@@ -48,6 +44,7 @@ std::vector<ReferenceValue> expected_rows(const io::PairScenario& scenario) {
   for (const ReferenceValue& ref : reference_values()) {
     if (ref.section == Section::kNCraft && !scenario.parameters.wheel_stores_momentum) continue;
     if (ref.id == "run35_converges" && !has_offset(scenario, 35.0)) continue;
+    if (ref.id == "run10_on_paper_hardware" && !has_offset(scenario, 10.0)) continue;
     if (ref.id.rfind("run40_", 0) == 0 && !has_offset(scenario, 40.0)) continue;
     if (ref.id == "sec5_verdicts_{level}" && !sec5_offsets) continue;
     const bool per_level = ref.id.find("{level}") != std::string::npos;
@@ -224,12 +221,15 @@ ReproductionResult reproduce_paper(const io::PairScenario& scenario, const Repro
     // same for any timing.
     const auto* all_designs = any_design ? &designs->designs : nullptr;
     std::future<std::pair<RunsStep, double>> runs_started;
+    std::future<std::pair<SaturationStep, double>> saturation_started;
     std::future<std::pair<StiffeningStep, double>> stiffening_started;
     std::future<std::pair<NCraftStep, double>> n_craft_started;
     std::future<std::pair<BoundaryStep, double>> boundary_started;
     std::future<std::pair<RoaStep, double>> roa_started;
     if (any_design) {
       runs_started = start_computing([&context, &lin, all_designs] { return runs_step(context, lin, *all_designs); });
+      saturation_started =
+          start_computing([&context, &lin, all_designs] { return saturation_step(context, lin, *all_designs); });
       boundary_started =
           start_computing([&context, &lin, all_designs] { return boundary_step(context, lin, *all_designs); });
       roa_started = start_computing([&context, &lin, all_designs] { return roa_step(context, lin, *all_designs); });
@@ -253,6 +253,16 @@ ReproductionResult reproduce_paper(const io::PairScenario& scenario, const Repro
       });
     } else {
       skip("closed-loop runs", {Section::kRuns}, needs_designs);
+    }
+    if (any_design) {
+      step("saturation", {Section::kSaturation}, [&] {
+        const SaturationStep saturation = take(saturation_started);
+        summary["saturation"] = write_saturation(staging, saturation, runs ? &*runs : nullptr, scenario);
+        add(saturation.comparisons);
+        add_failures(saturation.failures);
+      });
+    } else {
+      skip("saturation", {Section::kSaturation}, needs_designs);
     }
     if (paper_design) {
       have_stiffening = step("gyroscopic stiffening", {Section::kStiffening}, [&] {
@@ -298,6 +308,7 @@ ReproductionResult reproduce_paper(const io::PairScenario& scenario, const Repro
     const std::string needs_spectrum = fmt::format("the step \"{}\", which failed", spectrum_name);
     skip(designs_name, {Section::kLqr}, needs_spectrum);
     skip("closed-loop runs", {Section::kRuns}, needs_spectrum);
+    skip("saturation", {Section::kSaturation}, needs_spectrum);
     skip("gyroscopic stiffening", {Section::kStiffening}, needs_spectrum);
     if (scenario.parameters.wheel_stores_momentum)
       skip("independent N-craft model", {Section::kNCraft}, needs_spectrum);
@@ -318,7 +329,9 @@ ReproductionResult reproduce_paper(const io::PairScenario& scenario, const Repro
   for (const ReferenceValue& ref : expected_rows(scenario)) {
     if (written(comparisons, ref.id)) continue;
     std::string row_level = level_of(ref.id, scenario);
-    if (row_level.empty() && (ref.section == Section::kRuns || ref.section == Section::kNCraft)) row_level = level;
+    const bool paper_level_row =
+        ref.section == Section::kRuns || ref.section == Section::kSaturation || ref.section == Section::kNCraft;
+    if (row_level.empty() && paper_level_row) row_level = level;
     const auto failed = design_failures.find(row_level);
     // Without a failed design no row should be missing; if one is, it is still shown (and tests look for it).
     comparisons.push_back(not_computed(

@@ -213,7 +213,7 @@ def test_a_report_whose_designs_all_fail_still_accounts_for_every_row(tmp_path):
     assert r.returncode == PARTIAL, r.stderr
     summary = json.loads((tmp_path / "rep" / "summary.json").read_text())
     steps = {st["name"]: st for st in summary["steps"]}
-    for name in ("closed-loop runs", "gyroscopic stiffening", "stability boundary"):
+    for name in ("closed-loop runs", "saturation", "gyroscopic stiffening", "stability boundary"):
         assert steps[name]["ok"] is False and steps[name]["ran"] is False, name
     failed_steps = {f["step"] for f in summary["failures"]}
     assert {"LQR designs", "closed-loop runs", "gyroscopic stiffening", "stability boundary"} <= failed_steps
@@ -221,7 +221,7 @@ def test_a_report_whose_designs_all_fail_still_accounts_for_every_row(tmp_path):
     levels = ("cheap", "reasonable", "expensive")
     owed = [f"{stem}_{lvl}" for stem in ("closed_loop_stable", "riccati_residual", "sec5_verdicts", "boundary")
             for lvl in levels] + ["run10_converges", "run10_peak_dipole", "run10_peak_torque", "run35_converges",
-                                  "run40_diverges", "run40_failing_dof", "n_craft_run10"]
+                                  "run40_diverges", "run40_failing_dof", "n_craft_run10", "run10_on_paper_hardware"]
     for row in owed:
         assert rows[row]["status"] == "not computed" and rows[row]["note"], row
     assert not any("emff defect" in (c["note"] or "") for c in summary["comparisons"])
@@ -231,6 +231,19 @@ def test_a_report_whose_designs_all_fail_still_accounts_for_every_row(tmp_path):
     assert "| `closed-loop runs` | **not run** |" in md
     assert 'not run: it needs at least one design, and every level\'s design failed (step "LQR designs")' in md
     assert 'not run: it needs the "reasonable" design, which failed (step "LQR designs")' in md
+
+
+def test_an_array_the_papers_coils_cannot_hold_says_so_in_its_saturation_section(tmp_path):
+    # The trim dipole grows as r0^(5/2) (Eq. 49): 1.71e4 A·m² at 7.5 m, 2.0e5 at 20 m, beyond the paper's coils
+    # (600 turns × 100 A × π (0.75 m)² = 1.06e5 A·m²). The other sections are unaffected.
+    r = run("reproduce", "--set", "array.radius_m=20", "--out", tmp_path / "rep", "--no-render", *FAST)
+    assert r.returncode == PARTIAL, r.stderr
+    s = json.loads((tmp_path / "rep" / "summary.json").read_text())
+    failure = next(f for f in s["failures"] if f["step"] == "saturation")
+    assert "cannot be flown on the paper's hardware" in failure["cause"] and "1.06e+05" in failure["cause"]
+    row = next(c for c in s["comparisons"] if c["id"] == "run10_on_paper_hardware")
+    assert row["status"] == "not computed" and row["note"] == failure["cause"]
+    assert s["saturation"]["runs"] == []
 
 
 def test_cost_level_names_that_look_like_numbers_are_refused_and_others_render(tmp_path):

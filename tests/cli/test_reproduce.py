@@ -125,6 +125,55 @@ def test_numbers_beside_the_papers(report):
             assert c["note"], c["id"]
 
 
+def test_the_papers_runs_on_the_papers_hardware(report):
+    """The saturation section: every design's radial runs with the coils of Sec. V (Eq. 19, 600 turns, 100 A,
+    R = 0.75 m) and 140 mN·m wheel motors, checked against the clamp itself, the ideal runs and `emff simulate`."""
+    s = json.loads((report / "summary.json").read_text())
+    hardware = s["saturation"]["hardware"]
+    coil_Am2 = 600 * 100 * math.pi * 0.75**2  # Eq. 19: N I π R²
+    assert hardware["dipole_limit_Am2"] == pytest.approx(coil_Am2, rel=1e-12)
+    assert hardware["torque_limit_Nm"] == 0.14
+    runs = {(r["cost_level"], r["offset_percent"]): r for r in s["saturation"]["runs"]}
+    assert set(runs) == {(level, o) for level in ("cheap", "reasonable", "expensive") for o in (10, 35, 40)}
+    ideal = {(r["cost_level"], r["offset_percent"]): r for r in s["runs"] if r["start"] == "radial"}
+    for key, r in runs.items():
+        assert r["ideal_outcome"] == ideal[key]["outcome"], key
+        # The clamp: no applied coil dipole or motor torque in the time series is beyond its limit.
+        with open(report / r["csv"]) as f:
+            rows = list(csv.DictReader(f))
+        for name in rows[0]:
+            if name.startswith("u_mu_") or name.startswith("u_T_"):
+                limit = coil_Am2 if name.startswith("u_mu_") else 0.14
+                assert max(abs(float(row[name])) for row in rows) <= limit * (1 + 1e-12), (key, name)
+        held = [a for a in r["actuators"] if a["saturated_s"] > 0]
+        if all(a["ideal_peak_demand"] is not None and a["ideal_peak_demand"] < a["limit"] for a in r["actuators"]):
+            # Nothing the ideal loop asked reached a limit: the limited run is the ideal run.
+            assert not held and r["outcome"] == ideal[key]["outcome"], key
+            assert r["record"]["final_deviation"] == pytest.approx(ideal[key]["final_deviation"], rel=1e-9, abs=1e-12)
+        if r["outcome"] != "converged" and ideal[key]["outcome"] == "converged":
+            # A failure that the ideal actuators do not have is the hardware's: its cause names a held actuator.
+            assert r["cause_kind"] == "saturation", key
+            assert r["record"]["cause"]["actuator"] in {a["actuator"] for a in held}, key
+    # The paper's Fig. 7 run survives its hardware, though its coils are held at their limit for seconds.
+    assert comparison(s, "run10_on_paper_hardware")["status"] == ("pass" if runs[("reasonable", 10)]["outcome"] ==
+                                                                  "converged" else "differs")
+    # A second route: the same limits given to `emff simulate` as scenario keys.
+    for level in ("cheap", "reasonable"):
+        out = subprocess.run([EXE, "simulate", "--cost", level, "--offset", "10", "--json",
+                              "--set", f"simulation.dipole_limit_Am2={coil_Am2!r}",
+                              "--set", "simulation.torque_limit_Nm=0.14", "--out", str(report.parent / level)],
+                             capture_output=True, text=True, timeout=300)
+        assert out.returncode == 0, out.stderr
+        direct = json.loads(out.stdout)
+        row = runs[(level, 10)]
+        assert direct["outcome"] == row["outcome"]
+        if row["diverged_at_s"] is not None:
+            assert direct["diverged_at_s"] == pytest.approx(row["diverged_at_s"], rel=1e-9)
+        saturated = {a["actuator"]: a["time_beyond_s"] for a in direct["saturation"]["nonlinear"]}
+        for a in row["actuators"]:
+            assert saturated[a["actuator"]] == pytest.approx(a["saturated_s"], rel=1e-6, abs=1e-9), (level, a)
+
+
 def test_summary_follows_its_schema(report):
     """The contract with the renderer, checked here by a second validator (python3-jsonschema; emff uses valijson)."""
     import jsonschema

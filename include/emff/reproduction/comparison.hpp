@@ -15,14 +15,15 @@ enum class Section {
   kControllability,
   kLqr,
   kRuns,
+  kSaturation,
   kBoundary,
   kRoa,
   kStiffening,
   kCoil,
   kNCraft
 };
-/// "parameters", "trim", "open_loop", "controllability", "lqr", "runs", "boundary", "roa", "stiffening", "coil",
-/// "n_craft".
+/// "parameters", "trim", "open_loop", "controllability", "lqr", "runs", "saturation", "boundary", "roa",
+/// "stiffening", "coil", "n_craft".
 const char* to_string(Section section);
 
 /// What agreement in a row proves.

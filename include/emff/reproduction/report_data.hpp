@@ -16,6 +16,11 @@ nlohmann::json write_spectrum(const std::filesystem::path& folder, const Spectru
 nlohmann::json write_designs(const std::filesystem::path& folder, const DesignsStep& step);
 /// data/simulation_<level>_<offset>pct[_attitude].csv; returns runs[] (each `emff simulate --json` plus csv, start).
 nlohmann::json write_runs(const std::filesystem::path& folder, const RunsStep& step, const io::PairScenario& scenario);
+/// data/saturation_<level>_<offset>pct.csv; returns saturation: the hardware, and for every limited run its verdict,
+/// cause and record beside the ideal-actuator run from the same start (`ideal`, when that run exists): each limited
+/// actuator's limit, the ideal run's peak demand of it and the limited run's time at the limit.
+nlohmann::json write_saturation(const std::filesystem::path& folder, const SaturationStep& step, const RunsStep* ideal,
+                                const io::PairScenario& scenario);
 /// data/stiffening_<momentum>_<loop>.csv; returns stiffening.
 nlohmann::json write_stiffening(const std::filesystem::path& folder, const StiffeningStep& step);
 /// Returns n_craft (no files).

@@ -18,10 +18,12 @@
 #include "emff/io/pair_scenario.hpp"
 #include "emff/linear/open_loop.hpp"
 #include "emff/reproduction/comparison.hpp"
+#include "emff/sim/actuator_limits.hpp"
 #include "emff/sim/boundary_scan.hpp"
 #include "emff/sim/closed_loop_run.hpp"
 #include "emff/sim/initial_deviation.hpp"
 #include "emff/sim/pair_plant.hpp"
+#include "emff/sizing/coil_design.hpp"
 #include "emff/sizing/near_field_error.hpp"
 
 namespace emff::reproduction {
@@ -47,11 +49,18 @@ struct StepFailure {
 
 /// The cost level whose runs the paper's own figures resemble ("reasonable" when the scenario has it).
 std::string paper_level(const io::PairScenario& scenario);
+/// Whether the scenario's [simulation] offsets_percent holds this offset (the paper's rows need 10, 35 and 40 %).
+bool has_offset(const io::PairScenario& scenario, double percent);
 
 /// The scenario's plant under a design's gain (its limits and force model), as every closed-loop step runs it.
 std::shared_ptr<const sim::PairPlant> pair_plant(const Context& context, const model::TwoCraftModel& model,
                                                  const linear::Linearization& linearization,
                                                  const sim::PairClosedLoop::Gain& gain);
+/// The same with other actuator limits in place of the scenario's (the saturation step's hardware).
+std::shared_ptr<const sim::PairPlant> pair_plant(const Context& context, const model::TwoCraftModel& model,
+                                                 const linear::Linearization& linearization,
+                                                 const sim::PairClosedLoop::Gain& gain,
+                                                 const sim::ActuatorLimits& limits);
 
 // --- Parameters (Tables 2-4, the offsets of Sec. V) ----------------------------------------------------------------
 struct ParametersStep {
@@ -97,6 +106,27 @@ struct RunsStep {
 };
 RunsStep runs_step(const Context& context, const linear::Linearization& linearization,
                    const std::map<std::string, control::SteadySpinLqr>& designs);
+
+// --- Saturation (Sec. V's runs against the hardware the paper names) ------------------------------------------------
+/// The hardware by which the paper judges its actuator signals "of reasonable magnitude" (Sec. V, after Fig. 7):
+/// coils of 600 turns carrying 100 A with a 0.75 m radius (Eq. 19: N I π R² = 1.06e5 A·m²), and wheel motors of
+/// 140 mN·m (the low-mass reaction wheels of its Ref. 5). The paper does not say which wheel; the same motor is on
+/// every wheel, RW-1, RW-2 and RW-3 of both craft.
+struct PaperHardware {
+  sizing::CoilDesign coil;
+  double motor_torque_Nm = 0.14;
+};
+PaperHardware paper_hardware();
+
+struct SaturationStep {
+  sim::ActuatorLimits limits;   ///< the paper's hardware as actuator limits (they replace the scenario's own)
+  std::string dipole_formula;   ///< how the coil limit follows from the coil (Eq. 19)
+  std::vector<RunRecord> runs;  ///< radial starts: every design from every offset of the scenario, on those limits
+  std::vector<StepFailure> failures;
+  std::vector<Comparison> comparisons;  ///< the paper level's 10 % run on this hardware
+};
+SaturationStep saturation_step(const Context& context, const linear::Linearization& linearization,
+                               const std::map<std::string, control::SteadySpinLqr>& designs);
 
 // --- Gyroscopic stiffening (not a figure of the paper; its subject) ------------------------------------------------
 struct StiffeningRun {
