@@ -44,6 +44,20 @@ void print_formation_design(const io::FormationScenario& scenario, const sim::De
              lin.controllability.controllable ? "controllable" : "NOT controllable",
              lin.controllability.uncontrollable_eigenvalues.size(), lin.controllability.rank,
              lin.controllability.state_dimension);
+  // Which weights the scenario gave, and which follow from the array (Bryson's rule).
+  std::size_t derived = 0, families = 0;
+  for (const auto& g : f.weights.given) {
+    for (bool given : g) derived += !given, ++families;
+  }
+  if (derived == 0) {
+    fmt::print("  weights: the scenario's ([control.weights], [spacecraft.weights])\n");
+  } else {
+    fmt::print(
+        "  weights: {} of {} weight families from the array (Bryson's rule: 10 % of each craft's spacing, that over "
+        "1/Ω, 0.1 rad, its trim dipole, {:g} N·m motors or their limits; docs/n-craft-control.md), the rest the "
+        "scenario's; `--json` lists them\n",
+        derived, families, control::kDefaultMotorTorque_Nm);
+  }
   fmt::print("  Riccati relative residual {:.3e}, accounting error {:.2e}\n\n", f.design.lqr.relative_residual,
              f.design.accounting_error);
   const Eigen::VectorXcd& e = f.design.lqr.closed_loop_eigenvalues;

@@ -155,8 +155,11 @@ void print_run(const ensemble::ClosedLoopCase& c, const sim::RunResult& r) {
                r.final_equilibrium->stable ? "stable" : "NOT stable", r.final_equilibrium->max_real_part);
   }
   if (r.linear_deviation.cols() > 0) {
-    fmt::print("  nonlinear minus linear: {:.3e} (scaled, largest over the output times)\n",
-               r.max_nonlinear_minus_linear);
+    const double until_s = r.times_s.empty() ? 0.0 : r.times_s.back();
+    const bool ended_early = until_s < r.options.horizon_s * (1 - 1e-12);
+    fmt::print("  nonlinear minus linear: {:.3e} (scaled, largest over the output times{})\n",
+               r.max_nonlinear_minus_linear,
+               ended_early ? fmt::format(" up to {:.6g} s, where the nonlinear run ended", until_s) : "");
   }
   fmt::print("  peak |dipole| {:.4e} A·m², peak |wheel torque| {:.4e} N·m (over every internal step)\n",
              r.peaks.max_dipole_Am2, r.peaks.max_torque_Nm);

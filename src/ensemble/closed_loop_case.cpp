@@ -105,7 +105,7 @@ ClosedLoopCase prepare_case(io::Scenario scenario, const std::string& level) {
   const io::FormationScenario& s = *c.scenario.formation();
   // The refusals name the file: which array could not be held or designed.
   try {
-    c.formation = sim::design_formation(s.trim_request(), s.control->weights, chosen);
+    c.formation = sim::design_formation(s.trim_request(), s.control->weights, chosen, s.limits);
   } catch (const model::FormationTrimError& e) {
     throw model::FormationTrimError(fmt::format("{}: {}", s.source, e.what()));
   } catch (const std::invalid_argument& e) {

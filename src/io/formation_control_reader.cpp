@@ -21,14 +21,25 @@ Eigen::Vector3d triple_or(TableReader& t, const std::string& key, const NumberRu
 
 }  // namespace
 
-control::CraftLqrWeights read_craft_weights(TableReader& t, control::CraftLqrWeights w) {
+control::CraftLqrWeights read_craft_weights(TableReader& t, control::CraftLqrWeights w,
+                                            control::CraftWeightsGiven& given) {
   const NumberRule state = in_range(0.0, kMaxStateWeight), input = in_range(kMinInputWeight, kMaxInputWeight);
-  w.position_per_m2 = triple_or(t, "position_per_m2", state, w.position_per_m2);
-  w.velocity_s2_per_m2 = triple_or(t, "velocity_s2_per_m2", state, w.velocity_s2_per_m2);
-  w.attitude_per_rad2 = triple_or(t, "attitude_per_rad2", state, w.attitude_per_rad2);
-  w.attitude_rate_s2_per_rad2 = triple_or(t, "attitude_rate_s2_per_rad2", state, w.attitude_rate_s2_per_rad2);
-  w.dipole_per_A2m4 = triple_or(t, "dipole_per_A2m4", input, w.dipole_per_A2m4);
-  w.motor_torque_per_N2m2 = triple_or(t, "motor_torque_per_N2m2", input, w.motor_torque_per_N2m2);
+  struct Family {
+    const char* key;
+    Eigen::Vector3d* value;
+    const NumberRule* rule;
+  };
+  const Family families[] = {{"position_per_m2", &w.position_per_m2, &state},
+                             {"velocity_s2_per_m2", &w.velocity_s2_per_m2, &state},
+                             {"attitude_per_rad2", &w.attitude_per_rad2, &state},
+                             {"attitude_rate_s2_per_rad2", &w.attitude_rate_s2_per_rad2, &state},
+                             {"dipole_per_A2m4", &w.dipole_per_A2m4, &input},
+                             {"motor_torque_per_N2m2", &w.motor_torque_per_N2m2, &input}};
+  for (std::size_t k = 0; k < std::size(families); ++k) {
+    if (!t.has(families[k].key)) continue;
+    *families[k].value = triple_or(t, families[k].key, *families[k].rule, *families[k].value);
+    given[k] = true;
+  }
   t.reject_unknown_keys();
   return w;
 }
@@ -71,13 +82,13 @@ FormationControl read_formation_control(TableReader& root) {
   for (const auto& [name, factor] : c.weights.cost_levels) names.insert(name);
   c.default_cost_level =
       control->string("default_cost_level", names, names.count("reasonable") ? "reasonable" : *names.begin());
-  auto weights = control->table("weights");
-  if (!weights) {
-    throw control->error("weights", "required table [control.weights] is missing",
-                         "position_per_m2, velocity_s2_per_m2, attitude_per_rad2, attitude_rate_s2_per_rad2, "
-                         "dipole_per_A2m4, motor_torque_per_N2m2 (3 numbers each)");
-  }
-  c.weights.craft.push_back(read_craft_weights(*weights, control::CraftLqrWeights{}));  // the defaults, for now
+  // [control.weights] is optional: a family no table gives follows from the array (Bryson's rule,
+  // control/formation_default_weights.hpp), decided once the trim is known.
+  control::CraftWeightsGiven given{};
+  control::CraftLqrWeights defaults;
+  if (auto weights = control->table("weights")) defaults = read_craft_weights(*weights, defaults, given);
+  c.weights.craft.push_back(defaults);
+  c.weights.given.push_back(given);
   control->reject_unknown_keys();
   return c;
 }

@@ -62,6 +62,27 @@ nlohmann::json formation_trim_to_json(const FormationScenario& scenario, const m
           {"spacecraft", craft}};
 }
 
+nlohmann::json formation_weights_to_json(const FormationScenario& scenario, const control::FormationLqrWeights& w) {
+  static const char* const families[] = {"position_per_m2",           "velocity_s2_per_m2", "attitude_per_rad2",
+                                         "attitude_rate_s2_per_rad2", "dipole_per_A2m4",    "motor_torque_per_N2m2"};
+  nlohmann::json out = nlohmann::json::array();
+  for (std::size_t i = 0; i < w.craft.size(); ++i) {
+    const control::CraftLqrWeights& c = w.craft[i];
+    const Eigen::Vector3d* values[] = {&c.position_per_m2,           &c.velocity_s2_per_m2, &c.attitude_per_rad2,
+                                       &c.attitude_rate_s2_per_rad2, &c.dipole_per_A2m4,    &c.motor_torque_per_N2m2};
+    nlohmann::json craft = {{"name", scenario.craft[i].name}};
+    nlohmann::json from_array = nlohmann::json::array();
+    for (std::size_t k = 0; k < std::size(families); ++k) {
+      craft[families[k]] = {(*values[k])(0), (*values[k])(1), (*values[k])(2)};
+      if (!w.given.empty() && !w.given[i][k]) from_array.push_back(families[k]);
+    }
+    // The families no table gave: Bryson's rule on the array (docs/n-craft-control.md, "Weights from the array").
+    craft["from_array"] = from_array;
+    out.push_back(craft);
+  }
+  return out;
+}
+
 nlohmann::json formation_design_to_json(const FormationScenario& scenario, const sim::DesignedFormation& f) {
   const linear::FormationLinearization& lin = f.linearization;
   const control::FormationLqr& d = f.design;
@@ -97,6 +118,7 @@ nlohmann::json formation_design_to_json(const FormationScenario& scenario, const
         {"state_dimension", c.state_dimension},
         {"smallest_pbh_margin", weakest},
         {"uncontrollable_eigenvalues", eigenvalues_to_json(c.uncontrollable_eigenvalues)}}},
+      {"weights", formation_weights_to_json(scenario, f.weights)},
       {"riccati_relative_residual", d.lqr.relative_residual},
       {"riccati_symmetry_error", d.lqr.symmetry_error},
       {"riccati_reciprocal_condition", d.lqr.reciprocal_condition},

@@ -158,7 +158,7 @@ void read_start(TableReader& t, const std::string& craft, sim::NamedValues& star
 /// `control` is set for a closed-loop file: the craft's weights are read into `weights`.
 FormationCraft read_craft(const toml::table& table, std::size_t index, const std::string& source,
                           const FormationControl* control, control::CraftLqrWeights* weights,
-                          sim::CraftActuatorLimits* limits, sim::NamedValues* start,
+                          control::CraftWeightsGiven* given, sim::CraftActuatorLimits* limits, sim::NamedValues* start,
                           const detail::OverrideOrigins* origins) {
   TableReader t(table, fmt::format("spacecraft[{}]", index + 1), source, origins);
   FormationCraft c;
@@ -177,7 +177,8 @@ FormationCraft read_craft(const toml::table& table, std::size_t index, const std
     read_start(t, c.name, *start);
     *limits = detail::read_craft_limits(t, true);
     *weights = control->weights.craft.front();
-    if (auto w = t.table("weights")) *weights = detail::read_craft_weights(*w, *weights);
+    *given = control->weights.given.front();
+    if (auto w = t.table("weights")) *weights = detail::read_craft_weights(*w, *weights, *given);
   } else {
     c.velocity_m_s = vector3(t.triple("velocity_m_s", symmetric(kMaxVelocity_m_s)));
     c.attitude_quaternion_wxyz = read_attitude(t);
@@ -414,6 +415,7 @@ model::FormationTrimRequest FormationScenario::trim_request() const {
     r.craft.push_back(c.parameters);
     r.positions_m.push_back(c.position_m);
     r.attitudes_GB.push_back(c.attitude_quaternion_wxyz);
+    r.names.push_back(c.name);
   }
   r.spin_rate_rad_s = control->spin_rate_rad_s;
   r.wheel_momentum = control->wheel_momentum;
@@ -452,13 +454,25 @@ FormationScenario parse_formation_scenario(std::string_view text, const std::str
   if (closed_loop) scenario.control = detail::read_formation_control(root);
   const std::vector<const toml::table*> tables = craft_tables(document, root);
   std::vector<control::CraftLqrWeights> weights(tables.size());
+  std::vector<control::CraftWeightsGiven> given(tables.size());
   sim::NamedValues craft_start;
   scenario.limits.craft.resize(tables.size());
   for (std::size_t i = 0; i < tables.size(); ++i) {
     scenario.craft.push_back(read_craft(*tables[i], i, source, scenario.control ? &*scenario.control : nullptr,
-                                        &weights[i], &scenario.limits.craft[i], &craft_start, &origins));
+                                        &weights[i], &given[i], &scenario.limits.craft[i], &craft_start, &origins));
   }
-  if (scenario.control) scenario.control->weights.craft = std::move(weights);
+  if (scenario.control) {
+    scenario.control->weights.craft = std::move(weights);
+    // Every family given for every craft: the scenario's weights are complete, nothing is derived.
+    const bool all_given = std::all_of(given.begin(), given.end(), [](const control::CraftWeightsGiven& g) {
+      return std::all_of(g.begin(), g.end(), [](bool b) { return b; });
+    });
+    if (all_given) {
+      scenario.control->weights.given.clear();
+    } else {
+      scenario.control->weights.given = std::move(given);
+    }
+  }
   check_names_and_separations(scenario.craft, tables, source);
 
   auto simulation = root.table("simulation");

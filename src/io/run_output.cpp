@@ -243,6 +243,9 @@ json run_summary_json(const Scenario& scenario, const std::string& cost_level, c
            {"linear_momentum_Ns", linear_momentum},
            {"momentum", momentum_alias},
            {"max_nonlinear_minus_linear", r.max_nonlinear_minus_linear},
+           // The two runs are compared where both exist: up to where the nonlinear run ended (a divergence root or a
+           // solver stop before the horizon ends it early).
+           {"nonlinear_minus_linear_until_s", r.times_s.empty() ? json(nullptr) : json(r.times_s.back())},
            {"predicted_equilibrium", r.predicted ? equilibrium_to_json(r.predicted->equilibrium) : json(nullptr)},
            {"final_equilibrium", r.final_equilibrium ? equilibrium_to_json(*r.final_equilibrium) : json(nullptr)},
            {"wall_time_s", r.wall_time_s},

@@ -19,18 +19,45 @@ namespace {
 
 using physics::Vector3;
 
-/// The force equations in scaled units: x = μ/μ_s (3N), forces /F_s. Only the first N − 1 craft's equations are
-/// kept: the last craft's force is minus their sum for any dipoles (the pairwise forces are equal and opposite).
-class ForceEquations {
+/// What a craft's wheels cannot balance: the directions (body axes) orthogonal to everything its wheels can do on
+/// the steady spin (docs/n-craft-control.md §1). Its dipole torque minus the gyroscopic term ω × Jω must have no
+/// component along them, rows of `directions_B`; `gyroscopic_B` is that term's component along them.
+struct UnbalanceableTorque {
+  Eigen::MatrixXd directions_B;  ///< k × 3, orthonormal rows (k = 0: the wheels balance any torque)
+  Eigen::VectorXd gyroscopic_B;  ///< k: directions_B · (ω × J ω)
+  Eigen::Matrix3d C_BG;          ///< G → body
+};
+
+/// The trim's equations in scaled units, x = μ/μ_s (3N):
+/// - the forces of craft 1 … N − 1 (/F_s): the last craft's force is minus their sum for any dipoles (the pairwise
+///   forces are equal and opposite);
+/// - for each craft, its dipole torque along the directions its wheels cannot balance (/T_s), equal to the
+///   gyroscopic term there. One of these is implied by the others when the forces hold (the internal torques and
+///   the centripetal forces exert no net torque about the spin axis), which the rank-revealing solves absorb.
+/// Without the torque rows any least-norm solution whose torques happen to cancel is exact, and a symmetric array's
+/// do by symmetry; positions typed to six decimals break the symmetry at the 1e-9 level, and the torque rows then
+/// choose, within the family of dipoles that meet the forces, those the wheels can hold.
+class TrimEquations {
  public:
-  ForceEquations(std::vector<Eigen::Vector3d> positions, const std::vector<Eigen::Vector3d>& required,
-                 double force_scale, double dipole_scale)
-      : positions_(std::move(positions)), force_scale_(force_scale), dipole_scale_(dipole_scale) {
+  TrimEquations(std::vector<Eigen::Vector3d> positions, const std::vector<Eigen::Vector3d>& required,
+                std::vector<UnbalanceableTorque> torques, double force_scale, double dipole_scale)
+      : positions_(std::move(positions)),
+        torques_(std::move(torques)),
+        force_scale_(force_scale),
+        torque_scale_(force_scale * closest_distance(positions_)),
+        dipole_scale_(dipole_scale) {
     const int n = craft();
-    target_.resize(3 * (n - 1));
+    int rows = 3 * (n - 1);
+    for (const auto& t : torques_) rows += static_cast<int>(t.directions_B.rows());
+    target_.resize(rows);
     for (int i = 0; i + 1 < n; ++i) target_.segment<3>(3 * i) = required[static_cast<std::size_t>(i)] / force_scale_;
-    // The forces are homogeneous quadratic in x, so J(x) = Σ_j x_j D_j with D_j = J(e_j): computed once, they give
-    // every Jacobian and the (constant) second derivatives of the constraints.
+    int row = 3 * (n - 1);
+    for (const auto& t : torques_) {
+      target_.segment(row, t.gyroscopic_B.size()) = t.gyroscopic_B / torque_scale_;
+      row += static_cast<int>(t.gyroscopic_B.size());
+    }
+    // Forces and torques are homogeneous quadratic in x, so J(x) = Σ_j x_j D_j with D_j = J(e_j): computed once,
+    // they give every Jacobian and the (constant) second derivatives of the constraints.
     for (int j = 0; j < 3 * n; ++j) {
       Eigen::VectorXd e = Eigen::VectorXd::Zero(3 * n);
       e(j) = 1.0;
@@ -55,18 +82,29 @@ class ForceEquations {
     return out;
   }
 
+  /// All N dipole torques (N·m, G components).
+  template <class S>
+  [[nodiscard]] std::vector<Vector3<S>> torques_Nm(const std::vector<Vector3<S>>& dipoles) const {
+    std::vector<Vector3<S>> out(dipoles.size(), Vector3<S>::Zero());
+    for (std::size_t i = 0; i < dipoles.size(); ++i) {
+      for (std::size_t j = 0; j < dipoles.size(); ++j) {
+        if (i == j) continue;
+        const Vector3<S> offset = (positions_[i] - positions_[j]).cast<S>();
+        out[i] += physics::far_field_torque<S>(dipoles[i], dipoles[j], offset);
+      }
+    }
+    return out;
+  }
+
   [[nodiscard]] std::vector<Eigen::Vector3d> dipoles_Am2(const Eigen::VectorXd& x) const {
     std::vector<Eigen::Vector3d> mu;
     for (int i = 0; i < craft(); ++i) mu.push_back(dipole_scale_ * x.segment<3>(3 * i));
     return mu;
   }
 
-  /// c(x): the scaled force errors of craft 1 … N − 1.
+  /// c(x): the scaled force errors of craft 1 … N − 1, then each craft's unbalanceable torque error.
   [[nodiscard]] Eigen::VectorXd residual(const Eigen::VectorXd& x) const {
-    const auto f = forces_N<double>(dipoles_Am2(x));
-    Eigen::VectorXd c(target_.size());
-    for (int i = 0; i + 1 < craft(); ++i) c.segment<3>(3 * i) = f[static_cast<std::size_t>(i)] / force_scale_;
-    return c - target_;
+    return scaled_values<double>(dipoles_Am2(x)) - target_;
   }
 
   [[nodiscard]] Eigen::MatrixXd jacobian(const Eigen::VectorXd& x) const {
@@ -83,6 +121,35 @@ class ForceEquations {
   }
 
  private:
+  static double closest_distance(const std::vector<Eigen::Vector3d>& positions) {
+    double closest = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < positions.size(); ++i) {
+      for (std::size_t j = 0; j < i; ++j) closest = std::min(closest, (positions[i] - positions[j]).norm());
+    }
+    return closest;
+  }
+
+  /// The scaled forces and unbalanceable torques, in the order of target_.
+  template <class S>
+  [[nodiscard]] Eigen::Matrix<S, Eigen::Dynamic, 1> scaled_values(const std::vector<Vector3<S>>& dipoles) const {
+    Eigen::Matrix<S, Eigen::Dynamic, 1> c(target_.size());
+    const auto f = forces_N<S>(dipoles);
+    for (int i = 0; i + 1 < craft(); ++i) c.template segment<3>(3 * i) = f[static_cast<std::size_t>(i)] / force_scale_;
+    int row = 3 * (craft() - 1);
+    bool any = false;
+    for (const auto& t : torques_) any = any || t.directions_B.rows() > 0;
+    if (!any) return c;
+    const auto torque = torques_Nm<S>(dipoles);
+    for (std::size_t i = 0; i < torques_.size(); ++i) {
+      const auto& t = torques_[i];
+      if (t.directions_B.rows() == 0) continue;
+      const Vector3<S> body = t.C_BG.cast<S>() * torque[i];
+      c.segment(row, t.directions_B.rows()) = t.directions_B.cast<S>() * body / S(torque_scale_);
+      row += static_cast<int>(t.directions_B.rows());
+    }
+    return c;
+  }
+
   /// ∂c/∂x at x, one forward AutoDiff pass per column.
   [[nodiscard]] Eigen::MatrixXd jacobian_by_autodiff(const Eigen::VectorXd& x) const {
     Eigen::MatrixXd J(target_.size(), unknowns());
@@ -94,16 +161,15 @@ class ForceEquations {
               dipole_scale_ * x(3 * i + a), Eigen::Matrix<double, 1, 1>(3 * i + a == k ? dipole_scale_ : 0.0));
         }
       }
-      const auto f = forces_N<AutoDiffDirectional>(mu);
-      for (int i = 0; i + 1 < craft(); ++i) {
-        for (int a = 0; a < 3; ++a) J(3 * i + a, k) = f[static_cast<std::size_t>(i)](a).derivatives()(0) / force_scale_;
-      }
+      const auto c = scaled_values<AutoDiffDirectional>(mu);
+      for (Eigen::Index r = 0; r < c.size(); ++r) J(r, k) = c(r).derivatives()(0);
     }
     return J;
   }
 
   std::vector<Eigen::Vector3d> positions_;
-  double force_scale_, dipole_scale_;
+  std::vector<UnbalanceableTorque> torques_;
+  double force_scale_, torque_scale_, dipole_scale_;
   Eigen::VectorXd target_;
   std::vector<Eigen::MatrixXd> basis_jacobians_;
 };
@@ -112,7 +178,7 @@ constexpr double kFeasibleTolerance = 1e-13;    // scaled force error
 constexpr double kStationaryTolerance = 1e-10;  // scaled gradient of the Lagrangian
 
 /// Gauss–Newton with minimum-norm steps toward c(x) = 0, with backtracking on |c|. Returns false if it stalls.
-bool restore_feasibility(const ForceEquations& eq, Eigen::VectorXd& x, int max_iterations) {
+bool restore_feasibility(const TrimEquations& eq, Eigen::VectorXd& x, int max_iterations) {
   Eigen::VectorXd c = eq.residual(x);
   for (int it = 0; it < max_iterations; ++it) {
     if (c.lpNorm<Eigen::Infinity>() <= kFeasibleTolerance) return true;
@@ -146,7 +212,7 @@ struct LocalMinimum {
 /// Newton's method on the KKT conditions of min ½|x|² subject to c(x) = 0 (x + Jᵀλ = 0, c = 0), each step followed
 /// by a return to the constraint set; a point counts as a minimum only if the Hessian of the Lagrangian, I + Σλ∇²c,
 /// is positive definite on the constraints' tangent space.
-LocalMinimum least_norm_from(const ForceEquations& eq, Eigen::VectorXd x) {
+LocalMinimum least_norm_from(const TrimEquations& eq, Eigen::VectorXd x) {
   LocalMinimum out;
   if (!restore_feasibility(eq, x, 200)) {
     out.residual = eq.residual(x).lpNorm<Eigen::Infinity>();
@@ -215,6 +281,11 @@ LocalMinimum least_norm_from(const ForceEquations& eq, Eigen::VectorXd x) {
     if (stationary) ++polish_steps;
   }
   return out;
+}
+
+/// A craft as the user named it ("east"), or "spacecraft 2" (1-based) when the request names none.
+std::string craft_name(const FormationTrimRequest& request, std::size_t i) {
+  return i < request.names.size() ? "\"" + request.names[i] + "\"" : fmt::format("{}", i + 1);
 }
 
 Eigen::Matrix3d dcm(const Eigen::Vector4d& q) { return dcm_from_quaternion<double>(q); }
@@ -321,37 +392,95 @@ FormationTrim trim_formation(const FormationTrimRequest& request) {
     out.required_force_N.push_back(-request.craft[i].mass_kg * spin * spin * in_plane);
     force_scale = std::max(force_scale, out.required_force_N.back().norm());
   }
+  // Each craft's attitude on the spin, and what its wheels can do there: on a storing axis k the wheel's momentum
+  // h_k enters the Euler balance as ω × (h_k e_k), on a torque-source axis its motor torque as T_m,k e_k. The
+  // directions no column reaches are the torques the dipoles must not exert (beyond the gyroscopic term).
+  struct CraftOnSpin {
+    Eigen::Vector4d q;
+    Eigen::Matrix3d C_GB;
+    Eigen::Vector3d omega, J;
+    Eigen::Matrix3d M;  ///< columns: what wheel k contributes to the balance per unit of its unknown
+  };
+  std::vector<CraftOnSpin> on_spin;
+  std::vector<UnbalanceableTorque> unbalanceable;
+  for (std::size_t i = 0; i < n; ++i) {
+    const FreeCraftParameters& p = request.craft[i];
+    CraftOnSpin c;
+    c.q = request.attitudes_GB.empty() ? Eigen::Vector4d(1, 0, 0, 0) : request.attitudes_GB[i].normalized();
+    c.C_GB = dcm(c.q);
+    c.omega = c.C_GB.transpose() * (spin * axis);
+    c.J = Eigen::Vector3d(p.inertia_kg_m2[0], p.inertia_kg_m2[1], p.inertia_kg_m2[2]);
+    for (int k = 0; k < 3; ++k) {
+      c.M.col(k) = p.wheel_stores_momentum(k) ? Eigen::Vector3d(cross_matrix(c.omega) * Eigen::Vector3d::Unit(k))
+                                              : Eigen::Vector3d::Unit(k);
+    }
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(c.M, Eigen::ComputeFullU);
+    const double largest = svd.singularValues()(0);
+    const int rank = largest > 0 ? static_cast<int>((svd.singularValues().array() > 1e-10 * largest).count()) : 0;
+    UnbalanceableTorque t;
+    t.directions_B = svd.matrixU().rightCols(3 - rank).transpose();
+    t.gyroscopic_B = t.directions_B * c.omega.cross(c.J.cwiseProduct(c.omega));
+    t.C_BG = c.C_GB.transpose();
+    unbalanceable.push_back(std::move(t));
+    on_spin.push_back(c);
+  }
+
   out.dipole_G_Am2.assign(n, Eigen::Vector3d::Zero());
   if (force_scale > 0) {
     const double mu0 = physics::kVacuumPermeability_T_m_per_A;
     const double dipole_scale = std::sqrt(2.0 * std::numbers::pi * std::pow(closest, 4) * force_scale / (3.0 * mu0));
-    const ForceEquations equations(out.positions_m, out.required_force_N, force_scale, dipole_scale);
     const auto starts = starting_points(out.positions_m);
     out.starts = static_cast<int>(starts.size());
-    std::vector<LocalMinimum> minima;
-    double best_residual = std::numeric_limits<double>::infinity();
-    for (const auto& start : starts) {
-      LocalMinimum local = least_norm_from(equations, start);
-      best_residual = std::min(best_residual, local.residual);
-      if (local.found) minima.push_back(std::move(local));
+    struct Search {
+      std::vector<LocalMinimum> minima;
+      double best_residual = std::numeric_limits<double>::infinity();
+    };
+    auto search = [&](const TrimEquations& equations) {
+      Search found;
+      for (const auto& start : starts) {
+        LocalMinimum local = least_norm_from(equations, start);
+        found.best_residual = std::min(found.best_residual, local.residual);
+        if (local.found) found.minima.push_back(std::move(local));
+      }
+      return found;
+    };
+    const TrimEquations with_torques(out.positions_m, out.required_force_N, unbalanceable, force_scale, dipole_scale);
+    Search found = search(with_torques);
+    const TrimEquations* solved = &with_torques;
+    // No dipoles meet the forces with torques the wheels can balance: the forces alone, so that the balance below
+    // names the craft whose torque is left over (or the forces' own failure is reported).
+    const TrimEquations forces_only(out.positions_m, out.required_force_N, {}, force_scale, dipole_scale);
+    if (found.minima.empty()) {
+      found = search(forces_only);
+      solved = &forces_only;
     }
-    if (minima.empty()) {
+    if (found.minima.empty()) {
       throw FormationTrimError(fmt::format(
           "no far-field dipoles hold this array at {:g} rad/s: from {} starts the smallest force error reached was "
           "{:.3g} of the largest centripetal force ({:.3g} N){}",
-          spin, out.starts, best_residual, force_scale,
-          best_residual < 1e-6 ? " (feasible points were found, but none is a least-norm minimum)" : ""));
+          spin, out.starts, found.best_residual, force_scale,
+          found.best_residual < 1e-6 ? " (feasible points were found, but none is a least-norm minimum)" : ""));
     }
-    const auto best = std::min_element(minima.begin(), minima.end(), [](const auto& a, const auto& b) {
+    const auto best = std::min_element(found.minima.begin(), found.minima.end(), [](const auto& a, const auto& b) {
       return a.x.squaredNorm() < b.x.squaredNorm();
     });
-    out.starts_converged = static_cast<int>(minima.size());
-    for (const auto& m : minima) {
+    out.starts_converged = static_cast<int>(found.minima.size());
+    for (const auto& m : found.minima) {
       if (std::abs(m.x.norm() - best->x.norm()) <= 1e-6 * best->x.norm()) ++out.starts_at_minimum;
     }
-    out.dipole_G_Am2 = equations.dipoles_Am2(best->x);
+    out.dipole_G_Am2 = solved->dipoles_Am2(best->x);
+    // Components below 1e-14 of the largest are the search's rounding residue (the pair's transverse components come
+    // out at 1e-32 of its axial ones): set to zero, so that a symmetric array keeps its exact symmetry and the
+    // blocks its linearization decouples (the centre of mass's Jordan blocks among them) stay exactly decoupled.
+    double largest = 0.0;
+    for (const auto& mu : out.dipole_G_Am2) largest = std::max(largest, mu.cwiseAbs().maxCoeff());
+    for (auto& mu : out.dipole_G_Am2) {
+      for (int a = 0; a < 3; ++a) {
+        if (std::abs(mu(a)) < 1e-14 * largest) mu(a) = 0.0;
+      }
+    }
   }
-  ForceEquations check_forces(out.positions_m, out.required_force_N, std::max(force_scale, 1e-300), 1.0);
+  const TrimEquations check_forces(out.positions_m, out.required_force_N, {}, std::max(force_scale, 1e-300), 1.0);
   const auto forces = check_forces.forces_N<double>(out.dipole_G_Am2);
   for (std::size_t i = 0; i < n; ++i) {
     out.force_residual = std::max(out.force_residual, (forces[i] - out.required_force_N[i]).norm());
@@ -383,19 +512,14 @@ FormationTrim trim_formation(const FormationTrimRequest& request) {
   out.input.resize(kCraftInputs * count);
   for (std::size_t i = 0; i < n; ++i) {
     const FreeCraftParameters& p = request.craft[i];
-    const Eigen::Vector4d q =
-        request.attitudes_GB.empty() ? Eigen::Vector4d(1, 0, 0, 0) : request.attitudes_GB[i].normalized();
-    const Eigen::Matrix3d C_GB = dcm(q);
-    const Eigen::Vector3d omega = C_GB.transpose() * (spin * axis);
-    const Eigen::Vector3d J(p.inertia_kg_m2[0], p.inertia_kg_m2[1], p.inertia_kg_m2[2]);
+    const Eigen::Vector4d& q = on_spin[i].q;
+    const Eigen::Matrix3d& C_GB = on_spin[i].C_GB;
+    const Eigen::Vector3d& omega = on_spin[i].omega;
+    const Eigen::Vector3d& J = on_spin[i].J;
     const Eigen::Vector3d torque_B = C_GB.transpose() * out.torque_G_Nm[i];
     // Unknown k: the wheel momentum h_k on a storing axis, the motor torque on a torque-source axis.
     // Euler at rest in G: ω × (Jω + h) + T_m = T_B.
-    Eigen::Matrix3d M;
-    for (int k = 0; k < 3; ++k) {
-      M.col(k) = p.wheel_stores_momentum(k) ? Eigen::Vector3d(cross_matrix(omega) * Eigen::Vector3d::Unit(k))
-                                            : Eigen::Vector3d::Unit(k);
-    }
+    const Eigen::Matrix3d& M = on_spin[i].M;
     const Eigen::Vector3d b = torque_B - omega.cross(J.cwiseProduct(omega));
     Eigen::CompleteOrthogonalDecomposition<Eigen::Matrix3d> cod(M);
     cod.setThreshold(1e-10);
@@ -404,9 +528,9 @@ FormationTrim trim_formation(const FormationTrimRequest& request) {
     if (!(balance <= 1e-9)) {
       throw FormationTrimError(fmt::format(
           "spacecraft {} cannot hold its attitude on this spin: its wheels leave a torque of {:.3g} N·m unbalanced "
-          "(the dipole torque is {:.3g} N·m in body axes [{:.3g}, {:.3g}, {:.3g}]); give that axis a torque-source "
-          "wheel (axial inertia 0) or another attitude",
-          i + 1, balance * torque_scale, torque_B.norm(), torque_B(0), torque_B(1), torque_B(2)));
+          "(the dipole torque is {:.3g} N·m in body axes [{:.3g}, {:.3g}, {:.3g}]), and no dipoles that hold the "
+          "array's forces avoid it; give that axis a torque-source wheel (axial inertia 0) or another attitude",
+          craft_name(request, i), balance * torque_scale, torque_B.norm(), torque_B(0), torque_B(1), torque_B(2)));
     }
     // The free part: nearest the momentum rule's target on the storing axes.
     const Eigen::Vector3d orbital =

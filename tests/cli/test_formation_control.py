@@ -75,15 +75,16 @@ def trim_of(path):
             np.array([c["required_force_N"] for c in craft]))
 
 
-def triangle_scenario(tmp_path, wheels="[0.0, 0.0, 0.1]"):
+def triangle_scenario(tmp_path, wheels="[0.0, 0.0, 0.1]", count=3):
+    """An irregular polygon of `count` craft (different masses, rotated), named sc1, sc2, ..."""
     text = (SCENARIOS / "collinear_three.toml").read_text()
     head = text[:text.index("[[spacecraft]]")]
     craft = ""
-    for k in range(3):
-        a = 2 * math.pi * k / 3 + 0.3
+    for k in range(count):
+        a = 2 * math.pi * k / count + 0.3 + 0.1 * k * k
         craft += (f"[[spacecraft]]\nmass_kg = {600 + 40 * k}\ninertia_kg_m2 = [7.08, 7.08, 10.0]\n"
                   f"wheel_axial_inertia_kg_m2 = {wheels}\nposition_m = [{12 * math.cos(a)}, {12 * math.sin(a)}, 0.0]\n\n")
-    path = tmp_path / "triangle.toml"
+    path = tmp_path / ("triangle.toml" if count == 3 else f"polygon{count}.toml")
     path.write_text(head + craft)
     return path
 
@@ -123,7 +124,7 @@ def test_the_trim_meets_the_forces_with_the_least_norm(name, tmp_path):
     assert d["trim"]["starts_at_minimum"] >= 1
 
 
-@pytest.mark.parametrize("name", ["collinear_three", "collinear_five"])
+@pytest.mark.parametrize("name", ["collinear_three", "collinear_five", "triangle", "triangle_apex"])
 def test_the_shipped_arrays_converge(name, tmp_path):
     r = run("simulate", "--scenario", SCENARIOS / f"{name}.toml", "--out", tmp_path, "--json")
     assert r.returncode == 0, r.stderr
@@ -141,6 +142,33 @@ def test_the_shipped_arrays_converge(name, tmp_path):
     assert header[0] == "time_s" and f"d_{names[0]}.drho_x" in header and f"lin_d_{names[-1]}.theta_3" in header
     assert f"u_{names[1]}.mu_1_Am2" in header and f"u_{names[1]}.motor_3_Nm" in header
     assert f"h_{names[1]}.wheel_3" in header
+
+
+@pytest.mark.parametrize("name", ["triangle", "triangle_apex"])
+def test_arrays_without_weights_are_designed_with_weights_from_the_array(name):
+    # Bryson's rule, recomputed here from the trim `emff design` reports: 1/(10 % of the nearest craft's distance)²,
+    # 1/(that × Ω)², 1/(0.1 rad)², 1/|μ_trim|² on each coil, 1/(0.14 N·m)² on each motor.
+    text = (SCENARIOS / f"{name}.toml").read_text()
+    assert "\n[control.weights]" not in text  # (the comments name it)
+    d = design_json("--scenario", SCENARIOS / f"{name}.toml")
+    spin = 2 * math.pi / tomllib.loads(text)["spin"]["period_s"]
+    craft = d["trim"]["spacecraft"]
+    positions = np.array([c["position_m"] for c in craft])
+    for i, (c, w) in enumerate(zip(craft, d["weights"])):
+        assert w["name"] == c["name"] and len(w["from_array"]) == 6
+        nearest = min(np.linalg.norm(positions[i] - positions[j]) for j in range(len(craft)) if j != i)
+        assert w["position_per_m2"] == pytest.approx([1 / (0.1 * nearest) ** 2] * 3, rel=1e-12)
+        assert w["velocity_s2_per_m2"] == pytest.approx([1 / (0.1 * nearest * spin) ** 2] * 3, rel=1e-12)
+        assert w["attitude_per_rad2"] == pytest.approx([100.0] * 3, rel=1e-12)
+        assert w["dipole_per_A2m4"] == pytest.approx([1 / c["dipole_magnitude_Am2"] ** 2] * 3, rel=1e-9)
+        assert w["motor_torque_per_N2m2"] == pytest.approx([1 / 0.14**2] * 3, rel=1e-12)
+    # A given family is the scenario's, and only the others are derived.
+    r = run("design", "--scenario", SCENARIOS / f"{name}.toml", "--json",
+            "--set", "control.weights.attitude_per_rad2=[5.0, 25.0, 8.0]")
+    assert r.returncode == 0, r.stderr
+    w = json.loads(r.stdout)["weights"][0]
+    assert w["attitude_per_rad2"] == [5.0, 25.0, 8.0] and "attitude_per_rad2" not in w["from_array"]
+    assert len(w["from_array"]) == 5
 
 
 def closed_loop_text(extra_craft_key="", extra_root=""):
@@ -178,10 +206,14 @@ def test_control_needs_a_spin_and_weights(tmp_path):
 
 
 def test_an_array_that_cannot_be_held_exits_2_with_the_reason(tmp_path):
-    # The paper's craft (RW-3 storing momentum on the spin axis): nothing balances a dipole torque about that axis,
-    # which an irregular triangle's least-norm coils exert.
+    # The paper's craft (RW-3 storing momentum on the spin axis): nothing balances a dipole torque about that axis.
+    # An irregular triangle (9 dipole components; 6 force equations and 2 independent spin-axis torques) is held by
+    # dipoles of its family whose spin-axis torques vanish. Five craft (15 components; 12 + 4 equations) are not.
     r = run("design", "--scenario", triangle_scenario(tmp_path))
+    assert r.returncode == 0, r.stderr
+    r = run("design", "--scenario", triangle_scenario(tmp_path, count=5))
     assert r.returncode == 2 and "cannot hold its attitude" in r.stderr, (r.returncode, r.stderr)
+    assert 'spacecraft "sc' in r.stderr, "the craft is named as in the scenario"
 
 
 # --- boundary and roa on formation scenarios --------------------------------------------------------------------------

@@ -75,6 +75,13 @@ def test_simulate_reports_divergence_not_a_solver_failure(tmp_path):
     assert summary["converged"] is False and summary["solver_failed"] is False
     assert summary["outcome"] == "diverged" and summary["diverged_at_s"] is not None
     assert summary["first_failing_dof"].split("_")[0] in ("alpha3", "beta3")  # the paper's DOFs (or their rates)
+    # The linear loop is compared with the nonlinear one only where both exist, and the text says where that ends.
+    assert summary["nonlinear_minus_linear_until_s"] <= summary["final_time_s"] < summary["horizon_s"]
+    text = run("simulate", "--offset", "40", "--out", tmp_path / "text")
+    assert text.returncode == 0, text.stderr
+    assert "where the nonlinear run ended" in text.stdout, text.stdout
+    converged = run("simulate", "--offset", "10", "--out", tmp_path / "converged")
+    assert "where the nonlinear run ended" not in converged.stdout
 
 
 def test_general_initial_state_and_inward_offset(tmp_path):

@@ -211,24 +211,46 @@ TEST(FormationTrim, TheCentreOfMassIsTheSpinCentre) {
   EXPECT_LE(inertial_trim_residual(request, trim), 1e-13);
 }
 
-TEST(FormationTrim, RefusesWhatCannotBeHeld) {
-  // Every wheel storing momentum: nothing can balance a dipole torque about the spin axis, and random planar
-  // arrays have such torques.
+/// `count` paper-like craft at seeded random places in a plane, every wheel storing momentum (no torque source).
+FormationTrimRequest random_planar_array_without_torque_sources(int count, unsigned seed) {
   FormationTrimRequest request;
-  std::mt19937_64 generator(11);
+  std::mt19937_64 generator(seed);
   std::uniform_real_distribution<double> coordinate(-20.0, 20.0);
-  for (int i = 0; i < 4; ++i) {
+  for (int i = 0; i < count; ++i) {
     FreeCraftParameters c = paper_like_craft();
     c.wheel_axial_inertia_kg_m2 = {0.1, 0.1, 0.1};
     request.craft.push_back(c);
     request.positions_m.emplace_back(coordinate(generator), coordinate(generator), 0.0);
   }
   request.spin_rate_rad_s = 1e-3;
+  return request;
+}
+
+TEST(FormationTrim, ChoosesDipolesWhoseTorquesTheWheelsCanHold) {
+  // Every wheel storing momentum: nothing balances a dipole torque about the spin axis. Four craft: 12 dipole
+  // components against 9 force equations and 3 independent spin-axis torques (the fourth follows: the centripetal
+  // forces and the internal torques exert none in all), so the family of dipoles that meet the forces still holds
+  // some whose spin-axis torques vanish, although the least-norm dipoles of the forces alone leave torques there.
+  const FormationTrimRequest request = random_planar_array_without_torque_sources(4, 11);
+  const FormationTrim trim = trim_formation(request);
+  EXPECT_LE(trim.force_residual, 1e-12);
+  EXPECT_LE(trim.torque_residual, 1e-10);
+  for (const Eigen::Vector3d& torque : trim.torque_G_Nm) EXPECT_LE(std::abs(torque.z()), 1e-12);  // of ~1e-2 N·m
+  // The second formulation: the inertial model at rest in G, started on the trim, has no acceleration beyond rounding.
+  EXPECT_LE(inertial_trim_residual(request, trim), 1e-12);
+}
+
+TEST(FormationTrim, RefusesWhatCannotBeHeld) {
+  // Six craft: 18 dipole components against 15 force equations and 5 independent spin-axis torques. No dipoles meet
+  // them all (generically), and the refusal names a craft whose torque is left over.
+  FormationTrimRequest request = random_planar_array_without_torque_sources(6, 11);
+  request.names = {"a", "b", "c", "d", "e", "f"};
   try {
     trim_formation(request);
     ADD_FAILURE() << "a torque about the spin axis was balanced without a torque source";
   } catch (const FormationTrimError& e) {
     EXPECT_NE(std::string(e.what()).find("cannot hold its attitude"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("spacecraft \""), std::string::npos) << "named: " << e.what();
   }
   request.spin_rate_rad_s = 0.0;
   EXPECT_THROW(trim_formation(request), std::invalid_argument);

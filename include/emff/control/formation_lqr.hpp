@@ -3,6 +3,7 @@
 /// freedom, named cost levels as in the paper's scenario, the Riccati solve on the reduced state of
 /// linear::FormationLinearization, and the closed loop's spectrum with every mode accounted for.
 #include <Eigen/Core>
+#include <array>
 #include <map>
 #include <string>
 #include <vector>
@@ -24,9 +25,16 @@ struct CraftLqrWeights {
   Eigen::Vector3d motor_torque_per_N2m2 = Eigen::Vector3d::Ones();  ///< > 0, one per wheel motor
 };
 
+/// Which of a craft's six weight families (CraftLqrWeights's order: position, velocity, attitude, attitude rate,
+/// dipole, motor torque) a scenario gave.
+using CraftWeightsGiven = std::array<bool, 6>;
+
 struct FormationLqrWeights {
   std::vector<CraftLqrWeights> craft;         ///< one per craft
   std::map<std::string, double> cost_levels;  ///< level name → factor on every input weight
+  /// Per craft, the families the scenario gave; complete_weights (formation_default_weights.hpp) derives the others
+  /// from the array and keeps this record of where each came from. Empty: every family is given.
+  std::vector<CraftWeightsGiven> given;
 };
 
 struct FormationLqr {

@@ -24,6 +24,8 @@ nlohmann::json formation_trim_to_json(const FormationScenario& scenario, const m
 /// scaled PBH verdict, the Riccati diagnostics, closed_loop_eigenvalues (every chart coordinate: the designed ones,
 /// then the centre of mass's six, then a 0 per dropped coordinate) with their origins, and the gain's size.
 nlohmann::json formation_design_to_json(const FormationScenario& scenario, const sim::DesignedFormation& f);
+/// Each craft's weights by name, and which families came from the array (Bryson's rule) rather than the scenario.
+nlohmann::json formation_weights_to_json(const FormationScenario& scenario, const control::FormationLqrWeights& w);
 
 /// `emff analyze --json` for a closed-loop formation: the trim, the reduced open loop's spectrum with each mode's
 /// dominant coordinates, the scaled controllability of the reduced system, and per craft and axis the actuators as

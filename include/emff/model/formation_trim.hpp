@@ -6,7 +6,9 @@
 ///   in the spin plane). The far-field dipole forces are bilinear in the 3N dipoles and sum to zero identically
 ///   (Newton's third law), so there are 3(N − 1) independent equations in 3N unknowns. The solution is not unique
 ///   (for two craft, μ_A ‖ μ_B along the line with |μ_A| |μ_B| fixed is a whole family).
-/// - **The choice: least norm.** emff returns the dipoles of least total norm Σ|μ_i|² that meet the forces: a local
+/// - **The choice: least norm.** emff returns the dipoles of least total norm Σ|μ_i|² that meet the forces, and whose
+///   torques each craft's wheels can balance (below; a torque about an axis with only a momentum-storing wheel
+///   cannot be, for the spin axis is then along it): a local
 ///   minimizer found by Newton's method on the optimality (KKT) conditions from several deterministic starts, the
 ///   smallest kept. For the paper's pair it is the paper's trim (Eq. 49: both coils along the line, equal). Least
 ///   norm is the least coil current, so the least ohmic power for normal-conducting coils and the most margin below
@@ -41,6 +43,8 @@ struct FormationTrimRequest {
   /// Nominal attitude of each craft in G, body → G, unit quaternions [w x y z]; empty: every body aligned with G.
   std::vector<Eigen::Vector4d> attitudes_GB;
   double spin_rate_rad_s = 0.0;  ///< nonzero; positive is counterclockwise about axis 3
+  /// The craft's names, for messages (empty: "spacecraft 1", "spacecraft 2", ...).
+  std::vector<std::string> names;
   WheelMomentumRule wheel_momentum = WheelMomentumRule::kCancelOwnShare;
 };
 

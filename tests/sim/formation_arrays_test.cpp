@@ -1,0 +1,102 @@
+// Arrays beyond a line, as users write them: a triangle typed to six decimals, weights left to the array (Bryson's
+// rule), and the closed loop from a start off the nominal.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "emff/control/formation_default_weights.hpp"
+#include "emff/sim/closed_loop_run.hpp"
+#include "support/formation_setup.hpp"
+
+namespace emff::sim {
+namespace {
+
+using test_support::numbered_craft;
+
+/// Three paper craft on an equilateral triangle of `side_m` sides, each coordinate rounded to `decimals` (or exact).
+model::FormationTrimRequest triangle(double side_m, int decimals = -1) {
+  model::FormationTrimRequest r = test_support::paper_craft_on_a_line(3, side_m);
+  const double circumradius = side_m / std::sqrt(3.0);
+  for (int k = 0; k < 3; ++k) {
+    const double angle = 2 * std::numbers::pi * k / 3;
+    Eigen::Vector3d p(circumradius * std::cos(angle), circumradius * std::sin(angle), 0.0);
+    if (decimals >= 0) {
+      const double unit = std::pow(10.0, decimals);
+      for (int a = 0; a < 3; ++a) p(a) = std::round(p(a) * unit) / unit;
+    }
+    r.positions_m[static_cast<std::size_t>(k)] = p;
+  }
+  return r;
+}
+
+/// Every family left to the array.
+control::FormationLqrWeights weights_from_the_array(int craft) {
+  control::FormationLqrWeights w;
+  w.craft.assign(static_cast<std::size_t>(craft), control::CraftLqrWeights{});
+  w.given.assign(static_cast<std::size_t>(craft), control::CraftWeightsGiven{});
+  w.cost_levels = {{"cheap", 1e-2}, {"reasonable", 1.0}, {"expensive", 1e2}};
+  return w;
+}
+
+TEST(FormationArrays, ATriangleTypedToSixDecimalsHasTheExactTrianglesDesign) {
+  // Rounding moves each craft by up to 5e-7 m of 5.8 m: 1e-7 relative. The least-norm dipoles of the forces alone
+  // then leave a spin-axis torque of 2.5e-9 of the gross dipole torque, which no RW-3 can hold; the trim's torque
+  // rows choose dipoles without it. Trim and gain follow the positions to the rounding's order.
+  const auto exact = sim::design_formation(triangle(10.0), weights_from_the_array(3), "reasonable");
+  const auto typed = sim::design_formation(triangle(10.0, 6), weights_from_the_array(3), "reasonable");
+  EXPECT_LE(typed->trim.torque_residual, 1e-12);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_NEAR(typed->trim.dipole_B_Am2[i].norm(), exact->trim.dipole_B_Am2[i].norm(),
+                1e-6 * exact->trim.dipole_B_Am2[i].norm());
+  }
+  const Eigen::MatrixXd& K = exact->design.lqr.K;
+  const double change = (typed->design.lqr.K - K).norm() / K.norm();
+  EXPECT_LE(change, 1e-5) << "gain change " << change << " for a 1e-7 change of the positions";
+}
+
+TEST(FormationArrays, BrysonsRuleIsOneOverEachLargestValueSquared) {
+  // The paper's pair, 15 m apart: the trim dipole is Eq. 49's, (32π m r0⁵ Ω² / (3 μ0))^½ with r0 = 7.5 m.
+  const model::FormationTrimRequest pair = test_support::paper_craft_on_a_line(2, 15.0);
+  const model::FormationTrim trim = model::trim_formation(pair);
+  const double m = pair.craft[0].mass_kg, spin = pair.spin_rate_rad_s, mu0 = 4e-7 * std::numbers::pi;
+  const double eq49_Am2 = std::sqrt(32 * std::numbers::pi * m * std::pow(7.5, 5) * spin * spin / (3 * mu0));
+  control::CraftActuatorMaxima limited;
+  limited.dipole_Am2 = {1e4, std::nullopt, std::nullopt};  // below the trim dipole on coil 1 only
+  limited.motor_torque_Nm = {std::nullopt, std::nullopt, 0.05};
+  const auto maxima = control::array_bryson_maxima(trim, pair.craft, {limited, {}});
+  const control::CraftLqrWeights a = control::bryson_weights(maxima[0]), b = control::bryson_weights(maxima[1]);
+  EXPECT_NEAR(a.position_per_m2.x(), 1.0 / (1.5 * 1.5), 1e-12);  // 10 % of 15 m
+  EXPECT_NEAR(a.velocity_s2_per_m2.y(), 1.0 / std::pow(1.5 * spin, 2), 1e-6 / std::pow(1.5 * spin, 2));
+  EXPECT_NEAR(a.attitude_per_rad2.z(), 100.0, 1e-12);
+  EXPECT_NEAR(b.dipole_per_A2m4.x(), 1.0 / (eq49_Am2 * eq49_Am2), 1e-9 / (eq49_Am2 * eq49_Am2));
+  EXPECT_NEAR(a.dipole_per_A2m4.x(), 1e-8, 1e-20);  // the limit, where it is below the trim dipole
+  EXPECT_NEAR(a.dipole_per_A2m4.y(), b.dipole_per_A2m4.y(), 1e-20);
+  EXPECT_NEAR(a.motor_torque_per_N2m2.z(), 400.0, 1e-9);           // 1 / 0.05²
+  EXPECT_NEAR(b.motor_torque_per_N2m2.z(), 1 / (0.14 * 0.14), 1e-9);  // the paper's wheels
+  // The rate a motor at its largest reaches turning J through 0.1 rad from rest: θ̇ = √(T θ / (2 J)).
+  const double J3 = pair.craft[0].inertia_kg_m2[2];
+  EXPECT_NEAR(b.attitude_rate_s2_per_rad2.z(), 2 * J3 / (0.14 * 0.1), 1e-9);
+}
+
+TEST(FormationArrays, TheTriangleAndItsApexConvergeAtTheirDefaultsFromFivePercentAndATilt) {
+  // 5 % of the spacing outward on one craft, 0.03 rad roll on it, the seeded perturbation on: every cost level.
+  model::FormationTrimRequest apex = triangle(10.0, 6);
+  apex.craft.push_back(apex.craft.front());
+  apex.positions_m.emplace_back(0.0, 0.0, 8.0);
+  for (const auto& [name, request] : {std::pair{"triangle", triangle(10.0, 6)}, std::pair{"apex", apex}}) {
+    for (const char* level : {"cheap", "reasonable", "expensive"}) {
+      std::shared_ptr<const DesignedFormation> design =
+          sim::design_formation(request, weights_from_the_array(static_cast<int>(request.craft.size())), level);
+      const FormationPlant plant(design, numbered_craft(static_cast<int>(request.craft.size())), {}, {});
+      RunOptions o;
+      o.start = plant.start({{"sc1.offset_x_m", 0.5}, {"sc1.attitude_x_rad", 0.03}});
+      o.horizon_s = 36000;
+      const RunResult r = run_closed_loop(plant, o);
+      EXPECT_EQ(r.outcome.verdict, Verdict::kConverged) << name << " " << level << ": " << to_string(r.outcome.verdict);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace emff::sim
