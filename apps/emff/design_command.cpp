@@ -26,8 +26,12 @@ void print_formation_design(const io::FormationScenario& scenario, const sim::De
   const model::FormationTrim& t = f.trim;
   fmt::print("emff design: {} — formation \"{}\", {} spacecraft, cost level \"{}\"\n\n", scenario.source, scenario.name,
              scenario.craft.size(), f.design.cost_level);
-  fmt::print("Steady spin at {:.6g} rad/s (least-norm dipoles, {} of {} starts at the minimum)\n", t.spin_rate_rad_s,
-             t.starts_at_minimum, t.starts);
+  if (t.dipole_choice == "least norm") {
+    fmt::print("Steady spin at {:.6g} rad/s (least-norm dipoles, {} of {} starts at the minimum)\n", t.spin_rate_rad_s,
+               t.starts_at_minimum, t.starts);
+  } else {
+    fmt::print("Steady spin at {:.6g} rad/s (dipoles: {})\n", t.spin_rate_rad_s, t.dipole_choice);
+  }
   for (std::size_t i = 0; i < scenario.craft.size(); ++i) {
     fmt::print(
         "  {:<10} at ({:8.3f}, {:8.3f}, {:8.3f}) m  |μ| {:10.4e} A·m²  RW rates ({:.4g}, {:.4g}, {:.4g}) rad/s\n",

@@ -14,7 +14,8 @@ std::vector<CraftBrysonMaxima> array_bryson_maxima(const model::FormationTrim& t
                                                    const std::vector<CraftActuatorMaxima>& limits) {
   const std::size_t n = craft.size();
   if (trim.positions_m.size() != n || trim.dipole_B_Am2.size() != n) {
-    throw std::invalid_argument(fmt::format("default weights: a trim of {} craft for {} craft", trim.positions_m.size(), n));
+    throw std::invalid_argument(
+        fmt::format("default weights: a trim of {} craft for {} craft", trim.positions_m.size(), n));
   }
   double largest_dipole_Am2 = 0.0;
   for (const auto& mu : trim.dipole_B_Am2) largest_dipole_Am2 = std::max(largest_dipole_Am2, mu.norm());

@@ -69,6 +69,9 @@ FormationControl read_formation_control(TableReader& root) {
                                   "cancel_own_share") == "cancel_own_share"
                          ? model::WheelMomentumRule::kCancelOwnShare
                          : model::WheelMomentumRule::kRestRelativeToBody;
+  c.trim_choice = spin->string("trim", {"least_norm", "most_controllable"}, "least_norm") == "least_norm"
+                      ? model::TrimChoice::kLeastNorm
+                      : model::TrimChoice::kMostControllable;
   spin->reject_unknown_keys();
 
   auto control = root.table("control");

@@ -45,21 +45,24 @@ nlohmann::json formation_trim_to_json(const FormationScenario& scenario, const m
                      {"wheel_momentum_B_Nms", vector_to_json(t.wheel_momentum_B_Nms[i])},
                      {"motor_torque_Nm", vector_to_json(t.motor_torque_Nm[i])}});
   }
-  return {{"spin_rate_rad_s", t.spin_rate_rad_s},
-          {"wheel_momentum", scenario.control->wheel_momentum == model::WheelMomentumRule::kCancelOwnShare
-                                 ? "cancel_own_share"
-                                 : "rest_relative_to_body"},
-          {"centre_of_mass_shift_m", vector_to_json(t.centre_of_mass_shift_m)},
-          {"dipole_solution", "least norm (sum of |mu_i|^2), local minimum"},
-          {"dipole_norm_Am2", t.dipole_norm_Am2},
-          {"starts", t.starts},
-          {"starts_converged", t.starts_converged},
-          {"starts_at_minimum", t.starts_at_minimum},
-          {"force_residual", t.force_residual},
-          {"torque_residual", t.torque_residual},
-          {"relative_equilibrium_residual", equilibrium_residual},
-          {"total_angular_momentum_Nms", vector_to_json(t.total_angular_momentum_Nms)},
-          {"spacecraft", craft}};
+  return {
+      {"spin_rate_rad_s", t.spin_rate_rad_s},
+      {"wheel_momentum", scenario.control->wheel_momentum == model::WheelMomentumRule::kCancelOwnShare
+                             ? "cancel_own_share"
+                             : "rest_relative_to_body"},
+      {"centre_of_mass_shift_m", vector_to_json(t.centre_of_mass_shift_m)},
+      {"dipole_solution",
+       t.dipole_choice == "least norm" ? std::string("least norm (sum of |mu_i|^2), local minimum") : t.dipole_choice},
+      {"other_local_minima", t.other_minima_G_Am2.size()},
+      {"dipole_norm_Am2", t.dipole_norm_Am2},
+      {"starts", t.starts},
+      {"starts_converged", t.starts_converged},
+      {"starts_at_minimum", t.starts_at_minimum},
+      {"force_residual", t.force_residual},
+      {"torque_residual", t.torque_residual},
+      {"relative_equilibrium_residual", equilibrium_residual},
+      {"total_angular_momentum_Nms", vector_to_json(t.total_angular_momentum_Nms)},
+      {"spacecraft", craft}};
 }
 
 nlohmann::json formation_weights_to_json(const FormationScenario& scenario, const control::FormationLqrWeights& w) {

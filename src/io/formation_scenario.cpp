@@ -419,6 +419,7 @@ model::FormationTrimRequest FormationScenario::trim_request() const {
   }
   r.spin_rate_rad_s = control->spin_rate_rad_s;
   r.wheel_momentum = control->wheel_momentum;
+  r.choice = control->trim_choice;
   return r;
 }
 

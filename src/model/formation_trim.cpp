@@ -302,7 +302,7 @@ Eigen::Matrix3d cross_matrix(const Eigen::Vector3d& w) {
 }
 
 /// The deterministic starts: all dipoles along G's x, along G's y, along each craft's radius, along its
-/// tangent, and four seeded random sets (scaled units).
+/// tangent, and seeded random sets (24 for up to 8 craft, 4 beyond; scaled units).
 std::vector<Eigen::VectorXd> starting_points(const std::vector<Eigen::Vector3d>& positions) {
   const int n = static_cast<int>(positions.size());
   std::vector<Eigen::VectorXd> starts;
@@ -324,7 +324,10 @@ std::vector<Eigen::VectorXd> starting_points(const std::vector<Eigen::Vector3d>&
   // libraries): the same starts on every machine.
   std::mt19937_64 engine(20261215);
   auto uniform = [&] { return 2.0 * (static_cast<double>(engine() >> 11) * 0x1.0p-53) - 1.0; };
-  for (int s = 0; s < 4; ++s) each([&](int) { return Eigen::Vector3d(uniform(), uniform(), uniform()); });
+  // With the torque rows, four or more craft have isolated solutions (as many equations as unknowns, or more), which
+  // a start must fall near: small arrays, whose starts are cheap, get more of them.
+  const int random_sets = n <= 8 ? 24 : 4;
+  for (int s = 0; s < random_sets; ++s) each([&](int) { return Eigen::Vector3d(uniform(), uniform(), uniform()); });
   return starts;
 }
 
@@ -426,7 +429,14 @@ FormationTrim trim_formation(const FormationTrimRequest& request) {
   }
 
   out.dipole_G_Am2.assign(n, Eigen::Vector3d::Zero());
-  if (force_scale > 0) {
+  if (!request.dipoles_G_Am2.empty()) {
+    if (request.dipoles_G_Am2.size() != n) {
+      throw std::invalid_argument(
+          fmt::format("trim_formation: {} given dipoles for {} craft", request.dipoles_G_Am2.size(), n));
+    }
+    out.dipole_G_Am2 = request.dipoles_G_Am2;
+    out.dipole_choice = "given";
+  } else if (force_scale > 0) {
     const double mu0 = physics::kVacuumPermeability_T_m_per_A;
     const double dipole_scale = std::sqrt(2.0 * std::numbers::pi * std::pow(closest, 4) * force_scale / (3.0 * mu0));
     const auto starts = starting_points(out.positions_m);
@@ -461,14 +471,28 @@ FormationTrim trim_formation(const FormationTrimRequest& request) {
           spin, out.starts, found.best_residual, force_scale,
           found.best_residual < 1e-6 ? " (feasible points were found, but none is a least-norm minimum)" : ""));
     }
-    const auto best = std::min_element(found.minima.begin(), found.minima.end(), [](const auto& a, const auto& b) {
-      return a.x.squaredNorm() < b.x.squaredNorm();
-    });
+    // The least norm; among minima of the same norm (a symmetric array's mirror images: coils circulating one way
+    // or the other) the one the earliest start reached, so that arrays that differ by rounding get the same image.
+    double least = std::numeric_limits<double>::infinity();
+    for (const auto& m : found.minima) least = std::min(least, m.x.norm());
+    const auto best = std::find_if(found.minima.begin(), found.minima.end(),
+                                   [&](const auto& m) { return m.x.norm() <= least * (1 + 1e-9); });
     out.starts_converged = static_cast<int>(found.minima.size());
     for (const auto& m : found.minima) {
       if (std::abs(m.x.norm() - best->x.norm()) <= 1e-6 * best->x.norm()) ++out.starts_at_minimum;
     }
     out.dipole_G_Am2 = solved->dipoles_Am2(best->x);
+    std::vector<const LocalMinimum*> others;
+    for (const auto& m : found.minima) {
+      if (&m == &*best || std::abs(m.x.norm() - best->x.norm()) <= 1e-6 * best->x.norm()) continue;
+      const bool seen = std::any_of(others.begin(), others.end(), [&](const LocalMinimum* o) {
+        return std::abs(o->x.norm() - m.x.norm()) <= 1e-6 * m.x.norm();
+      });
+      if (!seen) others.push_back(&m);
+    }
+    std::sort(others.begin(), others.end(),
+              [](const LocalMinimum* a, const LocalMinimum* b) { return a->x.norm() < b->x.norm(); });
+    for (const LocalMinimum* o : others) out.other_minima_G_Am2.push_back(solved->dipoles_Am2(o->x));
     // Components below 1e-14 of the largest are the search's rounding residue (the pair's transverse components come
     // out at 1e-32 of its axial ones): set to zero, so that a symmetric array keeps its exact symmetry and the
     // blocks its linearization decouples (the centre of mass's Jordan blocks among them) stay exactly decoupled.
@@ -487,6 +511,12 @@ FormationTrim trim_formation(const FormationTrimRequest& request) {
     out.dipole_norm_Am2 += out.dipole_G_Am2[i].squaredNorm();
   }
   out.force_residual /= std::max(force_scale, std::numeric_limits<double>::min());
+  if (!request.dipoles_G_Am2.empty() && !(out.force_residual <= 1e-9)) {
+    throw FormationTrimError(fmt::format(
+        "the given dipoles do not hold this array at {:g} rad/s: they leave a force error of {:.3g} of the largest "
+        "centripetal force ({:.3g} N)",
+        spin, out.force_residual, force_scale));
+  }
   out.dipole_norm_Am2 = std::sqrt(out.dipole_norm_Am2);
 
   // Torques, and the wheels that hold every attitude fixed in G. The balance is judged against the gross dipole torque

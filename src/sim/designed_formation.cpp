@@ -1,5 +1,13 @@
 #include "emff/sim/designed_formation.hpp"
 
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <complex>
+#include <limits>
+
+#include "emff/linear/modal_analysis.hpp"
+
 namespace emff::sim {
 
 std::vector<control::CraftActuatorMaxima> actuator_maxima(const ActuatorLimits& limits, std::size_t craft_count) {
@@ -13,14 +21,144 @@ std::vector<control::CraftActuatorMaxima> actuator_maxima(const ActuatorLimits& 
   return out;
 }
 
+namespace {
+
+/// The weakest scaled PBH margin over the modes that need control (Re λ ≥ 0, to the report's stability margin): 0
+/// when one of them is unreachable, +∞ when none needs control.
+double weakest_needed_margin(const linear::FormationLinearization& lin) {
+  const linear::ControllabilityReport& c = lin.controllability;
+  double weakest = std::numeric_limits<double>::infinity();
+  for (const linear::PbhEigenvalueTest& p : c.pbh) {
+    if (p.eigenvalue.real() < -c.stability_tolerance) continue;
+    weakest = std::min(weakest, p.controllable ? p.relative_margin : 0.0);
+  }
+  return weakest;
+}
+
+struct Linearized {
+  model::FormationTrim trim;
+  model::RotatingFrameChart chart;
+  linear::FormationLinearization lin;
+};
+
+Linearized linearize(const model::NCraftModel& model, model::FormationTrim trim) {
+  model::RotatingFrameChart chart = linear::formation_chart(model, trim);
+  linear::FormationLinearization lin =
+      linear::linearize_formation(chart, trim.input, linear::formation_input_scale(model, trim));
+  return {std::move(trim), std::move(chart), std::move(lin)};
+}
+
+/// The least-norm trim, or with TrimChoice::kMostControllable the local minimum of the search whose linearization
+/// reaches its weakest needed mode best; the trim's dipole_choice says which, and why.
+Linearized chosen_trim(const model::NCraftModel& model, const model::FormationTrimRequest& request) {
+  Linearized best = linearize(model, model::trim_formation(request));
+  if (request.choice == model::TrimChoice::kLeastNorm || best.trim.other_minima_G_Am2.empty()) return best;
+  const double least_norm_margin = weakest_needed_margin(best.lin);
+  double best_margin = least_norm_margin;
+  std::size_t tried = 1;
+  const std::vector<std::vector<Eigen::Vector3d>> others = best.trim.other_minima_G_Am2;
+  for (const auto& dipoles : others) {
+    model::FormationTrimRequest fixed = request;
+    fixed.dipoles_G_Am2 = dipoles;
+    try {
+      Linearized candidate = linearize(model, model::trim_formation(fixed));
+      ++tried;
+      const double margin = weakest_needed_margin(candidate.lin);
+      if (margin > best_margin) {
+        best_margin = margin;
+        candidate.trim.other_minima_G_Am2 = others;
+        best = std::move(candidate);
+      }
+    } catch (const model::FormationTrimError&) {
+      // a minimum of the forces whose torques the wheels cannot hold: not a candidate
+    }
+  }
+  best.trim.dipole_choice = fmt::format(
+      "most controllable of {} local minima (weakest PBH margin of the modes that need control {:.3g}; "
+      "the least-norm trim's {:.3g}; dipole norm {:.6g} A·m²)",
+      tried, best_margin, least_norm_margin, best.trim.dipole_norm_Am2);
+  return best;
+}
+
+/// "p1.drho_z" for the chart's "sc1.drho_z", with the request's names (unchanged without them).
+std::string named(const std::string& generic, const std::vector<std::string>& names) {
+  const std::size_t dot = generic.find('.');
+  if (generic.rfind("sc", 0) != 0 || dot == std::string::npos) return generic;
+  const std::size_t index = static_cast<std::size_t>(std::stoul(generic.substr(2, dot - 2))) - 1;
+  return index < names.size() ? names[index] + generic.substr(dot) : generic;
+}
+
+/// Why the linearization is not stabilizable, in the scenario's terms: each unreachable mode's frequency (also as a
+/// multiple of the spin) and shape by craft and DOF, the causes checked, and what else to try.
+std::string unreachable_modes(const model::FormationTrimRequest& request, const Linearized& l) {
+  std::vector<std::string> names;
+  for (const std::string& n : l.lin.reduced_names) names.push_back(named(n, request.names));
+  const linear::ModalAnalysis modes = linear::analyze_state_modes(l.lin.A, names, l.lin.reduced_scale);
+  const double spin = std::abs(l.trim.spin_rate_rad_s);
+  std::string text;
+  bool out_of_plane = false;
+  for (const std::complex<double>& lambda : l.lin.controllability.uncontrollable_eigenvalues) {
+    if (lambda.imag() < 0) continue;  // the conjugate says the same
+    const auto nearest = std::min_element(modes.modes.begin(), modes.modes.end(), [&](const auto& a, const auto& b) {
+      return std::abs(a.eigenvalue - lambda) < std::abs(b.eigenvalue - lambda);
+    });
+    std::string shape;
+    for (const linear::Participation& p : nearest->dominant) {
+      shape += fmt::format("{}{} {:.0f} %", shape.empty() ? "" : ", ", p.dof, 100 * p.share);
+      out_of_plane =
+          out_of_plane || p.dof.find("drho_z") != std::string::npos || p.dof.find("drho_dot_z") != std::string::npos;
+    }
+    text += fmt::format("{}{:.4g}{}{:.4g}i 1/s ({:.4g} Ω): {}", text.empty() ? "" : "; ", lambda.real(),
+                        lambda.imag() == 0 ? "" : " ±", std::abs(lambda.imag()), std::abs(lambda.imag()) / spin, shape);
+  }
+  // The causes checked, each said as found.
+  std::vector<std::string> checked;
+  double largest = 0.0;
+  bool planar_dipoles = true;
+  for (const auto& mu : l.trim.dipole_G_Am2) {
+    largest = std::max(largest, mu.norm());
+  }
+  for (std::size_t i = 0; i < l.trim.dipole_G_Am2.size(); ++i) {
+    const Eigen::Vector3d& mu = l.trim.dipole_G_Am2[i];
+    if (mu.norm() < 1e-9 * largest) {
+      checked.push_back(fmt::format("craft {} has no trim dipole, so its coils exert no force to first order",
+                                    named(fmt::format("sc{}.", i + 1), request.names)));
+    }
+    planar_dipoles = planar_dipoles && std::abs(mu.z()) <= 1e-12 * largest;
+  }
+  if (planar_dipoles && out_of_plane) {
+    checked.push_back(
+        "every trim dipole lies in the spin plane (the trim is symmetric about it), so the out-of-plane motion this "
+        "mode is made of is reached only through the coils' out-of-plane components");
+  }
+  if (checked.empty()) checked.push_back("no craft without a trim dipole, and no symmetry of the kinds emff checks");
+  std::string causes;
+  for (const std::string& c : checked) causes += (causes.empty() ? "" : "; ") + c;
+  const std::size_t others = l.trim.other_minima_G_Am2.size();
+  const std::string other_trims =
+      request.choice == model::TrimChoice::kMostControllable
+          ? std::string("no local minimum the search found reaches it")
+      : others > 0 ? fmt::format(
+                         "[spin] trim = \"most_controllable\" tries the {} other local minim{} the search "
+                         "found",
+                         others, others == 1 ? "um" : "a")
+                   : std::string("the search found no other local minimum of the dipoles to try");
+  return fmt::format(
+      "relative to the centre of mass the array is not stabilizable: no input reaches the mode{} at {}. Checked: {}. "
+      "What could reach it: another trim ({}), a torque-source wheel on the axis the mode turns, or another spin "
+      "axis or attitude",
+      l.lin.controllability.uncontrollable_eigenvalues.size() > 2 ? "s" : "", text, causes, other_trims);
+}
+
+}  // namespace
+
 std::unique_ptr<DesignedFormation> design_formation(const model::FormationTrimRequest& request,
                                                     const control::FormationLqrWeights& weights,
                                                     const std::string& cost_level, const ActuatorLimits& limits) {
   model::NCraftModel model(request.craft);
-  model::FormationTrim trim = model::trim_formation(request);
-  model::RotatingFrameChart chart = linear::formation_chart(model, trim);
-  linear::FormationLinearization lin =
-      linear::linearize_formation(chart, trim.input, linear::formation_input_scale(model, trim));
+  Linearized chosen = chosen_trim(model, request);
+  if (!chosen.lin.controllability.stabilizable) throw std::invalid_argument(unreachable_modes(request, chosen));
+  auto& [trim, chart, lin] = chosen;
   control::FormationLqrWeights complete =
       control::complete_weights(weights, trim, request.craft, actuator_maxima(limits, request.craft.size()));
   control::FormationLqr design = control::design_formation_lqr(lin, chart, complete, cost_level);

@@ -124,7 +124,8 @@ def test_the_trim_meets_the_forces_with_the_least_norm(name, tmp_path):
     assert d["trim"]["starts_at_minimum"] >= 1
 
 
-@pytest.mark.parametrize("name", ["collinear_three", "collinear_five", "triangle", "triangle_apex"])
+@pytest.mark.parametrize("name", ["collinear_three", "collinear_five", "triangle", "triangle_tilted", "square",
+                                  "hexagon"])
 def test_the_shipped_arrays_converge(name, tmp_path):
     r = run("simulate", "--scenario", SCENARIOS / f"{name}.toml", "--out", tmp_path, "--json")
     assert r.returncode == 0, r.stderr
@@ -144,7 +145,7 @@ def test_the_shipped_arrays_converge(name, tmp_path):
     assert f"h_{names[1]}.wheel_3" in header
 
 
-@pytest.mark.parametrize("name", ["triangle", "triangle_apex"])
+@pytest.mark.parametrize("name", ["triangle", "triangle_tilted"])
 def test_arrays_without_weights_are_designed_with_weights_from_the_array(name):
     # Bryson's rule, recomputed here from the trim `emff design` reports: 1/(10 % of the nearest craft's distance)²,
     # 1/(that × Ω)², 1/(0.1 rad)², 1/|μ_trim|² on each coil, 1/(0.14 N·m)² on each motor.
@@ -169,6 +170,32 @@ def test_arrays_without_weights_are_designed_with_weights_from_the_array(name):
     w = json.loads(r.stdout)["weights"][0]
     assert w["attitude_per_rad2"] == [5.0, 25.0, 8.0] and "attitude_per_rad2" not in w["from_array"]
     assert len(w["from_array"]) == 5
+
+
+def test_an_unreachable_mode_is_named_with_its_shape_and_what_was_checked():
+    # The square's least-norm coils circulate in the spin plane; a pair of out-of-plane modes (the craft moving across
+    # the plane) at ±1.727 Ω is reached by no input. The refusal names it in the scenario's craft names, says what
+    # was checked and what else could reach it; the shipped file's `trim = "most_controllable"` designs it.
+    r = run("design", "--scenario", SCENARIOS / "square.toml", "--set", 'spin.trim="least_norm"')
+    assert r.returncode == 2, r.stderr
+    assert "not stabilizable" in r.stderr and "(1.727 Ω)" in r.stderr and "p1.drho_dot_z" in r.stderr, r.stderr
+    assert "every trim dipole lies in the spin plane" in r.stderr and 'trim = "most_controllable"' in r.stderr, r.stderr
+    d = design_json("--scenario", SCENARIOS / "square.toml")
+    assert d["trim"]["dipole_solution"].startswith("most controllable of "), d["trim"]["dipole_solution"]
+    assert d["controllability"]["stabilizable"] and d["riccati_relative_residual"] <= 1e-10
+    least = 4 * 6789.0**2  # the least-norm trim's, four coils of 6,789 A·m²
+    assert d["trim"]["dipole_norm_Am2"] ** 2 > least
+
+
+def test_the_most_controllable_trim_designs_the_hexagon_that_least_norm_cannot():
+    # The hexagon's least-norm trim leaves a mode with a PBH margin of 2.2e-10 and the Riccati solve misses its bar;
+    # another local minimum reaches every mode with a margin of 1.5e-6 and is designed.
+    d = design_json("--scenario", SCENARIOS / "hexagon.toml")
+    assert d["trim"]["dipole_solution"].startswith("most controllable of "), d["trim"]["dipole_solution"]
+    assert d["controllability"]["stabilizable"] and d["riccati_relative_residual"] <= 1e-10
+    assert d["controllability"]["smallest_pbh_margin"] > 1e-7
+    r = run("design", "--scenario", SCENARIOS / "hexagon.toml", "--set", 'spin.trim="least_norm"')
+    assert r.returncode == 3 and "residual_bar" in r.stderr, (r.returncode, r.stderr)
 
 
 def closed_loop_text(extra_craft_key="", extra_root=""):

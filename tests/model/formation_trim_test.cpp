@@ -240,6 +240,18 @@ TEST(FormationTrim, ChoosesDipolesWhoseTorquesTheWheelsCanHold) {
   EXPECT_LE(inertial_trim_residual(request, trim), 1e-12);
 }
 
+TEST(FormationTrim, GivenDipolesAreTheTrimWhenTheyHoldTheArrayAndRefusedWhenNot) {
+  FormationTrimRequest request = random_planar_array_without_torque_sources(4, 11);
+  const FormationTrim searched = trim_formation(request);
+  request.dipoles_G_Am2 = searched.dipole_G_Am2;
+  const FormationTrim given = trim_formation(request);
+  EXPECT_EQ(given.dipole_choice, "given");
+  EXPECT_LE(given.force_residual, 1e-12);
+  EXPECT_LE(inertial_trim_residual(request, given), 1e-12);
+  request.dipoles_G_Am2[1] *= 1.001;  // a 0.1 % stronger coil: the forces no longer balance
+  EXPECT_THROW(trim_formation(request), FormationTrimError);
+}
+
 TEST(FormationTrim, RefusesWhatCannotBeHeld) {
   // Six craft: 18 dipole components against 15 force equations and 5 independent spin-axis torques. No dipoles meet
   // them all (generically), and the refusal names a craft whose torque is left over.

@@ -72,19 +72,18 @@ TEST(FormationArrays, BrysonsRuleIsOneOverEachLargestValueSquared) {
   EXPECT_NEAR(b.dipole_per_A2m4.x(), 1.0 / (eq49_Am2 * eq49_Am2), 1e-9 / (eq49_Am2 * eq49_Am2));
   EXPECT_NEAR(a.dipole_per_A2m4.x(), 1e-8, 1e-20);  // the limit, where it is below the trim dipole
   EXPECT_NEAR(a.dipole_per_A2m4.y(), b.dipole_per_A2m4.y(), 1e-20);
-  EXPECT_NEAR(a.motor_torque_per_N2m2.z(), 400.0, 1e-9);           // 1 / 0.05²
+  EXPECT_NEAR(a.motor_torque_per_N2m2.z(), 400.0, 1e-9);              // 1 / 0.05²
   EXPECT_NEAR(b.motor_torque_per_N2m2.z(), 1 / (0.14 * 0.14), 1e-9);  // the paper's wheels
   // The rate a motor at its largest reaches turning J through 0.1 rad from rest: θ̇ = √(T θ / (2 J)).
   const double J3 = pair.craft[0].inertia_kg_m2[2];
   EXPECT_NEAR(b.attitude_rate_s2_per_rad2.z(), 2 * J3 / (0.14 * 0.1), 1e-9);
 }
 
-TEST(FormationArrays, TheTriangleAndItsApexConvergeAtTheirDefaultsFromFivePercentAndATilt) {
+TEST(FormationArrays, ThePlanarAndTheTiltedTriangleConvergeAtTheirDefaultsFromFivePercentAndATilt) {
   // 5 % of the spacing outward on one craft, 0.03 rad roll on it, the seeded perturbation on: every cost level.
-  model::FormationTrimRequest apex = triangle(10.0, 6);
-  apex.craft.push_back(apex.craft.front());
-  apex.positions_m.emplace_back(0.0, 0.0, 8.0);
-  for (const auto& [name, request] : {std::pair{"triangle", triangle(10.0, 6)}, std::pair{"apex", apex}}) {
+  model::FormationTrimRequest tilted = triangle(10.0, 6);
+  tilted.positions_m[0].z() = 3.0;  // craft 1 raised 3 m out of the others' plane
+  for (const auto& [name, request] : {std::pair{"triangle", triangle(10.0, 6)}, std::pair{"tilted", tilted}}) {
     for (const char* level : {"cheap", "reasonable", "expensive"}) {
       std::shared_ptr<const DesignedFormation> design =
           sim::design_formation(request, weights_from_the_array(static_cast<int>(request.craft.size())), level);

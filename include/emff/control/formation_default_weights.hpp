@@ -27,12 +27,13 @@ struct CraftActuatorMaxima {
 
 /// The largest acceptable values behind one craft's weights.
 struct CraftBrysonMaxima {
-  double position_m = 0.0;             ///< kPositionFractionOfSpacing × the distance to the nearest craft
-  double velocity_m_s = 0.0;           ///< position_m × |Ω|: that deviation over the spin's time scale 1/|Ω|
-  double attitude_rad = 0.0;           ///< kLargestAttitudeError_rad
-  Eigen::Vector3d attitude_rate_rad_s;  ///< √(T_k θ / (2 J_k)): the motor at its largest turning J_k through θ from rest
-  Eigen::Vector3d dipole_Am2;           ///< per coil: min(its limit, the craft's trim dipole |μ0,i|)
-  Eigen::Vector3d motor_torque_Nm;      ///< per motor: its limit, or kDefaultMotorTorque_Nm
+  double position_m = 0.0;    ///< kPositionFractionOfSpacing × the distance to the nearest craft
+  double velocity_m_s = 0.0;  ///< position_m × |Ω|: that deviation over the spin's time scale 1/|Ω|
+  double attitude_rad = 0.0;  ///< kLargestAttitudeError_rad
+  Eigen::Vector3d
+      attitude_rate_rad_s;     ///< √(T_k θ / (2 J_k)): the motor at its largest turning J_k through θ from rest
+  Eigen::Vector3d dipole_Am2;  ///< per coil: min(its limit, the craft's trim dipole |μ0,i|)
+  Eigen::Vector3d motor_torque_Nm;  ///< per motor: its limit, or kDefaultMotorTorque_Nm
 };
 
 /// The largest values of every craft of the trimmed array. A craft whose trim dipole is below 1e-3 of the array's

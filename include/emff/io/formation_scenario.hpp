@@ -45,6 +45,7 @@ struct FormationCraft {
 struct FormationControl {
   double spin_rate_rad_s = 0.0;
   model::WheelMomentumRule wheel_momentum = model::WheelMomentumRule::kCancelOwnShare;
+  model::TrimChoice trim_choice = model::TrimChoice::kLeastNorm;  ///< [spin] trim
   control::FormationLqrWeights weights;  ///< one entry per craft, [control.weights] overridden by [spacecraft.weights]
   std::string default_cost_level;
 };

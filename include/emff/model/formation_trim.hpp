@@ -35,6 +35,13 @@ enum class WheelMomentumRule {
   kRestRelativeToBody,  ///< every wheel at rest relative to its body (Ω_w = 0): the array keeps its momentum
 };
 
+/// Which of the dipoles that hold the array to design on.
+enum class TrimChoice {
+  kLeastNorm,         ///< the least Σ|μ_i|² (the default)
+  kMostControllable,  ///< of the local minima the search found, the one whose linearization's weakest PBH margin
+                      ///< over the modes that need control is largest (least norm on a tie)
+};
+
 struct FormationTrimRequest {
   std::vector<FreeCraftParameters> craft;
   /// Positions at t = 0, when G and the inertial frame coincide (m). Any origin: they are taken relative to their
@@ -45,6 +52,11 @@ struct FormationTrimRequest {
   double spin_rate_rad_s = 0.0;  ///< nonzero; positive is counterclockwise about axis 3
   /// The craft's names, for messages (empty: "spacecraft 1", "spacecraft 2", ...).
   std::vector<std::string> names;
+  /// Dipoles chosen by the caller (G components, one per craft): no search; they must meet the forces (to 1e-9 of
+  /// the largest) and their torques the wheels' balance, or the request is refused. Empty: the least-norm search.
+  std::vector<Eigen::Vector3d> dipoles_G_Am2;
+  /// Which trim of the family sim::design_formation designs on (trim_formation itself always returns least norm).
+  TrimChoice choice = TrimChoice::kLeastNorm;
   WheelMomentumRule wheel_momentum = WheelMomentumRule::kCancelOwnShare;
 };
 
@@ -74,6 +86,10 @@ struct FormationTrim {
   int starts = 0;                                                        ///< deterministic starts of the search
   int starts_converged = 0;   ///< starts that reached a feasible local minimum
   int starts_at_minimum = 0;  ///< of those, how many reached the one returned (within 1e-6 of its norm)
+  /// The other local minima the search found, by increasing norm (one per distinct norm), as G dipoles: the
+  /// candidates TrimChoice::kMostControllable tries. Empty for given dipoles.
+  std::vector<std::vector<Eigen::Vector3d>> other_minima_G_Am2;
+  std::string dipole_choice = "least norm";  ///< how the dipoles were chosen, for people
 
   /// The nominal state at time t: the t = 0 state turned about axis 3 by Ω t (a rigid rotation).
   [[nodiscard]] Eigen::VectorXd state_at(double time_s) const;
