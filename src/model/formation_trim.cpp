@@ -71,29 +71,17 @@ class TrimEquations {
   /// All N forces (N) for physical dipoles (G components).
   template <class S>
   [[nodiscard]] std::vector<Vector3<S>> forces_N(const std::vector<Vector3<S>>& dipoles) const {
-    std::vector<Vector3<S>> out(dipoles.size(), Vector3<S>::Zero());
-    for (std::size_t i = 0; i < dipoles.size(); ++i) {
-      for (std::size_t j = 0; j < dipoles.size(); ++j) {
-        if (i == j) continue;
-        const Vector3<S> offset = (positions_[i] - positions_[j]).cast<S>();
-        out[i] += physics::far_field_force<S>(dipoles[i], dipoles[j], offset);
-      }
-    }
-    return out;
+    return summed_over_the_others<S>(dipoles, [](const Vector3<S>& a, const Vector3<S>& b, const Vector3<S>& r) {
+      return physics::far_field_force<S>(a, b, r);
+    });
   }
 
   /// All N dipole torques (N·m, G components).
   template <class S>
   [[nodiscard]] std::vector<Vector3<S>> torques_Nm(const std::vector<Vector3<S>>& dipoles) const {
-    std::vector<Vector3<S>> out(dipoles.size(), Vector3<S>::Zero());
-    for (std::size_t i = 0; i < dipoles.size(); ++i) {
-      for (std::size_t j = 0; j < dipoles.size(); ++j) {
-        if (i == j) continue;
-        const Vector3<S> offset = (positions_[i] - positions_[j]).cast<S>();
-        out[i] += physics::far_field_torque<S>(dipoles[i], dipoles[j], offset);
-      }
-    }
-    return out;
+    return summed_over_the_others<S>(dipoles, [](const Vector3<S>& a, const Vector3<S>& b, const Vector3<S>& r) {
+      return physics::far_field_torque<S>(a, b, r);
+    });
   }
 
   [[nodiscard]] std::vector<Eigen::Vector3d> dipoles_Am2(const Eigen::VectorXd& x) const {
@@ -121,6 +109,19 @@ class TrimEquations {
   }
 
  private:
+  /// On each craft i, Σ_{j≠i} law(μ_i, μ_j, ρ_i − ρ_j): a far-field force or torque from every other craft.
+  template <class S, class Law>
+  [[nodiscard]] std::vector<Vector3<S>> summed_over_the_others(const std::vector<Vector3<S>>& dipoles, Law law) const {
+    std::vector<Vector3<S>> out(dipoles.size(), Vector3<S>::Zero());
+    for (std::size_t i = 0; i < dipoles.size(); ++i) {
+      for (std::size_t j = 0; j < dipoles.size(); ++j) {
+        if (i == j) continue;
+        out[i] += law(dipoles[i], dipoles[j], Vector3<S>((positions_[i] - positions_[j]).cast<S>()));
+      }
+    }
+    return out;
+  }
+
   static double closest_distance(const std::vector<Eigen::Vector3d>& positions) {
     double closest = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < positions.size(); ++i) {
