@@ -185,6 +185,8 @@ def test_an_unreachable_mode_is_named_with_its_shape_and_what_was_checked():
     assert d["controllability"]["stabilizable"] and d["riccati_relative_residual"] <= 1e-10
     least = 4 * 6789.0**2  # the least-norm trim's, four coils of 6,789 A·m²
     assert d["trim"]["dipole_norm_Am2"] ** 2 > least
+    r = run("design", "--scenario", SCENARIOS / "square.toml", "--set", 'spin.trim="best"')
+    assert r.returncode == 2 and "spin.trim" in r.stderr and '"most_controllable"' in r.stderr, r.stderr
 
 
 def test_the_most_controllable_trim_designs_the_hexagon_that_least_norm_cannot():
