@@ -90,6 +90,15 @@ class TrimEquations {
     return mu;
   }
 
+  /// x scaled by the s > 0 that best meets the equations along its ray: they are homogeneous quadratic, c(s x) =
+  /// s² v(x) − target, so s² = ⟨v, target⟩ / |v|² (x unchanged when that is not positive). A start of the right
+  /// pattern (a regular polygon's circulating coils) then starts on the solution, not a factor away from it.
+  [[nodiscard]] Eigen::VectorXd fitted_to_the_equations(const Eigen::VectorXd& x) const {
+    const Eigen::VectorXd v = residual(x) + target_;
+    const double squared = v.dot(target_) / std::max(v.squaredNorm(), std::numeric_limits<double>::min());
+    return squared > 0 ? Eigen::VectorXd(std::sqrt(squared) * x) : x;
+  }
+
   /// c(x): the scaled force errors of craft 1 … N − 1, then each craft's unbalanceable torque error.
   [[nodiscard]] Eigen::VectorXd residual(const Eigen::VectorXd& x) const {
     return scaled_values<double>(dipoles_Am2(x)) - target_;
@@ -449,7 +458,7 @@ FormationTrim trim_formation(const FormationTrimRequest& request) {
     auto search = [&](const TrimEquations& equations) {
       Search found;
       for (const auto& start : starts) {
-        LocalMinimum local = least_norm_from(equations, start);
+        LocalMinimum local = least_norm_from(equations, equations.fitted_to_the_equations(start));
         found.best_residual = std::min(found.best_residual, local.residual);
         if (local.found) found.minima.push_back(std::move(local));
       }

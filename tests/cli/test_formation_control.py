@@ -125,7 +125,7 @@ def test_the_trim_meets_the_forces_with_the_least_norm(name, tmp_path):
 
 
 @pytest.mark.parametrize("name", ["collinear_three", "collinear_five", "triangle", "triangle_tilted", "square",
-                                  "hexagon"])
+                                  "pentagon", "hexagon"])
 def test_the_shipped_arrays_converge(name, tmp_path):
     r = run("simulate", "--scenario", SCENARIOS / f"{name}.toml", "--out", tmp_path, "--json")
     assert r.returncode == 0, r.stderr
