@@ -153,16 +153,26 @@ TEST(Verdicts, TheDefaultScanFindsTheCheapDesignsEdgeThatABisectionOfLongRunsFin
   EXPECT_LT(*b.critical_failure->diverged_at_s, 60.0) << "a transient, about 11 s in";
 }
 
+/// The same start on the reasonable design with `limits` and with ideal actuators: the counterfactual by which a
+/// saturation cause is checked.
+struct LimitedAndIdeal {
+  RunResult limited, ideal;
+};
+LimitedAndIdeal limited_and_ideal(const ActuatorLimits& limits, double percent) {
+  const PaperDesign p;
+  const PairPlant limited(p.model, p.lin, p.gain, limits);
+  const PairPlant ideal(p.model, p.lin, p.gain);
+  return {run_closed_loop(limited, from_offset(limited, percent)), run_closed_loop(ideal, from_offset(ideal, percent))};
+}
+
 TEST(Verdicts, ASaturatedFailureNamesTheActuatorAndConvergesWithoutTheLimit) {
   // 20 % converges with ideal coils (the reasonable design fails from 30.5 %); with coils limited to 3e4 A·m² the
   // radial coil mu_A1 is held at its limit and the loop runs away. The cause names the coil, and the same start
   // without the limit converges.
-  const PaperDesign p;
   ActuatorLimits limits;
   limits.dipole_Am2 = 3e4;
-  const PairPlant limited(p.model, p.lin, p.gain, limits);
-  const PairPlant ideal(p.model, p.lin, p.gain);
-  const RunResult r = run_closed_loop(limited, from_offset(limited, 20.0));
+  const LimitedAndIdeal runs = limited_and_ideal(limits, 20.0);
+  const RunResult& r = runs.limited;
   ASSERT_EQ(classify(r.outcome.verdict), VerdictClass::kFail) << to_string(r.outcome.verdict);
   ASSERT_TRUE(r.outcome.cause);
   const FailureCause& cause = *r.outcome.cause;
@@ -176,18 +186,16 @@ TEST(Verdicts, ASaturatedFailureNamesTheActuatorAndConvergesWithoutTheLimit) {
   EXPECT_GT(cause.saturated_s, 0.0);
   EXPECT_EQ(cause.saturated_s, use->time_beyond_s);
   for (const LimitUse& u : r.limit_use) EXPECT_LE(u.time_beyond_s, cause.saturated_s) << u.actuator;
-  EXPECT_EQ(run_closed_loop(ideal, from_offset(ideal, 20.0)).outcome.verdict, Verdict::kConverged);
+  EXPECT_EQ(runs.ideal.outcome.verdict, Verdict::kConverged);
 }
 
 TEST(Verdicts, ASaturationOnlyInARunawaysLastMomentsIsNotItsCause) {
   // RW-3 motors limited to 0.5 N·m: the 31 % run's demand stays below it until the yaw blow-up's last 66 ms, and the
   // same start fails without the limit, so the cause is the runaway, not the motor.
-  const PaperDesign p;
   ActuatorLimits limits;
   limits.torque_Nm = 0.5;
-  const PairPlant limited(p.model, p.lin, p.gain, limits);
-  const PairPlant ideal(p.model, p.lin, p.gain);
-  const RunResult r = run_closed_loop(limited, from_offset(limited, 31.0));
+  const LimitedAndIdeal runs = limited_and_ideal(limits, 31.0);
+  const RunResult& r = runs.limited;
   ASSERT_EQ(r.outcome.verdict, Verdict::kDiverged);
   ASSERT_TRUE(r.outcome.cause);
   EXPECT_EQ(r.outcome.cause->kind, CauseKind::kRunaway);
@@ -196,7 +204,7 @@ TEST(Verdicts, ASaturationOnlyInARunawaysLastMomentsIsNotItsCause) {
   ASSERT_NE(motor, r.limit_use.end());
   ASSERT_TRUE(motor->first_beyond_s) << "the motor does saturate, in the blow-up";
   EXPECT_LT(*r.outcome.diverged_at_s - *motor->first_beyond_s, 1.0);
-  EXPECT_EQ(run_closed_loop(ideal, from_offset(ideal, 31.0)).outcome.verdict, Verdict::kDiverged);
+  EXPECT_EQ(runs.ideal.outcome.verdict, Verdict::kDiverged);
 }
 
 }  // namespace
