@@ -118,6 +118,43 @@ void BM_FormationTrimLinearizeDesign(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(sim::design_formation(line_of(n), weights_for(n), "reasonable"));
 }
 BENCHMARK(BM_FormationTrimLinearizeDesign)->Arg(2)->Arg(3)->Arg(5)->Arg(8)->Arg(16)->Unit(benchmark::kMillisecond);
+// The documented maximum and the step below it: one design each (about 3 s and 23 s).
+BENCHMARK(BM_FormationTrimLinearizeDesign)->Arg(32)->Arg(64)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+/// The design's stages apart: the trim's search, then the chart and linearization with its controllability test.
+void BM_FormationTrim(benchmark::State& state) {
+  const model::FormationTrimRequest request = line_of(static_cast<int>(state.range(0)));
+  for (auto _ : state) benchmark::DoNotOptimize(model::trim_formation(request));
+}
+BENCHMARK(BM_FormationTrim)->Arg(8)->Arg(16)->Arg(32)->Arg(64)->Unit(benchmark::kMillisecond);
+
+void BM_FormationLinearize(benchmark::State& state) {
+  const model::FormationTrimRequest request = line_of(static_cast<int>(state.range(0)));
+  const model::NCraftModel model(request.craft);
+  const model::FormationTrim trim = model::trim_formation(request);
+  const model::RotatingFrameChart chart = linear::formation_chart(model, trim);
+  const Eigen::VectorXd input_scale = linear::formation_input_scale(model, trim);
+  for (auto _ : state) benchmark::DoNotOptimize(linear::linearize_formation(chart, trim.input, input_scale));
+}
+BENCHMARK(BM_FormationLinearize)->Arg(8)->Arg(16)->Arg(32)->Arg(64)->Unit(benchmark::kMillisecond);
+
+/// The two controllability tests on one linearization: the PBH test at every eigenvalue (the baseline) and the
+/// staircase form, in the same run.
+void controllability_of_line(benchmark::State& state, linear::ControllabilityTest test) {
+  const linear::FormationLinearization& lin = designed(static_cast<int>(state.range(0))).linearization;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(
+        linear::analyze_controllability(lin.A, lin.B, lin.reduced_scale, lin.input_scale, 1e-10, 1e-10, 1e-8, test));
+  }
+}
+void BM_FormationControllabilityEveryEigenvalue(benchmark::State& state) {
+  controllability_of_line(state, linear::ControllabilityTest::kEveryEigenvalue);
+}
+void BM_FormationControllabilityStaircase(benchmark::State& state) {
+  controllability_of_line(state, linear::ControllabilityTest::kStaircase);
+}
+BENCHMARK(BM_FormationControllabilityEveryEigenvalue)->Arg(5)->Arg(8)->Arg(16)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FormationControllabilityStaircase)->Arg(5)->Arg(8)->Arg(16)->Arg(64)->Unit(benchmark::kMillisecond);
 
 /// One closed-loop run: 10 minutes from the perturbed start, BDF with the exact Jacobian, rtol 1e-10.
 void BM_FormationClosedLoopRun(benchmark::State& state) {

@@ -44,10 +44,18 @@ void print_formation_design(const io::FormationScenario& scenario, const sim::De
   fmt::print(
       "Linearization: {} chart coordinates = {} designed + 6 centre of mass + {} wheel rates nothing depends on\n",
       f.chart.size(), lin.A.rows(), lin.dropped.size());
-  fmt::print("  scaled PBH: {} ({} uncontrollable), Kalman rank {} of {}\n",
-             lin.controllability.controllable ? "controllable" : "NOT controllable",
-             lin.controllability.uncontrollable_eigenvalues.size(), lin.controllability.rank,
-             lin.controllability.state_dimension);
+  const linear::ControllabilityReport& c = lin.controllability;
+  if (c.test == linear::ControllabilityTest::kEveryEigenvalue) {
+    fmt::print("  scaled PBH: {} ({} uncontrollable), Kalman rank {} of {}\n",
+               c.controllable ? "controllable" : "NOT controllable", c.uncontrollable_eigenvalues.size(), c.rank,
+               c.state_dimension);
+  } else {
+    fmt::print(
+        "  scaled staircase form (SLICOT AB01ND; PBH at every eigenvalue only up to {} states): {} (controllable "
+        "subspace {} of {})\n",
+        linear::kEveryEigenvalueStateLimit, c.controllable ? "controllable" : "NOT controllable", c.rank,
+        c.state_dimension);
+  }
   // Which weights the scenario gave, and which follow from the array (Bryson's rule).
   std::size_t derived = 0, families = 0;
   for (const auto& g : f.weights.given) {

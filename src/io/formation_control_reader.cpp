@@ -74,12 +74,15 @@ FormationControl read_formation_control(TableReader& root) {
                       : model::TrimChoice::kMostControllable;
   spin->reject_unknown_keys();
 
+  // [control] is optional: without it the array is designed at the default cost levels with Bryson's weights.
+  c.weights.cost_levels = {{"cheap", 1e-2}, {"reasonable", 1.0}, {"expensive", 1e2}};
   auto control = root.table("control");
   if (!control) {
-    throw root.error("control", "a closed-loop formation ([spin] given) needs a [control] table",
-                     "a [control] table with [control.weights] and optionally [control.cost_levels]");
+    c.default_cost_level = "reasonable";
+    c.weights.craft.emplace_back();
+    c.weights.given.emplace_back();
+    return c;
   }
-  c.weights.cost_levels = {{"cheap", 1e-2}, {"reasonable", 1.0}, {"expensive", 1e2}};
   read_cost_levels(*control, c.weights.cost_levels);
   std::set<std::string> names;
   for (const auto& [name, factor] : c.weights.cost_levels) names.insert(name);

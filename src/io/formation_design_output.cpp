@@ -19,6 +19,15 @@ nlohmann::json complex_json(const Eigen::VectorXcd& v) {
   return eigenvalues_to_json(std::vector<std::complex<double>>(v.data(), v.data() + v.size()));
 }
 
+/// The weakest PBH margin over every eigenvalue, or null where the staircase decided (it tests none of the
+/// controllable eigenvalues, so their margins are not known; the uncontrollable ones have theirs in `pbh`).
+nlohmann::json smallest_pbh_margin_json(const linear::ControllabilityReport& c) {
+  if (c.test != linear::ControllabilityTest::kEveryEigenvalue) return nullptr;
+  double weakest = std::numeric_limits<double>::infinity();
+  for (const auto& p : c.pbh) weakest = std::min(weakest, p.relative_margin);
+  return weakest;
+}
+
 }  // namespace
 
 std::string formation_coordinate_name(const FormationScenario& scenario, const model::RotatingFrameChart& chart,
@@ -96,8 +105,7 @@ nlohmann::json formation_design_to_json(const FormationScenario& scenario, const
     if (j < last || j >= last + 6) reduced.push_back(formation_coordinate_name(scenario, f.chart, j));
   }
   const auto& c = lin.controllability;
-  double weakest = std::numeric_limits<double>::infinity();
-  for (const auto& p : c.pbh) weakest = std::min(weakest, p.relative_margin);
+  const nlohmann::json weakest = smallest_pbh_margin_json(c);
   const Eigen::VectorXcd open = Eigen::EigenSolver<Eigen::MatrixXd>(lin.A, false).eigenvalues();
   return {
       {"kind", "formation_design"},
@@ -117,6 +125,7 @@ nlohmann::json formation_design_to_json(const FormationScenario& scenario, const
       {"controllability",
        {{"controllable", c.controllable},
         {"stabilizable", c.stabilizable},
+        {"test", linear::to_string(c.test)},
         {"kalman_rank", c.rank},
         {"state_dimension", c.state_dimension},
         {"smallest_pbh_margin", weakest},
@@ -158,8 +167,7 @@ nlohmann::json formation_analysis_to_json(const FormationScenario& scenario, con
                          {"dofs", dofs}});
   }
   const auto& c = lin.controllability;
-  double weakest = std::numeric_limits<double>::infinity();
-  for (const auto& p : c.pbh) weakest = std::min(weakest, p.relative_margin);
+  const nlohmann::json weakest = smallest_pbh_margin_json(c);
   // The actuators as built against what the trim needs of them.
   nlohmann::json actuators = nlohmann::json::array();
   const double rpm = 60.0 / (2.0 * std::numbers::pi);
@@ -197,6 +205,7 @@ nlohmann::json formation_analysis_to_json(const FormationScenario& scenario, con
           {"controllability",
            {{"controllable", c.controllable},
             {"stabilizable", c.stabilizable},
+            {"test", linear::to_string(c.test)},
             {"rank", c.rank},
             {"state_dimension", c.state_dimension},
             {"smallest_pbh_margin", weakest},

@@ -65,7 +65,8 @@ nlohmann::json open_loop_to_json(const linear::OpenLoopAnalysis& a) {
                    {"relative_margin", t.relative_margin},
                    {"controllable", t.controllable}});
   }
-  j["controllability"] = {{"rank", c.rank},
+  j["controllability"] = {{"test", linear::to_string(c.test)},
+                          {"rank", c.rank},
                           {"state_dimension", c.state_dimension},
                           {"singular_values", sv},
                           {"rank_relative_tolerance", c.rank_relative_tolerance},

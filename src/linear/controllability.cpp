@@ -4,8 +4,18 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <stdexcept>
+#include <vector>
+
+// SLICOT ships no header: AB01ND as compiled by gfortran (trailing underscore, every argument by pointer,
+// column-major arrays, INTEGER = int, one hidden size_t length per CHARACTER argument).
+extern "C" void ab01nd_(const char* jobz, const int* n, const int* m, double* a, const int* lda, double* b,
+                        const int* ldb, int* ncont, int* indcon, int* nblk, double* z, const int* ldz, double* tau,
+                        const double* tol, int* iwork, double* dwork, const int* ldwork, int* info,
+                        std::size_t jobz_len);
 
 namespace emff::linear {
 namespace {
@@ -42,12 +52,79 @@ void require_positive_tolerance(double tol, const char* name, const char* functi
   }
 }
 
+// The PBH test of [Â − λI, B̂] at one eigenvalue; ab_norm = ‖[Â, B̂]‖₂.
+PbhEigenvalueTest pbh_test(const Eigen::MatrixXd& Ah, const Eigen::MatrixXd& Bh, std::complex<double> lambda,
+                           double ab_norm, double pbh_tol) {
+  const Eigen::Index n = Ah.rows(), m = Bh.cols();
+  Eigen::MatrixXcd M(n, n + m);
+  M.leftCols(n) = Ah.cast<std::complex<double>>();
+  M.leftCols(n).diagonal().array() -= lambda;
+  M.rightCols(m) = Bh.cast<std::complex<double>>();
+  const Eigen::BDCSVD<Eigen::MatrixXcd> svd(M);
+  PbhEigenvalueTest test;
+  test.eigenvalue = lambda;
+  test.smallest_singular_value = svd.singularValues()(n - 1);
+  test.relative_margin = ab_norm > 0.0 ? test.smallest_singular_value / ab_norm : 0.0;
+  test.controllable = test.relative_margin > pbh_tol;
+  return test;
+}
+
+// The staircase form (Â, B̂) → (Zᵀ Â Z, Zᵀ B̂) = ([A_c *; 0 A_u], [B_c; 0]) of SLICOT AB01ND (Konstantinov, Petkov and
+// Christov 1981; Paige 1981): successive rank-revealing QR factorizations, O(n³), backward stable. The controllable
+// subspace has the dimension of A_c; the uncontrollable eigenvalues are those of A_u, exactly (a similarity).
+ControllabilityReport analyze_scaled_staircase(const Eigen::MatrixXd& Ah, const Eigen::MatrixXd& Bh, double pbh_tol,
+                                               double stability_rel_tol) {
+  const int n = static_cast<int>(Ah.rows()), m = static_cast<int>(Bh.cols());
+  ControllabilityReport report;
+  report.test = ControllabilityTest::kStaircase;
+  report.state_dimension = n;
+  report.pbh_relative_tolerance = pbh_tol;
+  Eigen::MatrixXd a = Ah, b = Bh;
+  int ncont = 0, indcon = 0, info = 0, ldz = 1;
+  std::vector<int> nblk(static_cast<std::size_t>(n)), iwork(static_cast<std::size_t>(m));
+  std::vector<double> tau(static_cast<std::size_t>(n));
+  const int ldwork = std::max({1, n, 3 * m}) * 32;  // the minimum is max(1, n, 3m); more lets DORMQR block
+  std::vector<double> dwork(static_cast<std::size_t>(ldwork));
+  double z = 0.0;
+  ab01nd_("N", &n, &m, a.data(), &n, b.data(), &n, &ncont, &indcon, nblk.data(), &z, &ldz, tau.data(), &pbh_tol,
+          iwork.data(), dwork.data(), &ldwork, &info, 1);
+  if (info != 0) {
+    throw std::logic_error(fmt::format("analyze_controllability: SLICOT AB01ND rejected argument {}", -info));
+  }
+  report.rank = ncont;
+  report.rank_relative_tolerance = pbh_tol;
+  report.controllable = ncont == n;
+  report.stabilizable = true;
+  const double a_norm = Eigen::BDCSVD<Eigen::MatrixXd>(Ah).singularValues()(0);
+  report.stability_tolerance = stability_rel_tol * a_norm;
+  if (ncont == n) return report;
+  Eigen::MatrixXd AB(n, n + m);
+  AB << Ah, Bh;
+  const double ab_norm = Eigen::BDCSVD<Eigen::MatrixXd>(AB).singularValues()(0);
+  const Eigen::MatrixXd uncontrollable_part = a.bottomRightCorner(n - ncont, n - ncont);
+  const Eigen::VectorXcd eigenvalues = Eigen::EigenSolver<Eigen::MatrixXd>(uncontrollable_part, false).eigenvalues();
+  for (Eigen::Index k = 0; k < eigenvalues.size(); ++k) {
+    const std::complex<double> lambda = eigenvalues(k);
+    report.uncontrollable_eigenvalues.push_back(lambda);
+    if (!(lambda.real() < -report.stability_tolerance)) report.stabilizable = false;
+    PbhEigenvalueTest test = pbh_test(Ah, Bh, lambda, ab_norm, pbh_tol);
+    test.controllable = false;  // the staircase decided; the margin says how far [Â − λI, B̂] is from rank n − 1
+    report.pbh.push_back(test);
+  }
+  return report;
+}
+
 // Core test on already-scaled matrices (Â, B̂); shared by the controllability and observability analyses.
 ControllabilityReport analyze_scaled(const Eigen::MatrixXd& Ah, const Eigen::MatrixXd& Bh, double pbh_tol,
-                                     double rank_tol, double stability_rel_tol) {
+                                     double rank_tol, double stability_rel_tol, ControllabilityTest test) {
   const Eigen::Index n = Ah.rows();
   const Eigen::Index m = Bh.cols();
+  if (test == ControllabilityTest::kStaircase ||
+      (test == ControllabilityTest::kAutomatic && n > kEveryEigenvalueStateLimit)) {
+    return analyze_scaled_staircase(Ah, Bh, pbh_tol, stability_rel_tol);
+  }
   ControllabilityReport report;
+  report.test = ControllabilityTest::kEveryEigenvalue;
   report.state_dimension = static_cast<int>(n);
   report.pbh_relative_tolerance = pbh_tol;
   report.rank_relative_tolerance = rank_tol;
@@ -78,24 +155,15 @@ ControllabilityReport analyze_scaled(const Eigen::MatrixXd& Ah, const Eigen::Mat
 
   report.controllable = true;
   report.stabilizable = true;
-  Eigen::MatrixXcd M(n, n + m);
   for (Eigen::Index k = 0; k < n; ++k) {
     const std::complex<double> lambda = eigenvalues(k);
-    M.leftCols(n) = Ah.cast<std::complex<double>>();
-    M.leftCols(n).diagonal().array() -= lambda;
-    M.rightCols(m) = Bh.cast<std::complex<double>>();
-    const Eigen::BDCSVD<Eigen::MatrixXcd> svd(M);
-    PbhEigenvalueTest test;
-    test.eigenvalue = lambda;
-    test.smallest_singular_value = svd.singularValues()(n - 1);
-    test.relative_margin = ab_norm > 0.0 ? test.smallest_singular_value / ab_norm : 0.0;
-    test.controllable = test.relative_margin > pbh_tol;
-    if (!test.controllable) {
+    const PbhEigenvalueTest t = pbh_test(Ah, Bh, lambda, ab_norm, pbh_tol);
+    if (!t.controllable) {
       report.controllable = false;
       report.uncontrollable_eigenvalues.push_back(lambda);
       if (!(lambda.real() < -report.stability_tolerance)) report.stabilizable = false;
     }
-    report.pbh.push_back(test);
+    report.pbh.push_back(t);
   }
   return report;
 }
@@ -133,7 +201,7 @@ Eigen::MatrixXd obsv(const Eigen::MatrixXd& A, const Eigen::MatrixXd& C) {
 ControllabilityReport analyze_controllability(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                                               const Eigen::VectorXd& state_scale, const Eigen::VectorXd& input_scale,
                                               double pbh_relative_tolerance, double rank_relative_tolerance,
-                                              double stability_relative_tolerance) {
+                                              double stability_relative_tolerance, ControllabilityTest test) {
   constexpr const char* fn = "analyze_controllability";
   if (A.rows() != A.cols() || A.rows() == 0) {
     throw std::invalid_argument(fmt::format("{}: A must be square and non-empty, got {}×{}", fn, A.rows(), A.cols()));
@@ -153,13 +221,13 @@ ControllabilityReport analyze_controllability(const Eigen::MatrixXd& A, const Ei
 
   const Eigen::MatrixXd Ah = sx.cwiseInverse().asDiagonal() * A * sx.asDiagonal();
   const Eigen::MatrixXd Bh = sx.cwiseInverse().asDiagonal() * B * su.asDiagonal();
-  return analyze_scaled(Ah, Bh, pbh_relative_tolerance, rank_relative_tolerance, stability_relative_tolerance);
+  return analyze_scaled(Ah, Bh, pbh_relative_tolerance, rank_relative_tolerance, stability_relative_tolerance, test);
 }
 
 ObservabilityReport analyze_observability(const Eigen::MatrixXd& A, const Eigen::MatrixXd& C,
                                           const Eigen::VectorXd& state_scale, const Eigen::VectorXd& output_scale,
                                           double pbh_relative_tolerance, double rank_relative_tolerance,
-                                          double stability_relative_tolerance) {
+                                          double stability_relative_tolerance, ControllabilityTest test) {
   constexpr const char* fn = "analyze_observability";
   if (A.rows() != A.cols() || A.rows() == 0) {
     throw std::invalid_argument(fmt::format("{}: A must be square and non-empty, got {}×{}", fn, A.rows(), A.cols()));
@@ -181,8 +249,9 @@ ObservabilityReport analyze_observability(const Eigen::MatrixXd& A, const Eigen:
   const Eigen::MatrixXd Ah = sx.cwiseInverse().asDiagonal() * A * sx.asDiagonal();
   const Eigen::MatrixXd Ch = sy.cwiseInverse().asDiagonal() * C * sx.asDiagonal();
   const ControllabilityReport dual = analyze_scaled(Ah.transpose(), Ch.transpose(), pbh_relative_tolerance,
-                                                    rank_relative_tolerance, stability_relative_tolerance);
+                                                    rank_relative_tolerance, stability_relative_tolerance, test);
   ObservabilityReport report;
+  report.test = dual.test;
   report.state_dimension = dual.state_dimension;
   report.rank = dual.rank;
   report.singular_values = dual.singular_values;
@@ -194,6 +263,18 @@ ObservabilityReport analyze_observability(const Eigen::MatrixXd& A, const Eigen:
   report.pbh_relative_tolerance = dual.pbh_relative_tolerance;
   report.stability_tolerance = dual.stability_tolerance;
   return report;
+}
+
+const char* to_string(ControllabilityTest test) {
+  switch (test) {
+    case ControllabilityTest::kEveryEigenvalue:
+      return "every_eigenvalue";
+    case ControllabilityTest::kStaircase:
+      return "staircase";
+    case ControllabilityTest::kAutomatic:
+      return "automatic";
+  }
+  return "unknown";
 }
 
 }  // namespace emff::linear

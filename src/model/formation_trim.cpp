@@ -4,12 +4,12 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <random>
 
-#include "emff/model/autodiff.hpp"
 #include "emff/physics/constants.hpp"
 #include "emff/physics/dipole.hpp"
 
@@ -56,13 +56,7 @@ class TrimEquations {
       target_.segment(row, t.gyroscopic_B.size()) = t.gyroscopic_B / torque_scale_;
       row += static_cast<int>(t.gyroscopic_B.size());
     }
-    // Forces and torques are homogeneous quadratic in x, so J(x) = Σ_j x_j D_j with D_j = J(e_j): computed once,
-    // they give every Jacobian and the (constant) second derivatives of the constraints.
-    for (int j = 0; j < 3 * n; ++j) {
-      Eigen::VectorXd e = Eigen::VectorXd::Zero(3 * n);
-      e(j) = 1.0;
-      basis_jacobians_.push_back(jacobian_by_autodiff(e));
-    }
+    build_bilinear_terms();
   }
 
   [[nodiscard]] int craft() const { return static_cast<int>(positions_.size()); }
@@ -104,17 +98,26 @@ class TrimEquations {
     return scaled_values<double>(dipoles_Am2(x)) - target_;
   }
 
+  /// ∂c/∂x at x: each term x_iᵀ M x_j of row r adds M x_j to the row's craft-i columns and Mᵀ x_i to its craft-j
+  /// columns. O(N²), where differentiating the N² pairwise laws in 3N directions would be O(N³).
   [[nodiscard]] Eigen::MatrixXd jacobian(const Eigen::VectorXd& x) const {
     Eigen::MatrixXd J = Eigen::MatrixXd::Zero(target_.size(), unknowns());
-    for (int j = 0; j < unknowns(); ++j) J += x(j) * basis_jacobians_[static_cast<std::size_t>(j)];
+    for (const BilinearTerm& t : terms_) {
+      J.block<1, 3>(t.row, 3 * t.i) += (t.M * x.segment<3>(3 * t.j)).transpose();
+      J.block<1, 3>(t.row, 3 * t.j) += x.segment<3>(3 * t.i).transpose() * t.M;
+    }
     return J;
   }
 
-  /// Σ_k λ_k ∇²c_k: column j is D_jᵀ λ (c is quadratic, so this does not depend on x).
+  /// Σ_k λ_k ∇²c_k (c is quadratic, so this does not depend on x): each term adds λ_r M to block (i, j) and its
+  /// transpose to block (j, i).
   [[nodiscard]] Eigen::MatrixXd constraint_hessian(const Eigen::VectorXd& lambda) const {
-    Eigen::MatrixXd H(unknowns(), unknowns());
-    for (int j = 0; j < unknowns(); ++j) H.col(j) = basis_jacobians_[static_cast<std::size_t>(j)].transpose() * lambda;
-    return 0.5 * (H + H.transpose());
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(unknowns(), unknowns());
+    for (const BilinearTerm& t : terms_) {
+      H.block<3, 3>(3 * t.i, 3 * t.j) += lambda(t.row) * t.M;
+      H.block<3, 3>(3 * t.j, 3 * t.i) += lambda(t.row) * t.M.transpose();
+    }
+    return H;
   }
 
  private:
@@ -160,28 +163,69 @@ class TrimEquations {
     return c;
   }
 
-  /// ∂c/∂x at x, one forward AutoDiff pass per column.
-  [[nodiscard]] Eigen::MatrixXd jacobian_by_autodiff(const Eigen::VectorXd& x) const {
-    Eigen::MatrixXd J(target_.size(), unknowns());
-    for (int k = 0; k < unknowns(); ++k) {
-      std::vector<Vector3<AutoDiffDirectional>> mu(static_cast<std::size_t>(craft()));
-      for (int i = 0; i < craft(); ++i) {
-        for (int a = 0; a < 3; ++a) {
-          mu[static_cast<std::size_t>(i)](a) = AutoDiffDirectional(
-              dipole_scale_ * x(3 * i + a), Eigen::Matrix<double, 1, 1>(3 * i + a == k ? dipole_scale_ : 0.0));
+  /// Row r of c is Σ x_iᵀ M x_j over its terms: the far-field force and torque are bilinear in the two dipoles
+  /// (Eqs. 1-2 of docs/n-craft-model.md), so M(k, l) is the law at the unit dipoles e_k, e_l, in scaled units.
+  struct BilinearTerm {
+    int row, i, j;
+    Eigen::Matrix3d M;
+  };
+
+  template <class Law>
+  static std::array<Eigen::Matrix3d, 3> law_tensor(Law law, const Eigen::Vector3d& r) {
+    std::array<Eigen::Matrix3d, 3> out;
+    for (int k = 0; k < 3; ++k) {
+      for (int l = 0; l < 3; ++l) {
+        const Eigen::Vector3d v = law(Eigen::Vector3d::Unit(k), Eigen::Vector3d::Unit(l), r);
+        for (int c = 0; c < 3; ++c) out[static_cast<std::size_t>(c)](k, l) = v(c);
+      }
+    }
+    return out;
+  }
+
+  void build_bilinear_terms() {
+    const int n = craft();
+    const double force_factor = dipole_scale_ * dipole_scale_ / force_scale_;
+    const double torque_factor = dipole_scale_ * dipole_scale_ / torque_scale_;
+    int torque_row = 3 * (n - 1);
+    std::vector<int> first_torque_row(static_cast<std::size_t>(n));
+    for (std::size_t i = 0; i < torques_.size(); ++i) {
+      first_torque_row[i] = torque_row;
+      torque_row += static_cast<int>(torques_[i].directions_B.rows());
+    }
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j < n; ++j) {
+        if (i == j) continue;
+        const Eigen::Vector3d r = positions_[static_cast<std::size_t>(i)] - positions_[static_cast<std::size_t>(j)];
+        if (i + 1 < n) {
+          const auto F = law_tensor([](const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                       const Eigen::Vector3d& d) { return physics::far_field_force<double>(a, b, d); },
+                                    r);
+          for (int c = 0; c < 3; ++c)
+            terms_.push_back({3 * i + c, i, j, force_factor * F[static_cast<std::size_t>(c)]});
+        }
+        if (static_cast<std::size_t>(i) < torques_.size() &&
+            torques_[static_cast<std::size_t>(i)].directions_B.rows()) {
+          const UnbalanceableTorque& t = torques_[static_cast<std::size_t>(i)];
+          const auto T = law_tensor([](const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                       const Eigen::Vector3d& d) { return physics::far_field_torque<double>(a, b, d); },
+                                    r);
+          const Eigen::MatrixXd P = t.directions_B * t.C_BG;  // G components → the unbalanceable directions
+          for (Eigen::Index q = 0; q < P.rows(); ++q) {
+            Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+            for (int c = 0; c < 3; ++c) M += P(q, c) * T[static_cast<std::size_t>(c)];
+            terms_.push_back(
+                {first_torque_row[static_cast<std::size_t>(i)] + static_cast<int>(q), i, j, torque_factor * M});
+          }
         }
       }
-      const auto c = scaled_values<AutoDiffDirectional>(mu);
-      for (Eigen::Index r = 0; r < c.size(); ++r) J(r, k) = c(r).derivatives()(0);
     }
-    return J;
   }
 
   std::vector<Eigen::Vector3d> positions_;
   std::vector<UnbalanceableTorque> torques_;
   double force_scale_, torque_scale_, dipole_scale_;
   Eigen::VectorXd target_;
-  std::vector<Eigen::MatrixXd> basis_jacobians_;
+  std::vector<BilinearTerm> terms_;
 };
 
 constexpr double kFeasibleTolerance = 1e-13;    // scaled force error

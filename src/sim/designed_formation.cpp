@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "emff/linear/modal_analysis.hpp"
+#include "emff/sim/cancellation.hpp"
 
 namespace emff::sim {
 
@@ -26,7 +27,13 @@ namespace {
 /// The weakest scaled PBH margin over the modes that need control (Re λ ≥ 0, to the report's stability margin): 0
 /// when one of them is unreachable, +∞ when none needs control.
 double weakest_needed_margin(const linear::FormationLinearization& lin) {
-  const linear::ControllabilityReport& c = lin.controllability;
+  // Every eigenvalue's margin is needed here: where the staircase decided (a large array), test them all, at the
+  // cost the staircase saves everywhere else (the choice is asked for by name).
+  const linear::ControllabilityReport c =
+      lin.controllability.test == linear::ControllabilityTest::kEveryEigenvalue
+          ? lin.controllability
+          : linear::analyze_controllability(lin.A, lin.B, lin.reduced_scale, lin.input_scale, 1e-10, 1e-10, 1e-8,
+                                            linear::ControllabilityTest::kEveryEigenvalue);
   double weakest = std::numeric_limits<double>::infinity();
   for (const linear::PbhEigenvalueTest& p : c.pbh) {
     if (p.eigenvalue.real() < -c.stability_tolerance) continue;
@@ -42,6 +49,7 @@ struct Linearized {
 };
 
 Linearized linearize(const model::NCraftModel& model, model::FormationTrim trim) {
+  throw_if_cancelled("before a formation's linearization");
   model::RotatingFrameChart chart = linear::formation_chart(model, trim);
   linear::FormationLinearization lin =
       linear::linearize_formation(chart, trim.input, linear::formation_input_scale(model, trim));
@@ -155,13 +163,17 @@ std::string unreachable_modes(const model::FormationTrimRequest& request, const 
 std::unique_ptr<DesignedFormation> design_formation(const model::FormationTrimRequest& request,
                                                     const control::FormationLqrWeights& weights,
                                                     const std::string& cost_level, const ActuatorLimits& limits) {
+  // A signal is honoured between the stages (the trim, each linearization, the Riccati solve): the longest stage
+  // that cannot stop midway is the Riccati solve, about 17 s at 64 craft (docs/performance.md).
   model::NCraftModel model(request.craft);
   Linearized chosen = chosen_trim(model, request);
   if (!chosen.lin.controllability.stabilizable) throw std::invalid_argument(unreachable_modes(request, chosen));
   auto& [trim, chart, lin] = chosen;
   control::FormationLqrWeights complete =
       control::complete_weights(weights, trim, request.craft, actuator_maxima(limits, request.craft.size()));
+  throw_if_cancelled("before the formation's Riccati solve");
   control::FormationLqr design = control::design_formation_lqr(lin, chart, complete, cost_level);
+  throw_if_cancelled("after the formation's Riccati solve");
   return std::make_unique<DesignedFormation>(DesignedFormation{std::move(model), std::move(trim), std::move(chart),
                                                                std::move(lin), std::move(complete), std::move(design)});
 }

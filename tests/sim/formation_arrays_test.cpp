@@ -2,7 +2,9 @@
 // rule), and the closed loop from a start off the nominal.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "emff/control/formation_default_weights.hpp"
@@ -95,6 +97,69 @@ TEST(FormationArrays, ThePlanarAndTheTiltedTriangleConvergeAtTheirDefaultsFromFi
       EXPECT_EQ(r.outcome.verdict, Verdict::kConverged) << name << " " << level << ": " << to_string(r.outcome.verdict);
     }
   }
+}
+
+}  // namespace
+}  // namespace emff::sim
+
+namespace emff::sim {
+namespace {
+
+/// Paper craft on a regular polygon of `craft` corners and 10 m sides, spinning once in 2 h.
+model::FormationTrimRequest polygon(int craft) {
+  model::FormationTrimRequest r = test_support::paper_craft_on_a_line(craft, 10.0);
+  const double circumradius = 10.0 / (2 * std::sin(std::numbers::pi / craft));
+  for (int k = 0; k < craft; ++k) {
+    const double angle = 2 * std::numbers::pi * k / craft;
+    r.positions_m[static_cast<std::size_t>(k)] =
+        Eigen::Vector3d(circumradius * std::cos(angle), circumradius * std::sin(angle), 0.0);
+  }
+  return r;
+}
+
+linear::FormationLinearization least_norm_linearization(const model::FormationTrimRequest& request) {
+  const model::NCraftModel model(request.craft);
+  const model::FormationTrim trim = model::trim_formation(request);
+  const model::RotatingFrameChart chart = linear::formation_chart(model, trim);
+  return linear::linearize_formation(chart, trim.input, linear::formation_input_scale(model, trim));
+}
+
+TEST(FormationArrays, TheStaircaseAndEveryEigenvaluesPbhAgreeOnTheSquaresUnreachableModes) {
+  // The 10 m square's least-norm trim leaves modes no input reaches (docs/n-craft-control.md §5). The staircase
+  // (what a large array's design uses) and the PBH test at every eigenvalue (what a small one's uses) must name the
+  // same eigenvalues.
+  const linear::FormationLinearization lin = least_norm_linearization(polygon(4));
+  const auto test = [&](linear::ControllabilityTest t) {
+    return linear::analyze_controllability(lin.A, lin.B, lin.reduced_scale, lin.input_scale, 1e-10, 1e-10, 1e-8, t);
+  };
+  const linear::ControllabilityReport stair = test(linear::ControllabilityTest::kStaircase);
+  const linear::ControllabilityReport every = test(linear::ControllabilityTest::kEveryEigenvalue);
+  EXPECT_FALSE(every.stabilizable);
+  EXPECT_EQ(stair.stabilizable, every.stabilizable);
+  ASSERT_EQ(stair.uncontrollable_eigenvalues.size(), every.uncontrollable_eigenvalues.size());
+  EXPECT_EQ(stair.rank, lin.A.rows() - static_cast<Eigen::Index>(every.uncontrollable_eigenvalues.size()));
+  const double spin = polygon(4).spin_rate_rad_s;
+  for (const auto& lambda : every.uncontrollable_eigenvalues) {
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const auto& mu : stair.uncontrollable_eigenvalues) nearest = std::min(nearest, std::abs(mu - lambda));
+    EXPECT_LT(nearest, 1e-6 * spin) << lambda;
+  }
+}
+
+TEST(FormationArrays, TheStaircaseAndEveryEigenvaluesPbhAgreeOnAControllableTenCraftLine) {
+  // 10 craft on a line, wheels at rest: 114 reduced states, above the automatic limit, so the design took the
+  // staircase; the PBH test at every eigenvalue agrees that every mode is reached.
+  model::FormationTrimRequest line = test_support::paper_craft_on_a_line(10, 7.5);
+  line.wheel_momentum = model::WheelMomentumRule::kRestRelativeToBody;
+  const linear::FormationLinearization lin = least_norm_linearization(line);
+  ASSERT_GT(lin.A.rows(), linear::kEveryEigenvalueStateLimit);
+  EXPECT_EQ(lin.controllability.test, linear::ControllabilityTest::kStaircase);
+  EXPECT_TRUE(lin.controllability.controllable);
+  EXPECT_EQ(lin.controllability.rank, lin.A.rows());
+  const linear::ControllabilityReport every =
+      linear::analyze_controllability(lin.A, lin.B, lin.reduced_scale, lin.input_scale, 1e-10, 1e-10, 1e-8,
+                                      linear::ControllabilityTest::kEveryEigenvalue);
+  EXPECT_TRUE(every.controllable);
 }
 
 }  // namespace

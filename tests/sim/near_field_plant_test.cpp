@@ -10,6 +10,7 @@
 #include "emff/control/steady_spin_lqr.hpp"
 #include "emff/linear/linearize.hpp"
 #include "emff/sim/closed_loop_run.hpp"
+#include "emff/sim/initial_deviation.hpp"
 #include "emff/sim/pair_plant.hpp"
 #include "support/limit_use_checks.hpp"
 #include "support/parameter_sets.hpp"

@@ -9,6 +9,7 @@
 
 #include "emff/sim/boundary_scan.hpp"
 #include "emff/sim/closed_loop_run.hpp"
+#include "emff/sim/initial_deviation.hpp"
 #include "emff/sim/pair_plant.hpp"
 #include "support/paper_design.hpp"
 

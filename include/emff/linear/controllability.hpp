@@ -29,14 +29,39 @@ struct PbhEigenvalueTest {
   bool controllable;                ///< relative_margin > pbh_relative_tolerance
 };
 
-/// Result of analyze_controllability: the SVD rank of the Kalman matrix and one PBH test per eigenvalue.
+/// How analyze_controllability decides. The two agree on what they decide (tests/linear/staircase_test.cpp); they
+/// differ in what they cost and in what else they report.
+enum class ControllabilityTest {
+  /// A PBH test at every eigenvalue (one complex SVD of n × (n + m) each: O(n⁴) in all) and the Kalman rank: every
+  /// eigenvalue's margin, which the modal reports and the choice of the most controllable trim read.
+  kEveryEigenvalue,
+  /// The orthogonal staircase form (SLICOT AB01ND, O(n³), backward stable): the controllable subspace's dimension as
+  /// `rank`, the uncontrollable part's eigenvalues, and PBH tests at those eigenvalues only.
+  kStaircase,
+  /// kEveryEigenvalue up to kEveryEigenvalueStateLimit states, kStaircase beyond.
+  kAutomatic,
+};
+
+/// Above this many states kAutomatic takes the staircase: at 100 states the PBH tests take about 0.1 s and grow
+/// like n⁴ (a 16-craft formation's 186 states: 4 s; 64 craft's 762: about an hour).
+inline constexpr int kEveryEigenvalueStateLimit = 100;
+
+/// Result of analyze_controllability: the SVD rank of the Kalman matrix and one PBH test per eigenvalue (or, by the
+/// staircase, the controllable subspace's dimension and the PBH tests at the uncontrollable eigenvalues).
 struct ControllabilityReport {
-  int state_dimension = 0;          ///< n
-  int rank = 0;                     ///< SVD rank of the scaled, column-normalised ctrb(Â, B̂) (σᵢ > tol · σ₁)
-  Eigen::VectorXd singular_values;  ///< of the scaled, column-normalised ctrb(Â, B̂), descending, size n [-]
+  ControllabilityTest test = ControllabilityTest::kEveryEigenvalue;  ///< which test decided (never kAutomatic)
+  int state_dimension = 0;                                           ///< n
+  /// SVD rank of the scaled, column-normalised ctrb(Â, B̂) (σᵢ > tol · σ₁); by the staircase, the dimension of the
+  /// controllable subspace (the same number, found without forming ctrb).
+  int rank = 0;
+  /// Of the scaled, column-normalised ctrb(Â, B̂), descending, size n [-]; empty by the staircase.
+  Eigen::VectorXd singular_values;
   double rank_relative_tolerance = 0.0;  ///< rank threshold relative to the largest singular value [-]
-  std::vector<PbhEigenvalueTest> pbh;    ///< one per eigenvalue of A (repeated eigenvalues repeated), size n
-  std::vector<std::complex<double>> uncontrollable_eigenvalues;  ///< eigenvalues whose PBH test failed [1/s]
+  /// One per eigenvalue of A (repeated eigenvalues repeated), size n; by the staircase one per uncontrollable
+  /// eigenvalue.
+  std::vector<PbhEigenvalueTest> pbh;
+  /// Eigenvalues whose PBH test failed [1/s]; by the staircase, the eigenvalues of the uncontrollable part.
+  std::vector<std::complex<double>> uncontrollable_eigenvalues;
   /// Every PBH test passed. PBH is the decisive test: the Kalman matrix's conditioning degrades like
   /// cond(Â)^{n−1}, so `rank` can under-report for large n; it is kept as the paper's cross-check (Eq. 76).
   bool controllable = false;
@@ -51,18 +76,21 @@ struct ControllabilityReport {
 
 /// Controllability of (A, B) in scaled coordinates x = diag(state_scale) x̂, u = diag(input_scale) û:
 /// Â = S_x⁻¹ A S_x, B̂ = S_x⁻¹ B S_u; PBH test of [Â − λI, B̂] for each eigenvalue λ of A and SVD rank of the
-/// column-normalised ctrb(Â, B̂).
+/// column-normalised ctrb(Â, B̂); or (`test`) the staircase form of (Â, B̂), whose rank decisions take
+/// pbh_relative_tolerance as the smallest reciprocal condition number of a full-rank block.
 /// A: n×n [1/s]; B: n×m; state_scale: n, input_scale: m, entries positive and finite (empty = all ones);
 /// tolerances: relative, > 0. Throws std::invalid_argument on bad sizes, non-finite data or bad scales/tolerances.
 ControllabilityReport analyze_controllability(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                                               const Eigen::VectorXd& state_scale, const Eigen::VectorXd& input_scale,
                                               double pbh_relative_tolerance = 1e-10,
                                               double rank_relative_tolerance = 1e-10,
-                                              double stability_relative_tolerance = 1e-8);
+                                              double stability_relative_tolerance = 1e-8,
+                                              ControllabilityTest test = ControllabilityTest::kAutomatic);
 
 /// Result of analyze_observability: the dual of ControllabilityReport (observable ⇔ (Aᵀ, Cᵀ) controllable).
 struct ObservabilityReport {
-  int state_dimension = 0;               ///< n
+  ControllabilityTest test = ControllabilityTest::kEveryEigenvalue;  ///< which test decided (never kAutomatic)
+  int state_dimension = 0;                                           ///< n
   int rank = 0;                          ///< SVD rank of the scaled, row-normalised obsv(Â, Ĉ)
   Eigen::VectorXd singular_values;       ///< of the scaled, row-normalised obsv(Â, Ĉ), descending, size n [-]
   double rank_relative_tolerance = 0.0;  ///< rank threshold relative to the largest singular value [-]
@@ -81,6 +109,10 @@ struct ObservabilityReport {
 ObservabilityReport analyze_observability(const Eigen::MatrixXd& A, const Eigen::MatrixXd& C,
                                           const Eigen::VectorXd& state_scale, const Eigen::VectorXd& output_scale,
                                           double pbh_relative_tolerance = 1e-10, double rank_relative_tolerance = 1e-10,
-                                          double stability_relative_tolerance = 1e-8);
+                                          double stability_relative_tolerance = 1e-8,
+                                          ControllabilityTest test = ControllabilityTest::kAutomatic);
+
+/// "every_eigenvalue", "staircase" or "automatic".
+const char* to_string(ControllabilityTest test);
 
 }  // namespace emff::linear
