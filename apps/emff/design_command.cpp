@@ -32,6 +32,12 @@ void print_formation_design(const io::FormationScenario& scenario, const sim::De
   } else {
     fmt::print("Steady spin at {:.6g} rad/s (dipoles: {})\n", t.spin_rate_rad_s, t.dipole_choice);
   }
+  if (t.family_dimension > 0) {
+    fmt::print("  the dipoles that hold the array form a family of dimension {} about these (3N = {} components)\n",
+               t.family_dimension, 3 * scenario.craft.size());
+  } else if (t.family_dimension == 0) {
+    fmt::print("  these dipoles are an isolated trim: no others nearby hold the array\n");
+  }
   for (std::size_t i = 0; i < scenario.craft.size(); ++i) {
     fmt::print(
         "  {:<10} at ({:8.3f}, {:8.3f}, {:8.3f}) m  |μ| {:10.4e} A·m²  RW rates ({:.4g}, {:.4g}, {:.4g}) rad/s\n",

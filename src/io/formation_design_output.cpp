@@ -63,6 +63,7 @@ nlohmann::json formation_trim_to_json(const FormationScenario& scenario, const m
       {"dipole_solution",
        t.dipole_choice == "least norm" ? std::string("least norm (sum of |mu_i|^2), local minimum") : t.dipole_choice},
       {"other_local_minima", t.other_minima_G_Am2.size()},
+      {"family_dimension", t.family_dimension >= 0 ? nlohmann::json(t.family_dimension) : nlohmann::json()},
       {"dipole_norm_Am2", t.dipole_norm_Am2},
       {"starts", t.starts},
       {"starts_converged", t.starts_converged},

@@ -9,6 +9,7 @@
 #include <limits>
 #include <numbers>
 #include <random>
+#include <string>
 
 #include "emff/physics/constants.hpp"
 #include "emff/physics/dipole.hpp"
@@ -558,6 +559,21 @@ FormationTrim trim_formation(const FormationTrimRequest& request) {
       }
     }
   }
+  // The family's dimension about the dipoles chosen (searched or given): the null space of the scaled Jacobian of
+  // the forces and the torques the wheels cannot balance (rank to 1e-9 of its largest singular value; the equations
+  // are O(1) in these units, and their dependent rows, one torque row among them, fall to round-off).
+  if (force_scale > 0) {
+    const double mu0 = physics::kVacuumPermeability_T_m_per_A;
+    const double dipole_scale = std::sqrt(2.0 * std::numbers::pi * std::pow(closest, 4) * force_scale / (3.0 * mu0));
+    const TrimEquations family(out.positions_m, out.required_force_N, unbalanceable, force_scale, dipole_scale);
+    Eigen::VectorXd x(3 * static_cast<Eigen::Index>(n));
+    for (std::size_t i = 0; i < n; ++i)
+      x.segment<3>(3 * static_cast<Eigen::Index>(i)) = out.dipole_G_Am2[i] / dipole_scale;
+    const Eigen::VectorXd sv = Eigen::BDCSVD<Eigen::MatrixXd>(family.jacobian(x)).singularValues();
+    const double top = sv.size() > 0 ? sv(0) : 0.0;
+    const int rank = top > 0 ? static_cast<int>((sv.array() > 1e-9 * top).count()) : 0;
+    out.family_dimension = family.unknowns() - rank;
+  }
   const TrimEquations check_forces(out.positions_m, out.required_force_N, {}, std::max(force_scale, 1e-300), 1.0);
   const auto forces = check_forces.forces_N<double>(out.dipole_G_Am2);
   for (std::size_t i = 0; i < n; ++i) {
@@ -610,11 +626,31 @@ FormationTrim trim_formation(const FormationTrimRequest& request) {
     const Eigen::Vector3d particular = cod.solve(b);
     const double balance = (M * particular - b).norm() / torque_scale;
     if (!(balance <= 1e-9)) {
+      // Count what the dipoles must meet: with more independent equations than dipole components, only an array
+      // with symmetry has a trim, and a symmetric array typed to a few decimals leaves a torque at that level.
+      int torque_rows = 0;
+      for (const auto& t : unbalanceable) torque_rows += static_cast<int>(t.directions_B.rows());
+      const int equations = 3 * (static_cast<int>(n) - 1) + std::max(torque_rows - 1, 0),
+                unknowns = 3 * static_cast<int>(n);
+      const std::string why =
+          equations <= unknowns
+              ? std::string()
+              : fmt::format(
+                    ". The dipoles must meet {} independent equations ({} forces, {} torques the wheels cannot "
+                    "balance less one the others imply) with {} components, so a trim exists only at "
+                    "special positions (a regular polygon's symmetry makes one){}",
+                    equations, 3 * (static_cast<int>(n) - 1), torque_rows, unknowns,
+                    balance <= 1e-6
+                        ? fmt::format(": the torque left is {:.1e} of the gross dipole torque, the level of "
+                                      "positions rounded near a symmetric array (type them to full "
+                                      "precision, 17 significant digits)",
+                                      balance)
+                        : std::string(" (these are not near one)"));
       throw FormationTrimError(fmt::format(
           "spacecraft {} cannot hold its attitude on this spin: its wheels leave a torque of {:.3g} N·m unbalanced "
           "(the dipole torque is {:.3g} N·m in body axes [{:.3g}, {:.3g}, {:.3g}]), and no dipoles that hold the "
-          "array's forces avoid it; give that axis a torque-source wheel (axial inertia 0) or another attitude",
-          craft_name(request, i), balance * torque_scale, torque_B.norm(), torque_B(0), torque_B(1), torque_B(2)));
+          "array's forces avoid it{}; give that axis a torque-source wheel (axial inertia 0) or another attitude",
+          craft_name(request, i), balance * torque_scale, torque_B.norm(), torque_B(0), torque_B(1), torque_B(2), why));
     }
     // The free part: nearest the momentum rule's target on the storing axes.
     const Eigen::Vector3d orbital =

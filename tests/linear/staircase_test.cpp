@@ -60,7 +60,8 @@ Planted planted(std::mt19937_64& rng, int controllable_states, const MatrixXd& u
 }
 
 /// Each of `expected` has a match in `found` within the tolerance, one to one.
-void expect_same_eigenvalues(std::vector<std::complex<double>> found, const std::vector<std::complex<double>>& expected) {
+void expect_same_eigenvalues(std::vector<std::complex<double>> found,
+                             const std::vector<std::complex<double>>& expected) {
   ASSERT_EQ(found.size(), expected.size());
   for (const auto& lambda : expected) {
     const auto nearest = std::min_element(found.begin(), found.end(), [&](const auto& a, const auto& b) {
@@ -78,10 +79,10 @@ TEST(Staircase, RecoversAPlantedUnstableUncontrollablePart) {
       0.0, -0.5, 2.0,   //
       0.0, -2.0, -0.5;  // eigenvalues 0.3 and −0.5 ± 2i
   const Planted p = planted(rng, 27, Au, 3);
-  const ControllabilityReport stair = analyze_controllability(p.A, p.B, {}, {}, 1e-10, 1e-10, 1e-8,
-                                                              ControllabilityTest::kStaircase);
-  const ControllabilityReport every = analyze_controllability(p.A, p.B, {}, {}, 1e-10, 1e-10, 1e-8,
-                                                              ControllabilityTest::kEveryEigenvalue);
+  const ControllabilityReport stair =
+      analyze_controllability(p.A, p.B, {}, {}, 1e-10, 1e-10, 1e-8, ControllabilityTest::kStaircase);
+  const ControllabilityReport every =
+      analyze_controllability(p.A, p.B, {}, {}, 1e-10, 1e-10, 1e-8, ControllabilityTest::kEveryEigenvalue);
   EXPECT_EQ(stair.test, ControllabilityTest::kStaircase);
   EXPECT_EQ(every.test, ControllabilityTest::kEveryEigenvalue);
   EXPECT_EQ(stair.rank, 27);  // the controllable subspace
@@ -101,8 +102,8 @@ TEST(Staircase, AStableUncontrollablePartIsStabilizable) {
   MatrixXd Au(2, 2);
   Au << -1.0, 3.0, -3.0, -1.0;  // −1 ± 3i
   const Planted p = planted(rng, 20, Au, 2);
-  const ControllabilityReport stair = analyze_controllability(p.A, p.B, {}, {}, 1e-10, 1e-10, 1e-8,
-                                                              ControllabilityTest::kStaircase);
+  const ControllabilityReport stair =
+      analyze_controllability(p.A, p.B, {}, {}, 1e-10, 1e-10, 1e-8, ControllabilityTest::kStaircase);
   EXPECT_FALSE(stair.controllable);
   EXPECT_TRUE(stair.stabilizable);
   expect_same_eigenvalues(stair.uncontrollable_eigenvalues, p.uncontrollable);

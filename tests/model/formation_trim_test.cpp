@@ -8,6 +8,7 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <string>
 
 #include "emff/model/two_craft_mapping.hpp"
 #include "emff/physics/constants.hpp"
@@ -269,6 +270,80 @@ TEST(FormationTrim, RefusesWhatCannotBeHeld) {
   request.spin_rate_rad_s = 1e-3;
   request.positions_m.pop_back();
   EXPECT_THROW(trim_formation(request), std::invalid_argument);
+}
+
+/// `count` paper craft (RW-3 storing momentum) on a regular polygon of 10 m sides, each coordinate rounded to
+/// `decimals` (or exact).
+FormationTrimRequest regular_polygon(int count, int decimals = -1) {
+  FormationTrimRequest request;
+  const double circumradius = 10.0 / (2 * std::sin(std::numbers::pi / count));
+  for (int k = 0; k < count; ++k) {
+    request.craft.push_back(paper_like_craft());
+    const double angle = 2 * std::numbers::pi * k / count;
+    Eigen::Vector3d p(circumradius * std::cos(angle), circumradius * std::sin(angle), 0.0);
+    if (decimals >= 0) {
+      const double unit = std::pow(10.0, decimals);
+      for (int a = 0; a < 3; ++a) p(a) = std::round(p(a) * unit) / unit;
+    }
+    request.positions_m.push_back(p);
+  }
+  request.spin_rate_rad_s = 2 * std::numbers::pi / 7200;
+  return request;
+}
+
+TEST(FormationTrim, SevenCraftHaveATrimOnlyAtSpecialPositions) {
+  // Seven craft with only RW-1 and RW-2 as torque sources: 24 independent equations (18 forces, 6 spin-axis
+  // torques) for 21 dipole components. The exact heptagon's symmetry makes every spin-axis torque vanish; typed to
+  // six decimals it is refused, with the count and the rounding named; its RW-3 made a torque source holds it.
+  const FormationTrim exact = trim_formation(regular_polygon(7));
+  EXPECT_LE(exact.force_residual, 1e-12);
+  EXPECT_LE(exact.torque_residual, 1e-9);
+  EXPECT_LE(inertial_trim_residual(regular_polygon(7), exact), 1e-12);
+  FormationTrimRequest typed = regular_polygon(7, 6);
+  try {
+    trim_formation(typed);
+    ADD_FAILURE() << "the rounded heptagon's spin-axis torques were held without a torque source";
+  } catch (const FormationTrimError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("24 independent equations"), std::string::npos) << what;
+    EXPECT_NE(what.find("21 components"), std::string::npos) << what;
+    EXPECT_NE(what.find("full precision"), std::string::npos) << what;
+  }
+  for (auto& c : typed.craft) c.wheel_axial_inertia_kg_m2[2] = 0.0;
+  const FormationTrim held = trim_formation(typed);
+  EXPECT_LE(held.force_residual, 1e-12);
+  EXPECT_LE(inertial_trim_residual(typed, held), 1e-12);
+}
+
+TEST(FormationTrim, AnArrayFarFromSymmetricIsRefusedAsSuch) {
+  const FormationTrimRequest request = random_planar_array_without_torque_sources(6, 11);
+  try {
+    trim_formation(request);
+    ADD_FAILURE() << "six craft at random places were held without a torque source on the spin axis";
+  } catch (const FormationTrimError& e) {
+    EXPECT_NE(std::string(e.what()).find("not near one"), std::string::npos) << e.what();
+  }
+}
+
+TEST(FormationTrim, TheFamilysDimensionIsTheCountOrThePairsDerivation) {
+  // The pair about Eq. 49's trim, μ_A = a x̂, μ_B = b x̂ on the x axis: to first order the forces ask
+  // b δa_x + a δb_x = 0, b δa_y + a δb_y = 0, b δa_z + a δb_z = 0, and the spin-axis torques 2b δa_y + a δb_y = 0
+  // (the other is implied), so δa_y = δb_y = 0: rank 4 of 6, a family of dimension 2 (one coil stronger and the
+  // other weaker; both tilted out of the plane oppositely).
+  FormationTrimRequest pair = collinear(2, 15.0, 2 * std::numbers::pi / 7200);
+  EXPECT_EQ(trim_formation(pair).family_dimension, 2);
+  // Generic arrays, every torque source but RW-3: 3N components against 3(N − 1) forces and N − 1 independent
+  // spin-axis torques. Three craft: 9 − 8 = 1; four: 12 − 12 = 0, an isolated trim.
+  EXPECT_EQ(trim_formation(random_planar_array_without_torque_sources(3, 5)).family_dimension, 1);
+  EXPECT_EQ(trim_formation(random_planar_array_without_torque_sources(4, 11)).family_dimension, 0);
+  // With every axis a torque source no torque constrains the dipoles: 3N − 3(N − 1) = 3 at three craft.
+  FormationTrimRequest sources = random_planar_array_without_torque_sources(3, 5);
+  for (auto& c : sources.craft) c.wheel_axial_inertia_kg_m2 = {0.0, 0.0, 0.0};
+  EXPECT_EQ(trim_formation(sources).family_dimension, 3);
+  // Given dipoles get the family they lie in.
+  FormationTrimRequest given = pair;
+  given.dipoles_G_Am2 = trim_formation(pair).dipole_G_Am2;
+  EXPECT_EQ(trim_formation(given).family_dimension, 2);
 }
 
 }  // namespace

@@ -43,7 +43,7 @@ enum class ControllabilityTest {
 };
 
 /// Above this many states kAutomatic takes the staircase: at 100 states the PBH tests take about 0.1 s and grow
-/// like n⁴ (a 16-craft formation's 186 states: 4 s; 64 craft's 762: about an hour).
+/// like n⁴ (a 16-craft formation's 186 states: 3.5 s; 64 craft's 762: about 16 minutes, by n⁴).
 inline constexpr int kEveryEigenvalueStateLimit = 100;
 
 /// Result of analyze_controllability: the SVD rank of the Kalman matrix and one PBH test per eigenvalue (or, by the

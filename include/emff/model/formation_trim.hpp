@@ -90,6 +90,10 @@ struct FormationTrim {
   /// candidates TrimChoice::kMostControllable tries. Empty for given dipoles.
   std::vector<std::vector<Eigen::Vector3d>> other_minima_G_Am2;
   std::string dipole_choice = "least norm";  ///< how the dipoles were chosen, for people
+  /// Dimension of the family of dipoles that hold the array near the chosen ones: 3N minus the rank of the trim
+  /// equations' Jacobian there (forces and the torques the wheels cannot balance). 0: an isolated trim; −1: not
+  /// computed (given dipoles).
+  int family_dimension = -1;
 
   /// The nominal state at time t: the t = 0 state turned about axis 3 by Ω t (a rigid rotation).
   [[nodiscard]] Eigen::VectorXd state_at(double time_s) const;
