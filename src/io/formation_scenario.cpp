@@ -123,7 +123,8 @@ void refuse_trimmed_keys(const TableReader& t) {
        {"velocity_m_s", "body_rate_rad_s", "wheel_rate_rad_s", "dipole_Am2", "wheel_motor_torque_Nm"}) {
     if (t.has(key)) {
       throw t.error(key, "set by the trim in a closed-loop formation ([spin] given)",
-                    "position_m (the nominal place), an optional nominal attitude, the initial_* deviations and "
+                    "position_m (the nominal place), an optional nominal attitude, trim_dipole_G_Am2, the initial_* "
+                    "deviations and "
                     "[spacecraft.weights]");
     }
   }
@@ -174,6 +175,9 @@ FormationCraft read_craft(const toml::table& table, std::size_t index, const std
     refuse_trimmed_keys(t);
     const bool attitude_given = t.has("attitude_quaternion_wxyz") || t.has("attitude_euler_321_rad");
     c.attitude_quaternion_wxyz = attitude_given ? read_attitude(t) : Eigen::Vector4d(1, 0, 0, 0);
+    if (t.has("trim_dipole_G_Am2")) {
+      c.trim_dipole_G_Am2 = vector3(t.triple("trim_dipole_G_Am2", symmetric(kMaxDipole_Am2)));
+    }
     read_start(t, c.name, *start);
     *limits = detail::read_craft_limits(t, true);
     *weights = control->weights.craft.front();
@@ -420,6 +424,9 @@ model::FormationTrimRequest FormationScenario::trim_request() const {
   r.spin_rate_rad_s = control->spin_rate_rad_s;
   r.wheel_momentum = control->wheel_momentum;
   r.choice = control->trim_choice;
+  if (!craft.empty() && craft.front().trim_dipole_G_Am2) {
+    for (const auto& c : craft) r.dipoles_G_Am2.push_back(*c.trim_dipole_G_Am2);
+  }
   return r;
 }
 
@@ -463,6 +470,25 @@ FormationScenario parse_formation_scenario(std::string_view text, const std::str
                                         &weights[i], &given[i], &scenario.limits.craft[i], &craft_start, &origins));
   }
   if (scenario.control) {
+    // Given trim dipoles: on every craft or on none, and not with a choice among searched ones.
+    const auto given_dipoles = std::count_if(scenario.craft.begin(), scenario.craft.end(),
+                                             [](const FormationCraft& c) { return c.trim_dipole_G_Am2.has_value(); });
+    if (given_dipoles > 0 && given_dipoles < static_cast<std::ptrdiff_t>(scenario.craft.size())) {
+      const auto missing = std::find_if(scenario.craft.begin(), scenario.craft.end(),
+                                        [](const FormationCraft& c) { return !c.trim_dipole_G_Am2.has_value(); });
+      const auto index = static_cast<std::size_t>(missing - scenario.craft.begin());
+      TableReader t(*tables[index], fmt::format("spacecraft[{}]", index + 1), source, &origins);
+      throw t.error("trim_dipole_G_Am2",
+                    fmt::format("given on {} of the {} craft, not on \"{}\"", given_dipoles, scenario.craft.size(),
+                                missing->name),
+                    "on every craft (the trim is then checked, not searched) or on none");
+    }
+    if (given_dipoles > 0 && scenario.control->trim_choice == model::TrimChoice::kMostControllable) {
+      throw root.table("spin")->error("trim",
+                                      "\"most_controllable\" chooses among searched trims, but every craft gives "
+                                      "trim_dipole_G_Am2",
+                                      "\"least_norm\" (the default) with given dipoles, or no trim_dipole_G_Am2");
+    }
     scenario.control->weights.craft = std::move(weights);
     // Every family given for every craft: the scenario's weights are complete, nothing is derived.
     const bool all_given = std::all_of(given.begin(), given.end(), [](const control::CraftWeightsGiven& g) {

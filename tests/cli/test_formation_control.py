@@ -189,6 +189,65 @@ def test_an_unreachable_mode_is_named_with_its_shape_and_what_was_checked():
     assert r.returncode == 2 and "spin.trim" in r.stderr and '"most_controllable"' in r.stderr, r.stderr
 
 
+def polygon_out_of_plane_stiffness(count, side_m=10.0, mass_kg=608.9):
+    """The second derivation of docs/n-craft-control.md §5, in NumPy: a regular polygon held by coils circulating in
+    the plane (tangential, equal), its z-force's derivatives by the craft's z offsets (K_zz) and by their coils'
+    out-of-plane components (K_zmu), by central differences of the textbook far-field force."""
+    radius = side_m / (2 * math.sin(math.pi / count))
+    spin = 2 * math.pi / 7200
+    places = np.array([[radius * math.cos(2 * math.pi * k / count), radius * math.sin(2 * math.pi * k / count), 0.0]
+                       for k in range(count)])
+    tangents = np.array([np.cross([0, 0, 1], p / radius) for p in places])
+    inward = forces(tangents, places)[0] @ (-places[0] / radius)
+    dipoles = math.sqrt(mass_kg * spin**2 * radius / inward) * tangents  # Ω² m R inward from each craft's neighbours
+    assert np.abs(forces(dipoles, places) + mass_kg * spin**2 * places).max() < 1e-12 * mass_kg * spin**2 * radius
+    h, k_zz, k_zmu = 1e-4, np.zeros((count, count)), np.zeros((count, count))
+    for j in range(count):
+        up, down = places.copy(), places.copy()
+        up[j, 2] += h
+        down[j, 2] -= h
+        k_zz[:, j] = (forces(dipoles, up)[:, 2] - forces(dipoles, down)[:, 2]) / (2 * h)
+        tilt_up, tilt_down = dipoles.copy(), dipoles.copy()
+        tilt_up[j, 2] += 1.0
+        tilt_down[j, 2] -= 1.0
+        k_zmu[:, j] = (forces(tilt_up, places)[:, 2] - forces(tilt_down, places)[:, 2]) / 2.0
+    return k_zz / mass_kg, k_zmu, spin
+
+
+@pytest.mark.parametrize("count", [4, 8])
+def test_an_even_polygons_unreachable_mode_is_its_alternating_out_of_plane_motion(count, tmp_path):
+    # With every coil in the plane, out-of-plane motion is forced only through the coils' out-of-plane components (a
+    # tilt adds one, (θ × μ)_z). For the circulating coils K_zmu is an antisymmetric circulant, so its Fourier modes
+    # k = 0 (the centre of mass) and k = N/2 (the alternating pattern (−1)^i) get no force: on an even polygon the
+    # alternating motion, an eigenvector of K_zz/m with eigenvalue −ω², is unreachable at ±iω. emff's refusal must name
+    # that frequency.
+    k_zz, k_zmu, spin = polygon_out_of_plane_stiffness(count)
+    assert np.abs(k_zmu + k_zmu.T).max() < 1e-12 * np.abs(k_zmu).max()
+    alternating = np.array([(-1.0) ** i for i in range(count)])
+    assert np.abs(k_zmu.T @ alternating).max() < 1e-12 * np.abs(k_zmu).max()
+    eigenvalue = (alternating @ k_zz @ alternating) / count
+    assert np.abs(k_zz @ alternating - eigenvalue * alternating).max() < 1e-9 * np.abs(k_zz).max()
+    omega_over_spin = math.sqrt(-eigenvalue) / spin
+    if count == 4:
+        path = SCENARIOS / "square.toml"
+    else:
+        text = (SCENARIOS / "hexagon.toml").read_text()
+        head = text[:text.index("[[spacecraft]]")].replace('trim = "most_controllable"', "")
+        radius = 10.0 / (2 * math.sin(math.pi / count))
+        craft = "".join(
+            f'[[spacecraft]]\nname = "p{k + 1}"\nmass_kg = 608.9\ninertia_kg_m2 = [7.08, 7.08, 10.0]\n'
+            f"wheel_axial_inertia_kg_m2 = [0.0, 0.0, 0.1]\n"
+            f"position_m = [{radius * math.cos(2 * math.pi * k / count)!r}, "
+            f"{radius * math.sin(2 * math.pi * k / count)!r}, 0.0]\n"
+            for k in range(count))
+        path = tmp_path / "octagon.toml"
+        path.write_text(head + craft)
+    r = run("design", "--scenario", path, "--set", 'spin.trim="least_norm"')
+    assert r.returncode == 2 and "not stabilizable" in r.stderr, r.stderr
+    named = float(r.stderr.split(" Ω)")[0].rsplit("(", 1)[1])
+    assert abs(named - omega_over_spin) < 1e-3, (named, omega_over_spin)
+
+
 def test_the_most_controllable_trim_designs_the_hexagon_that_least_norm_cannot():
     # The hexagon's least-norm trim leaves a mode with a PBH margin of 2.2e-10 and the Riccati solve misses its bar;
     # another local minimum reaches every mode with a margin of 1.5e-6 and is designed.
@@ -232,6 +291,55 @@ def test_control_needs_a_spin_and_weights(tmp_path):
     no_weights.write_text(text.replace("[control.weights]", "[control.other]"))
     r = run("design", "--scenario", no_weights)
     assert r.returncode == 2 and "weights" in r.stderr, r.stderr
+
+
+def test_a_formation_without_a_control_table_is_designed_at_the_default_level(tmp_path):
+    text = (SCENARIOS / "triangle.toml").read_text()
+    start, end = text.index("[control]"), text.index("[simulation]")
+    bare = tmp_path / "bare.toml"
+    bare.write_text(text[:start] + text[end:])
+    mine, shipped = design_json("--scenario", bare), design_json("--scenario", SCENARIOS / "triangle.toml")
+    assert mine["cost_level"] == "reasonable"
+    assert np.allclose(mine["gain"], shipped["gain"], rtol=0, atol=1e-12 * np.abs(shipped["gain"]).max())
+
+
+def with_given_dipoles(text, dipoles, skip=None):
+    """The scenario text with trim_dipole_G_Am2 after each craft's position_m line (but the craft `skip`)."""
+    lines, craft, out = text.splitlines(), -1, []
+    for line in lines:
+        out.append(line)
+        if line.startswith("[[spacecraft]]"):
+            craft += 1
+        if line.startswith("position_m") and craft != skip:
+            out.append("trim_dipole_G_Am2 = [" + ", ".join(repr(float(v)) for v in dipoles[craft]) + "]")
+    return "\n".join(out) + "\n"
+
+
+def test_given_trim_dipoles_are_checked_not_searched(tmp_path):
+    # The square's most controllable trim, given back as every craft's trim_dipole_G_Am2 with the least-norm choice:
+    # the same trim and the same gain; a dipole 0.1 % off no longer holds the forces; a craft without the key and a
+    # choice among searched trims are refused with the key.
+    searched = design_json("--scenario", SCENARIOS / "square.toml")
+    dipoles = [c["dipole_G_Am2"] for c in searched["trim"]["spacecraft"]]
+    text = (SCENARIOS / "square.toml").read_text().replace('trim = "most_controllable"', "")
+    given = tmp_path / "given.toml"
+    given.write_text(with_given_dipoles(text, dipoles))
+    mine = design_json("--scenario", given)
+    assert mine["trim"]["dipole_solution"] == "given"
+    assert mine["trim"]["force_residual"] <= 1e-12
+    K, K0 = np.array(mine["gain"]), np.array(searched["gain"])
+    assert np.abs(K - K0).max() <= 1e-8 * np.abs(K0).max()
+    off = [list(d) for d in dipoles]
+    off[1] = [1.001 * v for v in off[1]]
+    given.write_text(with_given_dipoles(text, off))
+    r = run("design", "--scenario", given)
+    assert r.returncode == 2 and "do not hold this array" in r.stderr, r.stderr
+    given.write_text(with_given_dipoles(text, dipoles, skip=2))
+    r = run("design", "--scenario", given)
+    assert r.returncode == 2 and "trim_dipole_G_Am2" in r.stderr and '"p3"' in r.stderr, r.stderr
+    given.write_text(with_given_dipoles((SCENARIOS / "square.toml").read_text(), dipoles))
+    r = run("design", "--scenario", given)
+    assert r.returncode == 2 and "most_controllable" in r.stderr and "trim" in r.stderr, r.stderr
 
 
 def test_an_array_that_cannot_be_held_exits_2_with_the_reason(tmp_path):

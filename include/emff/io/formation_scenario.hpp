@@ -39,6 +39,9 @@ struct FormationCraft {
   Eigen::Vector3d wheel_rate_rad_s = Eigen::Vector3d::Zero();       ///< relative to the body, wheel on each body axis
   Eigen::Vector3d dipole_Am2 = Eigen::Vector3d::Zero();             ///< constant, body components
   Eigen::Vector3d wheel_motor_torque_Nm = Eigen::Vector3d::Zero();  ///< constant, on each wheel
+  /// A closed loop's steady-spin dipole when the scenario gives it (trim_dipole_G_Am2, G components): on every craft
+  /// or on none; checked to hold the array, instead of searched.
+  std::optional<Eigen::Vector3d> trim_dipole_G_Am2;
 };
 
 /// The closed loop's own tables: [spin] and [control].
