@@ -2,11 +2,13 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/SVD>
 #include <algorithm>
 #include <complex>
 #include <limits>
 
 #include "emff/linear/modal_analysis.hpp"
+#include "emff/physics/dipole.hpp"
 #include "emff/sim/cancellation.hpp"
 
 namespace emff::sim {
@@ -96,6 +98,55 @@ std::string named(const std::string& generic, const std::vector<std::string>& na
   return index < names.size() ? names[index] + generic.substr(dot) : generic;
 }
 
+/// With every trim dipole in the spin plane, the out-of-plane motions no coil can force: the patterns v of craft
+/// z-motions with Σ_i v_i ∂F_z,i/∂μ_z,j = 0 for every j, beside the centre of mass's (uniform) one, which Newton's
+/// third law always gives (docs/n-craft-control.md §5: a tilt forces z only through the same coefficients). Each is
+/// said as its signs by craft; empty when the coils reach every pattern.
+std::string unforced_out_of_plane_patterns(const model::FormationTrimRequest& request,
+                                           const model::FormationTrim& trim) {
+  const auto n = static_cast<Eigen::Index>(trim.dipole_G_Am2.size());
+  // ∂F_z,i/∂μ_z,j: the far-field force is bilinear, so each coefficient is the law at a unit z dipole.
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(n, n);
+  const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index j = 0; j < n; ++j) {
+      if (i == j) continue;
+      const auto a = static_cast<std::size_t>(i), b = static_cast<std::size_t>(j);
+      const Eigen::Vector3d r = trim.positions_m[a] - trim.positions_m[b];
+      K(i, j) = physics::far_field_force<double>(trim.dipole_G_Am2[a], z, r).z();
+      K(i, i) += physics::far_field_force<double>(z, trim.dipole_G_Am2[b], r).z();
+    }
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(K.transpose(), Eigen::ComputeFullU);
+  const double top = svd.singularValues()(0);
+  if (!(top > 0)) return {};
+  // The left null space, without the centre of mass's pattern, as an orthonormal basis.
+  const Eigen::VectorXd uniform = Eigen::VectorXd::Ones(n).normalized();
+  const Eigen::Index nullity = (svd.singularValues().array() <= 1e-9 * top).count();
+  if (nullity == 0) return {};
+  Eigen::MatrixXd null = svd.matrixU().rightCols(nullity);
+  null -= uniform * (uniform.transpose() * null);
+  const Eigen::JacobiSVD<Eigen::MatrixXd> basis(null, Eigen::ComputeThinU);
+  std::string out;
+  for (Eigen::Index k = 0; k < basis.singularValues().size(); ++k) {
+    if (basis.singularValues()(k) < 1e-6) continue;
+    Eigen::VectorXd v = basis.matrixU().col(k);
+    Eigen::Index largest = 0;
+    v.cwiseAbs().maxCoeff(&largest);
+    v /= v(largest);  // its largest entry (the first of equals) +1
+    std::string pattern;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      pattern +=
+          fmt::format("{}{} {:+.2g}", pattern.empty() ? "" : ", ",
+                      static_cast<std::size_t>(i) < request.names.size() ? request.names[static_cast<std::size_t>(i)]
+                                                                         : fmt::format("sc{}", i + 1),
+                      std::abs(v(i)) < 1e-9 ? 0.0 : v(i));
+    }
+    out += fmt::format("{}({})", out.empty() ? "" : " and ", pattern);
+  }
+  return out;
+}
+
 /// Why the linearization is not stabilizable, in the scenario's terms: each unreachable mode's frequency (also as a
 /// multiple of the spin) and shape by craft and DOF, the causes checked, and what else to try.
 std::string unreachable_modes(const model::FormationTrimRequest& request, const Linearized& l) {
@@ -135,9 +186,17 @@ std::string unreachable_modes(const model::FormationTrimRequest& request, const 
     planar_dipoles = planar_dipoles && std::abs(mu.z()) <= 1e-12 * largest;
   }
   if (planar_dipoles && out_of_plane) {
-    checked.push_back(
+    const std::string unforced = unforced_out_of_plane_patterns(request, l.trim);
+    std::string cause =
         "every trim dipole lies in the spin plane (the trim is symmetric about it), so the out-of-plane motion this "
-        "mode is made of is reached only through the coils' out-of-plane components");
+        "mode is made of is reached only through the coils' out-of-plane components";
+    if (!unforced.empty()) {
+      cause += fmt::format(
+          ", and those force no craft across the plane along the pattern of z-motions {} (for coils circulating on "
+          "an even polygon the alternating one: docs/n-craft-control.md §5)",
+          unforced);
+    }
+    checked.push_back(std::move(cause));
   }
   if (checked.empty()) checked.push_back("no craft without a trim dipole, and no symmetry of the kinds emff checks");
   std::string causes;

@@ -374,14 +374,17 @@ std::vector<DivergenceBound> FormationPlant::divergence_bounds(const DivergenceB
       const int oi = design_->chart.craft_offset(i), oj = design_->chart.craft_offset(j);
       const Eigen::Vector3d nominal = nominal_places_m_.col(i) - nominal_places_m_.col(j);
       DivergenceBound b;
-      b.name = craft_names_[static_cast<std::size_t>(i)] + "-" + craft_names_[static_cast<std::size_t>(j)];
+      // (Strings built and moved in whole: GCC 12 warns falsely of overlapping copies, -Wrestrict, when a literal is
+      // assigned or appended here and the function is inlined.)
+      b.name =
+          fmt::format("{}-{}", craft_names_[static_cast<std::size_t>(i)], craft_names_[static_cast<std::size_t>(j)]);
       b.kind = BoundKind::kSeparation;
       b.entries = {oi, oi + 1, oi + 2};
       b.subtracted = {oj, oj + 1, oj + 2};
       b.offset = {nominal(0), nominal(1), nominal(2)};
       b.lower = (1.0 - settings.separation_fraction) * nominal.norm();
       b.limit = (1.0 + settings.escape_fraction) * nominal.norm();
-      b.unit = "m";
+      b.unit = std::string("m");
       bounds.push_back(b);
     }
   }

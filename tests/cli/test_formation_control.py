@@ -246,6 +246,11 @@ def test_an_even_polygons_unreachable_mode_is_its_alternating_out_of_plane_motio
     assert r.returncode == 2 and "not stabilizable" in r.stderr, r.stderr
     named = float(r.stderr.split(" Ω)")[0].rsplit("(", 1)[1])
     assert abs(named - omega_over_spin) < 1e-3, (named, omega_over_spin)
+    # The cause checked is said with the pattern itself: every craft, signs alternating.
+    pattern = r.stderr.split("along the pattern of z-motions (")[1].split(")")[0].split(", ")
+    signs = [float(entry.split()[1]) for entry in pattern]
+    assert len(signs) == count and all(abs(abs(v) - 1) < 1e-6 for v in signs), pattern
+    assert all(signs[i] == -signs[i + 1] for i in range(count - 1)), pattern
 
 
 def test_the_most_controllable_trim_designs_the_hexagon_that_least_norm_cannot():
