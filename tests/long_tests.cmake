@@ -28,6 +28,9 @@ set(EMFF_LONG_CXX_TESTS
   RiccatiScaling.WhatScalingBuysOnThePaperModel
   RiccatiScaling.WhatScalingBuys
   SteadySpinLqr.IndependentNewtonKleinmanAgreesWithSlicot
+  FormationArrays.TheStaircaseAndEveryEigenvaluesPbhAgreeOnAControllableTenCraftLine
+  FormationTrim.SevenCraftHaveATrimOnlyAtSpecialPositions
+  FormationTrim.AnArrayFarFromSymmetricIsRefusedAsSuch
   FormationTrim.RandomPlanarArrays
   StabilityBoundary.UnresolvedTrialsAreBracketedAndDoNotEndTheSearch
   StabilityBoundary.GridPointsAreWholeMultiplesOfTheStep

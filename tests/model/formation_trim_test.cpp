@@ -12,6 +12,7 @@
 
 #include "emff/model/two_craft_mapping.hpp"
 #include "emff/physics/constants.hpp"
+#include "support/formation_setup.hpp"
 #include "support/parameter_sets.hpp"
 
 namespace emff::model {
@@ -272,23 +273,10 @@ TEST(FormationTrim, RefusesWhatCannotBeHeld) {
   EXPECT_THROW(trim_formation(request), std::invalid_argument);
 }
 
-/// `count` paper craft (RW-3 storing momentum) on a regular polygon of 10 m sides, each coordinate rounded to
-/// `decimals` (or exact).
+/// `count` paper craft (RW-3 storing momentum) on a regular polygon of 10 m sides, spinning once in 2 h, each
+/// coordinate rounded to `decimals` (or exact).
 FormationTrimRequest regular_polygon(int count, int decimals = -1) {
-  FormationTrimRequest request;
-  const double circumradius = 10.0 / (2 * std::sin(std::numbers::pi / count));
-  for (int k = 0; k < count; ++k) {
-    request.craft.push_back(paper_like_craft());
-    const double angle = 2 * std::numbers::pi * k / count;
-    Eigen::Vector3d p(circumradius * std::cos(angle), circumradius * std::sin(angle), 0.0);
-    if (decimals >= 0) {
-      const double unit = std::pow(10.0, decimals);
-      for (int a = 0; a < 3; ++a) p(a) = std::round(p(a) * unit) / unit;
-    }
-    request.positions_m.push_back(p);
-  }
-  request.spin_rate_rad_s = 2 * std::numbers::pi / 7200;
-  return request;
+  return test_support::paper_craft_on_a_polygon(count, 10.0, decimals);
 }
 
 TEST(FormationTrim, SevenCraftHaveATrimOnlyAtSpecialPositions) {

@@ -18,18 +18,7 @@ using test_support::numbered_craft;
 
 /// Three paper craft on an equilateral triangle of `side_m` sides, each coordinate rounded to `decimals` (or exact).
 model::FormationTrimRequest triangle(double side_m, int decimals = -1) {
-  model::FormationTrimRequest r = test_support::paper_craft_on_a_line(3, side_m);
-  const double circumradius = side_m / std::sqrt(3.0);
-  for (int k = 0; k < 3; ++k) {
-    const double angle = 2 * std::numbers::pi * k / 3;
-    Eigen::Vector3d p(circumradius * std::cos(angle), circumradius * std::sin(angle), 0.0);
-    if (decimals >= 0) {
-      const double unit = std::pow(10.0, decimals);
-      for (int a = 0; a < 3; ++a) p(a) = std::round(p(a) * unit) / unit;
-    }
-    r.positions_m[static_cast<std::size_t>(k)] = p;
-  }
-  return r;
+  return test_support::paper_craft_on_a_polygon(3, side_m, decimals);
 }
 
 /// Every family left to the array.
@@ -105,17 +94,7 @@ TEST(FormationArrays, ThePlanarAndTheTiltedTriangleConvergeAtTheirDefaultsFromFi
 namespace emff::sim {
 namespace {
 
-/// Paper craft on a regular polygon of `craft` corners and 10 m sides, spinning once in 2 h.
-model::FormationTrimRequest polygon(int craft) {
-  model::FormationTrimRequest r = test_support::paper_craft_on_a_line(craft, 10.0);
-  const double circumradius = 10.0 / (2 * std::sin(std::numbers::pi / craft));
-  for (int k = 0; k < craft; ++k) {
-    const double angle = 2 * std::numbers::pi * k / craft;
-    r.positions_m[static_cast<std::size_t>(k)] =
-        Eigen::Vector3d(circumradius * std::cos(angle), circumradius * std::sin(angle), 0.0);
-  }
-  return r;
-}
+model::FormationTrimRequest polygon(int craft) { return test_support::paper_craft_on_a_polygon(craft, 10.0); }
 
 linear::FormationLinearization least_norm_linearization(const model::FormationTrimRequest& request) {
   const model::NCraftModel model(request.craft);

@@ -1,6 +1,7 @@
 #pragma once
 // A trimmed, linearized and designed formation for tests: craft like the paper's (RW-1/2 torque sources, RW-3
 // storing momentum), on a line or anywhere, with the paper's weights written per craft.
+#include <cmath>
 #include <memory>
 #include <numbers>
 #include <optional>
@@ -67,6 +68,23 @@ inline model::FormationTrimRequest paper_craft_on_a_line(int count, double spaci
     r.positions_m.emplace_back((i - 0.5 * (count - 1)) * spacing_m, 0.0, 0.0);
   }
   r.spin_rate_rad_s = paper_table2().spin_rate_rad_s;
+  return r;
+}
+
+/// `count` of the paper's craft on a regular polygon of `side_m` sides about the origin (the first on the x axis),
+/// spinning as the paper's pair; each coordinate rounded to `decimals` when given (as a user types them).
+inline model::FormationTrimRequest paper_craft_on_a_polygon(int count, double side_m, int decimals = -1) {
+  model::FormationTrimRequest r = paper_craft_on_a_line(count, side_m);
+  const double circumradius = side_m / (2 * std::sin(std::numbers::pi / count));
+  for (int k = 0; k < count; ++k) {
+    const double angle = 2 * std::numbers::pi * k / count;
+    Eigen::Vector3d p(circumradius * std::cos(angle), circumradius * std::sin(angle), 0.0);
+    if (decimals >= 0) {
+      const double unit = std::pow(10.0, decimals);
+      for (int a = 0; a < 3; ++a) p(a) = std::round(p(a) * unit) / unit;
+    }
+    r.positions_m[static_cast<std::size_t>(k)] = p;
+  }
   return r;
 }
 
