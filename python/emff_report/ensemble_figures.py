@@ -8,6 +8,7 @@ every dispersion split by verdict (montecarlo).
 """
 import json
 import math
+import re
 import sys
 
 from . import figures
@@ -194,6 +195,29 @@ def fig_sweep(result):
     return fig
 
 
+# Units from a scenario key's name: the keys carry them as suffixes (body_mass_kg, body_inertia_kg_m2, radius_m);
+# the pair's start coordinates are named by the paper's symbols (docs/scenarios.md, [simulation.initial]).
+_UNIT_SUFFIXES = (("_kg_m2", "kg·m²"), ("_A_m_per_kg", "A·m/kg"), ("_Am2", "A·m²"), ("_Nms", "N·m·s"), ("_Nm", "N·m"),
+                  ("_rad_s", "rad/s"), ("_m_s", "m/s"), ("_rpm", "rpm"), ("_rad", "rad"), ("_kg", "kg"), ("_m", "m"),
+                  ("_s", "s"), ("_A", "A"), ("_percent", "%"))
+_PAIR_START_UNITS = {"r": "m", "r_dot": "m/s", "expansion_percent": "%"}
+
+
+def unit_of_key(key):
+    """The unit of a dispersed scenario key (or of an ensemble metric), '' when its name does not say."""
+    name = re.sub(r"\[\d+\]", "", key).split(".")[-1]
+    if key.startswith("simulation.initial.") and "." not in key[len("simulation.initial."):]:
+        if name in _PAIR_START_UNITS:
+            return _PAIR_START_UNITS[name]
+        if name.endswith("_dot"):
+            return "rad/s"
+        return "rad"  # the pair's angles: phi, psi, alpha1..3, beta1..3
+    for suffix, unit in _UNIT_SUFFIXES:
+        if name.endswith(suffix):
+            return unit
+    return ""
+
+
 def fig_montecarlo(result):
     hists = result["histograms"]
     keys = list(hists)
@@ -212,8 +236,10 @@ def fig_montecarlo(result):
                label="converged")
         ax.bar(edges[:-1], h["not_converged"], width=width, align="edge", bottom=h["converged"],
                color=OUTCOME_STYLE["diverged"][0], label="not converged")
-        ax.set_xlabel(key.replace("simulation.initial.", "initial ") if key != "settling_time_s" else "settling time (s)",
-                      fontsize=8)
+        label = key.replace("simulation.initial.", "initial ") if key != "settling_time_s" else "settling time"
+        unit = unit_of_key(key)
+        ax.set_xlabel(f"{label} ({unit})" if unit else label, fontsize=8)
+        ax.set_ylabel("samples", fontsize=8)
         ax.tick_params(labelsize=7)
         if k == 0:
             ax.legend(fontsize=7)

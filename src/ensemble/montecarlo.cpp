@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <string>
 
 #include "emff/ensemble/ensemble_records.hpp"
+#include "emff/ensemble/sample_statistics.hpp"
 #include "emff/io/digest.hpp"
 #include "emff/io/json.hpp"
 #include "emff/io/run_output.hpp"
@@ -162,15 +164,35 @@ nlohmann::json montecarlo_summary(const io::Scenario& scenario, nlohmann::json h
                           {"expected_variance", d.expected_variance()}});
     histograms[d.key] = histogram(v, passed, d.support_low(), d.support_high(), 20);
   }
-  std::vector<double> settling;
-  for (const auto& r : records) {
-    if (r["converged"].get<bool>() && r.contains("settling_time_s") && !r["settling_time_s"].is_null()) {
-      settling.push_back(r["settling_time_s"].get<double>());
+  // The metrics of the runs, each with its unit, NumPy's statistics and a histogram over the data's own range
+  // (settling times of converged samples only; the others of every sample that ran).
+  struct Metric {
+    const char* key;
+    const char* unit;
+    bool converged_only;
+  };
+  nlohmann::json metric_statistics = nlohmann::json::object();
+  for (const Metric& m : {Metric{"settling_time_s", "s", true}, Metric{"final_scaled_deviation", "1", false},
+                          Metric{"peak_dipole_Am2", "A·m²", false}, Metric{"peak_torque_Nm", "N·m", false}}) {
+    std::vector<double> v;
+    for (const auto& r : records) {
+      if (m.converged_only && !r["converged"].get<bool>()) continue;
+      if (r.contains(m.key) && r[m.key].is_number()) v.push_back(r[m.key].get<double>());
     }
-  }
-  if (!settling.empty()) {
-    histograms["settling_time_s"] = histogram(settling, std::vector<bool>(settling.size(), true), 0.0,
-                                              *std::max_element(settling.begin(), settling.end()), 20);
+    const SampleStatistics st = sample_statistics(v);
+    const std::vector<double> edges = data_bin_edges(v);
+    metric_statistics[m.key] = {{"unit", m.unit},  {"count", st.count},
+                                {"mean", st.mean}, {"std", st.standard_deviation},
+                                {"q05", st.q05},   {"q50", st.q50},
+                                {"q95", st.q95},   {"min", st.min},
+                                {"max", st.max},   {"histogram", {{"edges", edges}, {"counts", bin_counts(v, edges)}}}};
+    if (std::string(m.key) == "settling_time_s" && !v.empty()) {
+      // The figure's histogram of settling times: the same data-derived bins (before, 20 bins from 0, which put
+      // every sample of a narrow spread in one bin).
+      histograms["settling_time_s"] = {{"edges", edges},
+                                       {"converged", bin_counts(v, edges)},
+                                       {"not_converged", std::vector<long>(edges.size() - 1, 0)}};
+    }
   }
   summary["samples"] = records;
   summary["sample_count"] = samples;
@@ -182,6 +204,7 @@ nlohmann::json montecarlo_summary(const io::Scenario& scenario, nlohmann::json h
   summary["worst_samples"] = worst;
   summary["dispersion_statistics"] = statistics;
   summary["histograms"] = histograms;
+  summary["statistics"] = metric_statistics;
   return summary;
 }
 

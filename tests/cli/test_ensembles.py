@@ -263,6 +263,27 @@ def test_montecarlo_runs_the_shipped_default_and_reports_its_statistics(tmp_path
     assert set(result["histograms"]) >= set(keys)
     for ext in ("png", "svg", "csv"):
         assert os.path.getsize(tmp_path / f"montecarlo_reasonable.{ext}") > 100
+    # The metrics' statistics against NumPy's on the samples' own numbers (quantiles by linear interpolation, the
+    # standard deviation with n - 1, Sturges' bins over the data's range), each with its unit.
+    import numpy as np
+
+    units = {"settling_time_s": "s", "final_scaled_deviation": "1", "peak_dipole_Am2": "A·m²", "peak_torque_Nm": "N·m"}
+    assert set(result["statistics"]) == set(units)
+    for key, unit in units.items():
+        st = result["statistics"][key]
+        values = np.array([s[key] for s in result["samples"]
+                           if s[key] is not None and (key != "settling_time_s" or s["converged"])], dtype=float)
+        assert st["unit"] == unit and st["count"] == len(values) > 1, key
+        q05, q50, q95 = np.quantile(values, [0.05, 0.5, 0.95])
+        scale = max(abs(values).max(), 1e-300)
+        for name, expected in (("mean", values.mean()), ("std", values.std(ddof=1)), ("q05", q05), ("q50", q50),
+                               ("q95", q95), ("min", values.min()), ("max", values.max())):
+            assert abs(st[name] - expected) <= 1e-12 * scale, (key, name, st[name], expected)
+        counts, edges = np.histogram(values, bins="sturges")
+        assert np.allclose(st["histogram"]["edges"], edges, rtol=0, atol=1e-12 * scale), key
+        assert st["histogram"]["counts"] == counts.tolist(), key
+    # The settling times' figure histogram spans the data, not [0, max].
+    assert result["histograms"]["settling_time_s"]["edges"][0] == result["statistics"]["settling_time_s"]["min"]
 
 
 def test_a_montecarlo_sample_is_reproduced_by_simulate_with_its_values(tmp_path):
@@ -349,3 +370,16 @@ def test_set_changes_the_run():
     changed = run("analyze", "--set", "array.spin_period_s=3600", "--json")
     assert base.returncode == 0 and changed.returncode == 0, changed.stderr
     assert base.stdout != changed.stdout
+
+
+def test_the_montecarlo_figure_labels_each_axis_with_its_unit():
+    # The unit comes from the key's own name (the scenario keys carry it as a suffix) or, for the pair's start, from
+    # the paper's symbols.
+    code = ("from emff_report.ensemble_figures import unit_of_key as u; import json; print(json.dumps([u(k) for k in "
+            "['simulation.initial.r', 'simulation.initial.alpha1', 'simulation.initial.alpha1_dot', "
+            "'spacecraft.body_inertia_kg_m2[2]', 'spacecraft[2].mass_kg', 'simulation.initial.p1.offset_x_m', "
+            "'settling_time_s', 'lqr.input_weights[3]']]))")
+    r = subprocess.run([sys.executable if sys.executable.startswith("/usr/bin/") else "/usr/bin/python3", "-c", code],
+                       capture_output=True, text=True, env={**os.environ, "PYTHONPATH": os.path.join(SOURCE, "python")})
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout) == ["m", "rad", "rad/s", "kg·m²", "kg", "m", "s", ""]
