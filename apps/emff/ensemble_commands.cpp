@@ -245,6 +245,8 @@ void run_montecarlo(const MonteCarloOptions& o) {
   const ensemble::ClosedLoopCase nominal = ensemble::prepare_case(scenario, run.cost);  // refuses a bad level
   sim::RunOptions identity_options = nominal.run_options();
   apply_run_options(run, identity_options);
+  // The scenario's own start, which every sample starts from before its draws (each record holds its own).
+  identity_options.start = nominal.scenario_start();
   const nlohmann::json header = ensemble::montecarlo_header(nominal, identity_options, samples, seed);
   const std::filesystem::path stem =
       std::filesystem::path(run.out) /

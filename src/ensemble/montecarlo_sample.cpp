@@ -51,6 +51,7 @@ MonteCarloSample run_montecarlo_sample(const io::Scenario& scenario, const Close
     sim::RunResult result = sim::run_closed_loop(*c->plant, run);
     out.record = io::run_record(sim::summarize(result));
     out.record["perturbation_seed"] = run.perturbation.seed;
+    out.record["start"] = io::start_to_json(*c->plant, run.start);  // the start this sample ran from, drawn or not
     if (options.keep_run) {
       out.run = std::move(result);
       out.plant = c->plant;

@@ -383,3 +383,25 @@ def test_the_montecarlo_figure_labels_each_axis_with_its_unit():
                        capture_output=True, text=True, env={**os.environ, "PYTHONPATH": os.path.join(SOURCE, "python")})
     assert r.returncode == 0, r.stderr
     assert json.loads(r.stdout) == ["m", "rad", "rad/s", "kg·m²", "kg", "m", "s", ""]
+
+
+def test_every_montecarlo_record_holds_the_start_it_ran_from(tmp_path):
+    # The scenario's own start (here alpha2, which no dispersion draws) is in the header and in every sample's start,
+    # beside the drawn coordinates; a sample's start is what `emff simulate` with its values starts from.
+    r = run("montecarlo", "--samples", 3, "--horizon", 600, "--out", tmp_path, "--no-figures", "--json",
+            "--set", "simulation.initial.alpha2=0.01")
+    assert r.returncode == 0, r.stderr
+    result = json.loads(r.stdout)
+    assert result["simulation"]["initial"]["alpha2"] == 0.01
+    for sample in result["samples"]:
+        start = sample["start"]
+        assert start["alpha2"] == 0.01
+        for key, value in sample["values"].items():
+            if key.startswith("simulation.initial."):
+                assert start[key[len("simulation.initial."):]] == value, key
+        s = subprocess.run([EXE, "simulate", "--set", "simulation.initial.alpha2=0.01",
+                            *sum((["--set", f"{k}={v!r}"] for k, v in sample["values"].items()), []),
+                            "--horizon", "600", "--seed", str(sample["perturbation_seed"]), "--json"],
+                           capture_output=True, text=True, timeout=300)
+        assert s.returncode == 0, s.stderr
+        assert json.loads(s.stdout)["initial_deviation"] == start

@@ -50,8 +50,8 @@ TEST(SampleStatistics, BinsAreSturgesOverTheDataAndTheLastBinIsClosed) {
   const std::vector<long> counts = bin_counts(v, edges);
   long total = 0;
   for (long c : counts) total += c;
-  EXPECT_EQ(total, 100);                // 99 falls in the last bin, closed on the right
-  EXPECT_EQ(counts.front(), 13);        // 0 … 12 below 99/8 = 12.375
+  EXPECT_EQ(total, 100);          // 99 falls in the last bin, closed on the right
+  EXPECT_EQ(counts.front(), 13);  // 0 … 12 below 99/8 = 12.375
   // A narrow spread far from zero gets bins across it, not one bin from 0 (the settling times' old histogram).
   const std::vector<double> narrow = data_bin_edges({7000.0, 7001.0, 7002.5, 7003.0});
   EXPECT_DOUBLE_EQ(narrow.front(), 7000.0);
