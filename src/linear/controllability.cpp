@@ -103,11 +103,16 @@ ControllabilityReport analyze_scaled_staircase(const Eigen::MatrixXd& Ah, const 
   const double ab_norm = Eigen::BDCSVD<Eigen::MatrixXd>(AB).singularValues()(0);
   const Eigen::MatrixXd uncontrollable_part = a.bottomRightCorner(n - ncont, n - ncont);
   const Eigen::VectorXcd eigenvalues = Eigen::EigenSolver<Eigen::MatrixXd>(uncontrollable_part, false).eigenvalues();
+  // Each margin costs an SVD of n × (n + m): computed for up to kStaircaseMarginsComputed uncontrollable eigenvalues,
+  // so that a system with most of its states unreachable (B = 0 at 64 craft) does not cost the O(n⁴) the staircase
+  // avoids; beyond, the margins are given as 0 (the staircase found them below the tolerance).
+  const bool margins = eigenvalues.size() <= kStaircaseMarginsComputed;
   for (Eigen::Index k = 0; k < eigenvalues.size(); ++k) {
     const std::complex<double> lambda = eigenvalues(k);
     report.uncontrollable_eigenvalues.push_back(lambda);
     if (!(lambda.real() < -report.stability_tolerance)) report.stabilizable = false;
-    PbhEigenvalueTest test = pbh_test(Ah, Bh, lambda, ab_norm, pbh_tol);
+    PbhEigenvalueTest test{lambda, 0.0, 0.0, false};
+    if (margins) test = pbh_test(Ah, Bh, lambda, ab_norm, pbh_tol);
     test.controllable = false;  // the staircase decided; the margin says how far [Â − λI, B̂] is from rank n − 1
     report.pbh.push_back(test);
   }

@@ -145,6 +145,22 @@ TEST(Staircase, ScalingChangesNothingItDecides) {
   expect_same_eigenvalues(stair.uncontrollable_eigenvalues, p.uncontrollable);
 }
 
+TEST(Staircase, NoInputReachesNothingAndCostsNoSweepOfSvds) {
+  // B = 0 on 200 states: every eigenvalue is uncontrollable. The staircase says so without a PBH SVD per eigenvalue
+  // (their margins are reported as 0 beyond kStaircaseMarginsComputed of them).
+  std::mt19937_64 rng(17);
+  MatrixXd A = random_matrix(rng, 200, 200);
+  A -= 20.0 *
+       MatrixXd::Identity(200, 200);  // every eigenvalue in the left half-plane: stabilizable, though not controllable
+  const ControllabilityReport r =
+      analyze_controllability(A, MatrixXd::Zero(200, 2), {}, {}, 1e-10, 1e-10, 1e-8, ControllabilityTest::kStaircase);
+  EXPECT_EQ(r.rank, 0);
+  EXPECT_FALSE(r.controllable);
+  EXPECT_EQ(r.uncontrollable_eigenvalues.size(), 200U);
+  EXPECT_TRUE(r.stabilizable);  // the circular law puts them within about √200 ≈ 14 of −20
+  for (const auto& t : r.pbh) EXPECT_EQ(t.relative_margin, 0.0);
+}
+
 TEST(Staircase, AutomaticTakesTheStaircaseAboveTheStateLimit) {
   std::mt19937_64 rng(13);
   const int small = emff::linear::kEveryEigenvalueStateLimit, large = small + 1;

@@ -46,6 +46,9 @@ enum class ControllabilityTest {
 /// like n⁴ (a 16-craft formation's 186 states: 3.5 s; 64 craft's 762: about 16 minutes, by n⁴).
 inline constexpr int kEveryEigenvalueStateLimit = 100;
 
+/// The staircase reports PBH margins at up to this many uncontrollable eigenvalues (each an SVD); beyond, 0.
+inline constexpr Eigen::Index kStaircaseMarginsComputed = 32;
+
 /// Result of analyze_controllability: the SVD rank of the Kalman matrix and one PBH test per eigenvalue (or, by the
 /// staircase, the controllable subspace's dimension and the PBH tests at the uncontrollable eigenvalues).
 struct ControllabilityReport {
