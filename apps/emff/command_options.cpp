@@ -122,7 +122,7 @@ Prepared prepare(const CommandOptions& o, io::Scenario scenario, const std::stri
   ensemble::ClosedLoopCase c = ensemble::prepare_case(std::move(scenario), o.cost);
   sim::RunOptions options = c.run_options();
   apply_run_options(o, options);
-  return {std::move(c), options};
+  return {std::move(c), options, {}};
 }
 
 void add_common(CLI::App* cmd, CommandOptions& o, bool with_perturbation_seed) {

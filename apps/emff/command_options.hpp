@@ -58,6 +58,7 @@ void print_verdict_changes(const sim::BoundaryScan& scan);
 struct Prepared {
   ensemble::ClosedLoopCase c;
   sim::RunOptions options;
+  std::string design_source;  ///< the scenario the design came from, when not c.scenario (simulate --design-from)
 };
 /// Designs the scenario at --cost and applies the run options. Refuses an open-loop formation (it has no closed loop)
 /// naming the command.

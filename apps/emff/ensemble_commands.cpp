@@ -197,6 +197,7 @@ struct MonteCarloOptions {
   CLI::Option *samples_given = nullptr, *seed_given = nullptr;
   int worst = 10;
   bool trajectories = false;
+  bool redesign = false;
 };
 
 /// The folder of --trajectories: absent, or emff's own (nothing in it but sample_<i>.csv files).
@@ -230,11 +231,12 @@ void run_montecarlo(const MonteCarloOptions& o) {
         "montecarlo draws the start from [montecarlo.dispersions]; set a fixed part of it with "
         "--set simulation.initial.NAME=VALUE");
   }
-  const io::Scenario scenario = load_scenario_option(run.scenario);
+  io::Scenario scenario = load_scenario_option(run.scenario);
   if (!scenario.closed_loop()) {
     throw std::invalid_argument(
         fmt::format("{}: an open-loop formation has no closed loop to run", scenario.common().source));
   }
+  if (o.redesign) scenario.common().montecarlo.gain = io::SampleGain::kRedesigned;
   ensemble::check_dispersions(scenario);
   const io::MonteCarloSpec& spec = scenario.common().montecarlo;
   std::vector<std::string> keys;
@@ -284,7 +286,9 @@ void run_montecarlo(const MonteCarloOptions& o) {
   const long converged = summary["converged_count"].get<long>();
   fmt::print("emff montecarlo: {} — cost \"{}\", {} samples, seed {}, {} dispersion(s){}\n", label(scenario),
              nominal.level, samples, seed, spec.dispersions.size(),
-             ensemble::disperses_the_design(spec) ? " (each sample trimmed and designed anew)" : "");
+             spec.gain == io::SampleGain::kNominal   ? "; the nominal design on each sample's spacecraft"
+             : ensemble::redesigns_each_sample(spec) ? "; each sample trimmed and designed anew"
+                                                     : "; redesigned, but no draw changes the design");
   fmt::print("  converged {} of {}: {:.4f}, 95 % interval [{:.4f}, {:.4f}] (Wilson)\n", converged, samples,
              summary["converged_fraction"].get<double>(), summary["converged_fraction_interval"]["low"].get<double>(),
              summary["converged_fraction_interval"]["high"].get<double>());
@@ -355,6 +359,9 @@ void register_ensembles(CLI::App& app) {
                                  "The run's seed, a whole number in [0, 2^53]; sample i draws from (seed, i) alone "
                                  "(default: [montecarlo] seed)");
   m->add_option("--worst", mc->worst, "How many worst samples to list (default 10)")->check(CLI::Range(0, 1000));
+  m->add_flag("--redesign", mc->redesign,
+              "Trim and design each sample anew for its own parameters (tests the design procedure; default: the "
+              "nominal design, once, on each sample's spacecraft; or [montecarlo] gain = \"redesigned\")");
   m->add_flag("--trajectories", mc->trajectories,
               "Also write each sample's nonlinear time series to <out>/montecarlo_<level>_trajectories/sample_<i>.csv "
               "(off by default: an ensemble keeps one record per sample, never its trajectory)");

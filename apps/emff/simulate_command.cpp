@@ -255,17 +255,37 @@ void simulate_open_loop_formation(const CommandOptions& o, io::FormationScenario
   }
 }
 
-void simulate(const CommandOptions& o) {
+/// --design-from FILE: that scenario's design (trim, reference, gain at --cost) on this scenario's plant.
+Prepared prepare_on_design_of(const CommandOptions& o, io::Scenario plant, const std::string& design_path) {
+  require_finite_options(o);
+  if (!plant.closed_loop()) {
+    throw std::invalid_argument(fmt::format("{}: an open-loop formation has no closed loop to run the design of {} on",
+                                            plant.common().source, design_path));
+  }
+  io::Scenario design = io::load_scenario(design_path);
+  if (!design.closed_loop()) {
+    throw std::invalid_argument(fmt::format("--design-from {}: an open-loop formation has no design", design_path));
+  }
+  const ensemble::ClosedLoopCase nominal = ensemble::prepare_case(std::move(design), o.cost);
+  Prepared p{ensemble::with_scenario(nominal, std::move(plant)), {}, nominal.scenario.common().source};
+  p.options = p.c.run_options();
+  apply_run_options(o, p.options);
+  return p;
+}
+
+void simulate(const CommandOptions& o, const std::string& design_from) {
   io::Scenario scenario = load_scenario_option(o.scenario);
   if (scenario.is_formation() && !scenario.closed_loop()) {
     simulate_open_loop_formation(o, *scenario.formation());
     return;
   }
-  Prepared p = prepare(o, std::move(scenario), "simulate");
+  Prepared p = design_from.empty() ? prepare(o, std::move(scenario), "simulate")
+                                   : prepare_on_design_of(o, std::move(scenario), design_from);
   const ensemble::ClosedLoopCase& c = p.c;
   p.options.start = checked_command_line_start(o, *c.plant).value_or(c.default_start());
   const sim::RunResult r = sim::run_closed_loop(*c.plant, p.options);
   nlohmann::json summary = io::run_summary_json(c.scenario, c.level, *c.plant, r);
+  if (!design_from.empty()) summary["design_from"] = p.design_source;
   const std::string stem = run_stem(c, p.options.start);
   const std::filesystem::path csv = std::filesystem::path(o.out) / (stem + ".csv");
   const std::filesystem::path json = std::filesystem::path(o.out) / (stem + "_summary.json");
@@ -392,7 +412,13 @@ void register_simulate(CLI::App& app) {
                                     "pair Δr = P % of r0; default: the scenario's start, for the pair 10 %); "
                                     "shortcut for --initial expansion_percent=P");
   cmd->add_option("--out", o->out, "Directory for the CSV time series and JSON summary (default out/simulate)");
-  cmd->callback([o] { simulate(*o); });
+  auto design_from = std::make_shared<std::string>();
+  cmd->add_option("--design-from", *design_from,
+                  "Run the design (trim, reference and gain at --cost) of this scenario file on the spacecraft of "
+                  "--scenario with --set: the nominal controller on other spacecraft, as a Monte Carlo sample runs it; "
+                  "the operating point must be the same")
+      ->check([](const std::string& v) { return v.empty() ? std::string("an empty path") : std::string(); });
+  cmd->callback([o, design_from] { simulate(*o, *design_from); });
 }
 
 void register_boundary(CLI::App& app) {

@@ -69,8 +69,9 @@ void bind_ensembles(py::module_& m) {
       "_montecarlo",
       [](const py::object& target, const std::optional<std::string>& cost, const std::optional<long>& samples,
          const std::optional<long long>& seed, int threads, const std::optional<double>& horizon_s,
-         const std::optional<double>& rtol, const std::optional<double>& perturbation, int worst) {
-        const io::Scenario& scenario = scenario_of(target);
+         const std::optional<double>& rtol, const std::optional<double>& perturbation, int worst, bool redesign) {
+        io::Scenario scenario = scenario_of(target);
+        if (redesign) scenario.common().montecarlo.gain = io::SampleGain::kRedesigned;
         ensemble::check_dispersions(scenario);
         const io::MonteCarloSpec& spec = scenario.common().montecarlo;
         const long count = samples.value_or(spec.samples);
@@ -78,7 +79,8 @@ void bind_ensembles(py::module_& m) {
         if (seed && (*seed < 0 || *seed > (1LL << 53))) throw py::value_error("seed: a whole number in [0, 2^53]");
         if (worst < 0 || worst > 1000) throw py::value_error("worst: a whole number in [0, 1000]");
         const std::uint64_t run_seed = seed ? static_cast<std::uint64_t>(*seed) : spec.seed;
-        const ensemble::ClosedLoopCase nominal = case_of(target, cost);
+        ensemble::ClosedLoopCase nominal = case_of(target, cost);
+        nominal.scenario.common().montecarlo.gain = scenario.common().montecarlo.gain;  // as the header names it
         // The arguments are checked once, here, as the CLI checks its options before any sample runs.
         const RunArguments arguments{horizon_s, rtol, perturbation, std::nullopt, std::nullopt};
         sim::RunOptions identity = nominal.run_options();
@@ -94,7 +96,7 @@ void bind_ensembles(py::module_& m) {
             scenario, ensemble::montecarlo_header(nominal, identity, count, run_seed), records, worst));
       },
       py::arg("scenario"), py::arg("cost"), py::arg("samples"), py::arg("seed"), py::arg("threads"),
-      py::arg("horizon_s"), py::arg("rtol"), py::arg("perturbation"), py::arg("worst"));
+      py::arg("horizon_s"), py::arg("rtol"), py::arg("perturbation"), py::arg("worst"), py::arg("redesign"));
 }
 
 }  // namespace emff::python

@@ -240,6 +240,13 @@ class MonteCarloResult:
     values: dict  # dispersed key → the drawn values, by sample
     converged: np.ndarray  # bool, by sample
     outcome: np.ndarray  # str, by sample
+    gain: str  # "nominal" (one design on every sample's spacecraft) or "redesigned"
+    # metric → its value by sample (NaN where a sample has none: it never ran, or did not settle), units in the names
+    metrics: dict
+    # metric → {"unit", "count", "mean", "std", "q05", "q50", "q95", "min", "max", "edges", "counts"} (NumPy arrays for
+    # the histogram), as the CLI's ``statistics``
+    statistics: dict
+    sensitivity: dict = field(repr=False)  # the CLI's ``sensitivity``: failure rate per decile, logistic fits
     samples: list = field(repr=False)  # the CLI's records, by index
     summary: dict = field(repr=False)
 
@@ -247,19 +254,34 @@ class MonteCarloResult:
 def montecarlo(scenario: Union[Scenario, FormationScenario], cost: Optional[str] = None, *,
                samples: Optional[int] = None, seed: Optional[int] = None, threads: int = 0,
                horizon_s: Optional[float] = None, rtol: Optional[float] = None, perturbation: Optional[float] = None,
-               worst: int = 10) -> MonteCarloResult:
+               worst: int = 10, redesign: bool = False) -> MonteCarloResult:
     """Runs ``samples`` (default: the scenario's) Monte Carlo samples on ``threads`` threads (0: all cores).
+
+    Each sample runs the nominal scenario's design (its trim, reference and gain, computed once) on the sample's
+    spacecraft; ``redesign=True`` trims and designs each sample anew (``emff montecarlo --redesign``).
 
     Sample i draws from (seed, i) alone, so the result does not depend on the thread count; the records and the
     statistics are those of ``emff montecarlo`` with the same seed.
     """
-    summary = _core._montecarlo(scenario, cost, samples, seed, threads, horizon_s, rtol, perturbation, worst)
+    summary = _core._montecarlo(scenario, cost, samples, seed, threads, horizon_s, rtol, perturbation, worst,
+                                  redesign)
     records = summary["samples"]
     keys = [d["key"] for d in summary["dispersions"]]
     interval = summary["converged_fraction_interval"]
+    metrics = {}
+    for name in summary["statistics"]:
+        metrics[name] = np.array([np.nan if "metrics" not in r or r["metrics"][name] is None else r["metrics"][name]
+                                  for r in records], dtype=float)
+    statistics = {}
+    for name, st in summary["statistics"].items():
+        entry = {k: v for k, v in st.items() if k != "histogram"}
+        entry["edges"] = np.array(st["histogram"]["edges"], dtype=float)
+        entry["counts"] = np.array(st["histogram"]["counts"], dtype=int)
+        statistics[name] = entry
     return MonteCarloResult(
         converged_fraction=summary["converged_fraction"], interval=(interval["low"], interval["high"]),
         outcome_counts=summary["outcome_counts"],
         values={k: np.array([r["values"][k] for r in records], dtype=float) for k in keys},
         converged=np.array([r["converged"] for r in records], dtype=bool),
-        outcome=np.array([r["outcome"] for r in records], dtype=object), samples=records, summary=summary)
+        outcome=np.array([r["outcome"] for r in records], dtype=object), gain=summary["gain"], metrics=metrics,
+        statistics=statistics, sensitivity=summary["sensitivity"], samples=records, summary=summary)

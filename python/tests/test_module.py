@@ -234,6 +234,19 @@ def test_roa_and_montecarlo_records_equal_the_cli(reasonable, tmp_path):
                            expected["converged_fraction_interval"]["high"])
     # The same for any thread count: each sample draws from (seed, index) alone.
     assert emff.montecarlo(PAPER, samples=6, seed=11, horizon_s=3000, threads=2).samples == mc.samples
+    # The statistics as NumPy arrays: the CLI's numbers, and NumPy's own of the per-sample metrics.
+    assert mc.gain == expected["gain"] == "nominal"
+    for name, st in expected["statistics"].items():
+        assert mc.statistics[name]["mean"] == st["mean"] and mc.statistics[name]["unit"] == st["unit"]
+        assert mc.statistics[name]["counts"].tolist() == st["histogram"]["counts"]
+        values = mc.metrics[name][~np.isnan(mc.metrics[name])]
+        if name == "settling_time_s":
+            values = mc.metrics[name][mc.converged & ~np.isnan(mc.metrics[name])]
+        assert values.size == st["count"]
+        assert abs(np.quantile(values, 0.95) - mc.statistics[name]["q95"]) <= 1e-12 * max(abs(values).max(), 1e-300)
+    assert mc.sensitivity == expected["sensitivity"]
+    redesigned = emff.montecarlo(PAPER, samples=2, seed=11, horizon_s=3000, threads=1, redesign=True)
+    assert redesigned.gain == "redesigned"
 
 
 def test_formation_run_equals_the_cli(tmp_path):

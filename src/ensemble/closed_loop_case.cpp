@@ -12,15 +12,61 @@
 namespace emff::ensemble {
 namespace {
 
-std::shared_ptr<const sim::ClosedLoopPlant> pair_plant(const PairDesign& d, const io::ScenarioCommon& s,
+/// The pair's plant: the design's law on the scenario's spacecraft (the design's own unless they differ).
+std::shared_ptr<const sim::ClosedLoopPlant> pair_plant(const PairDesign& d, const io::PairScenario& s,
                                                        const std::optional<model::CoilGeometry>& coils) {
-  return std::make_shared<sim::PairPlant>(d.model, d.linearization, d.design.lqr.K, s.limits, coils);
+  std::optional<model::TwoCraftParameters> plant;
+  if (!(s.parameters == d.model.parameters())) plant = s.parameters;
+  return std::make_shared<sim::PairPlant>(d.model, d.linearization, d.design.lqr.K, s.limits, coils, plant);
 }
 
+/// A formation's plant: the design's law on the scenario's craft (the design's own unless they differ).
 std::shared_ptr<const sim::ClosedLoopPlant> formation_plant(const std::shared_ptr<const sim::DesignedFormation>& f,
                                                             const io::FormationScenario& s,
                                                             const std::optional<model::CoilGeometry>& coils) {
-  return std::make_shared<sim::FormationPlant>(f, s.craft_names(), s.limits, coils);
+  std::vector<model::FreeCraftParameters> craft;
+  for (const io::FormationCraft& c : s.craft) craft.push_back(c.parameters);
+  std::optional<std::vector<model::FreeCraftParameters>> plant;
+  if (craft != f->model.craft()) plant = std::move(craft);
+  return std::make_shared<sim::FormationPlant>(f, s.craft_names(), s.limits, coils, plant);
+}
+
+/// What the design fixed and `plant` must share with `design`: the operating point (the pair's radius and spin; a
+/// formation's craft, names, places, attitudes, spin and trim), and which wheels store momentum. Empty when nothing
+/// differs, else what does.
+std::string operating_point_difference(const io::Scenario& design, const io::Scenario& plant) {
+  if (design.is_pair() != plant.is_pair()) return "a scenario of another kind";
+  if (const io::PairScenario* p = plant.pair()) {
+    const model::TwoCraftParameters &a = design.pair()->parameters, &b = p->parameters;
+    if (a.radius_m != b.radius_m)
+      return fmt::format("another radius ({:.9g} m, designed for {:.9g} m)", b.radius_m, a.radius_m);
+    if (a.spin_rate_rad_s != b.spin_rate_rad_s) {
+      return fmt::format("another spin rate ({:.9g} rad/s, designed for {:.9g} rad/s)", b.spin_rate_rad_s,
+                         a.spin_rate_rad_s);
+    }
+    if (a.wheel_stores_momentum != b.wheel_stores_momentum) return "another [model] wheel_stores_momentum";
+    return {};
+  }
+  const model::FormationTrimRequest a = design.formation()->trim_request(), b = plant.formation()->trim_request();
+  if (a.craft.size() != b.craft.size())
+    return fmt::format("{} craft (designed for {})", b.craft.size(), a.craft.size());
+  if (a.names != b.names) return "other craft names";
+  for (std::size_t i = 0; i < a.craft.size(); ++i) {
+    if (a.positions_m[i] != b.positions_m[i]) return fmt::format("another place of {}", a.names[i]);
+    if (!a.attitudes_GB.empty() && a.attitudes_GB[i] != b.attitudes_GB[i]) {
+      return fmt::format("another attitude of {}", a.names[i]);
+    }
+    for (int k = 0; k < 3; ++k) {
+      if (a.craft[i].wheel_stores_momentum(k) != b.craft[i].wheel_stores_momentum(k)) {
+        return fmt::format("another kind of wheel {} on {} (storing momentum or a torque source)", k + 1, a.names[i]);
+      }
+    }
+  }
+  if (a.spin_rate_rad_s != b.spin_rate_rad_s) return "another spin rate";
+  if (a.dipoles_G_Am2 != b.dipoles_G_Am2 || a.choice != b.choice || a.wheel_momentum != b.wheel_momentum) {
+    return "another trim ([spin] trim, wheel_momentum or the craft's trim_dipole_G_Am2)";
+  }
+  return {};
 }
 
 /// A formation's trim must be within its hardware: every coil's dipole within its limit, every torque-source motor's
@@ -123,10 +169,13 @@ std::shared_ptr<const sim::ClosedLoopPlant> plant_with_force_model(const ClosedL
 }
 
 ClosedLoopCase with_scenario(const ClosedLoopCase& nominal, io::Scenario scenario) {
-  ClosedLoopCase c{std::move(scenario), nominal.level, nullptr, nominal.pair, nominal.formation};
-  if (c.scenario.is_pair() != nominal.scenario.is_pair()) {
-    throw std::invalid_argument("with_scenario: a scenario of another kind than the nominal's");
+  if (const std::string difference = operating_point_difference(nominal.scenario, scenario); !difference.empty()) {
+    throw std::invalid_argument(fmt::format(
+        "{} cannot run the design of {}: it has {}, and the design's trim, reference and gain are for the design's "
+        "operating point (design it on its own, or run a Monte Carlo with --redesign)",
+        scenario.common().source, nominal.scenario.common().source, difference));
   }
+  ClosedLoopCase c{std::move(scenario), nominal.level, nullptr, nominal.pair, nominal.formation};
   if (const io::PairScenario* s = c.scenario.pair()) {
     c.plant = pair_plant(*c.pair, *s, s->near_field_coils);
   } else {

@@ -8,6 +8,8 @@
 #include <string>
 
 #include "emff/ensemble/ensemble_records.hpp"
+#include "emff/ensemble/failure_sensitivity.hpp"
+#include "emff/ensemble/montecarlo_sample.hpp"
 #include "emff/ensemble/sample_statistics.hpp"
 #include "emff/io/digest.hpp"
 #include "emff/io/json.hpp"
@@ -15,6 +17,22 @@
 #include "emff/version.hpp"
 
 namespace emff::ensemble {
+
+bool is_plant_key(const io::Scenario& scenario, const std::string& key) {
+  auto starts = [&key](const char* prefix) { return key.rfind(prefix, 0) == 0; };
+  if (starts("simulation.") || starts("coils.")) return true;
+  if (scenario.is_pair()) return starts("spacecraft.") || starts("spacecraft_b.");
+  // A formation's craft: spacecraft.<name>.<key>, of which the craft as built, its hardware's limits and its start.
+  if (!starts("spacecraft.")) return false;
+  const std::size_t dot = key.find('.', std::string("spacecraft.").size());
+  if (dot == std::string::npos) return false;
+  const std::string own = key.substr(dot + 1);
+  for (const char* plant : {"mass_kg", "inertia_kg_m2", "wheel_axial_inertia_kg_m2", "dipole_limit_Am2",
+                            "torque_limit_Nm", "wheel_speed_limit_rpm", "initial_"}) {
+    if (own.rfind(plant, 0) == 0) return true;
+  }
+  return false;
+}
 
 void check_dispersions(const io::Scenario& scenario) {
   const MonteCarloSpec& spec = scenario.common().montecarlo;
@@ -24,6 +42,15 @@ void check_dispersions(const io::Scenario& scenario) {
                             "a [montecarlo.dispersions] table (docs/ensembles.md; the paper scenario has one)");
   }
   for (const Dispersion& d : spec.dispersions) {
+    if (spec.gain == io::SampleGain::kNominal && !is_plant_key(scenario, d.key)) {
+      throw io::ScenarioError(
+          source, 0, "montecarlo.dispersions." + d.key,
+          fmt::format("{} shapes the design (its operating point, weights or trim), not the spacecraft, and each "
+                      "sample runs the nominal design (gain = \"nominal\")",
+                      d.key),
+          "a key of the spacecraft as built, their limits, coils, the run or its start; or [montecarlo] gain = "
+          "\"redesigned\" (emff montecarlo --redesign) to design each sample anew");
+    }
     if (d.key == "simulation.perturbation_seed") {
       throw io::ScenarioError(source, 0, "montecarlo.dispersions." + d.key,
                               "each sample's perturbation seed is derived from (seed, index)",
@@ -54,7 +81,8 @@ std::vector<io::Override> sample_overrides(const MonteCarloSpec& spec, std::uint
   return out;
 }
 
-bool disperses_the_design(const MonteCarloSpec& spec) {
+bool redesigns_each_sample(const MonteCarloSpec& spec) {
+  if (spec.gain == io::SampleGain::kNominal) return false;
   for (const Dispersion& d : spec.dispersions) {
     if (d.key.rfind("simulation.", 0) != 0) return true;
   }
@@ -99,6 +127,51 @@ double sample_variance(const std::vector<double>& v) {
   return s / static_cast<double>(v.size() - 1);
 }
 
+/// Per dispersion, how the failures (the samples that did not converge) depend on its draws: the rate per decile and
+/// a logistic fit on the standardized draws; then the dispersions ordered from the most telling (separated first,
+/// then by |z|).
+nlohmann::json failure_sensitivity(const MonteCarloSpec& spec, const std::vector<nlohmann::json>& records,
+                                   const std::vector<bool>& converged) {
+  std::vector<bool> failed;
+  long failures = 0;
+  for (bool c : converged) {
+    failed.push_back(!c);
+    failures += c ? 0 : 1;
+  }
+  nlohmann::json per_key = nlohmann::json::array();
+  std::vector<std::pair<double, std::string>> strength;
+  for (const Dispersion& d : spec.dispersions) {
+    std::vector<double> v;
+    for (const auto& r : records) v.push_back(r["values"][d.key].get<double>());
+    const DecileFailureRates deciles = failure_rates_by_decile(v, failed);
+    const std::optional<LogisticFit> fit = logistic_failure_fit(v, failed);
+    nlohmann::json logistic;  // null: too few distinct values
+    if (fit && fit->separated) {
+      logistic = {{"separated", true}};
+    } else if (fit) {
+      logistic = {{"separated", false},
+                  {"intercept", fit->intercept},
+                  {"slope_per_sigma", fit->slope_per_sigma},
+                  {"slope_std_error", fit->slope_std_error},
+                  {"z", fit->z}};
+    }
+    // Separation tells most when some samples failed and some did not; with none or all failing nothing is told.
+    const bool telling_separation = fit && fit->separated && failures > 0 && failures < static_cast<long>(v.size());
+    strength.emplace_back(telling_separation ? INFINITY : fit && !fit->separated ? std::abs(fit->z) : 0.0, d.key);
+    per_key.push_back({{"key", d.key},
+                       {"deciles",
+                        {{"edges", deciles.edges},
+                         {"samples", deciles.samples},
+                         {"failures", deciles.failures},
+                         {"failure_rate", deciles.rates}}},
+                       {"logistic", logistic}});
+  }
+  std::stable_sort(strength.begin(), strength.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  nlohmann::json order = nlohmann::json::array();
+  for (const auto& [z, key] : strength) order.push_back(key);
+  return {{"failures", failures}, {"by_dispersion", per_key}, {"order", order}};
+}
+
 }  // namespace
 
 nlohmann::json montecarlo_header(const ClosedLoopCase& nominal, const sim::RunOptions& options, long samples,
@@ -108,7 +181,8 @@ nlohmann::json montecarlo_header(const ClosedLoopCase& nominal, const sim::RunOp
   header.update(nlohmann::json{{"samples", samples},
                                {"seed", seed},
                                {"dispersions", io::dispersions_to_json(spec)},
-                               {"redesign_per_sample", disperses_the_design(spec)},
+                               {"gain", to_string(spec.gain)},
+                               {"nominal_design_sha256", design_digest(*nominal.plant)},
                                {"simulation", io::run_options_identity(*nominal.plant, options)}});
   return header;
 }
@@ -172,13 +246,25 @@ nlohmann::json montecarlo_summary(const io::Scenario& scenario, nlohmann::json h
     bool converged_only;
   };
   nlohmann::json metric_statistics = nlohmann::json::object();
+  nlohmann::json worst_by_metric = nlohmann::json::object();
   for (const Metric& m : {Metric{"settling_time_s", "s", true}, Metric{"final_scaled_deviation", "1", false},
-                          Metric{"peak_dipole_Am2", "A·m²", false}, Metric{"peak_torque_Nm", "N·m", false}}) {
+                          Metric{"peak_dipole_Am2", "A·m²", false}, Metric{"peak_torque_Nm", "N·m", false},
+                          Metric{"time_in_saturation_s", "s", false}}) {
     std::vector<double> v;
+    std::vector<std::pair<double, long>> by_value;  // (value, index), for the worst samples by this metric
     for (const auto& r : records) {
       if (m.converged_only && !r["converged"].get<bool>()) continue;
-      if (r.contains(m.key) && r[m.key].is_number()) v.push_back(r[m.key].get<double>());
+      if (!r.contains("metrics") || !r["metrics"][m.key].is_number()) continue;  // a sample that never ran
+      v.push_back(r["metrics"][m.key].get<double>());
+      by_value.emplace_back(v.back(), r["index"].get<long>());
     }
+    // The largest first (every metric is worse larger), ties by index.
+    std::stable_sort(by_value.begin(), by_value.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+    nlohmann::json worst_here = nlohmann::json::array();
+    for (std::size_t k = 0; k < std::min(by_value.size(), static_cast<std::size_t>(worst_count)); ++k) {
+      worst_here.push_back({{"index", by_value[k].second}, {"value", by_value[k].first}});
+    }
+    worst_by_metric[m.key] = std::move(worst_here);
     const SampleStatistics st = sample_statistics(v);
     const std::vector<double> edges = data_bin_edges(v);
     metric_statistics[m.key] = {{"unit", m.unit},  {"count", st.count},
@@ -194,6 +280,7 @@ nlohmann::json montecarlo_summary(const io::Scenario& scenario, nlohmann::json h
                                        {"not_converged", std::vector<long>(edges.size() - 1, 0)}};
     }
   }
+  summary["sensitivity"] = failure_sensitivity(spec, records, passed);
   summary["samples"] = records;
   summary["sample_count"] = samples;
   summary["converged_count"] = converged;
@@ -202,6 +289,7 @@ nlohmann::json montecarlo_summary(const io::Scenario& scenario, nlohmann::json h
       {"low", ci.low}, {"high", ci.high}, {"confidence", 0.95}, {"method", "Wilson score"}};
   summary["outcome_counts"] = counts.by_outcome;
   summary["worst_samples"] = worst;
+  summary["worst_samples_by_metric"] = worst_by_metric;
   summary["dispersion_statistics"] = statistics;
   summary["histograms"] = histograms;
   summary["statistics"] = metric_statistics;

@@ -172,6 +172,7 @@ void read_montecarlo(TableReader& t, const toml::table& document, MonteCarloSpec
   if (auto v = t.optional_number("seed", whole_number(0, 9007199254740992.0))) {
     spec.seed = static_cast<std::uint64_t>(*v);
   }
+  if (t.string("gain", {"nominal", "redesigned"}, "nominal") == "redesigned") spec.gain = SampleGain::kRedesigned;
   if (auto dispersions = t.table("dispersions")) {
     const std::vector<std::string> keys = dispersions->all_keys();
     if (keys.size() > kMaxDispersions) {

@@ -16,6 +16,23 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+/// How far the deviation still moves at the end of a run that reached its horizon: the largest scaled distance of
+/// the output samples over the last quarter of the run from the deviation it ended on. A plant whose equilibria are
+/// offset from the design's nominal (ClosedLoopPlant::plant_differs_from_design) has converged when this, not the
+/// deviation itself, is below the bar: it came to rest on an equilibrium of its own, whose offset is the run's final
+/// error (final_scaled_deviation).
+double final_motion(const ClosedLoopPlant& plant, const Eigen::MatrixXd& deviation, const std::vector<double>& times) {
+  const Eigen::Index k = deviation.cols();
+  if (k == 0) return 0.0;
+  const double end = times[static_cast<std::size_t>(k - 1)], from = 0.75 * end;
+  const Eigen::VectorXd last = deviation.col(k - 1);
+  double motion = 0.0;
+  for (Eigen::Index j = k - 1; j >= 0 && times[static_cast<std::size_t>(j)] >= from; --j) {
+    motion = std::max(motion, plant.scaled_deviation(Eigen::VectorXd(deviation.col(j) - last)));
+  }
+  return motion;
+}
+
 /// The linear loop's demand against the coil and motor limits, from its output samples (trapezoidal in the
 /// indicator, as the monitor does for the nonlinear loop's dense samples).
 std::vector<LimitUse> sampled_limit_use(const ClosedLoopPlant& plant, const Eigen::MatrixXd& input,
@@ -389,7 +406,9 @@ RunResult run_closed_loop(const ClosedLoopPlant& plant, const RunOptions& option
                                    0.0,
                                    std::nullopt,
                                    fmt::format("ended on an equilibrium whose closed loop is unstable ({})", modes)};
-    } else if (outcome.final_scaled_deviation <= options.convergence_fraction * reference) {
+    } else if ((plant.plant_differs_from_design()
+                    ? final_motion(plant, result.deviation, run.times)
+                    : outcome.final_scaled_deviation) <= options.convergence_fraction * reference) {
       outcome.verdict = Verdict::kConverged;
     } else {
       outcome.verdict = Verdict::kNotSettled;

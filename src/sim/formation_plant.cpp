@@ -130,10 +130,22 @@ void clamp(S& value, const std::optional<double>& limit) {
 
 }  // namespace
 
+namespace {
+
+/// The model the plant integrates: the design's craft or the given ones, far field or these coils' exact fields.
+model::NCraftModel plant_model_of(const DesignedFormation& design, const std::optional<model::CoilGeometry>& coils,
+                                  const std::optional<std::vector<model::FreeCraftParameters>>& plant_craft) {
+  const model::NCraftModel far = plant_craft ? model::NCraftModel(*plant_craft) : design.model;
+  return coils ? far.with_near_field(*coils) : far;
+}
+
+}  // namespace
+
 FormationPlant::FormationPlant(std::shared_ptr<const DesignedFormation> design, std::vector<std::string> craft_names,
-                               ActuatorLimits limits, const std::optional<model::CoilGeometry>& near_field_coils)
+                               ActuatorLimits limits, const std::optional<model::CoilGeometry>& near_field_coils,
+                               const std::optional<std::vector<model::FreeCraftParameters>>& plant_craft)
     : design_(std::move(design)),
-      plant_model_(near_field_coils ? design_->model.with_near_field(*near_field_coils) : design_->model),
+      plant_model_(plant_model_of(*design_, near_field_coils, plant_craft)),
       craft_names_(std::move(craft_names)) {
   const model::RotatingFrameChart& chart = design_->chart;
   const model::NCraftModel& model = design_->model;
@@ -141,6 +153,25 @@ FormationPlant::FormationPlant(std::shared_ptr<const DesignedFormation> design, 
   if (static_cast<int>(craft_names_.size()) != craft) {
     throw std::invalid_argument(
         fmt::format("formation plant: {} craft names for {} craft", craft_names_.size(), craft));
+  }
+  if (plant_craft && *plant_craft != model.craft()) {
+    if (static_cast<int>(plant_craft->size()) != craft) {
+      throw std::invalid_argument(
+          fmt::format("formation plant: {} plant craft for a design of {}", plant_craft->size(), craft));
+    }
+    for (int i = 0; i < craft; ++i) {
+      for (int a = 0; a < 3; ++a) {
+        if ((*plant_craft)[static_cast<std::size_t>(i)].wheel_stores_momentum(a) !=
+            model.craft()[static_cast<std::size_t>(i)].wheel_stores_momentum(a)) {
+          throw std::invalid_argument(fmt::format(
+              "formation plant: {}'s wheel {} must store momentum where the design's does (the design's chart "
+              "depends on it)",
+              craft_names_[static_cast<std::size_t>(i)], a + 1));
+        }
+      }
+    }
+    plant_chart_ = std::make_shared<const model::RotatingFrameChart>(
+        linear::formation_chart(model::NCraftModel(*plant_craft), design_->trim));
   }
   description_.kind = "formation";
   description_.force_model = near_field_coils ? model::ForceModel::kNearField : model::ForceModel::kFarField;
@@ -469,7 +500,9 @@ EquilibriumStability FormationPlant::final_equilibrium(double time_s, Eigen::Ref
   deviation(time_s, x, z);
   // The loop in chart coordinates, ż = g(z, u0 − K z) (the design model's, as the pair's final equilibrium is the far
   // field's), linearized at z by AutoDiff and reduced (W J Y): the equilibrium the run ends on, whose wheel rates
-  // may differ from the trim's.
+  // may differ from the trim's. A plant whose craft are not the design's is linearized in a chart of its own far-field
+  // model: the chart's coordinates do not depend on the craft's parameters, its dynamics g do.
+  const model::RotatingFrameChart& dynamics = plant_chart_ ? *plant_chart_ : chart;
   const int n = chart.size();
   Eigen::MatrixXd J(n, n);
   for (int k = 0; k < n; ++k) {
@@ -477,7 +510,7 @@ EquilibriumStability FormationPlant::final_equilibrium(double time_s, Eigen::Ref
     for (int i = 0; i < n; ++i) z_ad(i) = AutoDiffDirectional(z(i), Eigen::Matrix<double, 1, 1>(i == k ? 1.0 : 0.0));
     const Vector<AutoDiffDirectional> u =
         design_->trim.input.cast<AutoDiffDirectional>() - design_->design.chart_gain.cast<AutoDiffDirectional>() * z_ad;
-    const Vector<AutoDiffDirectional> zdot = chart.deviation_derivative<AutoDiffDirectional>(z_ad, u, 0.0);
+    const Vector<AutoDiffDirectional> zdot = dynamics.deviation_derivative<AutoDiffDirectional>(z_ad, u, 0.0);
     for (int i = 0; i < n; ++i) J(i, k) = zdot(i).derivatives()(0);
   }
   const Eigen::MatrixXd reduced = lin.readout * J * lin.reconstruction;

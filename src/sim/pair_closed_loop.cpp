@@ -7,9 +7,12 @@ namespace emff::sim {
 using model::AutoDiffState;
 
 PairClosedLoop::PairClosedLoop(const model::TwoCraftModel& model, const Gain& gain, ActuatorLimits limits,
-                               const std::optional<model::CoilGeometry>& near_field_coils)
+                               const std::optional<model::CoilGeometry>& near_field_coils,
+                               const std::optional<model::TwoCraftParameters>& design)
     : model_(near_field_coils ? model.with_near_field(*near_field_coils) : model),
-      trim_(model::steady_spin(model.parameters())),
+      design_(design.value_or(model.parameters())),
+      plant_differs_(!(design_ == model.parameters())),
+      trim_(model::steady_spin(design_)),
       gain_(gain),
       limits_(std::move(limits)) {
   // u = [μA1 μA2 μA3 μB1 μB2 μB3 TAm1 TAm2 TAm3 TBm1 TBm2 TBm3] (Eq. 52): craft A is 0, B is 1.

@@ -42,7 +42,24 @@ EquilibriumStability equilibrium_stability(const PairClosedLoop& loop, const Eig
     for (int j = 0; j < linear::kPaperStates; ++j) A(i, j) = J.A(index[i], index[j]);
     B.row(i) = J.B.row(index[i]);
   }
-  const Eigen::MatrixXd closed = A - B * loop.gain();
+  return closed_loop_stability(A - B * loop.gain(), trim, wheel_momenta_Nms);
+}
+
+EquilibriumStability end_state_stability(const PairClosedLoop& loop, double time_s,
+                                         const model::StateVector<double>& x) {
+  // The plant's own closed loop (its parameters, its force model, the clamps acting there), linearized by AutoDiff at
+  // the state the run ended on and read on the paper's 18 states, as A − B K is above.
+  const Eigen::Matrix<double, model::kNumStates, model::kNumStates> J = loop.jacobian(time_s, x);
+  const auto index = linear::paper_state_indices();
+  Eigen::MatrixXd closed(linear::kPaperStates, linear::kPaperStates);
+  for (int i = 0; i < linear::kPaperStates; ++i) {
+    for (int j = 0; j < linear::kPaperStates; ++j) closed(i, j) = J(index[i], index[j]);
+  }
+  return closed_loop_stability(closed, loop.trim(), loop.model().wheel_momenta_Nms(x));
+}
+
+EquilibriumStability closed_loop_stability(const Eigen::MatrixXd& closed, const model::SteadySpin& trim,
+                                           const Eigen::Vector2d& wheel_momenta_Nms) {
   const linear::ModalAnalysis modes = linear::analyze_modes(
       closed, paper_dof_names(), linear::physical_scales(trim).state, kEquilibriumStabilityTolerance);
   EquilibriumStability out;

@@ -52,8 +52,15 @@ OdeSystem pair_closed_loop_system(const PairClosedLoop& loop) {
 
 PairPlant::PairPlant(const model::TwoCraftModel& model, linear::Linearization linearization,
                      const PairClosedLoop::Gain& gain, ActuatorLimits limits,
-                     const std::optional<model::CoilGeometry>& near_field_coils)
-    : loop_(model, gain, limits, near_field_coils), linearization_(std::move(linearization)) {
+                     const std::optional<model::CoilGeometry>& near_field_coils,
+                     const std::optional<model::TwoCraftParameters>& plant_parameters)
+    : loop_(plant_parameters ? model::TwoCraftModel(*plant_parameters) : model, gain, limits, near_field_coils,
+            model.parameters()),
+      linearization_(std::move(linearization)) {
+  if (plant_parameters && plant_parameters->wheel_stores_momentum != model.parameters().wheel_stores_momentum) {
+    throw std::invalid_argument(
+        "pair plant: its RW-3 must store momentum as the design's does (the design's states depend on it)");
+  }
   description_.kind = "pair";
   description_.force_model = near_field_coils ? model::ForceModel::kNearField : model::ForceModel::kFarField;
   description_.coils = near_field_coils;
@@ -228,11 +235,15 @@ double PairPlant::angular_momentum_scale() const {
 }
 
 EquilibriumStability PairPlant::final_equilibrium(double time_s, Eigen::Ref<const Eigen::VectorXd> x) const {
-  (void)time_s;  // every steady spin with other wheel momenta is an equilibrium at every time
+  if (loop_.plant_differs_from_design()) return end_state_stability(loop_, time_s, fixed_state(x));
+  // Every steady spin with other wheel momenta is an equilibrium at every time.
   return equilibrium_stability(loop_, loop_.model().wheel_momenta_Nms(fixed_state(x)));
 }
 
 std::optional<EquilibriumPrediction> PairPlant::predicted_equilibrium(const Eigen::VectorXd& start) const {
+  // The prediction moves the design's steady spin to the wheel momenta conservation allows; a plant that differs from
+  // its design ends at an offset equilibrium that prediction does not know.
+  if (loop_.plant_differs_from_design()) return std::nullopt;
   const WheelMomentumPrediction h = predict_final_wheel_momenta(loop_, linearization_, as_deviation(start));
   EquilibriumPrediction p;
   p.wheel_momenta_Nms = h.each_Nms;

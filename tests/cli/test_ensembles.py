@@ -267,13 +267,18 @@ def test_montecarlo_runs_the_shipped_default_and_reports_its_statistics(tmp_path
     # standard deviation with n - 1, Sturges' bins over the data's range), each with its unit.
     import numpy as np
 
-    units = {"settling_time_s": "s", "final_scaled_deviation": "1", "peak_dipole_Am2": "A·m²", "peak_torque_Nm": "N·m"}
+    units = {"settling_time_s": "s", "final_scaled_deviation": "1", "peak_dipole_Am2": "A·m²", "peak_torque_Nm": "N·m",
+             "time_in_saturation_s": "s"}
     assert set(result["statistics"]) == set(units)
     for key, unit in units.items():
         st = result["statistics"][key]
-        values = np.array([s[key] for s in result["samples"]
-                           if s[key] is not None and (key != "settling_time_s" or s["converged"])], dtype=float)
+        values = np.array([s["metrics"][key] for s in result["samples"]
+                           if s["metrics"][key] is not None and (key != "settling_time_s" or s["converged"])],
+                          dtype=float)
         assert st["unit"] == unit and st["count"] == len(values) > 1, key
+        # The worst samples by this metric: the largest values, in order.
+        worst = result["worst_samples_by_metric"][key]
+        assert [w["value"] for w in worst] == sorted(values, reverse=True)[:10], key
         q05, q50, q95 = np.quantile(values, [0.05, 0.5, 0.95])
         scale = max(abs(values).max(), 1e-300)
         for name, expected in (("mean", values.mean()), ("std", values.std(ddof=1)), ("q05", q05), ("q50", q50),
@@ -286,19 +291,111 @@ def test_montecarlo_runs_the_shipped_default_and_reports_its_statistics(tmp_path
     assert result["histograms"]["settling_time_s"]["edges"][0] == result["statistics"]["settling_time_s"]["min"]
 
 
-def test_a_montecarlo_sample_is_reproduced_by_simulate_with_its_values(tmp_path):
-    r = run("montecarlo", "--samples", 3, "--horizon", 3600, "--out", tmp_path, "--no-figures", "--json")
+# The run's record fields a sample and `emff simulate` both write, compared to the bit.
+RECORD_FIELDS = ("outcome", "converged", "cause", "settling_time_s", "initial_scaled_deviation",
+                 "final_scaled_deviation", "final_spectral_abscissa", "final_time_s", "final_wheel_momentum_Nms",
+                 "peak_dipole_Am2", "peak_torque_Nm", "steps")
+
+
+def mass_dispersed_scenario(tmp_path):
+    """The paper's scenario with its body mass dispersed too (10 % σ): a dispersion that moves the trim."""
+    with open(os.path.join(SOURCE, "scenarios", "paper.toml")) as f:
+        text = f.read()
+    anchor = '"spacecraft.body_inertia_kg_m2[2]"'
+    assert anchor in text
+    text = text.replace(anchor, '"spacecraft.body_mass_kg" = { distribution = "normal", sigma = 60.0 }\n' + anchor, 1)
+    path = tmp_path / "mass.toml"
+    path.write_text(text)
+    return path
+
+
+def test_a_montecarlo_sample_is_the_nominal_design_on_its_spacecraft_as_simulate_runs_it(tmp_path):
+    # The default runs one design: every sample's law is the nominal's (its digest), and a sample's run is `emff
+    # simulate` of the dispersed scenario with the nominal design imposed (--design-from), to the bit.
+    scenario = mass_dispersed_scenario(tmp_path)
+    r = run("montecarlo", "--scenario", scenario, "--samples", 4, "--horizon", 3600, "--out", tmp_path / "mc",
+            "--no-figures", "--json")
     assert r.returncode == 0, r.stderr
-    sample = json.loads(r.stdout)["samples"][2]
-    sets = []
-    for key, value in sample["values"].items():
-        sets += ["--set", f"{key}={value!r}"]
-    s = subprocess.run([EXE, "simulate", *sets, "--horizon", "3600", "--seed", str(sample["perturbation_seed"]),
-                        "--out", str(tmp_path / "sim"), "--json"], capture_output=True, text=True, timeout=300)
-    assert s.returncode == 0, s.stderr
-    summary = json.loads(s.stdout)
-    assert summary["outcome"] == sample["outcome"]
-    assert summary["final_scaled_deviation"] == sample["final_scaled_deviation"]
+    result = json.loads(r.stdout)
+    assert result["gain"] == "nominal"
+    assert {s["design_sha256"] for s in result["samples"]} == {result["nominal_design_sha256"]}
+    for sample in result["samples"][:2]:
+        sets = sum((["--set", f"{k}={v!r}"] for k, v in sample["values"].items()), [])
+        s = subprocess.run([EXE, "simulate", "--scenario", str(scenario), *sets, "--design-from", str(scenario),
+                            "--horizon", "3600", "--seed", str(sample["perturbation_seed"]),
+                            "--out", str(tmp_path / "sim"), "--json"], capture_output=True, text=True, timeout=300)
+        assert s.returncode == 0, s.stderr
+        summary = json.loads(s.stdout)
+        assert summary["design_from"] == str(scenario)
+        for field in RECORD_FIELDS:
+            assert summary[field] == sample[field], field
+        # Without --design-from the dispersed scenario is designed for itself: another run.
+        own = subprocess.run([EXE, "simulate", "--scenario", str(scenario), *sets, "--horizon", "3600",
+                              "--seed", str(sample["perturbation_seed"]), "--out", str(tmp_path / "own"), "--json"],
+                             capture_output=True, text=True, timeout=300)
+        assert own.returncode == 0, own.stderr
+        assert json.loads(own.stdout)["final_scaled_deviation"] != sample["final_scaled_deviation"]
+
+
+def test_redesign_gives_each_sample_its_own_design_where_its_draws_move_the_trim(tmp_path):
+    scenario = mass_dispersed_scenario(tmp_path)
+    runs = {}
+    for mode, extra in (("nominal", []), ("redesigned", ["--redesign"])):
+        r = run("montecarlo", "--scenario", scenario, "--samples", 6, "--horizon", 36000, "--out", tmp_path / mode,
+                "--no-figures", "--json", *extra)
+        assert r.returncode == 0, r.stderr
+        runs[mode] = json.loads(r.stdout)
+        assert runs[mode]["gain"] == mode
+    nominal, redesigned = runs["nominal"]["samples"], runs["redesigned"]["samples"]
+    header_digest = runs["nominal"]["nominal_design_sha256"]
+    assert runs["redesigned"]["nominal_design_sha256"] == header_digest
+    for a, b in zip(nominal, redesigned):
+        assert a["values"] == b["values"] and a["start"] == b["start"]  # the same draws
+        assert a["design_sha256"] == header_digest
+        # Every draw moves the mass, so every redesigned sample has a law of its own...
+        assert b["design_sha256"] != header_digest
+        # ... and holds the nominal: it ends on the reference (to the convergence bar), while the nominal law on a
+        # heavier or lighter craft ends at rest at an offset, its final error.
+        assert a["converged"] and b["converged"]
+        assert b["final_scaled_deviation"] < 1e-3 * b["initial_scaled_deviation"]
+        assert a["final_scaled_deviation"] > 10 * b["final_scaled_deviation"]
+    # Dispersions of the start alone: the same design either way, so the same runs to the bit.
+    with open(os.path.join(SOURCE, "scenarios", "paper.toml")) as f:
+        lines = [line for line in f if not line.startswith('"spacecraft.')]
+    start_only = tmp_path / "start_only.toml"
+    start_only.write_text("".join(lines))
+    same = {}
+    for mode, extra in (("nominal", []), ("redesigned", ["--redesign"])):
+        r = run("montecarlo", "--scenario", start_only, "--samples", 3, "--horizon", 3600,
+                "--out", tmp_path / ("start_" + mode), "--no-figures", "--json", *extra)
+        assert r.returncode == 0, r.stderr
+        same[mode] = json.loads(r.stdout)["samples"]
+    for a, b in zip(same["nominal"], same["redesigned"]):
+        assert a["design_sha256"] == b["design_sha256"]
+        for field in RECORD_FIELDS:
+            assert a[field] == b[field], field
+
+
+def test_a_nominal_gain_run_refuses_a_dispersion_of_the_design(tmp_path):
+    # The radius is the design's operating point: with one nominal design it would change nothing, so it is refused
+    # naming the key and the way out; --redesign runs it.
+    with open(os.path.join(SOURCE, "scenarios", "paper.toml")) as f:
+        text = f.read()
+    anchor = '"spacecraft.body_inertia_kg_m2[2]"'
+    text = text.replace(anchor, '"array.radius_m" = { distribution = "normal", sigma = 0.1 }\n' + anchor, 1)
+    path = tmp_path / "radius.toml"
+    path.write_text(text)
+    r = run("montecarlo", "--scenario", path, "--samples", 2, "--horizon", 600, "--out", tmp_path / "a",
+            "--no-figures")
+    assert r.returncode == 2, r.stderr
+    assert "array.radius_m" in r.stderr and "--redesign" in r.stderr
+    r = run("montecarlo", "--scenario", path, "--samples", 2, "--horizon", 600, "--out", tmp_path / "b",
+            "--no-figures", "--redesign")
+    assert r.returncode == 0, r.stderr
+    # simulate --design-from refuses another operating point the same way.
+    s = run("simulate", "--scenario", path, "--set", "array.radius_m=7.6", "--design-from", path, "--horizon", 600,
+            "--out", tmp_path / "s")
+    assert s.returncode == 2 and "radius" in s.stderr, s.stderr
 
 
 def test_trajectories_only_when_asked_for(tmp_path):

@@ -26,7 +26,11 @@ TEST(PaperMonteCarlo, TheShippedDispersionsAreValidAndDrawInsideTheirSupport) {
   const io::MonteCarloSpec& spec = paper.common().montecarlo;
   ASSERT_FALSE(spec.dispersions.empty());
   EXPECT_NO_THROW(check_dispersions(paper));
-  EXPECT_TRUE(disperses_the_design(spec));
+  EXPECT_EQ(spec.gain, io::SampleGain::kNominal);  // the nominal design on every sample, by default
+  EXPECT_FALSE(redesigns_each_sample(spec));
+  io::MonteCarloSpec redesigned = spec;
+  redesigned.gain = io::SampleGain::kRedesigned;
+  EXPECT_TRUE(redesigns_each_sample(redesigned));  // an inertia moves the trim
   const auto overrides = sample_overrides(spec, spec.seed, 3);
   const io::Scenario sample = io::reparse_scenario(paper, overrides);
   ASSERT_TRUE(sample.common().start.has_value());
@@ -44,7 +48,9 @@ TEST(FormationMonteCarlo, TheShippedDispersionsReachCraftByNameAndAxisByName) {
   const io::MonteCarloSpec& spec = three.common().montecarlo;
   ASSERT_EQ(spec.dispersions.size(), 3u);
   EXPECT_NO_THROW(check_dispersions(three));
-  EXPECT_TRUE(disperses_the_design(spec));  // a mass moves the trim
+  EXPECT_TRUE(is_plant_key(three, "spacecraft.west.mass_kg"));
+  EXPECT_FALSE(is_plant_key(three, "spacecraft.west.position_m[0]"));  // the operating point
+  EXPECT_FALSE(is_plant_key(three, "spin.period_s"));
   const auto overrides = sample_overrides(spec, spec.seed, 0);
   const io::Scenario sample = io::reparse_scenario(three, overrides);
   const io::FormationScenario& f = *sample.formation();

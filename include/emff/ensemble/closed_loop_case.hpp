@@ -52,8 +52,11 @@ ClosedLoopCase prepare_case(io::Scenario scenario, const std::string& level);
 std::shared_ptr<const sim::ClosedLoopPlant> plant_with_force_model(const ClosedLoopCase& c,
                                                                    const std::optional<model::CoilGeometry>& coils);
 
-/// The nominal case's trim and design with another scenario's run settings, start, limits and force model (a Monte
-/// Carlo sample whose draws leave the design alone): no new trim or design.
+/// The nominal case's design (its trim, reference trajectory and gain, computed once) on another scenario's plant:
+/// its spacecraft (masses, inertias, wheel inertias), actuator limits, force model, run settings and start. This is
+/// the nominal controller on dispersed spacecraft of a Monte Carlo sample, and `emff simulate --design-from`. Throws
+/// std::invalid_argument naming what differs when the scenario moves the design's operating point (the pair's
+/// radius or spin; a formation's craft, places, attitudes, spin or trim) or changes which wheels store momentum.
 ClosedLoopCase with_scenario(const ClosedLoopCase& nominal, io::Scenario scenario);
 
 }  // namespace emff::ensemble

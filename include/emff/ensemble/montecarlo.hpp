@@ -13,17 +13,24 @@
 
 namespace emff::ensemble {
 
-/// Refuses (io::ScenarioError naming the dispersion and what the scenario refuses) a scenario without dispersions
-/// and a dispersion whose support [support_low, support_high] reaches a value the scenario's rules refuse: every
-/// sample it can draw must be a valid scenario key by key.
+/// Refuses (io::ScenarioError naming the dispersion and what the scenario refuses) a scenario without dispersions,
+/// a dispersion of a key that shapes the design when the samples run the nominal gain (is_plant_key), and a
+/// dispersion whose support [support_low, support_high] reaches a value the scenario's rules refuse: every sample it
+/// can draw must be a valid scenario key by key.
 void check_dispersions(const io::Scenario& scenario);
 
 /// Sample `index`'s overrides: one exact number per dispersion, named "montecarlo sample <index>: <key>".
 std::vector<io::Override> sample_overrides(const MonteCarloSpec& spec, std::uint64_t seed, long index);
 
-/// True when any dispersion changes more than the start and the run's settings (keys outside "simulation."): the
-/// sample needs its own trim and design.
-bool disperses_the_design(const MonteCarloSpec& spec);
+/// Whether a scenario key describes the plant rather than its design: the spacecraft as built (the pair's
+/// [spacecraft] keys; a formation craft's mass, inertias and wheel inertias), their actuator limits, the coils, the
+/// run's settings and its start. The other keys (the operating point, the weights, the trim) shape the design, which
+/// a nominal-gain Monte Carlo computes once.
+bool is_plant_key(const io::Scenario& scenario, const std::string& key);
+
+/// True when each sample is trimmed and designed anew: gain = "redesigned" and a dispersion changes more than the
+/// start and the run's settings (keys outside "simulation.").
+bool redesigns_each_sample(const MonteCarloSpec& spec);
 
 /// The Wilson score interval of a proportion (successes of n) at the normal quantile z (1.96: 95 %).
 struct ProportionInterval {

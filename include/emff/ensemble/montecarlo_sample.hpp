@@ -8,6 +8,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <string>
 
 #include "emff/ensemble/closed_loop_case.hpp"
 #include "emff/io/scenario.hpp"
@@ -33,6 +34,15 @@ struct MonteCarloSample {
   std::optional<sim::RunResult> run;                  ///< with keep_run, for a sample that ran
   std::shared_ptr<const sim::ClosedLoopPlant> plant;  ///< the plant it ran on (with keep_run)
 };
+
+/// SHA-256 of the law a plant runs, its gain K (column-major) then its trim input u0, as the machine's doubles: a
+/// sample's record holds it ("design_sha256"), so that the nominal-gain default can be seen to run one design.
+std::string design_digest(const sim::ClosedLoopPlant& plant);
+
+/// A sample's metrics with their units in the names: settling_time_s (null unless it settled), final_scaled_deviation
+/// (the final error, 1), peak_dipole_Am2, peak_torque_Nm, time_in_saturation_s (the longest any one coil or motor was
+/// held at its limit).
+nlohmann::json sample_metrics(const sim::RunSummary& summary, const sim::RunResult& result);
 
 /// Runs sample `index` of `scenario`'s [montecarlo] dispersions; `nominal` is the scenario's own case at the run's
 /// cost level (reused when the draws leave the design alone). The start is the sample's scenario's (its

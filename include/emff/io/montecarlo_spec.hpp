@@ -25,9 +25,17 @@ struct Dispersion {
   [[nodiscard]] double expected_variance() const;
 };
 
+/// Which controller a Monte Carlo sample runs (docs/ensembles.md, "The nominal controller on dispersed spacecraft").
+enum class SampleGain {
+  kNominal,     ///< the nominal scenario's trim, reference and gain, once, on each sample's spacecraft (the default)
+  kRedesigned,  ///< each sample trimmed and designed anew for its own parameters (tests the design procedure)
+};
+const char* to_string(SampleGain gain);  ///< "nominal", "redesigned"
+
 struct MonteCarloSpec {
-  long samples = 100;      ///< the default of `emff montecarlo` (--samples overrides)
-  std::uint64_t seed = 1;  ///< the run's seed (--seed overrides)
+  long samples = 100;                      ///< the default of `emff montecarlo` (--samples overrides)
+  std::uint64_t seed = 1;                  ///< the run's seed (--seed overrides)
+  SampleGain gain = SampleGain::kNominal;  ///< [montecarlo] gain (--redesign overrides)
   std::vector<Dispersion> dispersions;
 };
 

@@ -70,6 +70,7 @@ struct FreeCraftParameters {
   [[nodiscard]] bool wheel_stores_momentum(int k) const {
     return wheel_axial_inertia_kg_m2[static_cast<std::size_t>(k)] > 0;
   }
+  bool operator==(const FreeCraftParameters&) const = default;
 };
 
 class NCraftModel;

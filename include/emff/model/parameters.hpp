@@ -28,6 +28,8 @@ struct TwoCraftParameters {
   /// true: RW-3 stores the array's angular momentum (the paper's gyrostat model, Eqs. 28-31, 55-57).
   /// false: RW-3 is a pure torque source rigidly lumped into the body; no gyroscopic stiffening.
   bool wheel_stores_momentum = true;
+
+  bool operator==(const TwoCraftParameters&) const = default;
 };
 
 /// How the plant computes the forces and torques between the two craft's coils.

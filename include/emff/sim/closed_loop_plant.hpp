@@ -224,6 +224,10 @@ class ClosedLoopPlant {
   [[nodiscard]] virtual const Eigen::VectorXd& nominal_input() const = 0;
 
   // --- The equilibrium a run ends on ------------------------------------------------------------------------------
+  /// The plant's spacecraft are not the ones the law was designed for (the nominal controller on dispersed craft):
+  /// its equilibria under the law are offset from the design's nominal, so a run that settles ends at a deviation of
+  /// its own, and "converged" means it came to rest there (docs/simulation.md, "Verdicts").
+  [[nodiscard]] virtual bool plant_differs_from_design() const { return false; }
   /// The loop linearized at the equilibrium the state x (at time t, where a run ended) lies on.
   [[nodiscard]] virtual EquilibriumStability final_equilibrium(double time_s,
                                                                Eigen::Ref<const Eigen::VectorXd> x) const = 0;

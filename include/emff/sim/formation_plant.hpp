@@ -33,8 +33,16 @@ class FormationPlant final : public ClosedLoopPlant {
   /// `craft_names`: one per craft, in the model's order. `near_field_coils`: the plant's loads from these coils'
   /// exact fields (the trim, linearization and design stay the far field's). Throws std::invalid_argument for a
   /// wrong count of names.
+  ///
+  /// `plant_craft`: the spacecraft the law runs on when they are not the design's (a Monte Carlo sample of the
+  /// nominal controller on dispersed spacecraft): the trim, the chart and the gain stay the design's, the dynamics are
+  /// these craft's. They must have the design's wheels (a wheel stores momentum where the design's does), or
+  /// std::invalid_argument. Such a plant's final equilibrium is linearized in a chart of its own model.
   FormationPlant(std::shared_ptr<const DesignedFormation> design, std::vector<std::string> craft_names,
-                 ActuatorLimits limits = {}, const std::optional<model::CoilGeometry>& near_field_coils = {});
+                 ActuatorLimits limits = {}, const std::optional<model::CoilGeometry>& near_field_coils = {},
+                 const std::optional<std::vector<model::FreeCraftParameters>>& plant_craft = {});
+  /// The plant's craft are not the design's.
+  [[nodiscard]] bool plant_differs_from_design() const override { return plant_chart_ != nullptr; }
 
   [[nodiscard]] const DesignedFormation& design() const { return *design_; }
   [[nodiscard]] const std::shared_ptr<const DesignedFormation>& shared_design() const { return design_; }
@@ -96,6 +104,7 @@ class FormationPlant final : public ClosedLoopPlant {
 
   std::shared_ptr<const DesignedFormation> design_;
   model::NCraftModel plant_model_;
+  std::shared_ptr<const model::RotatingFrameChart> plant_chart_;  ///< set when the plant's craft are not the design's
   PlantDescription description_;
   std::vector<std::string> craft_names_, deviation_names_, deviation_units_, reduced_names_;
   std::vector<InputChannel> inputs_;

@@ -22,8 +22,13 @@ class PairClosedLoop {
 
   /// `near_field_coils`: the plant's loads from these coils' exact fields (model::TwoCraftModel::with_near_field);
   /// the trim and the gain stay the far field's, as designed. The limits of craft 0 are A's, of craft 1 B's.
+  ///
+  /// `design`: the parameters the law was designed for, whose steady spin is its reference x0(t) and u0; unset, the
+  /// plant's own. A plant that differs from its design is a Monte Carlo sample of the nominal controller on dispersed
+  /// spacecraft (docs/ensembles.md): the reference and the gain stay the nominal's, the dynamics are the sample's.
   PairClosedLoop(const model::TwoCraftModel& model, const Gain& gain, ActuatorLimits limits = {},
-                 const std::optional<model::CoilGeometry>& near_field_coils = {});
+                 const std::optional<model::CoilGeometry>& near_field_coils = {},
+                 const std::optional<model::TwoCraftParameters>& design = {});
 
   /// ẋ of the closed loop at time t (22 states).
   template <class S>
@@ -46,6 +51,10 @@ class PairClosedLoop {
 
   [[nodiscard]] const model::SteadySpin& trim() const { return trim_; }
   [[nodiscard]] const model::TwoCraftModel& model() const { return model_; }
+  /// The parameters the law was designed for (the plant's own unless the constructor was given others).
+  [[nodiscard]] const model::TwoCraftParameters& design_parameters() const { return design_; }
+  /// The plant's parameters are not the design's: the steady spin under u0 is in general no equilibrium of the plant.
+  [[nodiscard]] bool plant_differs_from_design() const { return plant_differs_; }
   [[nodiscard]] const Gain& gain() const { return gain_; }
   [[nodiscard]] const ActuatorLimits& limits() const { return limits_; }
   /// The clamp on each input (Eq. 52 order), resolved from the limits: unset where there is none.
@@ -55,6 +64,8 @@ class PairClosedLoop {
 
  private:
   model::TwoCraftModel model_;  // by value: a few doubles, and no dangling reference
+  model::TwoCraftParameters design_;
+  bool plant_differs_ = false;
   model::SteadySpin trim_;
   Gain gain_;
   ActuatorLimits limits_;

@@ -20,6 +20,17 @@ namespace emff::sim {
 /// A(h) − B K. Throws std::invalid_argument as steady_spin_with_wheel_momenta does.
 EquilibriumStability equilibrium_stability(const PairClosedLoop& loop, const Eigen::Vector2d& wheel_momenta_Nms);
 
+/// The closed loop linearized where a run ended rather than at a constructed equilibrium: the paper's 18 rows and
+/// columns of the loop's exact Jacobian at (t, x). For a plant that differs from its design (the nominal controller on
+/// dispersed spacecraft) the steady spin under u0 is no equilibrium of the plant, and a run that settles does so at an
+/// offset equilibrium this reads to within its residual.
+EquilibriumStability end_state_stability(const PairClosedLoop& loop, double time_s,
+                                         const model::StateVector<double>& x);
+
+/// The modes of a closed-loop matrix on the paper's 18 states, scaled by the trim's physical scales.
+EquilibriumStability closed_loop_stability(const Eigen::MatrixXd& closed, const model::SteadySpin& trim,
+                                           const Eigen::Vector2d& wheel_momenta_Nms);
+
 /// The RW-3 momenta at which a run from x0 ends if the loop brings the spacecraft back to the nominal spin.
 struct WheelMomentumPrediction {
   /// h_A + h_B = H_z(x0) − 2 (m r0² + J'3) φ̇0: conservation of the total angular momentum's spin-axis component

@@ -33,12 +33,17 @@ class PairPlant final : public ClosedLoopPlant {
  public:
   /// `model` is the design model (far field); `near_field_coils` makes the plant's loads those of these coils' exact
   /// fields, the trim, linearization and gain staying the far field's.
+  /// `plant_parameters`: the spacecraft the law runs on when they are not the design's (a Monte Carlo sample of the
+  /// nominal controller on dispersed spacecraft); the reference, u0 and the gain stay the design's. Such a plant's
+  /// final equilibrium is read at the state a run ends on (end_state_stability) and it predicts none.
   PairPlant(const model::TwoCraftModel& model, linear::Linearization linearization, const PairClosedLoop::Gain& gain,
-            ActuatorLimits limits = {}, const std::optional<model::CoilGeometry>& near_field_coils = {});
+            ActuatorLimits limits = {}, const std::optional<model::CoilGeometry>& near_field_coils = {},
+            const std::optional<model::TwoCraftParameters>& plant_parameters = {});
 
   [[nodiscard]] const PairClosedLoop& loop() const { return loop_; }
   [[nodiscard]] const linear::Linearization& linearization() const { return linearization_; }
   [[nodiscard]] const model::SteadySpin& trim() const { return loop_.trim(); }
+  [[nodiscard]] bool plant_differs_from_design() const override { return loop_.plant_differs_from_design(); }
 
   [[nodiscard]] const PlantDescription& description() const override { return description_; }
   [[nodiscard]] const std::vector<std::string>& craft_names() const override { return craft_names_; }
