@@ -239,9 +239,9 @@ def test_roa_and_montecarlo_records_equal_the_cli(reasonable, tmp_path):
     for name, st in expected["statistics"].items():
         assert mc.statistics[name]["mean"] == st["mean"] and mc.statistics[name]["unit"] == st["unit"]
         assert mc.statistics[name]["counts"].tolist() == st["histogram"]["counts"]
-        values = mc.metrics[name][~np.isnan(mc.metrics[name])]
-        if name == "settling_time_s":
-            values = mc.metrics[name][mc.converged & ~np.isnan(mc.metrics[name])]
+        # Of the converged samples; the time in saturation of every sample that ran.
+        counted = ~np.isnan(mc.metrics[name]) & (mc.converged | (name == "time_in_saturation_s"))
+        values = mc.metrics[name][counted]
         assert values.size == st["count"]
         assert abs(np.quantile(values, 0.95) - mc.statistics[name]["q95"]) <= 1e-12 * max(abs(values).max(), 1e-300)
     assert mc.sensitivity == expected["sensitivity"]

@@ -20,14 +20,15 @@ DecileFailureRates failure_rates_by_decile(const std::vector<double>& values, co
   out.failures.assign(10, 0);
   for (std::size_t i = 0; i < values.size(); ++i) {
     // The decile whose [e_k, e_k+1) holds the value; the largest belongs to the last.
-    auto k = static_cast<std::size_t>(std::upper_bound(out.edges.begin(), out.edges.end(), values[i]) -
-                                      out.edges.begin());
+    auto k =
+        static_cast<std::size_t>(std::upper_bound(out.edges.begin(), out.edges.end(), values[i]) - out.edges.begin());
     k = std::min(k == 0 ? 0 : k - 1, std::size_t{9});
     ++out.samples[k];
     if (failed[i]) ++out.failures[k];
   }
   for (std::size_t k = 0; k < 10; ++k) {
-    out.rates.push_back(out.samples[k] > 0 ? static_cast<double>(out.failures[k]) / static_cast<double>(out.samples[k]) : 0.0);
+    out.rates.push_back(out.samples[k] > 0 ? static_cast<double>(out.failures[k]) / static_cast<double>(out.samples[k])
+                                           : 0.0);
   }
   return out;
 }
@@ -54,8 +55,7 @@ std::optional<LogisticFit> logistic_failure_fit(const std::vector<double>& value
       highest_pass = std::max(highest_pass, x[i]);
     }
   }
-  if (failures == 0 || failures == static_cast<long>(n) || lowest_fail >= highest_pass ||
-      highest_fail <= lowest_pass) {
+  if (failures == 0 || failures == static_cast<long>(n) || lowest_fail >= highest_pass || highest_fail <= lowest_pass) {
     fit.separated = true;
     return fit;
   }

@@ -238,8 +238,7 @@ nlohmann::json montecarlo_summary(const io::Scenario& scenario, nlohmann::json h
                           {"expected_variance", d.expected_variance()}});
     histograms[d.key] = histogram(v, passed, d.support_low(), d.support_high(), 20);
   }
-  // The metrics of the runs, each with its unit, NumPy's statistics and a histogram over the data's own range
-  // (settling times of converged samples only; the others of every sample that ran).
+  // The metrics of the runs, each with its unit, NumPy's statistics and a histogram over the data's own range.
   struct Metric {
     const char* key;
     const char* unit;
@@ -247,8 +246,11 @@ nlohmann::json montecarlo_summary(const io::Scenario& scenario, nlohmann::json h
   };
   nlohmann::json metric_statistics = nlohmann::json::object();
   nlohmann::json worst_by_metric = nlohmann::json::object();
-  for (const Metric& m : {Metric{"settling_time_s", "s", true}, Metric{"final_scaled_deviation", "1", false},
-                          Metric{"peak_dipole_Am2", "A·m²", false}, Metric{"peak_torque_Nm", "N·m", false},
+  // Of the converged samples, except the time in saturation (of every sample that ran: saturation is what a failure
+  // is often caused by). A diverged run's final deviation and peaks are where it crossed a bound, not a property of
+  // the controller.
+  for (const Metric& m : {Metric{"settling_time_s", "s", true}, Metric{"final_scaled_deviation", "1", true},
+                          Metric{"peak_dipole_Am2", "A·m²", true}, Metric{"peak_torque_Nm", "N·m", true},
                           Metric{"time_in_saturation_s", "s", false}}) {
     std::vector<double> v;
     std::vector<std::pair<double, long>> by_value;  // (value, index), for the worst samples by this metric

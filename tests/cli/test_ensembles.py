@@ -272,8 +272,9 @@ def test_montecarlo_runs_the_shipped_default_and_reports_its_statistics(tmp_path
     assert set(result["statistics"]) == set(units)
     for key, unit in units.items():
         st = result["statistics"][key]
+        # Of the converged samples, but the time in saturation of every sample that ran.
         values = np.array([s["metrics"][key] for s in result["samples"]
-                           if s["metrics"][key] is not None and (key != "settling_time_s" or s["converged"])],
+                           if s["metrics"][key] is not None and (key == "time_in_saturation_s" or s["converged"])],
                           dtype=float)
         assert st["unit"] == unit and st["count"] == len(values) > 1, key
         # The worst samples by this metric: the largest values, in order.
@@ -298,14 +299,13 @@ RECORD_FIELDS = ("outcome", "converged", "cause", "settling_time_s", "initial_sc
 
 
 def mass_dispersed_scenario(tmp_path):
-    """The paper's scenario with its body mass dispersed too (10 % σ): a dispersion that moves the trim."""
+    """The paper's scenario, whose dispersions move the trim (its body mass, σ = 5 %), with σ doubled."""
     with open(os.path.join(SOURCE, "scenarios", "paper.toml")) as f:
         text = f.read()
-    anchor = '"spacecraft.body_inertia_kg_m2[2]"'
-    assert anchor in text
-    text = text.replace(anchor, '"spacecraft.body_mass_kg" = { distribution = "normal", sigma = 60.0 }\n' + anchor, 1)
+    line = '"spacecraft.body_mass_kg" = { distribution = "normal", sigma = 30.0 }'
+    assert line in text
     path = tmp_path / "mass.toml"
-    path.write_text(text)
+    path.write_text(text.replace(line, line.replace("30.0", "60.0"), 1))
     return path
 
 

@@ -31,7 +31,7 @@ TEST(FailureSensitivity, FailureCausedByOneParameterAloneIsSeenInItsDecilesAndSe
   long total = 0;
   for (long s : r1.samples) total += s;
   EXPECT_EQ(total, 2000);
-  for (int k = 0; k < 6; ++k) EXPECT_EQ(r1.rates[k], 0.0) << k;  // deciles wholly below 0.7
+  for (int k = 0; k < 6; ++k) EXPECT_EQ(r1.rates[k], 0.0) << k;   // deciles wholly below 0.7
   for (int k = 7; k < 10; ++k) EXPECT_EQ(r1.rates[k], 1.0) << k;  // wholly above
   const auto f1 = logistic_failure_fit(x1, failed);
   ASSERT_TRUE(f1.has_value());

@@ -11,10 +11,10 @@ namespace emff::ensemble {
 
 /// The failure rate per decile of one parameter's draws.
 struct DecileFailureRates {
-  std::vector<double> edges;    ///< 11 edges at the 0, 10, …, 100 % quantiles of the draws (numpy.quantile's)
-  std::vector<long> samples;    ///< samples per decile (each value in the bin [e_k, e_k+1), the last closed)
-  std::vector<long> failures;   ///< of those, how many failed
-  std::vector<double> rates;    ///< failures / samples (0 for an empty bin)
+  std::vector<double> edges;   ///< 11 edges at the 0, 10, …, 100 % quantiles of the draws (numpy.quantile's)
+  std::vector<long> samples;   ///< samples per decile (each value in the bin [e_k, e_k+1), the last closed)
+  std::vector<long> failures;  ///< of those, how many failed
+  std::vector<double> rates;   ///< failures / samples (0 for an empty bin)
 };
 DecileFailureRates failure_rates_by_decile(const std::vector<double>& values, const std::vector<bool>& failed);
 
