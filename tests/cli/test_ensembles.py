@@ -502,3 +502,25 @@ def test_every_montecarlo_record_holds_the_start_it_ran_from(tmp_path):
                            capture_output=True, text=True, timeout=300)
         assert s.returncode == 0, s.stderr
         assert json.loads(s.stdout)["initial_deviation"] == start
+
+
+def test_a_formation_sample_is_the_nominal_design_on_its_craft_as_simulate_runs_it(tmp_path):
+    # The same contract on a formation: the shipped three-craft line disperses the west craft's mass, so each sample's
+    # plant is not the design's; one law for all, and a sample is `simulate --design-from` of its values, to the bit.
+    scenario = os.path.join(SOURCE, "scenarios", "collinear_three.toml")
+    r = run("montecarlo", "--scenario", scenario, "--samples", 3, "--horizon", 3600, "--out", tmp_path / "mc",
+            "--no-figures", "--json")
+    assert r.returncode == 0, r.stderr
+    result = json.loads(r.stdout)
+    assert result["gain"] == "nominal"
+    assert {s["design_sha256"] for s in result["samples"]} == {result["nominal_design_sha256"]}
+    sample = result["samples"][1]
+    assert sample["values"]["spacecraft.west.mass_kg"] != 608.9
+    sets = sum((["--set", f"{k}={v!r}"] for k, v in sample["values"].items()), [])
+    s = subprocess.run([EXE, "simulate", "--scenario", scenario, *sets, "--design-from", scenario, "--horizon", "3600",
+                        "--seed", str(sample["perturbation_seed"]), "--out", str(tmp_path / "sim"), "--json"],
+                       capture_output=True, text=True, timeout=300)
+    assert s.returncode == 0, s.stderr
+    summary = json.loads(s.stdout)
+    for field in RECORD_FIELDS:
+        assert summary[field] == sample[field], field
