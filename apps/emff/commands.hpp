@@ -54,10 +54,13 @@ std::unique_ptr<ensemble::ProcessGroup> make_process_group(int& argc, char**& ar
 ensemble::ProcessGroup& process_group();
 /// "emff" or "emff-mpi".
 const char* executable_name();
+/// The command line main was given, without the program's name (what a shard's journal records for `emff merge`).
+const std::vector<std::string>& command_arguments();
 
 void register_analyze(CLI::App& app);
 void register_design(CLI::App& app);
 void register_simulate(CLI::App& app);
+void register_merge(CLI::App& app);
 void register_boundary(CLI::App& app);
 void register_reproduce(CLI::App& app);
 void register_ensembles(CLI::App& app);   // roa, sweep, montecarlo (ensemble_commands.cpp)

@@ -87,7 +87,7 @@ void run_roa(const RoaOptions& o) {
   const std::vector<nlohmann::json> records = run_tasks(
       o.e, stem.string() + ".journal.jsonl", header, grid.size(), "points",
       [&](long index) { return ensemble::roa_point_record(c, p.options, grid, index); }, stats);
-  if (process_group().rank() != 0) return;
+  if (!writes_outputs(o.e)) return;
 
   nlohmann::json summary = ensemble::roa_summary(c, header, records);
   add_command_line(summary, run);
@@ -154,7 +154,7 @@ void run_sweep(const SweepOptions& o) {
   const std::vector<nlohmann::json> records = run_tasks(
       o.e, stem.string() + ".journal.jsonl", header, sweep.axis.points, "values",
       [&](long index) { return ensemble::sweep_record(scenario, sweep, sweep_run, index); }, stats);
-  if (process_group().rank() != 0) return;
+  if (!writes_outputs(o.e)) return;
 
   nlohmann::json summary = ensemble::sweep_summary(scenario, header, records);
   add_command_line(summary, run);
@@ -274,7 +274,7 @@ void run_montecarlo(const MonteCarloOptions& o) {
         return std::move(sample.record);
       },
       stats);
-  if (process_group().rank() != 0) return;
+  if (!writes_outputs(o.e)) return;
 
   nlohmann::json summary = ensemble::montecarlo_summary(scenario, header, records, o.worst);
   add_command_line(summary, run);

@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
+#include <optional>
 #include <stdexcept>
 
 #include "commands.hpp"
@@ -24,7 +26,76 @@ void add_ensemble_options(CLI::App* cmd, EnsembleOptions& o, const std::string& 
   cmd->add_flag("--fresh", o.fresh, "Discard an unfinished journal of an earlier run and start again");
   cmd->add_flag("--quiet", o.quiet, "No progress line on stderr (it is off anyway when stderr is not a terminal)");
   cmd->add_flag("--no-figures", o.no_figures, "Write the JSON and CSV only (no matplotlib figure)");
+  cmd->add_option(
+      "--shard", o.shard,
+      "Run shard K of N (K/N): the tasks whose index is K-1 modulo N, into <stem>.shard-K-of-N.journal.jsonl "
+      "and no other output; \"slurm\" takes K and N from a job array (SLURM_ARRAY_TASK_ID, _MIN, _COUNT). "
+      "`emff merge` writes the outputs of the whole run from the N journals");
 }
+
+namespace {
+
+bool g_merging = false;
+
+/// A whole number in [low, high] from the whole text, or nullopt.
+std::optional<long> whole_number(const std::string& text, long low, long high) {
+  if (text.empty() || text.size() > 9 || text.find_first_not_of("0123456789") != std::string::npos) {
+    return std::nullopt;
+  }
+  const long v = std::stol(text);
+  if (v < low || v > high) return std::nullopt;
+  return v;
+}
+
+constexpr long kMaxShards = 1'000'000;
+
+ensemble::Shard slurm_shard() {
+  auto variable = [](const char* name) -> std::optional<std::string> {
+    const char* v = std::getenv(name);
+    return v ? std::optional<std::string>(v) : std::nullopt;
+  };
+  const auto id = variable("SLURM_ARRAY_TASK_ID"), count = variable("SLURM_ARRAY_TASK_COUNT");
+  if (!id || !count) {
+    throw std::invalid_argument(
+        "--shard slurm: SLURM_ARRAY_TASK_ID and SLURM_ARRAY_TASK_COUNT are not set (run it as a Slurm job array, "
+        "sbatch --array=1-N, or give --shard K/N)");
+  }
+  const std::string min = variable("SLURM_ARRAY_TASK_MIN").value_or("0");
+  const std::string step = variable("SLURM_ARRAY_TASK_STEP").value_or("1");
+  const auto n = whole_number(*count, 1, kMaxShards), first = whole_number(min, 0, 4'000'000'000L);
+  const auto task = whole_number(*id, 0, 4'000'000'000L);
+  if (!n || !first || !task || step != "1") {
+    throw std::invalid_argument(fmt::format(
+        "--shard slurm: SLURM_ARRAY_TASK_ID={}, _MIN={}, _STEP={}, _COUNT={} is not a contiguous job array of whole "
+        "numbers (allowed: --array=A-B with step 1, at most {} tasks)",
+        *id, min, step, *count, kMaxShards));
+  }
+  const long k = *task - *first;
+  if (k < 0 || k >= *n) {
+    throw std::invalid_argument(
+        fmt::format("--shard slurm: task {} is outside the array {}..{}", *task, *first, *first + *n - 1));
+  }
+  return {k, *n};
+}
+
+}  // namespace
+
+ensemble::Shard shard_of(const EnsembleOptions& o) {
+  if (o.shard.empty()) return {};
+  if (o.shard == "slurm") return slurm_shard();
+  const std::size_t slash = o.shard.find('/');
+  const auto k = slash == std::string::npos ? std::nullopt : whole_number(o.shard.substr(0, slash), 1, kMaxShards);
+  const auto n = slash == std::string::npos ? std::nullopt : whole_number(o.shard.substr(slash + 1), 1, kMaxShards);
+  if (!k || !n || *k > *n) {
+    throw std::invalid_argument(fmt::format(
+        "--shard {}: expected K/N with whole numbers 1 <= K <= N <= {} (shard K of N), or slurm", o.shard, kMaxShards));
+  }
+  return {*k - 1, *n};
+}
+
+bool writes_outputs(const EnsembleOptions& o) { return process_group().rank() == 0 && o.shard.empty(); }
+
+void set_merging(bool merging) { g_merging = merging; }
 
 ensemble::Journal::Mode journal_mode(const EnsembleOptions& o) {
   if (o.resume && o.fresh)
@@ -46,7 +117,44 @@ std::vector<nlohmann::json> run_tasks(const EnsembleOptions& o, const std::files
   run.threads = o.threads;
   run.progress = !o.quiet && !o.run.json;
   run.label = label;
-  return ensemble::run_ensemble(process_group(), run, task, &statistics);
+  if (!o.shard.empty()) {
+    run.shard = shard_of(o);
+    const long k = run.shard.index + 1, n = run.shard.count;
+    // <stem>.journal.jsonl becomes <stem>.shard-K-of-N.journal.jsonl; the header names the shard and the command,
+    // without the options that only say how to run it (--shard, --resume, --fresh), for `emff merge` to re-run.
+    const std::string name = journal.filename().string();
+    const std::string stem = name.substr(0, name.size() - std::string(".journal.jsonl").size());
+    run.journal = journal.parent_path() / fmt::format("{}.shard-{}-of-{}.journal.jsonl", stem, k, n);
+    std::vector<std::string> command;
+    const std::vector<std::string>& arguments = command_arguments();
+    for (std::size_t i = 0; i < arguments.size(); ++i) {
+      const std::string& a = arguments[i];
+      if (a == "--shard") {
+        ++i;
+      } else if (a.rfind("--shard=", 0) != 0 && a != "--resume" && a != "--fresh") {
+        command.push_back(a);
+      }
+    }
+    run.header["shard"] = {{"index", k}, {"count", n}, {"command", command}};
+  }
+  if (g_merging) {
+    // emff merge re-runs the command on the merged journal: a task missing from it is the merge's failure, not work
+    // to redo here.
+    const ensemble::JournalContents merged = ensemble::Journal::read(journal);
+    if (static_cast<long>(merged.records.size()) != total) {
+      throw ensemble::JournalRefused(
+          fmt::format("{} holds {} of the command's {} tasks: the shards merged are not "
+                      "this command's",
+                      journal.string(), merged.records.size(), total));
+    }
+  }
+  std::vector<nlohmann::json> records = ensemble::run_ensemble(process_group(), run, task, &statistics);
+  if (!o.shard.empty() && process_group().rank() == 0 && !o.run.json) {
+    fmt::print("{}: shard {} of {}: {} {} computed, {} resumed; wrote {} (emff merge writes the outputs)\n",
+               executable_name(), run.shard.index + 1, run.shard.count, statistics.computed, label, statistics.resumed,
+               run.journal.string());
+  }
+  return records;
 }
 
 void require_replaceable_outputs(const std::filesystem::path& stem, const std::string& kind) {

@@ -15,7 +15,18 @@ struct EnsembleOptions {
   CommandOptions run;
   int threads = 0;
   bool resume = false, fresh = false, quiet = false, no_figures = false;
+  std::string shard;  ///< --shard K/N or "slurm"; empty: the whole run
 };
+
+/// The shard --shard names (K/N with 1 <= K <= N, or "slurm": the job array's SLURM_ARRAY_TASK_ID − MIN + 1 of
+/// SLURM_ARRAY_TASK_COUNT), the whole run without it. Throws std::invalid_argument naming the option or variable.
+ensemble::Shard shard_of(const EnsembleOptions& o);
+
+/// Whether this process writes the command's outputs: rank 0 of a run that is not a shard of several.
+bool writes_outputs(const EnsembleOptions& o);
+
+/// Set by `emff merge` while it re-runs a command on the merged journal: every task must come from it.
+void set_merging(bool merging);
 
 /// --threads, --out, --resume, --fresh, --quiet, --no-figures (and the closed-loop options of add_common).
 void add_ensemble_options(CLI::App* cmd, EnsembleOptions& o, const std::string& default_out,

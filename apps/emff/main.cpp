@@ -44,9 +44,12 @@ io::Scenario load_scenario_option(const ScenarioOption& scenario) {
 
 namespace {
 ensemble::ProcessGroup* g_process_group = nullptr;
+std::vector<std::string> g_command_arguments;
 }  // namespace
 
 ensemble::ProcessGroup& process_group() { return *g_process_group; }
+const std::vector<std::string>& command_arguments() { return g_command_arguments; }
+void set_command_arguments(int argc, char** argv) { g_command_arguments.assign(argv + 1, argv + argc); }
 
 }  // namespace emff::cli
 
@@ -109,6 +112,7 @@ int main(int argc, char** argv) {
     return kExitEnvironment;
   }
   g_process_group = group.get();
+  set_command_arguments(argc, argv);  // after MPI_Init, which may remove its own arguments
   g_silent_rank = group->rank() != 0;
   if (refuse_outside_ensembles(argc, argv)) return kExitBadInput;
   CLI::App app{
@@ -130,6 +134,7 @@ int main(int argc, char** argv) {
   register_reproduce(app);
   register_ensembles(app);
   register_near_field(app);
+  register_merge(app);
   install_signal_handlers();
   try {
     app.parse(argc, argv);

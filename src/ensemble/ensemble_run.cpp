@@ -77,9 +77,9 @@ std::vector<nlohmann::json> run_ensemble(ProcessGroup& group, const EnsembleRunO
       journal = std::make_unique<Journal>(options.journal, options.header, options.total, options.mode);
       pending.emplace();
       for (long i = 0; i < options.total; ++i) {
-        if (!journal->resumed().count(i)) pending->push_back(i);
+        if (options.shard.holds(i) && !journal->resumed().count(i)) pending->push_back(i);
       }
-      resumed = options.total - static_cast<long>(pending->size());
+      resumed = static_cast<long>(journal->resumed().size());
     } catch (...) {
       refused = std::current_exception();
     }
@@ -118,7 +118,7 @@ std::vector<nlohmann::json> run_ensemble(ProcessGroup& group, const EnsembleRunO
     statistics->threads = options.threads > 0 ? options.threads : default_thread_count();
     statistics->wall_time_s = std::chrono::duration<double>(Clock::now() - start).count();
   }
-  if (!root) return {};
+  if (!root || options.shard.count > 1) return {};
   const std::map<long, std::string> lines = Journal::read_records(options.journal, options.header);
   std::vector<nlohmann::json> records;
   records.reserve(lines.size());

@@ -5,6 +5,7 @@
 #include <sys/types.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
@@ -100,9 +101,19 @@ Journal::Journal(const std::filesystem::path& path, const nlohmann::json& header
       // Complete means complete for the run that wrote it: its own total, every index 0 .. total-1 present.
       const long old_total =
           c.header.contains("total") && c.header["total"].is_number_integer() ? c.header["total"].get<long>() : -1;
-      long present = 0;
-      for (long i = 0; i < old_total; ++i) present += c.records.count(i) ? 1 : 0;
-      if (old_total < 0 || present < old_total) {
+      // A shard's journal is complete with its own tasks (index = shard modulo count).
+      long shard_index = 0, shard_count = 1;
+      if (c.header.contains("shard") && c.header["shard"].is_object()) {
+        shard_index = c.header["shard"].value("index", 1L) - 1;
+        shard_count = std::max(1L, c.header["shard"].value("count", 1L));
+      }
+      long present = 0, expected = 0;
+      for (long i = 0; i < old_total; ++i) {
+        if (i % shard_count != shard_index) continue;
+        ++expected;
+        present += c.records.count(i) ? 1 : 0;
+      }
+      if (old_total < 0 || present < expected) {
         throw JournalRefused(fmt::format(
             "{} holds {} finished task(s) of an unfinished run{}: --resume continues it "
             "(the same command), --fresh discards it",
@@ -141,6 +152,26 @@ void Journal::append(const std::string& line) {
     }
     written += static_cast<std::size_t>(n);
   }
+}
+
+JournalContents Journal::read(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(std::filesystem::symlink_status(path, ec))) {
+    throw JournalRefused(fmt::format("{} is not a regular file", path.string()));
+  }
+  Contents c = read_contents(path);
+  if (!c.is_journal) throw JournalRefused(fmt::format("{} is not an emff journal", path.string()));
+  c.header.erase(kMarker);
+  return {std::move(c.header), std::move(c.records)};
+}
+
+std::string Journal::text(const nlohmann::json& header, long total, const std::map<long, std::string>& records) {
+  nlohmann::json head = header;
+  head[kMarker] = 1;
+  head["total"] = total;
+  std::string out = head.dump() + "\n";
+  for (const auto& [index, line] : records) out += line + "\n";
+  return out;
 }
 
 std::map<long, std::string> Journal::read_records(const std::filesystem::path& path, const nlohmann::json& header) {

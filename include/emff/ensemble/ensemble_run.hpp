@@ -15,6 +15,15 @@
 
 namespace emff::ensemble {
 
+/// One of `count` shards of a run: the tasks whose index is `index` modulo `count` (index 0 .. count − 1), as a job
+/// array runs them, each shard into its own journal (merge_shard_journals combines them).
+struct Shard {
+  long index = 0;
+  long count = 1;
+  [[nodiscard]] bool holds(long task) const { return task % count == index; }
+  [[nodiscard]] bool whole() const { return count == 1 && index == 0; }
+};
+
 struct EnsembleRunOptions {
   std::filesystem::path journal;  ///< the JSON Lines journal
   nlohmann::json header;          ///< what names the run (the scenario as run, the command's options)
@@ -23,6 +32,8 @@ struct EnsembleRunOptions {
   int threads = 0;              ///< per rank; 0: all cores
   bool progress = true;         ///< the progress line (only when stderr is a terminal)
   std::string label = "tasks";  ///< "samples", "points", "values"
+  /// Only this shard's tasks; a run of one shard of several returns no records (its journal is merged later).
+  Shard shard;
 };
 
 /// What the run did, for the text output (not part of the records).

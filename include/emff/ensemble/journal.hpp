@@ -21,6 +21,12 @@ class JournalRefused : public std::invalid_argument {
   explicit JournalRefused(const std::string& what) : std::invalid_argument(what) {}
 };
 
+/// What a journal file holds: its header (without the journal's marker; with "total") and its records by index.
+struct JournalContents {
+  nlohmann::json header;
+  std::map<long, std::string> records;
+};
+
 class Journal {
  public:
   enum class Mode {
@@ -42,6 +48,11 @@ class Journal {
   /// Appends one record line (a JSON object with "index"); thread-safe.
   void append(const std::string& line);
   [[nodiscard]] const std::filesystem::path& path() const { return path_; }
+
+  /// The header and records of any emff journal (JournalRefused for a file that is not one).
+  static JournalContents read(const std::filesystem::path& path);
+  /// The text of a journal of `total` tasks named by `header` holding `records` (in index order).
+  static std::string text(const nlohmann::json& header, long total, const std::map<long, std::string>& records);
 
   /// Every record of a journal file by index (header checked against `header`), the lines exactly as written.
   static std::map<long, std::string> read_records(const std::filesystem::path& path, const nlohmann::json& header);
