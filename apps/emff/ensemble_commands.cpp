@@ -198,6 +198,7 @@ struct MonteCarloOptions {
   int worst = 10;
   bool trajectories = false;
   bool redesign = false;
+  std::string sampling;
 };
 
 /// The folder of --trajectories: absent, or emff's own (nothing in it but sample_<i>.csv files).
@@ -237,6 +238,10 @@ void run_montecarlo(const MonteCarloOptions& o) {
         fmt::format("{}: an open-loop formation has no closed loop to run", scenario.common().source));
   }
   if (o.redesign) scenario.common().montecarlo.gain = io::SampleGain::kRedesigned;
+  if (!o.sampling.empty()) {
+    scenario.common().montecarlo.sampling =
+        o.sampling == "latin_hypercube" ? io::Sampling::kLatinHypercube : io::Sampling::kRandom;
+  }
   ensemble::check_dispersions(scenario);
   const io::MonteCarloSpec& spec = scenario.common().montecarlo;
   std::vector<std::string> keys;
@@ -259,6 +264,7 @@ void run_montecarlo(const MonteCarloOptions& o) {
 
   ensemble::MonteCarloSampleOptions sample_options;
   sample_options.seed = seed;
+  sample_options.samples = samples;
   sample_options.adjust = [&run](sim::RunOptions& options) { apply_run_options(run, options); };
   sample_options.derive_perturbation_seed = !CommandOptions::given(run.perturbation_given) || run.perturbation > 0;
   sample_options.keep_run = o.trajectories;
@@ -284,8 +290,9 @@ void run_montecarlo(const MonteCarloOptions& o) {
     return;
   }
   const long converged = summary["converged_count"].get<long>();
-  fmt::print("emff montecarlo: {} — cost \"{}\", {} samples, seed {}, {} dispersion(s){}\n", label(scenario),
-             nominal.level, samples, seed, spec.dispersions.size(),
+  fmt::print("emff montecarlo: {} — cost \"{}\", {} samples{}, seed {}, {} dispersion(s){}\n", label(scenario),
+             nominal.level, samples, spec.sampling == io::Sampling::kLatinHypercube ? " (Latin hypercube)" : "", seed,
+             spec.dispersions.size(),
              spec.gain == io::SampleGain::kNominal   ? "; the nominal design on each sample's spacecraft"
              : ensemble::redesigns_each_sample(spec) ? "; each sample trimmed and designed anew"
                                                      : "; redesigned, but no draw changes the design");
@@ -359,6 +366,10 @@ void register_ensembles(CLI::App& app) {
                                  "The run's seed, a whole number in [0, 2^53]; sample i draws from (seed, i) alone "
                                  "(default: [montecarlo] seed)");
   m->add_option("--worst", mc->worst, "How many worst samples to list (default 10)")->check(CLI::Range(0, 1000));
+  m->add_option("--sampling", mc->sampling,
+                "random (independent draws) or latin_hypercube (each dispersion stratified into as many strata as "
+                "samples; its values then depend on --samples) (default: [montecarlo] sampling, random)")
+      ->check(CLI::IsMember({"random", "latin_hypercube"}));
   m->add_flag("--redesign", mc->redesign,
               "Trim and design each sample anew for its own parameters (tests the design procedure; default: the "
               "nominal design, once, on each sample's spacecraft; or [montecarlo] gain = \"redesigned\")");

@@ -34,8 +34,8 @@ void merge(const std::vector<std::string>& journal_paths) {
   const ensemble::MergedShards merged = ensemble::merge_shard_journals(journals);
   const std::vector<std::string>& command = merged.command;
   if (command.empty() || (command.front() != "roa" && command.front() != "sweep" && command.front() != "montecarlo")) {
-    throw ensemble::JournalRefused(fmt::format("{} records no roa, sweep or montecarlo command to merge",
-                                               journals.front().string()));
+    throw ensemble::JournalRefused(
+        fmt::format("{} records no roa, sweep or montecarlo command to merge", journals.front().string()));
   }
   // The outputs go where the command wrote its journals, and nowhere a journal's text could name: every shard's
   // journal must be in the command's --out.

@@ -69,9 +69,17 @@ void bind_ensembles(py::module_& m) {
       "_montecarlo",
       [](const py::object& target, const std::optional<std::string>& cost, const std::optional<long>& samples,
          const std::optional<long long>& seed, int threads, const std::optional<double>& horizon_s,
-         const std::optional<double>& rtol, const std::optional<double>& perturbation, int worst, bool redesign) {
+         const std::optional<double>& rtol, const std::optional<double>& perturbation, int worst, bool redesign,
+         const std::optional<std::string>& sampling) {
         io::Scenario scenario = scenario_of(target);
         if (redesign) scenario.common().montecarlo.gain = io::SampleGain::kRedesigned;
+        if (sampling) {
+          if (*sampling != "random" && *sampling != "latin_hypercube") {
+            throw py::value_error("sampling: \"random\" or \"latin_hypercube\"");
+          }
+          scenario.common().montecarlo.sampling =
+              *sampling == "latin_hypercube" ? io::Sampling::kLatinHypercube : io::Sampling::kRandom;
+        }
         ensemble::check_dispersions(scenario);
         const io::MonteCarloSpec& spec = scenario.common().montecarlo;
         const long count = samples.value_or(spec.samples);
@@ -80,13 +88,14 @@ void bind_ensembles(py::module_& m) {
         if (worst < 0 || worst > 1000) throw py::value_error("worst: a whole number in [0, 1000]");
         const std::uint64_t run_seed = seed ? static_cast<std::uint64_t>(*seed) : spec.seed;
         ensemble::ClosedLoopCase nominal = case_of(target, cost);
-        nominal.scenario.common().montecarlo.gain = scenario.common().montecarlo.gain;  // as the header names it
+        nominal.scenario.common().montecarlo = scenario.common().montecarlo;  // as the header names it
         // The arguments are checked once, here, as the CLI checks its options before any sample runs.
         const RunArguments arguments{horizon_s, rtol, perturbation, std::nullopt, std::nullopt};
         sim::RunOptions identity = nominal.run_options();
         apply_run_arguments(arguments, identity);
         ensemble::MonteCarloSampleOptions sample_options;
         sample_options.seed = run_seed;
+        sample_options.samples = count;
         sample_options.adjust = [arguments](sim::RunOptions& o) { apply_run_arguments(arguments, o); };
         sample_options.derive_perturbation_seed = !perturbation || *perturbation > 0;
         const std::vector<nlohmann::json> records = run_all(count, threads, [&](long i) {
@@ -96,7 +105,8 @@ void bind_ensembles(py::module_& m) {
             scenario, ensemble::montecarlo_header(nominal, identity, count, run_seed), records, worst));
       },
       py::arg("scenario"), py::arg("cost"), py::arg("samples"), py::arg("seed"), py::arg("threads"),
-      py::arg("horizon_s"), py::arg("rtol"), py::arg("perturbation"), py::arg("worst"), py::arg("redesign"));
+      py::arg("horizon_s"), py::arg("rtol"), py::arg("perturbation"), py::arg("worst"), py::arg("redesign"),
+      py::arg("sampling"));
 }
 
 }  // namespace emff::python

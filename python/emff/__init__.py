@@ -254,17 +254,18 @@ class MonteCarloResult:
 def montecarlo(scenario: Union[Scenario, FormationScenario], cost: Optional[str] = None, *,
                samples: Optional[int] = None, seed: Optional[int] = None, threads: int = 0,
                horizon_s: Optional[float] = None, rtol: Optional[float] = None, perturbation: Optional[float] = None,
-               worst: int = 10, redesign: bool = False) -> MonteCarloResult:
+               worst: int = 10, redesign: bool = False, sampling: Optional[str] = None) -> MonteCarloResult:
     """Runs ``samples`` (default: the scenario's) Monte Carlo samples on ``threads`` threads (0: all cores).
 
     Each sample runs the nominal scenario's design (its trim, reference and gain, computed once) on the sample's
     spacecraft; ``redesign=True`` trims and designs each sample anew (``emff montecarlo --redesign``).
+    ``sampling``: "random" or "latin_hypercube" (default: the scenario's ``[montecarlo] sampling``).
 
     Sample i draws from (seed, i) alone, so the result does not depend on the thread count; the records and the
     statistics are those of ``emff montecarlo`` with the same seed.
     """
     summary = _core._montecarlo(scenario, cost, samples, seed, threads, horizon_s, rtol, perturbation, worst,
-                                  redesign)
+                                  redesign, sampling)
     records = summary["samples"]
     keys = [d["key"] for d in summary["dispersions"]]
     interval = summary["converged_fraction_interval"]

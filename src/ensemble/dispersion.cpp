@@ -4,6 +4,8 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "emff/ensemble/latin_hypercube.hpp"
+
 namespace emff::ensemble {
 
 SampleRandom::SampleRandom(std::uint64_t seed, std::uint64_t index, std::uint32_t stream) {
@@ -30,11 +32,22 @@ double draw(const Dispersion& d, SampleRandom& random) {
   }
 }
 
-std::vector<double> draw_sample(const MonteCarloSpec& spec, std::uint64_t seed, long index) {
+std::vector<double> draw_sample(const MonteCarloSpec& spec, std::uint64_t seed, long index, long count) {
   SampleRandom random(seed, static_cast<std::uint64_t>(index), 0);
   std::vector<double> values;
   values.reserve(spec.dispersions.size());
-  for (const Dispersion& d : spec.dispersions) values.push_back(draw(d, random));
+  if (spec.sampling == io::Sampling::kRandom) {
+    for (const Dispersion& d : spec.dispersions) values.push_back(draw(d, random));
+    return values;
+  }
+  if (count < 1 || index < 0 || index >= count) {
+    throw std::invalid_argument("draw_sample: a Latin hypercube sample needs its index in [0, count)");
+  }
+  for (std::size_t k = 0; k < spec.dispersions.size(); ++k) {
+    const long stratum = stratum_permutation(seed, k, count, index);
+    const double u = (static_cast<double>(stratum) + random.uniform01()) / static_cast<double>(count);
+    values.push_back(quantile(spec.dispersions[k], u));
+  }
   return values;
 }
 

@@ -70,8 +70,8 @@ void check_dispersions(const io::Scenario& scenario) {
   }
 }
 
-std::vector<io::Override> sample_overrides(const MonteCarloSpec& spec, std::uint64_t seed, long index) {
-  const std::vector<double> values = draw_sample(spec, seed, index);
+std::vector<io::Override> sample_overrides(const MonteCarloSpec& spec, std::uint64_t seed, long index, long count) {
+  const std::vector<double> values = draw_sample(spec, seed, index, count);
   std::vector<io::Override> out;
   out.reserve(values.size());
   for (std::size_t i = 0; i < values.size(); ++i) {
@@ -182,6 +182,7 @@ nlohmann::json montecarlo_header(const ClosedLoopCase& nominal, const sim::RunOp
                                {"seed", seed},
                                {"dispersions", io::dispersions_to_json(spec)},
                                {"gain", to_string(spec.gain)},
+                               {"sampling", to_string(spec.sampling)},
                                {"nominal_design_sha256", design_digest(*nominal.plant)},
                                {"simulation", io::run_options_identity(*nominal.plant, options)}});
   return header;

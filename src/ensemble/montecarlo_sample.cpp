@@ -52,7 +52,7 @@ nlohmann::json sample_metrics(const sim::RunSummary& summary, const sim::RunResu
 MonteCarloSample run_montecarlo_sample(const io::Scenario& scenario, const ClosedLoopCase& nominal, long index,
                                        const MonteCarloSampleOptions& options) {
   const io::MonteCarloSpec& spec = scenario.common().montecarlo;
-  const std::vector<io::Override> draws = sample_overrides(spec, options.seed, index);
+  const std::vector<io::Override> draws = sample_overrides(spec, options.seed, index, options.samples);
   nlohmann::json values = nlohmann::json::object();
   for (const auto& d : draws) values[d.key] = std::stod(d.value);
   MonteCarloSample out;

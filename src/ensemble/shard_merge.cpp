@@ -51,7 +51,8 @@ MergedShards merge_shard_journals(const std::vector<std::filesystem::path>& jour
       seen.assign(static_cast<std::size_t>(count), false);
       out.total = total;
       for (const auto& part : shard["command"]) {
-        if (!part.is_string()) throw JournalRefused(fmt::format("{}: its command is not a list of words", path.string()));
+        if (!part.is_string())
+          throw JournalRefused(fmt::format("{}: its command is not a list of words", path.string()));
         out.command.push_back(part.get<std::string>());
       }
     } else if (const std::string key = first_difference(*run_header, header); !key.empty()) {
@@ -66,15 +67,16 @@ MergedShards merge_shard_journals(const std::vector<std::filesystem::path>& jour
     for (long i = index - 1; i < total; i += count) ++expected;
     for (const auto& [task, line] : c.records) {
       if (task < 0 || task >= total || task % count != index - 1) {
-        throw JournalRefused(fmt::format("{} holds task {}, which is not shard {} of {}'s", path.string(), task,
-                                         index, count));
+        throw JournalRefused(
+            fmt::format("{} holds task {}, which is not shard {} of {}'s", path.string(), task, index, count));
       }
       out.records.emplace(task, line);
     }
     if (static_cast<long>(c.records.size()) != expected) {
-      throw JournalRefused(fmt::format("{}: shard {} of {} is unfinished ({} of its {} tasks); run it again with "
-                                       "--resume",
-                                       path.string(), index, count, c.records.size(), expected));
+      throw JournalRefused(
+          fmt::format("{}: shard {} of {} is unfinished ({} of its {} tasks); run it again with "
+                      "--resume",
+                      path.string(), index, count, c.records.size(), expected));
     }
   }
   out.header = std::move(*run_header);

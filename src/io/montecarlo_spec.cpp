@@ -9,6 +9,8 @@ const char* to_string(Distribution distribution) {
   return distribution == Distribution::kNormal ? "normal" : "uniform";
 }
 
+const char* to_string(Sampling sampling) { return sampling == Sampling::kRandom ? "random" : "latin_hypercube"; }
+
 const char* to_string(SampleGain gain) { return gain == SampleGain::kNominal ? "nominal" : "redesigned"; }
 
 double Dispersion::support_low() const {

@@ -173,6 +173,9 @@ void read_montecarlo(TableReader& t, const toml::table& document, MonteCarloSpec
     spec.seed = static_cast<std::uint64_t>(*v);
   }
   if (t.string("gain", {"nominal", "redesigned"}, "nominal") == "redesigned") spec.gain = SampleGain::kRedesigned;
+  if (t.string("sampling", {"random", "latin_hypercube"}, "random") == "latin_hypercube") {
+    spec.sampling = Sampling::kLatinHypercube;
+  }
   if (auto dispersions = t.table("dispersions")) {
     const std::vector<std::string> keys = dispersions->all_keys();
     if (keys.size() > kMaxDispersions) {

@@ -524,3 +524,28 @@ def test_a_formation_sample_is_the_nominal_design_on_its_craft_as_simulate_runs_
     summary = json.loads(s.stdout)
     for field in RECORD_FIELDS:
         assert summary[field] == sample[field], field
+
+
+def test_latin_hypercube_samples_fill_every_stratum_and_are_the_same_for_any_thread_count(tmp_path):
+    outputs = {}
+    for threads in (1, 2):
+        r = run("montecarlo", "--samples", 20, "--horizon", 600, "--sampling", "latin_hypercube", "--threads", threads,
+                "--out", tmp_path / f"t{threads}", "--no-figures", "--json")
+        assert r.returncode == 0, r.stderr
+        outputs[threads] = json.loads(r.stdout)
+    assert outputs[1]["sampling"] == "latin_hypercube"
+    assert without_files(outputs[1]) == without_files(outputs[2])
+    # The start's radial offset is uniform on [-2.25, 2.25] m: its 20 draws fall one in each twentieth.
+    r_values = [s["values"]["simulation.initial.r"] for s in outputs[1]["samples"]]
+    strata = sorted(min(19, int((v + 2.25) / 4.5 * 20)) for v in r_values)
+    assert strata == list(range(20))
+    # The same key in the scenario file does the same.
+    with open(os.path.join(SOURCE, "scenarios", "paper.toml")) as f:
+        text = f.read()
+    assert "\nsamples = 100\n" in text
+    text = text.replace("\nsamples = 100\n", '\nsamples = 100\nsampling = "latin_hypercube"\n', 1)
+    (tmp_path / "lhs.toml").write_text(text)
+    r = run("montecarlo", "--scenario", tmp_path / "lhs.toml", "--samples", 20, "--horizon", 600, "--out",
+            tmp_path / "file", "--no-figures", "--json")
+    assert r.returncode == 0, r.stderr
+    assert [s["values"] for s in json.loads(r.stdout)["samples"]] == [s["values"] for s in outputs[1]["samples"]]

@@ -31,7 +31,7 @@ TEST(PaperMonteCarlo, TheShippedDispersionsAreValidAndDrawInsideTheirSupport) {
   io::MonteCarloSpec redesigned = spec;
   redesigned.gain = io::SampleGain::kRedesigned;
   EXPECT_TRUE(redesigns_each_sample(redesigned));  // an inertia moves the trim
-  const auto overrides = sample_overrides(spec, spec.seed, 3);
+  const auto overrides = sample_overrides(spec, spec.seed, 3, spec.samples);
   const io::Scenario sample = io::reparse_scenario(paper, overrides);
   ASSERT_TRUE(sample.common().start.has_value());
   const auto& d = spec.dispersions.front();
@@ -51,7 +51,7 @@ TEST(FormationMonteCarlo, TheShippedDispersionsReachCraftByNameAndAxisByName) {
   EXPECT_TRUE(is_plant_key(three, "spacecraft.west.mass_kg"));
   EXPECT_FALSE(is_plant_key(three, "spacecraft.west.position_m[0]"));  // the operating point
   EXPECT_FALSE(is_plant_key(three, "spin.period_s"));
-  const auto overrides = sample_overrides(spec, spec.seed, 0);
+  const auto overrides = sample_overrides(spec, spec.seed, 0, spec.samples);
   const io::Scenario sample = io::reparse_scenario(three, overrides);
   const io::FormationScenario& f = *sample.formation();
   for (const io::Override& o : overrides) {

@@ -34,8 +34,11 @@ class SampleRandom {
 /// One draw from a dispersion (rejection for the truncation).
 double draw(const Dispersion& dispersion, SampleRandom& random);
 
-/// The values of sample `index`, one per dispersion in declared order.
-std::vector<double> draw_sample(const MonteCarloSpec& spec, std::uint64_t seed, long index);
+/// The values of sample `index` of `count`, one per dispersion in declared order: independent draws (random
+/// sampling, which ignores `count`), or each dispersion's stratum of a Latin hypercube of `count` samples
+/// (ensemble/latin_hypercube.hpp), at a uniform point of it from the sample's own stream. Throws
+/// std::invalid_argument for a Latin hypercube without a count (count < 1) or an index outside it.
+std::vector<double> draw_sample(const MonteCarloSpec& spec, std::uint64_t seed, long index, long count = 0);
 
 /// The seed of sample `index`'s small start perturbation (a whole number below 2^53, as perturbation_seed).
 std::uint64_t sample_perturbation_seed(std::uint64_t seed, long index);

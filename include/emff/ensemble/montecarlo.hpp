@@ -20,7 +20,7 @@ namespace emff::ensemble {
 void check_dispersions(const io::Scenario& scenario);
 
 /// Sample `index`'s overrides: one exact number per dispersion, named "montecarlo sample <index>: <key>".
-std::vector<io::Override> sample_overrides(const MonteCarloSpec& spec, std::uint64_t seed, long index);
+std::vector<io::Override> sample_overrides(const MonteCarloSpec& spec, std::uint64_t seed, long index, long count);
 
 /// Whether a scenario key describes the plant rather than its design: the spacecraft as built (the pair's
 /// [spacecraft] keys; a formation craft's mass, inertias and wheel inertias), their actuator limits, the coils, the

@@ -18,6 +18,7 @@ namespace emff::ensemble {
 
 struct MonteCarloSampleOptions {
   std::uint64_t seed = 1;
+  long samples = 0;  ///< the run's sample count (a Latin hypercube's strata; random sampling does not use it)
   /// Applied to each sample's run options after its scenario's own (the command line's --horizon, ...).
   std::function<void(sim::RunOptions&)> adjust;
   /// Give each sample its own perturbation seed, derived from (seed, index) (sample_perturbation_seed). `emff

@@ -32,10 +32,18 @@ enum class SampleGain {
 };
 const char* to_string(SampleGain gain);  ///< "nominal", "redesigned"
 
+/// How the samples' values are drawn (docs/ensembles.md, "Sampling").
+enum class Sampling {
+  kRandom,          ///< each sample's values independent draws
+  kLatinHypercube,  ///< each dispersion stratified into as many equal-probability strata as samples, one per sample
+};
+const char* to_string(Sampling sampling);  ///< "random", "latin_hypercube"
+
 struct MonteCarloSpec {
   long samples = 100;                      ///< the default of `emff montecarlo` (--samples overrides)
   std::uint64_t seed = 1;                  ///< the run's seed (--seed overrides)
   SampleGain gain = SampleGain::kNominal;  ///< [montecarlo] gain (--redesign overrides)
+  Sampling sampling = Sampling::kRandom;   ///< [montecarlo] sampling (--sampling overrides)
   std::vector<Dispersion> dispersions;
 };
 
