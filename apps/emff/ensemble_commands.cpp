@@ -300,7 +300,12 @@ void run_montecarlo(const MonteCarloOptions& o) {
              summary["converged_fraction"].get<double>(), summary["converged_fraction_interval"]["low"].get<double>(),
              summary["converged_fraction_interval"]["high"].get<double>());
   for (const auto& [name, count] : summary["outcome_counts"].items()) {
-    fmt::print("    {:<22} {}\n", name, count.get<long>());
+    // The causes beside a failure's count: "diverged 43 (runaway 40, collision 3)".
+    std::string causes;
+    for (const auto& [cause, n] : summary["outcome_cause_counts"][name].items()) {
+      if (cause != "none") causes += fmt::format("{}{} {}", causes.empty() ? "" : ", ", cause, n.get<long>());
+    }
+    fmt::print("    {:<22} {}{}\n", name, count.get<long>(), causes.empty() ? "" : " (" + causes + ")");
   }
   if (converged < samples) {
     fmt::print("  worst samples:\n");

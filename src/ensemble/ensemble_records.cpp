@@ -28,7 +28,10 @@ OutcomeCounts count_outcomes(const std::vector<nlohmann::json>& records) {
   OutcomeCounts counts;
   for (const auto& r : records) {
     counts.converged += r["converged"].get<bool>() ? 1 : 0;
-    ++counts.by_outcome[r["outcome"].get<std::string>()];
+    const std::string outcome = r["outcome"].get<std::string>();
+    ++counts.by_outcome[outcome];
+    const bool has_cause = r.contains("cause") && r["cause"].is_object() && r["cause"].contains("kind");
+    ++counts.by_outcome_and_cause[outcome][has_cause ? r["cause"]["kind"].get<std::string>() : "none"];
   }
   return counts;
 }

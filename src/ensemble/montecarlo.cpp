@@ -291,6 +291,7 @@ nlohmann::json montecarlo_summary(const io::Scenario& scenario, nlohmann::json h
   summary["converged_fraction_interval"] = {
       {"low", ci.low}, {"high", ci.high}, {"confidence", 0.95}, {"method", "Wilson score"}};
   summary["outcome_counts"] = counts.by_outcome;
+  summary["outcome_cause_counts"] = counts.by_outcome_and_cause;
   summary["worst_samples"] = worst;
   summary["worst_samples_by_metric"] = worst_by_metric;
   summary["dispersion_statistics"] = statistics;

@@ -260,6 +260,13 @@ def test_montecarlo_runs_the_shipped_default_and_reports_its_statistics(tmp_path
         assert set(s["values"]) == set(keys)
         assert -2.25 <= s["values"]["simulation.initial.r"] <= 2.25
     assert len(result["worst_samples"]) == 10
+    # Per outcome and cause, counted from the records here.
+    by_cause = {}
+    for s in result["samples"]:
+        kind = s["cause"]["kind"] if s["cause"] else "none"
+        by_cause.setdefault(s["outcome"], {}).setdefault(kind, 0)
+        by_cause[s["outcome"]][kind] += 1
+    assert result["outcome_cause_counts"] == by_cause
     assert set(result["histograms"]) >= set(keys)
     for ext in ("png", "svg", "csv"):
         assert os.path.getsize(tmp_path / f"montecarlo_reasonable.{ext}") > 100

@@ -24,6 +24,8 @@ nlohmann::json ensemble_summary(const io::Scenario& scenario, nlohmann::json hea
 struct OutcomeCounts {
   long converged = 0;
   std::map<std::string, long> by_outcome;
+  /// outcome → cause kind (docs/simulation.md, "Causes"; "none" where the record has no cause) → count.
+  std::map<std::string, std::map<std::string, long>> by_outcome_and_cause;
 };
 OutcomeCounts count_outcomes(const std::vector<nlohmann::json>& records);
 
