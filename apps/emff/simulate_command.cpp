@@ -74,10 +74,17 @@ std::string scenario_label(const io::Scenario& s) {
 }
 
 /// One line per verdict, for the text output.
-std::string verdict_line(const sim::RunResult& r) {
+std::string verdict_line(const sim::RunResult& r, bool plant_differs_from_design) {
   const sim::Outcome& o = r.outcome;
   switch (o.verdict) {
     case sim::Verdict::kConverged:
+      if (plant_differs_from_design) {
+        // Its spacecraft or coils are not the design's: it came to rest at an offset of its own.
+        return fmt::format(
+            "converged: at rest on a closed-loop-stable equilibrium offset from the design's (final scaled deviation "
+            "{:.2e}, its final error: the spacecraft or coils are not the ones the law was designed for)",
+            o.final_scaled_deviation);
+      }
       return fmt::format("converged (final scaled deviation {:.2e}) on a closed-loop-stable equilibrium",
                          o.final_scaled_deviation);
     case sim::Verdict::kDiverged:
@@ -123,7 +130,7 @@ void print_run(const ensemble::ClosedLoopCase& c, const sim::RunResult& r) {
              start.empty() ? "on the nominal" : start, r.options.horizon_s);
   fmt::print("  perturbation: size {:g} of each start coordinate's scale, seed {}{}\n", r.options.perturbation.size,
              r.options.perturbation.seed, r.options.perturbation.size == 0 ? " (off)" : "");
-  fmt::print("  nonlinear closed loop: {}\n", verdict_line(r));
+  fmt::print("  nonlinear closed loop: {}\n", verdict_line(r, plant.plant_differs_from_design()));
   fmt::print("  scaled deviation: {:.3e} at the start, {:.3e} at the end; {}\n", r.outcome.initial_scaled_deviation,
              r.outcome.final_scaled_deviation,
              r.outcome.settling_time_s ? fmt::format("settled ({:g} % of the start) at {:.1f} s",

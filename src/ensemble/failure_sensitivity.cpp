@@ -33,6 +33,62 @@ DecileFailureRates failure_rates_by_decile(const std::vector<double>& values, co
   return out;
 }
 
+double regularized_upper_gamma(double a, double x) {
+  if (!(a > 0.0) || !(x >= 0.0)) throw std::invalid_argument("regularized_upper_gamma: a > 0 and x >= 0");
+  if (x == 0.0) return 1.0;
+  const double log_prefactor = -x + a * std::log(x) - std::lgamma(a);
+  if (x < a + 1.0) {
+    // P(a, x) by its series Σ x^n / (a (a+1) … (a+n)), then Q = 1 − P.
+    double term = 1.0 / a, sum = term;
+    for (int n = 1; n < 10000 && std::abs(term) > 1e-17 * std::abs(sum); ++n) {
+      term *= x / (a + n);
+      sum += term;
+    }
+    return std::max(0.0, 1.0 - sum * std::exp(log_prefactor));
+  }
+  // Q(a, x) by the continued fraction 1/(x + 1 − a − 1·(1 − a)/(x + 3 − a − …)), modified Lentz.
+  constexpr double tiny = 1e-300;
+  double b = x + 1.0 - a, c = 1.0 / tiny, d = 1.0 / b, h = d;
+  for (int i = 1; i < 10000; ++i) {
+    const double an = -i * (i - a);
+    b += 2.0;
+    d = an * d + b;
+    if (std::abs(d) < tiny) d = tiny;
+    c = b + an / c;
+    if (std::abs(c) < tiny) c = tiny;
+    d = 1.0 / d;
+    const double delta = d * c;
+    h *= delta;
+    if (std::abs(delta - 1.0) < 1e-16) break;
+  }
+  return std::exp(log_prefactor) * h;
+}
+
+DecileHomogeneityTest decile_homogeneity(const DecileFailureRates& deciles) {
+  DecileHomogeneityTest out;
+  long n = 0, failures = 0;
+  int bins = 0;
+  for (std::size_t k = 0; k < deciles.samples.size(); ++k) {
+    if (deciles.samples[k] == 0) continue;
+    ++bins;
+    n += deciles.samples[k];
+    failures += deciles.failures[k];
+  }
+  if (bins < 2 || failures == 0 || failures == n) return out;  // one bin, or no variation to test
+  const double p = static_cast<double>(failures) / static_cast<double>(n);
+  for (std::size_t k = 0; k < deciles.samples.size(); ++k) {
+    const double nk = static_cast<double>(deciles.samples[k]);
+    if (nk == 0) continue;
+    const double expected_fail = nk * p, expected_pass = nk * (1.0 - p);
+    const double f = static_cast<double>(deciles.failures[k]), s = nk - f;
+    out.chi_square += (f - expected_fail) * (f - expected_fail) / expected_fail +
+                      (s - expected_pass) * (s - expected_pass) / expected_pass;
+  }
+  out.degrees_of_freedom = bins - 1;
+  out.p_value = regularized_upper_gamma(0.5 * out.degrees_of_freedom, 0.5 * out.chi_square);
+  return out;
+}
+
 std::optional<LogisticFit> logistic_failure_fit(const std::vector<double>& values, const std::vector<bool>& failed) {
   if (values.size() != failed.size()) throw std::invalid_argument("logistic_failure_fit: sizes differ");
   const SampleStatistics st = sample_statistics(values);

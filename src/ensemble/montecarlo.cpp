@@ -27,7 +27,7 @@ bool is_plant_key(const io::Scenario& scenario, const std::string& key) {
   const std::size_t dot = key.find('.', std::string("spacecraft.").size());
   if (dot == std::string::npos) return false;
   const std::string own = key.substr(dot + 1);
-  for (const char* plant : {"mass_kg", "inertia_kg_m2", "wheel_axial_inertia_kg_m2", "dipole_limit_Am2",
+  for (const char* plant : {"mass_kg", "inertia_kg_m2", "wheel_axial_inertia_kg_m2", "dipole_limit_Am2", "coil_",
                             "torque_limit_Nm", "wheel_speed_limit_rpm", "initial_"}) {
     if (own.rfind(plant, 0) == 0) return true;
   }
@@ -127,9 +127,9 @@ double sample_variance(const std::vector<double>& v) {
   return s / static_cast<double>(v.size() - 1);
 }
 
-/// Per dispersion, how the failures (the samples that did not converge) depend on its draws: the rate per decile and
-/// a logistic fit on the standardized draws; then the dispersions ordered from the most telling (separated first,
-/// then by |z|).
+/// Per dispersion, how the failures (the samples that did not converge) depend on its draws: the rate per decile with
+/// its χ² homogeneity test, and a logistic fit on the standardized draws; then the dispersions ordered from the most
+/// telling (the smallest p-value of the deciles' test, then the largest logistic |z|).
 nlohmann::json failure_sensitivity(const MonteCarloSpec& spec, const std::vector<nlohmann::json>& records,
                                    const std::vector<bool>& converged) {
   std::vector<bool> failed;
@@ -139,7 +139,11 @@ nlohmann::json failure_sensitivity(const MonteCarloSpec& spec, const std::vector
     failures += c ? 0 : 1;
   }
   nlohmann::json per_key = nlohmann::json::array();
-  std::vector<std::pair<double, std::string>> strength;
+  struct Strength {
+    double p_value, z;
+    std::string key;
+  };
+  std::vector<Strength> strength;
   for (const Dispersion& d : spec.dispersions) {
     std::vector<double> v;
     for (const auto& r : records) v.push_back(r["values"][d.key].get<double>());
@@ -155,20 +159,28 @@ nlohmann::json failure_sensitivity(const MonteCarloSpec& spec, const std::vector
                   {"slope_std_error", fit->slope_std_error},
                   {"z", fit->z}};
     }
-    // Separation tells most when some samples failed and some did not; with none or all failing nothing is told.
+    // The order: the deciles' homogeneity test first (it sees a band as well as a trend), by its p-value, smallest
+    // first; ties (p-values that underflow to 0) by the logistic |z|, a separation the strongest.
+    const DecileHomogeneityTest homogeneity = decile_homogeneity(deciles);
     const bool telling_separation = fit && fit->separated && failures > 0 && failures < static_cast<long>(v.size());
-    strength.emplace_back(telling_separation ? INFINITY : fit && !fit->separated ? std::abs(fit->z) : 0.0, d.key);
+    const double z = telling_separation ? INFINITY : fit && !fit->separated ? std::abs(fit->z) : 0.0;
+    strength.push_back({homogeneity.p_value, z, d.key});
     per_key.push_back({{"key", d.key},
                        {"deciles",
                         {{"edges", deciles.edges},
                          {"samples", deciles.samples},
                          {"failures", deciles.failures},
-                         {"failure_rate", deciles.rates}}},
+                         {"failure_rate", deciles.rates},
+                         {"chi_square", homogeneity.chi_square},
+                         {"degrees_of_freedom", homogeneity.degrees_of_freedom},
+                         {"p_value", homogeneity.p_value}}},
                        {"logistic", logistic}});
   }
-  std::stable_sort(strength.begin(), strength.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::stable_sort(strength.begin(), strength.end(), [](const Strength& a, const Strength& b) {
+    return a.p_value != b.p_value ? a.p_value < b.p_value : a.z > b.z;
+  });
   nlohmann::json order = nlohmann::json::array();
-  for (const auto& [z, key] : strength) order.push_back(key);
+  for (const Strength& st : strength) order.push_back(st.key);
   return {{"failures", failures}, {"by_dispersion", per_key}, {"order", order}};
 }
 

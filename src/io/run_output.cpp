@@ -138,6 +138,16 @@ json plant_to_json(const sim::ClosedLoopPlant& plant) {
     out["quadrature"] = d.coils->rule == model::CoilQuadratureRule::kTrapezoid ? "trapezoid" : "gauss-legendre";
   }
   const sim::ActuatorLimits& l = d.limits;
+  out["differs_from_design"] = plant.plant_differs_from_design();
+  if (l.any_coil_errors()) {
+    json built = json::array();
+    for (std::size_t i = 0; i < l.craft.size(); ++i) {
+      built.push_back({{"craft", plant.craft_names()[i]},
+                       {"coil_gain", l.craft[i].coil_gain},
+                       {"coil_misalignment_rad", l.craft[i].coil_misalignment_rad}});
+    }
+    out["coils_as_built"] = built;
+  }
   out["limits"] = {{"dipole_Am2", optional_number_json(l.dipole_Am2)},
                    {"dipole_limit_origin", optional_text_json(l.dipole_limit_origin)},
                    {"torque_Nm", optional_number_json(l.torque_Nm)},

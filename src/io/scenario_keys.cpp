@@ -117,6 +117,11 @@ sim::CraftActuatorLimits read_craft_limits(TableReader& t, bool speed_per_axis) 
   limits.torque_Nm = read_axis_limits(t, "torque_limit_Nm", in_range(1e-9, 1e6), true);
   limits.wheel_speed_rad_s =
       read_axis_limits(t, "wheel_speed_limit_rpm", in_range(1.0, 1e6), speed_per_axis, 2.0 * std::numbers::pi / 60.0);
+  // The coils as built: a calibration error of the dipole per ampere, and a small rotation of the triad.
+  limits.coil_gain = t.optional_number("coil_gain", in_range(0.5, 1.5)).value_or(1.0);
+  if (t.has("coil_misalignment_rad")) {
+    limits.coil_misalignment_rad = t.triple("coil_misalignment_rad", in_range(-0.2, 0.2));
+  }
   return limits;
 }
 

@@ -27,6 +27,13 @@ std::optional<double> ActuatorLimits::wheel_speed(int craft_index, int axis) con
   return own_or_array(craft, craft_index, axis, &CraftActuatorLimits::wheel_speed_rad_s, wheel_speed_rad_s);
 }
 
+bool ActuatorLimits::any_coil_errors() const {
+  for (const CraftActuatorLimits& c : craft) {
+    if (c.has_coil_errors()) return true;
+  }
+  return false;
+}
+
 bool ActuatorLimits::any() const {
   if (dipole_Am2 || torque_Nm || wheel_speed_rad_s) return true;
   return std::any_of(craft.begin(), craft.end(), [](const CraftActuatorLimits& c) {

@@ -10,6 +10,7 @@
 
 #include "emff/model/autodiff.hpp"
 #include "emff/model/craft_kinematics.hpp"
+#include "emff/sim/coil_errors.hpp"
 
 namespace emff::sim {
 namespace {
@@ -132,6 +133,16 @@ void clamp(S& value, const std::optional<double>& limit) {
 
 namespace {
 
+/// The dipoles the coils make of the commanded ones (u in the craft input layout), in place.
+template <class S>
+void apply_coil_maps(const std::vector<Eigen::Matrix3d>& maps, Eigen::Matrix<S, Eigen::Dynamic, 1>& u) {
+  for (std::size_t i = 0; i < maps.size(); ++i) {
+    const Eigen::Index at = model::CraftInputLayout::start(static_cast<int>(i)) + model::CraftInputLayout::kDipole;
+    const Eigen::Matrix<S, 3, 1> commanded = u.template segment<3>(at);
+    u.template segment<3>(at) = maps[i].template cast<S>() * commanded;
+  }
+}
+
 /// The model the plant integrates: the design's craft or the given ones, far field or these coils' exact fields.
 model::NCraftModel plant_model_of(const DesignedFormation& design, const std::optional<model::CoilGeometry>& coils,
                                   const std::optional<std::vector<model::FreeCraftParameters>>& plant_craft) {
@@ -178,6 +189,8 @@ FormationPlant::FormationPlant(std::shared_ptr<const DesignedFormation> design, 
   description_.coils = near_field_coils;
   description_.limits = std::move(limits);
   const ActuatorLimits& l = description_.limits;
+  coil_errors_ = l.any_coil_errors();
+  coil_maps_ = coil_maps(l, craft);
   for (int i = 0; i < craft; ++i) {
     const std::string& name = craft_names_[static_cast<std::size_t>(i)];
     const auto& p = model.craft()[static_cast<std::size_t>(i)];
@@ -327,7 +340,13 @@ void FormationPlant::closed_loop_derivative(double time_s, const Eigen::Matrix<S
   kinematics.reserve(static_cast<std::size_t>(craft));
   for (int i = 0; i < craft; ++i) kinematics.push_back(model::craft_kinematics<S>(x, i));
   const Vector<S> z = design_->chart.deviation<S>(kinematics, time_s);
-  plant_model_.state_derivative<S>(x, law<S>(z), xdot);
+  if (!coil_errors_) {
+    plant_model_.state_derivative<S>(x, law<S>(z), xdot);
+    return;
+  }
+  Vector<S> u = law<S>(z);
+  apply_coil_maps(coil_maps_, u);
+  plant_model_.state_derivative<S>(x, u, xdot);
 }
 
 OdeSystem FormationPlant::system() const {
@@ -508,8 +527,9 @@ EquilibriumStability FormationPlant::final_equilibrium(double time_s, Eigen::Ref
   for (int k = 0; k < n; ++k) {
     Vector<AutoDiffDirectional> z_ad(n);
     for (int i = 0; i < n; ++i) z_ad(i) = AutoDiffDirectional(z(i), Eigen::Matrix<double, 1, 1>(i == k ? 1.0 : 0.0));
-    const Vector<AutoDiffDirectional> u =
+    Vector<AutoDiffDirectional> u =
         design_->trim.input.cast<AutoDiffDirectional>() - design_->design.chart_gain.cast<AutoDiffDirectional>() * z_ad;
+    if (coil_errors_) apply_coil_maps(coil_maps_, u);
     const Vector<AutoDiffDirectional> zdot = dynamics.deviation_derivative<AutoDiffDirectional>(z_ad, u, 0.0);
     for (int i = 0; i < n; ++i) J(i, k) = zdot(i).derivatives()(0);
   }

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "emff/sim/coil_errors.hpp"
+
 namespace emff::sim {
 
 using model::AutoDiffState;
@@ -21,6 +23,9 @@ PairClosedLoop::PairClosedLoop(const model::TwoCraftModel& model, const Gain& ga
     input_limits_[static_cast<std::size_t>(i)] = limits_.torque((i - 6) / 3, (i - 6) % 3);
   }
   saturates_ = std::any_of(input_limits_.begin(), input_limits_.end(), [](const auto& l) { return l.has_value(); });
+  const std::vector<Eigen::Matrix3d> maps = coil_maps(limits_, 2);
+  coil_maps_ = {maps[0], maps[1]};
+  coil_errors_ = limits_.any_coil_errors();
 }
 
 template <class S>
@@ -56,7 +61,14 @@ model::InputVector<S> PairClosedLoop::input(double time_s, const model::StateVec
 
 template <class S>
 model::StateVector<S> PairClosedLoop::state_derivative(double time_s, const model::StateVector<S>& x) const {
-  return model_.state_derivative(x, input(time_s, x));
+  model::InputVector<S> u = input(time_s, x);
+  if (coil_errors_) {
+    for (int craft = 0; craft < 2; ++craft) {
+      const Eigen::Matrix<S, 3, 1> commanded = u.template segment<3>(3 * craft);
+      u.template segment<3>(3 * craft) = coil_maps_[static_cast<std::size_t>(craft)].template cast<S>() * commanded;
+    }
+  }
+  return model_.state_derivative(x, u);
 }
 
 Eigen::Matrix<double, model::kNumStates, model::kNumStates> PairClosedLoop::jacobian(

@@ -267,6 +267,20 @@ def test_montecarlo_runs_the_shipped_default_and_reports_its_statistics(tmp_path
         by_cause.setdefault(s["outcome"], {}).setdefault(kind, 0)
         by_cause[s["outcome"]][kind] += 1
     assert result["outcome_cause_counts"] == by_cause
+    # The deciles' homogeneity test against SciPy's on the same table (non-empty deciles).
+    from scipy.stats import chi2_contingency
+
+    for entry in result["sensitivity"]["by_dispersion"]:
+        d = entry["deciles"]
+        table = [[f, n - f] for f, n in zip(d["failures"], d["samples"]) if n > 0]
+        failures = sum(f for f, _ in table)
+        if 0 < failures < sum(f + p for f, p in table):
+            chi2, p_value, dof, _ = chi2_contingency(list(zip(*table)), correction=False)
+            assert d["degrees_of_freedom"] == dof
+            assert d["chi_square"] == pytest.approx(chi2, rel=1e-12, abs=1e-12)
+            assert d["p_value"] == pytest.approx(p_value, rel=1e-9, abs=1e-300)
+    p_values = {e["key"]: e["deciles"]["p_value"] for e in result["sensitivity"]["by_dispersion"]}
+    assert [p_values[k] for k in result["sensitivity"]["order"]] == sorted(p_values.values())
     assert set(result["histograms"]) >= set(keys)
     for ext in ("png", "svg", "csv"):
         assert os.path.getsize(tmp_path / f"montecarlo_reasonable.{ext}") > 100
@@ -306,9 +320,10 @@ RECORD_FIELDS = ("outcome", "converged", "cause", "settling_time_s", "initial_sc
 
 
 def mass_dispersed_scenario(tmp_path):
-    """The paper's scenario, whose dispersions move the trim (its body mass, σ = 5 %), with σ doubled."""
+    """The paper's scenario, whose dispersions move the trim (its body mass, σ = 5 %), with σ doubled, and without its
+    coil errors (which no design knows: a redesigned sample would rest at an offset too)."""
     with open(os.path.join(SOURCE, "scenarios", "paper.toml")) as f:
-        text = f.read()
+        text = "".join(line for line in f if not line.startswith('"spacecraft.coil_'))
     line = '"spacecraft.body_mass_kg" = { distribution = "normal", sigma = 30.0 }'
     assert line in text
     path = tmp_path / "mass.toml"

@@ -83,3 +83,39 @@ TEST(FailureSensitivity, NoFailureOrEveryFailureIsSeparatedAndTooFewValuesHaveNo
 
 }  // namespace
 }  // namespace emff::ensemble
+
+namespace emff::ensemble {
+namespace {
+
+TEST(FailureSensitivity, TheIncompleteGammaIsSciPysGammaincc) {
+  // scipy.special.gammaincc and scipy.stats.chi2.sf (SciPy 1.10), across the series and the continued fraction.
+  EXPECT_NEAR(regularized_upper_gamma(4.5, 16.918977604620448 / 2), 0.05, 1e-14);  // χ²(9) at its 95 % point
+  EXPECT_NEAR(regularized_upper_gamma(4.5, 3.0), 0.7399182920946538, 1e-14);
+  EXPECT_NEAR(regularized_upper_gamma(0.5, 20.0), 2.5396285894708634e-10, 1e-22);
+  EXPECT_NEAR(regularized_upper_gamma(10.0, 2.0), 0.9999535019249828, 1e-14);
+  EXPECT_NEAR(regularized_upper_gamma(3.0, 40.0), 3.572865928700233e-15, 1e-27);
+  EXPECT_EQ(regularized_upper_gamma(2.0, 0.0), 1.0);
+}
+
+TEST(FailureSensitivity, TheDecileTestIsSciPysChiSquareContingencyAndSeesABand) {
+  // A band of failures inside the range (deciles 2-4 and the last), as the paper's inward starts give: the logistic
+  // fit's slope is small, the χ² test is not. scipy.stats.chi2_contingency(table, correction=False) of this table:
+  // χ² = 96, 9 degrees of freedom, p = 1.0109e-16.
+  DecileFailureRates d;
+  d.failures = {0, 3, 11, 19, 6, 0, 0, 1, 1, 9};
+  for (long f : d.failures) {
+    d.samples.push_back(20);
+    d.rates.push_back(static_cast<double>(f) / 20.0);
+  }
+  const DecileHomogeneityTest t = decile_homogeneity(d);
+  EXPECT_NEAR(t.chi_square, 96.0, 1e-10);
+  EXPECT_EQ(t.degrees_of_freedom, 9);
+  EXPECT_NEAR(t.p_value, 1.0109131186582559e-16, 1e-19);
+  // Nothing to tell: no failure at all.
+  DecileFailureRates none = d;
+  none.failures.assign(10, 0);
+  EXPECT_EQ(decile_homogeneity(none).p_value, 1.0);
+}
+
+}  // namespace
+}  // namespace emff::ensemble

@@ -18,6 +18,20 @@ struct DecileFailureRates {
 };
 DecileFailureRates failure_rates_by_decile(const std::vector<double>& values, const std::vector<bool>& failed);
 
+/// Pearson's χ² test that the failure rate is the same in every decile (the 2 × k table of failures and successes
+/// over the k non-empty deciles; k − 1 degrees of freedom): unlike the logistic fit it sees a dependence that is not
+/// monotone, a band of failures inside the range. As scipy.stats.chi2_contingency(table, correction=False).
+struct DecileHomogeneityTest {
+  double chi_square = 0.0;
+  int degrees_of_freedom = 0;
+  double p_value = 1.0;  ///< Q(dof/2, χ²/2), the regularized upper incomplete gamma; 1 when nothing can be told
+};
+DecileHomogeneityTest decile_homogeneity(const DecileFailureRates& deciles);
+
+/// Q(a, x) = Γ(a, x)/Γ(a), a > 0, x >= 0: its series below x < a + 1, Lentz's continued fraction above (Numerical
+/// Recipes' gammq), to about 1e-14 relative.
+double regularized_upper_gamma(double a, double x);
+
 struct LogisticFit {
   double intercept = 0.0;        ///< a: the log-odds of failure at the mean draw
   double slope_per_sigma = 0.0;  ///< b: the change of the log-odds per standard deviation of the draws

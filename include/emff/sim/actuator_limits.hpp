@@ -14,6 +14,13 @@ struct CraftActuatorLimits {
   std::array<std::optional<double>, 3> dipole_Am2;         ///< |μ| of the coil on each body axis
   std::array<std::optional<double>, 3> torque_Nm;          ///< |T_m| of the wheel motor on each body axis
   std::array<std::optional<double>, 3> wheel_speed_rad_s;  ///< |Ω| of each momentum wheel relative to its body
+  /// The coils as built (sim/coil_errors.hpp): the dipole the triad makes is coil_gain · R(coil_misalignment_rad)
+  /// times the one commanded, R the rotation by that rotation vector (body components). The law knows neither.
+  double coil_gain = 1.0;
+  std::array<double, 3> coil_misalignment_rad = {0.0, 0.0, 0.0};
+  [[nodiscard]] bool has_coil_errors() const {
+    return coil_gain != 1.0 || coil_misalignment_rad != std::array<double, 3>{0.0, 0.0, 0.0};
+  }
   bool operator==(const CraftActuatorLimits&) const = default;
 };
 
@@ -36,6 +43,8 @@ struct ActuatorLimits {
   [[nodiscard]] std::optional<double> wheel_speed(int craft, int axis) const;
   /// True when any limit is set anywhere.
   [[nodiscard]] bool any() const;
+  /// Any craft's coils make another dipole than the one commanded.
+  [[nodiscard]] bool any_coil_errors() const;
   bool operator==(const ActuatorLimits&) const = default;
 };
 

@@ -42,7 +42,7 @@ class FormationPlant final : public ClosedLoopPlant {
                  ActuatorLimits limits = {}, const std::optional<model::CoilGeometry>& near_field_coils = {},
                  const std::optional<std::vector<model::FreeCraftParameters>>& plant_craft = {});
   /// The plant's craft are not the design's.
-  [[nodiscard]] bool plant_differs_from_design() const override { return plant_chart_ != nullptr; }
+  [[nodiscard]] bool plant_differs_from_design() const override { return plant_chart_ != nullptr || coil_errors_; }
 
   [[nodiscard]] const DesignedFormation& design() const { return *design_; }
   [[nodiscard]] const std::shared_ptr<const DesignedFormation>& shared_design() const { return design_; }
@@ -105,6 +105,8 @@ class FormationPlant final : public ClosedLoopPlant {
   std::shared_ptr<const DesignedFormation> design_;
   model::NCraftModel plant_model_;
   std::shared_ptr<const model::RotatingFrameChart> plant_chart_;  ///< set when the plant's craft are not the design's
+  bool coil_errors_ = false;                ///< the coils make g R μ, not the μ commanded (sim/coil_errors.hpp)
+  std::vector<Eigen::Matrix3d> coil_maps_;  ///< one per craft
   PlantDescription description_;
   std::vector<std::string> craft_names_, deviation_names_, deviation_units_, reduced_names_;
   std::vector<InputChannel> inputs_;

@@ -30,7 +30,8 @@ class PairClosedLoop {
                  const std::optional<model::CoilGeometry>& near_field_coils = {},
                  const std::optional<model::TwoCraftParameters>& design = {});
 
-  /// ẋ of the closed loop at time t (22 states).
+  /// ẋ of the closed loop at time t (22 states), the coils' errors (the limits' coil_gain and coil_misalignment_rad)
+  /// acting on the dipoles the law commands.
   template <class S>
   model::StateVector<S> state_derivative(double time_s, const model::StateVector<S>& x) const;
 
@@ -54,7 +55,7 @@ class PairClosedLoop {
   /// The parameters the law was designed for (the plant's own unless the constructor was given others).
   [[nodiscard]] const model::TwoCraftParameters& design_parameters() const { return design_; }
   /// The plant's parameters are not the design's: the steady spin under u0 is in general no equilibrium of the plant.
-  [[nodiscard]] bool plant_differs_from_design() const { return plant_differs_; }
+  [[nodiscard]] bool plant_differs_from_design() const { return plant_differs_ || coil_errors_; }
   [[nodiscard]] const Gain& gain() const { return gain_; }
   [[nodiscard]] const ActuatorLimits& limits() const { return limits_; }
   /// The clamp on each input (Eq. 52 order), resolved from the limits: unset where there is none.
@@ -70,7 +71,9 @@ class PairClosedLoop {
   Gain gain_;
   ActuatorLimits limits_;
   std::array<std::optional<double>, model::kNumInputs> input_limits_;
-  bool saturates_ = false;  // any input limit: the law's output is clamped
+  bool saturates_ = false;    // any input limit: the law's output is clamped
+  bool coil_errors_ = false;  // the coils make g R μ, not the μ commanded (sim/coil_errors.hpp)
+  std::array<Eigen::Matrix3d, 2> coil_maps_;
 };
 
 #define EMFF_PAIR_CLOSED_LOOP_EXTERN(S)                                                                           \
