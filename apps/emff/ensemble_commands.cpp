@@ -362,7 +362,8 @@ void register_ensembles(CLI::App& app) {
   CLI::App* m = app.add_subcommand(
       "montecarlo",
       "Seeded Monte Carlo over the scenario's [montecarlo] dispersions (the paper scenario ships a documented "
-      "default): the converged fraction with its interval, the worst samples, histograms");
+      "default), the nominal design on each sample's spacecraft (or --redesign): the converged fraction with its "
+      "interval, per outcome and cause, the metrics' statistics, the worst samples, which dispersion matters");
   add_ensemble_options(m, mc->e, "out/montecarlo", false);
   m->remove_option(m->get_option("--initial"));  // the start is drawn: --set simulation.initial.NAME fixes a part
   mc->samples_given = m->add_option("--samples", mc->samples, "Number of samples (default: [montecarlo] samples)")

@@ -1,6 +1,8 @@
 // The coils as built: a coil gain g scales every far-field load by g² (the law of two dipoles is bilinear), and a
 // misaligned triad applies the rotated dipole, here rotated a second way (Rodrigues' formula written out) and fed
 // to the model directly; both plants, and the plant is then one that differs from its design.
+#include "emff/sim/coil_errors.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,7 +13,6 @@
 #include "emff/io/scenario.hpp"
 #include "emff/io/scenario_overrides.hpp"
 #include "emff/model/n_craft_model.hpp"
-#include "emff/sim/coil_errors.hpp"
 #include "emff/sim/formation_plant.hpp"
 #include "emff/sim/pair_closed_loop.hpp"
 #include "support/paper_design.hpp"
@@ -62,7 +63,8 @@ TEST(CoilErrors, AMisalignedTriadAppliesTheRotatedDipole) {
   applied.head<3>() = 1.02 * R * trim.input().head<3>();
   const model::StateVector<double> expected = d.model.state_derivative(x0, applied);
   const model::StateVector<double> got = loop.state_derivative(0.0, x0);
-  for (int i = 0; i < model::kNumStates; ++i) EXPECT_NEAR(got(i), expected(i), 1e-12 * (1 + std::abs(expected(i)))) << i;
+  for (int i = 0; i < model::kNumStates; ++i)
+    EXPECT_NEAR(got(i), expected(i), 1e-12 * (1 + std::abs(expected(i)))) << i;
   // The law's command is the trim's: the error is the coils', after the law.
   EXPECT_EQ(loop.demand(0.0, x0), trim.input());
 }
