@@ -709,6 +709,8 @@ def figure_inputs(ctx, spec):
         return [ctx.out / r["csv"] for r in ctx.summary["stiffening"]["runs"]]
     if kind == "roa":
         return [ctx.out / ctx.summary["roa"][lev]["csv"] for lev in ctx.roa_levels()]
+    if kind == "montecarlo":
+        return [ctx.out / ctx.summary["robustness"]["json"]]
     raise InputError(f"figure {spec['name']}: unknown kind {kind!r}")
 
 
@@ -719,7 +721,18 @@ _DRAW = {"open_loop_poles": lambda ctx, spec: fig_open_loop(ctx),
          "near_field_error": lambda ctx, spec: fig_near_field_error(ctx),
          "boundary": lambda ctx, spec: fig_boundary(ctx),
          "stiffening": lambda ctx, spec: fig_stiffening(ctx),
-         "roa": lambda ctx, spec: fig_roa(ctx)}
+         "roa": lambda ctx, spec: fig_roa(ctx),
+         "montecarlo": lambda ctx, spec: fig_robustness(ctx)}
+
+
+def fig_robustness(ctx):
+    """The robustness study's histograms: `emff montecarlo`'s own figure, drawn from its summary in data/."""
+    import json
+
+    from .ensemble_figures import fig_montecarlo
+
+    with open(ctx.out / ctx.summary["robustness"]["json"]) as f:
+        return fig_montecarlo(json.load(f))
 
 
 def figure_draw(spec):

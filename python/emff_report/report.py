@@ -47,6 +47,12 @@ SECTIONS = (
                                     "the line of centres, which tilts its spin axis out of the orbital plane. "
                                     "`emff roa` maps any two initial deviations; `emff reproduce --roa-grid` "
                                     "refines this one."),
+    ("robustness", "Robustness", "Not in the paper: the paper's design, computed once, on spacecraft that differ from "
+                                 "Table 2's as built ones do (the scenario's [montecarlo] dispersions of mass, "
+                                 "inertias, wheel and coils, and of the start), each sample a 10 h nonlinear run "
+                                 "as `emff montecarlo` runs it. Which dispersion matters: the χ² test of the failure "
+                                 "rate per decile of each dispersion's draws, smallest p-value first "
+                                 "(docs/ensembles.md)."),
     ("stiffening", "Gyroscopic stiffening", "Not a figure of the paper but its subject: the same attitude error "
                                             "with RW-3 storing the array's momentum and with RW-3 lumped into the "
                                             "body (wheel_stores_momentum = false), controller off and on."),
@@ -278,6 +284,9 @@ def _section_body(doc, ctx, key):
     elif key == "roa" and s.get("roa"):
         doc.table(("cost level", "grid (Δr × Δα1)", "Δr range [% of r0]", "Δα1 range [rad]", "converged",
                    "converged offsets at Δα1 ≈ 0 [% of r0]", "data"), _roa_rows(ctx))
+    elif key == "robustness" and s.get("robustness"):
+        doc.table(("cost level", "controller", "samples (seed)", "converged (95 % Wilson interval)", "the others",
+                   "most telling dispersions", "data"), _robustness_rows(ctx))
     elif key == "stiffening" and "stiffening" in s:
         doc.p(_stiffening_statement(ctx))
         doc.table(("RW-3", "loop", "outcome", "peak |Δα1| [rad]", "peak |Δβ2| [rad]",
@@ -448,6 +457,16 @@ def _boundary_rows(ctx):
                      f"{fmt_sig(predicted)} %" if math.isfinite(predicted) else "never in range",
                      changes or "none", f"{len(b.get('trials', []) or [])} ({b.get('unresolved_trials', 0)})"])
     return rows
+
+
+def _robustness_rows(ctx):
+    r = ctx.summary["robustness"]
+    low, high = r["interval"]
+    others = ", ".join(f"{name} {count}" for name, count in r["outcome_counts"].items() if name != "converged")
+    controller = "the nominal design on each sample" if r["gain"] == "nominal" else "each sample designed anew"
+    return [[r["cost_level"], controller, f"{r['samples']} ({r['seed']})",
+             f"{r['converged']} of {r['samples']}: {r['converged_fraction']:.3f} ({low:.3f} to {high:.3f})",
+             others or "none", ", ".join(r["sensitivity_order"][:3]), r["json"]]]
 
 
 def _roa_rows(ctx):

@@ -24,6 +24,8 @@ const char* to_string(Section section) {
       return "boundary";
     case Section::kRoa:
       return "roa";
+    case Section::kRobustness:
+      return "robustness";
     case Section::kStiffening:
       return "stiffening";
     case Section::kCoil:

@@ -266,8 +266,25 @@ json write_roa(const fs::path& folder, const RoaStep& step) {
   return roa;
 }
 
+json write_robustness(const fs::path& folder, const RobustnessStep& step) {
+  if (step.summary.is_null()) return nullptr;
+  const std::string name = fmt::format("montecarlo_{}.json", step.cost_level);
+  io::write_file_atomically(folder / "data" / name, step.summary.dump(2) + "\n");
+  const json& s = step.summary;
+  return {{"cost_level", step.cost_level},
+          {"json", "data/" + name},
+          {"gain", s.at("gain")},
+          {"samples", s.at("sample_count")},
+          {"seed", s.at("seed")},
+          {"converged", s.at("converged_count")},
+          {"converged_fraction", s.at("converged_fraction")},
+          {"interval", {s.at("converged_fraction_interval").at("low"), s.at("converged_fraction_interval").at("high")}},
+          {"outcome_counts", s.at("outcome_counts")},
+          {"sensitivity_order", s.at("sensitivity").at("order")}};
+}
+
 json figure_specs(const RunsStep* runs, const std::string& paper_level, bool spectrum, bool boundary, bool roa,
-                  bool stiffening, bool designs, bool sizing) {
+                  bool stiffening, bool designs, bool sizing, bool robustness) {
   json figures = json::array();
   if (spectrum) {
     figures.push_back({{"name", "fig04_open_loop_poles"},
@@ -351,6 +368,14 @@ json figure_specs(const RunsStep* runs, const std::string& paper_level, bool spe
                        {"caption",
                         "Region of attraction — the nonlinear closed loop's verdict over the initial Δr and "
                         "Δα1 (A's roll about the line of centres), one panel per design."}});
+  }
+  if (robustness) {
+    figures.push_back({{"name", "robustness"},
+                       {"section", "robustness"},
+                       {"kind", "montecarlo"},
+                       {"caption",
+                        "Robustness — the paper's design on dispersed spacecraft: each dispersed value's histogram, "
+                        "converged and not, and the settling times."}});
   }
   if (stiffening) {
     figures.push_back({{"name", "stiffening"},

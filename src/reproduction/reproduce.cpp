@@ -199,7 +199,7 @@ ReproductionResult reproduce_paper(const io::PairScenario& scenario, const Repro
        });
   std::optional<DesignsStep> designs;
   std::optional<RunsStep> runs;
-  bool have_stiffening = false, have_boundary = false, have_roa = false;
+  bool have_stiffening = false, have_boundary = false, have_roa = false, have_robustness = false;
   const std::string spectrum_name = "trim, open-loop spectrum and controllability", designs_name = "LQR designs";
   const std::string level = paper_level(scenario);
   const std::string needs_designs =
@@ -226,6 +226,7 @@ ReproductionResult reproduce_paper(const io::PairScenario& scenario, const Repro
     std::future<std::pair<NCraftStep, double>> n_craft_started;
     std::future<std::pair<BoundaryStep, double>> boundary_started;
     std::future<std::pair<RoaStep, double>> roa_started;
+    std::future<std::pair<RobustnessStep, double>> robustness_started;
     if (any_design) {
       runs_started = start_computing([&context, &lin, all_designs] { return runs_step(context, lin, *all_designs); });
       saturation_started =
@@ -235,6 +236,7 @@ ReproductionResult reproduce_paper(const io::PairScenario& scenario, const Repro
       roa_started = start_computing([&context, &lin, all_designs] { return roa_step(context, lin, *all_designs); });
     }
     if (paper_design) {
+      robustness_started = start_computing([&context, &level] { return robustness_step(context, level); });
       stiffening_started =
           start_computing([&context, &lin, paper_design] { return stiffening_step(context, lin, *paper_design); });
     }
@@ -304,6 +306,17 @@ ReproductionResult reproduce_paper(const io::PairScenario& scenario, const Repro
     } else {
       skip("region of attraction", {Section::kRoa}, needs_designs);
     }
+    if (paper_design) {
+      step("robustness", {Section::kRobustness}, [&] {
+        const RobustnessStep r = take(robustness_started);
+        summary["robustness"] = write_robustness(staging, r);
+        add_failures(r.failures);
+        have_robustness = !r.summary.is_null();
+      });
+    } else {
+      skip("robustness", {Section::kRobustness},
+           fmt::format("the \"{}\" design, which failed (step \"{}\")", level, designs_name));
+    }
   } else {
     const std::string needs_spectrum = fmt::format("the step \"{}\", which failed", spectrum_name);
     skip(designs_name, {Section::kLqr}, needs_spectrum);
@@ -314,6 +327,7 @@ ReproductionResult reproduce_paper(const io::PairScenario& scenario, const Repro
       skip("independent N-craft model", {Section::kNCraft}, needs_spectrum);
     skip("stability boundary", {Section::kBoundary}, needs_spectrum);
     skip("region of attraction", {Section::kRoa}, needs_spectrum);
+    skip("robustness", {Section::kRobustness}, needs_spectrum);
   }
   const bool have_sizing = step("coil sizing", {Section::kCoil}, [&] {
     const SizingStep s = sizing_step();
@@ -363,8 +377,9 @@ ReproductionResult reproduce_paper(const io::PairScenario& scenario, const Repro
   summary["failures"] = failed;
   summary["partial"] = !failures.empty();
   result.failures = static_cast<int>(failures.size());
-  summary["figures"] = figure_specs(runs ? &*runs : nullptr, level, spectrum.has_value(), have_boundary, have_roa,
-                                    have_stiffening, designs.has_value() && !designs->designs.empty(), have_sizing);
+  summary["figures"] =
+      figure_specs(runs ? &*runs : nullptr, level, spectrum.has_value(), have_boundary, have_roa, have_stiffening,
+                   designs.has_value() && !designs->designs.empty(), have_sizing, have_robustness);
   io::write_file_atomically(staging / "scenario.toml", scenario.text);
 
   if (options.renderer) {

@@ -20,7 +20,8 @@ R0, M, I3A, I3D, SPIN = 7.5, 608.9, 10.0, 0.1, 2 * math.pi / 7200
 FIGURES = ["fig04_open_loop_poles", "fig05_closed_loop_poles", "fig06_states_10pct", "fig07_inputs_10pct",
            "fig08_states_35pct", "fig09_inputs_35pct", "fig10_states_40pct", "fig11_inputs_40pct",
            "fig06t_states_10pct", "fig07t_inputs_10pct", "fig08t_states_35pct", "fig09t_inputs_35pct",
-           "fig10t_states_40pct", "fig11t_inputs_40pct", "fig12_coil_force", "near_field_error", "boundary", "roa", "stiffening"]
+           "fig10t_states_40pct", "fig11t_inputs_40pct", "fig12_coil_force", "near_field_error", "boundary", "roa", "robustness",
+           "stiffening"]
 
 
 @pytest.fixture(scope="module")
@@ -172,6 +173,25 @@ def test_the_papers_runs_on_the_papers_hardware(report):
         saturated = {a["actuator"]: a["time_beyond_s"] for a in direct["saturation"]["nonlinear"]}
         for a in row["actuators"]:
             assert saturated[a["actuator"]] == pytest.approx(a["saturated_s"], rel=1e-6, abs=1e-9), (level, a)
+
+
+def test_the_robustness_study_is_emff_montecarlos(report, tmp_path):
+    """The report's robustness section against `emff montecarlo` of the same scenario (its shipped 100 samples, seed
+    1, 10 h runs): another path through the CLI, the same samples."""
+    s = json.loads((report / "summary.json").read_text())
+    r = s["robustness"]
+    assert r["gain"] == "nominal" and r["cost_level"] == "reasonable" and r["samples"] == 100
+    out = subprocess.run([EXE, "montecarlo", "--scenario", str(report / "scenario.toml"), "--out", str(tmp_path),
+                          "--no-figures", "--quiet", "--json"], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    direct = json.loads(out.stdout)
+    assert r["converged"] == direct["converged_count"]
+    assert r["outcome_counts"] == direct["outcome_counts"]
+    assert r["sensitivity_order"] == direct["sensitivity"]["order"]
+    data = json.loads((report / r["json"]).read_text())
+    assert [x["values"] for x in data["samples"]] == [x["values"] for x in direct["samples"]]
+    assert [x["outcome"] for x in data["samples"]] == [x["outcome"] for x in direct["samples"]]
+    assert (report / "figures" / "robustness.png").stat().st_size > 1000
 
 
 def test_summary_follows_its_schema(report):

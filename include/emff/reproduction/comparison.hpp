@@ -18,12 +18,13 @@ enum class Section {
   kSaturation,
   kBoundary,
   kRoa,
+  kRobustness,
   kStiffening,
   kCoil,
   kNCraft
 };
 /// "parameters", "trim", "open_loop", "controllability", "lqr", "runs", "saturation", "boundary", "roa",
-/// "stiffening", "coil", "n_craft".
+/// "robustness", "stiffening", "coil", "n_craft".
 const char* to_string(Section section);
 
 /// What agreement in a row proves.

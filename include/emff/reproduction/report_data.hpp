@@ -42,7 +42,12 @@ nlohmann::json initial_deviation_json(const sim::InitialDeviation& deviation);
 /// data/roa_<level>.csv per map, and summary.json's "roa": per level the axes, the counts and the CSV.
 nlohmann::json write_roa(const std::filesystem::path& folder, const RoaStep& step);
 
+/// data/montecarlo_<level>.json (the montecarlo summary, as `emff montecarlo` writes it) and summary.json's
+/// "robustness": the level, the file, the sample count, the converged fraction with its interval, the counts per
+/// outcome and the dispersions in sensitivity order; null when the scenario declares no dispersions.
+nlohmann::json write_robustness(const std::filesystem::path& folder, const RobustnessStep& step);
+
 nlohmann::json figure_specs(const RunsStep* runs, const std::string& paper_level, bool spectrum, bool boundary,
-                            bool roa, bool stiffening, bool designs, bool sizing);
+                            bool roa, bool stiffening, bool designs, bool sizing, bool robustness = false);
 
 }  // namespace emff::reproduction

@@ -210,4 +210,14 @@ struct RoaStep {
 RoaStep roa_step(const Context& context, const linear::Linearization& linearization,
                  const std::map<std::string, control::SteadySpinLqr>& designs);
 
+// --- Robustness (not in the paper: emff montecarlo of the paper's design on dispersed spacecraft) ------------------
+/// The scenario's [montecarlo] dispersions run as `emff montecarlo` runs them (the nominal design of `level` on each
+/// sample's spacecraft, its samples and seed, the report's horizon), on all cores: the summary is that command's.
+struct RobustnessStep {
+  std::string cost_level;
+  nlohmann::json summary;  ///< ensemble::montecarlo_summary; null when the scenario declares no dispersions
+  std::vector<StepFailure> failures;
+};
+RobustnessStep robustness_step(const Context& context, const std::string& level);
+
 }  // namespace emff::reproduction
