@@ -331,16 +331,22 @@ def mass_dispersed_scenario(tmp_path):
     return path
 
 
-def test_a_montecarlo_sample_is_the_nominal_design_on_its_spacecraft_as_simulate_runs_it(tmp_path):
-    # The default runs one design: every sample's law is the nominal's (its digest), and a sample's run is `emff
-    # simulate` of the dispersed scenario with the nominal design imposed (--design-from), to the bit.
-    scenario = mass_dispersed_scenario(tmp_path)
-    r = run("montecarlo", "--scenario", scenario, "--samples", 4, "--horizon", 3600, "--out", tmp_path / "mc",
+def nominal_gain_run(scenario, samples, out):
+    """A default (nominal-gain) Monte Carlo run of 1 h samples, checked to have run one law on every sample."""
+    r = run("montecarlo", "--scenario", scenario, "--samples", samples, "--horizon", 3600, "--out", out,
             "--no-figures", "--json")
     assert r.returncode == 0, r.stderr
     result = json.loads(r.stdout)
     assert result["gain"] == "nominal"
     assert {s["design_sha256"] for s in result["samples"]} == {result["nominal_design_sha256"]}
+    return result
+
+
+def test_a_montecarlo_sample_is_the_nominal_design_on_its_spacecraft_as_simulate_runs_it(tmp_path):
+    # The default runs one design: every sample's law is the nominal's (its digest), and a sample's run is `emff
+    # simulate` of the dispersed scenario with the nominal design imposed (--design-from), to the bit.
+    scenario = mass_dispersed_scenario(tmp_path)
+    result = nominal_gain_run(scenario, 4, tmp_path / "mc")
     for sample in result["samples"][:2]:
         sets = sum((["--set", f"{k}={v!r}"] for k, v in sample["values"].items()), [])
         s = subprocess.run([EXE, "simulate", "--scenario", str(scenario), *sets, "--design-from", str(scenario),
@@ -530,12 +536,7 @@ def test_a_formation_sample_is_the_nominal_design_on_its_craft_as_simulate_runs_
     # The same contract on a formation: the shipped three-craft line disperses the west craft's mass, so each sample's
     # plant is not the design's; one law for all, and a sample is `simulate --design-from` of its values, to the bit.
     scenario = os.path.join(SOURCE, "scenarios", "collinear_three.toml")
-    r = run("montecarlo", "--scenario", scenario, "--samples", 3, "--horizon", 3600, "--out", tmp_path / "mc",
-            "--no-figures", "--json")
-    assert r.returncode == 0, r.stderr
-    result = json.loads(r.stdout)
-    assert result["gain"] == "nominal"
-    assert {s["design_sha256"] for s in result["samples"]} == {result["nominal_design_sha256"]}
+    result = nominal_gain_run(scenario, 3, tmp_path / "mc")
     sample = result["samples"][1]
     assert sample["values"]["spacecraft.west.mass_kg"] != 608.9
     sets = sum((["--set", f"{k}={v!r}"] for k, v in sample["values"].items()), [])
