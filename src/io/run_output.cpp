@@ -139,12 +139,13 @@ json plant_to_json(const sim::ClosedLoopPlant& plant) {
   }
   const sim::ActuatorLimits& l = d.limits;
   out["differs_from_design"] = plant.plant_differs_from_design();
-  if (l.any_coil_errors()) {
+  if (l.any_coil_errors() || l.any_coil_offsets()) {
     json built = json::array();
     for (std::size_t i = 0; i < l.craft.size(); ++i) {
       built.push_back({{"craft", plant.craft_names()[i]},
                        {"coil_gain", l.craft[i].coil_gain},
-                       {"coil_misalignment_rad", l.craft[i].coil_misalignment_rad}});
+                       {"coil_misalignment_rad", l.craft[i].coil_misalignment_rad},
+                       {"coil_offset_m", l.craft[i].coil_offset_m}});
     }
     out["coils_as_built"] = built;
   }

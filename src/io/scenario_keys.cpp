@@ -122,6 +122,8 @@ sim::CraftActuatorLimits read_craft_limits(TableReader& t, bool speed_per_axis) 
   if (t.has("coil_misalignment_rad")) {
     limits.coil_misalignment_rad = t.triple("coil_misalignment_rad", in_range(-0.2, 0.2));
   }
+  // Where the coils' centre is, from the craft's centre of mass (a mass property of the craft as built).
+  if (t.has("coil_offset_m")) limits.coil_offset_m = t.triple("coil_offset_m", in_range(-2.0, 2.0));
   return limits;
 }
 

@@ -60,6 +60,18 @@ NCraftModel NCraftModel::with_near_field(const CoilGeometry& coils) const {
   return near;
 }
 
+NCraftModel NCraftModel::with_coil_offsets(const std::vector<Eigen::Vector3d>& offsets_m) const {
+  if (static_cast<int>(offsets_m.size()) != craft_count()) {
+    throw std::invalid_argument(fmt::format("coil offsets: {} for {} craft", offsets_m.size(), craft_count()));
+  }
+  for (const Eigen::Vector3d& d : offsets_m) {
+    if (!d.allFinite()) throw std::invalid_argument("coil offsets: every offset must be finite");
+  }
+  NCraftModel moved(*this);
+  moved.coil_offsets_m_ = offsets_m;
+  return moved;
+}
+
 NCraftModel NCraftModel::far_field() const {
   NCraftModel far(*this);
   far.coils_.reset();
@@ -131,19 +143,24 @@ void NCraftModel::state_derivative(Eigen::Ref<const Eigen::Matrix<S, Eigen::Dyna
     ws.force_N[k].setZero();
     ws.torque_N[k].setZero();
   }
+  const bool offsets = !coil_offsets_m_.empty();
+  // Where craft i's coils are (inertial): its centre of mass, moved by its coils' offset.
+  auto centre = [&](int i) -> Vector3<S> {
+    const Vector3<S> r = x.template segment<3>(L::start(i) + L::kPosition);
+    if (!offsets) return r;
+    return r + ws.C_NB[static_cast<std::size_t>(i)] * coil_offsets_m_[static_cast<std::size_t>(i)].template cast<S>();
+  };
   if (coils_) {
     // The coils' exact loads: each craft's own wires in the other's field, both computed (their forces cancel and
     // their torques balance only to the quadrature's accuracy, tests/physics/coil_triad_test.cpp).
     for (int i = 0; i < n; ++i) {
       const auto a = static_cast<std::size_t>(i);
-      const physics::CoilTriadPose<S> pose_i{ws.C_NB[a], Vector3<S>(x.template segment<3>(L::start(i) + L::kPosition)),
-                                             Vector3<S>(u.template segment<3>(I::start(i) + I::kDipole)),
-                                             coils_->radius_m};
+      const physics::CoilTriadPose<S> pose_i{
+          ws.C_NB[a], centre(i), Vector3<S>(u.template segment<3>(I::start(i) + I::kDipole)), coils_->radius_m};
       for (int j = i + 1; j < n; ++j) {
         const auto b = static_cast<std::size_t>(j);
         const physics::CoilTriadPose<S> pose_j{
-            ws.C_NB[b], Vector3<S>(x.template segment<3>(L::start(j) + L::kPosition)),
-            Vector3<S>(u.template segment<3>(I::start(j) + I::kDipole)), coils_->radius_m};
+            ws.C_NB[b], centre(j), Vector3<S>(u.template segment<3>(I::start(j) + I::kDipole)), coils_->radius_m};
         const physics::CoilLoads<S> on_i = physics::coil_triad_loads(pose_i, pose_j, *rule_);
         const physics::CoilLoads<S> on_j = physics::coil_triad_loads(pose_j, pose_i, *rule_);
         ws.force_N[a] += on_i.force_G_N;
@@ -158,14 +175,21 @@ void NCraftModel::state_derivative(Eigen::Ref<const Eigen::Matrix<S, Eigen::Dyna
       const auto a = static_cast<std::size_t>(i);
       for (int j = i + 1; j < n; ++j) {
         const auto b = static_cast<std::size_t>(j);
-        const Vector3<S> offset =
-            x.template segment<3>(L::start(i) + L::kPosition) - x.template segment<3>(L::start(j) + L::kPosition);
+        const Vector3<S> offset = centre(i) - centre(j);
         const Vector3<S> force = physics::far_field_force<S>(ws.dipole_N[a], ws.dipole_N[b], offset);
         ws.force_N[a] += force;
         ws.force_N[b] -= force;
         ws.torque_N[a] += physics::far_field_torque<S>(ws.dipole_N[a], ws.dipole_N[b], offset);
         ws.torque_N[b] += physics::far_field_torque<S>(ws.dipole_N[b], ws.dipole_N[a], Vector3<S>(-offset));
       }
+    }
+  }
+  if (offsets) {
+    // Each force acts at the coils' centre: about the centre of mass it has the lever arm's moment.
+    for (int i = 0; i < n; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      const Vector3<S> lever = ws.C_NB[k] * coil_offsets_m_[k].template cast<S>();
+      ws.torque_N[k] += lever.cross(ws.force_N[k]);
     }
   }
   for (int i = 0; i < n; ++i) {
@@ -246,6 +270,11 @@ Vector3<S> NCraftModel::angular_momentum(const Eigen::Matrix<S, Eigen::Dynamic, 
 template <class S>
 S NCraftModel::energy(const Eigen::Matrix<S, Eigen::Dynamic, 1>& x,
                       const Eigen::Matrix<S, Eigen::Dynamic, 1>& u) const {
+  // Where craft i's coils are: its centre of mass, moved by their offset (with_coil_offsets).
+  auto coil_centre = [this](const CraftView<S>& c, int i) -> Vector3<S> {
+    if (coil_offsets_m_.empty()) return c.r;
+    return c.r + c.C * coil_offsets_m_[static_cast<std::size_t>(i)].template cast<S>();
+  };
   if (coils_ && !std::is_same_v<S, double>) {
     throw std::logic_error("NCraftModel::energy: the near-field energy is computed in double only");
   }
@@ -264,17 +293,19 @@ S NCraftModel::energy(const Eigen::Matrix<S, Eigen::Dynamic, 1>& x,
         if (coils_) {
           // From the vector potential's flux, not from the field (physics::coil_triad_interaction_energy).
           const physics::CoilTriadPose<double> pose_i{
-              c.C, c.r, Vector3<double>(u.template segment<3>(CraftInputLayout::start(i) + CraftInputLayout::kDipole)),
+              c.C, coil_centre(c, i),
+              Vector3<double>(u.template segment<3>(CraftInputLayout::start(i) + CraftInputLayout::kDipole)),
               coils_->radius_m};
           const physics::CoilTriadPose<double> pose_j{
-              cj.C, cj.r,
+              cj.C, coil_centre(cj, j),
               Vector3<double>(u.template segment<3>(CraftInputLayout::start(j) + CraftInputLayout::kDipole)),
               coils_->radius_m};
           E += physics::coil_triad_interaction_energy(pose_i, pose_j, *rule_);
           continue;
         }
       }
-      E += physics::interaction_energy(dipole_inertial(u, c, i), dipole_inertial(u, cj, j), Vector3<S>(c.r - cj.r));
+      E += physics::interaction_energy(dipole_inertial(u, c, i), dipole_inertial(u, cj, j),
+                                       Vector3<S>(coil_centre(c, i) - coil_centre(cj, j)));
     }
   }
   return E;

@@ -86,6 +86,18 @@ const char* input_name(int index) { return kInputNames[index]; }
 
 TwoCraftModel::TwoCraftModel(const TwoCraftParameters& parameters) : parameters_(validated(parameters)) {}
 
+TwoCraftModel TwoCraftModel::with_coil_offsets(const Eigen::Vector3d& offset_A_m,
+                                               const Eigen::Vector3d& offset_B_m) const {
+  if (!offset_A_m.allFinite() || !offset_B_m.allFinite()) {
+    throw std::invalid_argument("coil offsets: every offset must be finite");
+  }
+  TwoCraftModel moved(*this);
+  moved.coil_offset_A_m_ = offset_A_m;
+  moved.coil_offset_B_m_ = offset_B_m;
+  moved.has_coil_offsets_ = !offset_A_m.isZero(0.0) || !offset_B_m.isZero(0.0);
+  return moved;
+}
+
 TwoCraftModel TwoCraftModel::with_near_field(const CoilGeometry& coils) const {
   if (!(coils.radius_m > 0.0 && coils.radius_m < parameters_.radius_m))
     throw std::invalid_argument("near-field coils: the radius must be in (0, r0 = " +
@@ -107,25 +119,40 @@ ElectromagneticLoads<S> TwoCraftModel::electromagnetic_loads(const CoordinateVec
   const Matrix3<S> dcm_GS = physics::dcm_spherical(q(kPhi), q(kPsi));
   const Matrix3<S> dcm_GA = physics::dcm_321(segment3(q, kAlpha1));
   const Matrix3<S> dcm_GB = physics::dcm_321(segment3(q, kBeta1));
-  // r_A = r e_r and r_B = −r_A (Sec. II.B), so the offset from B to A is 2 r e_r (Eq. 24).
-  const Vector3<S> offset_AB_G = S(2) * q(kR) * dcm_GS.col(0);
+  // r_A = r e_r and r_B = −r_A (Sec. II.B), so the offset from B to A is 2 r e_r (Eq. 24); coils off the centres of
+  // mass (with_coil_offsets) move it by their lever arms, and each force's moment about its centre of mass is added.
+  const Vector3<S> lever_A_G = has_coil_offsets_ ? Vector3<S>(dcm_GA * coil_offset_A_m_.cast<S>()) : Vector3<S>::Zero();
+  const Vector3<S> lever_B_G = has_coil_offsets_ ? Vector3<S>(dcm_GB * coil_offset_B_m_.cast<S>()) : Vector3<S>::Zero();
+  const Vector3<S> offset_AB_G = has_coil_offsets_ ? Vector3<S>(S(2) * q(kR) * dcm_GS.col(0) + lever_A_G - lever_B_G)
+                                                   : Vector3<S>(S(2) * q(kR) * dcm_GS.col(0));
   if (coils_) {
     // The coils' exact loads: each craft's own wires in the other's field, computed separately (their forces cancel
     // and their torques balance to the quadrature's accuracy, tests/physics/coil_triad_test.cpp).
     const Vector3<S> centre_A_G = q(kR) * dcm_GS.col(0);
-    const physics::CoilTriadPose<S> a{dcm_GA, centre_A_G, u.template segment<3>(kMuA1), coils_->radius_m};
-    const physics::CoilTriadPose<S> b{dcm_GB, Vector3<S>(-centre_A_G), u.template segment<3>(kMuB1), coils_->radius_m};
+    const physics::CoilTriadPose<S> a{dcm_GA, Vector3<S>(centre_A_G + lever_A_G), u.template segment<3>(kMuA1),
+                                      coils_->radius_m};
+    const physics::CoilTriadPose<S> b{dcm_GB, Vector3<S>(-centre_A_G + lever_B_G), u.template segment<3>(kMuB1),
+                                      coils_->radius_m};
     const physics::CoilLoads<S> on_a = physics::coil_triad_loads(a, b, *rule_);
     const physics::CoilLoads<S> on_b = physics::coil_triad_loads(b, a, *rule_);
-    return {dcm_GS.transpose() * on_a.force_G_N, dcm_GA.transpose() * on_a.torque_G_Nm,
-            dcm_GB.transpose() * on_b.torque_G_Nm};
+    if (!has_coil_offsets_) {
+      return {dcm_GS.transpose() * on_a.force_G_N, dcm_GA.transpose() * on_a.torque_G_Nm,
+              dcm_GB.transpose() * on_b.torque_G_Nm};
+    }
+    return {dcm_GS.transpose() * on_a.force_G_N,
+            dcm_GA.transpose() * Vector3<S>(on_a.torque_G_Nm + lever_A_G.cross(on_a.force_G_N)),
+            dcm_GB.transpose() * Vector3<S>(on_b.torque_G_Nm + lever_B_G.cross(on_b.force_G_N))};
   }
   const Vector3<S> dipole_A_G = dcm_GA * u.template segment<3>(kMuA1);  // Eq. 20
   const Vector3<S> dipole_B_G = dcm_GB * u.template segment<3>(kMuB1);
   const Vector3<S> force_AB_G = physics::far_field_force(dipole_A_G, dipole_B_G, offset_AB_G);
   const Vector3<S> torque_AB_G = physics::far_field_torque(dipole_A_G, dipole_B_G, offset_AB_G);
   const Vector3<S> torque_BA_G = physics::far_field_torque(dipole_B_G, dipole_A_G, Vector3<S>(-offset_AB_G));
-  return {dcm_GS.transpose() * force_AB_G, dcm_GA.transpose() * torque_AB_G, dcm_GB.transpose() * torque_BA_G};
+  if (!has_coil_offsets_) {
+    return {dcm_GS.transpose() * force_AB_G, dcm_GA.transpose() * torque_AB_G, dcm_GB.transpose() * torque_BA_G};
+  }
+  return {dcm_GS.transpose() * force_AB_G, dcm_GA.transpose() * Vector3<S>(torque_AB_G + lever_A_G.cross(force_AB_G)),
+          dcm_GB.transpose() * Vector3<S>(torque_BA_G - lever_B_G.cross(force_AB_G))};
 }
 
 template <class S>

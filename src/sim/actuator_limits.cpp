@@ -34,6 +34,13 @@ bool ActuatorLimits::any_coil_errors() const {
   return false;
 }
 
+bool ActuatorLimits::any_coil_offsets() const {
+  for (const CraftActuatorLimits& c : craft) {
+    if (c.has_coil_offset()) return true;
+  }
+  return false;
+}
+
 bool ActuatorLimits::any() const {
   if (dipole_Am2 || torque_Nm || wheel_speed_rad_s) return true;
   return std::any_of(craft.begin(), craft.end(), [](const CraftActuatorLimits& c) {

@@ -21,4 +21,13 @@ std::vector<Eigen::Matrix3d> coil_maps(const ActuatorLimits& limits, int craft_c
   return maps;
 }
 
+std::vector<Eigen::Vector3d> coil_offsets(const ActuatorLimits& limits, int craft_count) {
+  std::vector<Eigen::Vector3d> offsets(static_cast<std::size_t>(craft_count), Eigen::Vector3d::Zero());
+  for (int i = 0; i < craft_count && i < static_cast<int>(limits.craft.size()); ++i) {
+    const auto& d = limits.craft[static_cast<std::size_t>(i)].coil_offset_m;
+    offsets[static_cast<std::size_t>(i)] = Eigen::Vector3d(d[0], d[1], d[2]);
+  }
+  return offsets;
+}
+
 }  // namespace emff::sim

@@ -145,8 +145,10 @@ void apply_coil_maps(const std::vector<Eigen::Matrix3d>& maps, Eigen::Matrix<S, 
 
 /// The model the plant integrates: the design's craft or the given ones, far field or these coils' exact fields.
 model::NCraftModel plant_model_of(const DesignedFormation& design, const std::optional<model::CoilGeometry>& coils,
-                                  const std::optional<std::vector<model::FreeCraftParameters>>& plant_craft) {
-  const model::NCraftModel far = plant_craft ? model::NCraftModel(*plant_craft) : design.model;
+                                  const std::optional<std::vector<model::FreeCraftParameters>>& plant_craft,
+                                  const ActuatorLimits& limits) {
+  model::NCraftModel far = plant_craft ? model::NCraftModel(*plant_craft) : design.model;
+  if (limits.any_coil_offsets()) far = far.with_coil_offsets(coil_offsets(limits, far.craft_count()));
   return coils ? far.with_near_field(*coils) : far;
 }
 
@@ -156,7 +158,7 @@ FormationPlant::FormationPlant(std::shared_ptr<const DesignedFormation> design, 
                                ActuatorLimits limits, const std::optional<model::CoilGeometry>& near_field_coils,
                                const std::optional<std::vector<model::FreeCraftParameters>>& plant_craft)
     : design_(std::move(design)),
-      plant_model_(plant_model_of(*design_, near_field_coils, plant_craft)),
+      plant_model_(plant_model_of(*design_, near_field_coils, plant_craft, limits)),
       craft_names_(std::move(craft_names)) {
   const model::RotatingFrameChart& chart = design_->chart;
   const model::NCraftModel& model = design_->model;
@@ -165,7 +167,8 @@ FormationPlant::FormationPlant(std::shared_ptr<const DesignedFormation> design, 
     throw std::invalid_argument(
         fmt::format("formation plant: {} craft names for {} craft", craft_names_.size(), craft));
   }
-  if (plant_craft && *plant_craft != model.craft()) {
+  const bool craft_differ = plant_craft && *plant_craft != model.craft();
+  if (craft_differ) {
     if (static_cast<int>(plant_craft->size()) != craft) {
       throw std::invalid_argument(
           fmt::format("formation plant: {} plant craft for a design of {}", plant_craft->size(), craft));
@@ -181,8 +184,11 @@ FormationPlant::FormationPlant(std::shared_ptr<const DesignedFormation> design, 
         }
       }
     }
+  }
+  if (craft_differ || limits.any_coil_offsets()) {
+    // The plant's own far-field dynamics in the design's chart: its craft, its coils' offsets.
     plant_chart_ = std::make_shared<const model::RotatingFrameChart>(
-        linear::formation_chart(model::NCraftModel(*plant_craft), design_->trim));
+        linear::formation_chart(plant_model_.far_field(), design_->trim));
   }
   description_.kind = "formation";
   description_.force_model = near_field_coils ? model::ForceModel::kNearField : model::ForceModel::kFarField;

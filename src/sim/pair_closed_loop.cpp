@@ -8,10 +8,23 @@ namespace emff::sim {
 
 using model::AutoDiffState;
 
+namespace {
+
+/// The model the loop integrates: near field if asked, the coils at their offsets from the centres of mass.
+model::TwoCraftModel plant_model(const model::TwoCraftModel& model, const ActuatorLimits& limits,
+                                 const std::optional<model::CoilGeometry>& near_field_coils) {
+  const model::TwoCraftModel loads = near_field_coils ? model.with_near_field(*near_field_coils) : model;
+  if (!limits.any_coil_offsets()) return loads;
+  const std::vector<Eigen::Vector3d> d = coil_offsets(limits, 2);
+  return loads.with_coil_offsets(d[0], d[1]);
+}
+
+}  // namespace
+
 PairClosedLoop::PairClosedLoop(const model::TwoCraftModel& model, const Gain& gain, ActuatorLimits limits,
                                const std::optional<model::CoilGeometry>& near_field_coils,
                                const std::optional<model::TwoCraftParameters>& design)
-    : model_(near_field_coils ? model.with_near_field(*near_field_coils) : model),
+    : model_(plant_model(model, limits, near_field_coils)),
       design_(design.value_or(model.parameters())),
       plant_differs_(!(design_ == model.parameters())),
       trim_(model::steady_spin(design_)),

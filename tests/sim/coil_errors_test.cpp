@@ -3,6 +3,7 @@
 // to the model directly; both plants, and the plant is then one that differs from its design.
 #include "emff/sim/coil_errors.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -92,6 +93,69 @@ TEST(CoilErrors, AGainOnEveryCraftOfAFormationScalesEveryAccelerationByItsSquare
   for (int i = 0; i < 3; ++i) {
     EXPECT_LT((acceleration(f2, i) - 1.21 * acceleration(f1, i)).norm(), 1e-12 * scale) << i;
   }
+}
+
+}  // namespace
+}  // namespace emff::sim
+
+#include "emff/sim/closed_loop_run.hpp"
+#include "emff/sim/initial_deviation.hpp"
+#include "emff/sim/pair_plant.hpp"
+
+namespace emff::sim {
+namespace {
+
+// Coils off the centre of mass: the loads act between the coils' centres, and each craft's torque about its centre of
+// mass gains its force's moment. The loads stay internal, so the total angular momentum is conserved exactly (in the
+// far field, a dipole pair's torques about any point balance): a missing or wrong lever-arm moment breaks the budget.
+TEST(CoilOffsets, ThePairsAngularMomentumIsConservedWithItsCoilsOffTheCentreOfMass) {
+  const test_support::PaperDesign d;
+  ActuatorLimits limits;
+  limits.craft.resize(2);
+  limits.craft[0].coil_offset_m = {0.2, -0.1, 0.05};
+  limits.craft[1].coil_offset_m = {-0.05, 0.15, 0.0};
+  const PairPlant plain(d.model, d.lin, d.gain);
+  const PairPlant offset(d.model, d.lin, d.gain, limits);
+  EXPECT_TRUE(offset.plant_differs_from_design());
+  RunOptions o;
+  o.start = InitialDeviation::radial(0.05 * 7.5).values;
+  o.start(model::kAlpha1) = 0.02;
+  o.horizon_s = 7200.0;
+  o.linear = false;
+  const RunResult r = run_closed_loop(offset, o), reference = run_closed_loop(plain, o);
+  ASSERT_FALSE(r.outcome.solver_failed()) << r.outcome.solver_message;
+  // H(end) − H(start) − the transverse motors' impulse (RW-1 and RW-2 are torque sources, outside the array).
+  EXPECT_LT(r.angular_momentum.residual_Nms, 1e-8 * r.angular_momentum.scale_Nms);
+  // And the offsets change the run (the lever arms' moments are felt), while zero offsets change nothing.
+  EXPECT_GT((r.final_state - reference.final_state).norm(), 1e-6);
+  ActuatorLimits zero;
+  zero.craft.resize(2);
+  const PairPlant none(d.model, d.lin, d.gain, zero);
+  EXPECT_FALSE(none.plant_differs_from_design());
+  EXPECT_EQ(run_closed_loop(none, o).final_state, reference.final_state);
+}
+
+TEST(CoilOffsets, AFormationsAngularAndLinearMomentaAreConservedWithItsCoilsOffTheCentreOfMass) {
+  const std::string path = std::string(EMFF_SOURCE_DIR) + "/scenarios/triangle.toml";
+  const ensemble::ClosedLoopCase nominal = ensemble::prepare_case(io::load_scenario(path), "");
+  // The triangle's file gives no coil_offset_m: the whole arrays, b's the other way.
+  std::vector<io::Override> whole;
+  for (const char* name : {"a", "b", "c"}) {
+    const double sign = name[0] == 'b' ? -1.0 : 1.0;
+    whole.push_back(io::parse_override(
+        fmt::format("spacecraft.{}.coil_offset_m=[{},{},{}]", name, 0.1 * sign, 0.2 * sign, 0.3 * sign)));
+  }
+  const ensemble::ClosedLoopCase c = ensemble::with_scenario(nominal, io::load_scenario(path, whole));
+  EXPECT_TRUE(c.plant->plant_differs_from_design());
+  RunOptions o = c.run_options();
+  o.start = c.scenario_start();
+  o.horizon_s = 3600.0;
+  o.linear = false;
+  const RunResult r = run_closed_loop(*c.plant, o);
+  ASSERT_FALSE(r.outcome.solver_failed()) << r.outcome.solver_message;
+  EXPECT_LT(r.angular_momentum.residual_Nms, 1e-8 * r.angular_momentum.scale_Nms);
+  ASSERT_TRUE(r.linear_momentum.has_value());
+  EXPECT_LT(r.linear_momentum->change_Ns, 1e-8 * r.linear_momentum->scale_Ns);
 }
 
 }  // namespace

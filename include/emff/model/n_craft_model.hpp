@@ -112,6 +112,13 @@ class NCraftModel {
   [[nodiscard]] NCraftModel with_near_field(const CoilGeometry& coils) const;
   /// The point-dipole model of the same craft.
   [[nodiscard]] NCraftModel far_field() const;
+  /// The same model with each craft's coils centred at `offsets_m` (body components, one per craft) from its centre of
+  /// mass, not at it: the loads act between the coils' centres, and each craft's torque about its centre of mass gains
+  /// the lever arm's moment of its force. Internal loads still: the total angular momentum is conserved (far field).
+  /// Throws std::invalid_argument for another count or a non-finite offset. far_field() keeps the offsets.
+  [[nodiscard]] NCraftModel with_coil_offsets(const std::vector<Eigen::Vector3d>& offsets_m) const;
+  /// The coils' offsets from the centres of mass (empty: at them).
+  [[nodiscard]] const std::vector<Eigen::Vector3d>& coil_offsets_m() const { return coil_offsets_m_; }
   [[nodiscard]] ForceModel force_model() const { return coils_ ? ForceModel::kNearField : ForceModel::kFarField; }
   /// The coils of a near-field model (unset for the far field).
   [[nodiscard]] const std::optional<CoilGeometry>& coils() const { return coils_; }
@@ -150,6 +157,7 @@ class NCraftModel {
  private:
   std::vector<FreeCraftParameters> craft_;
   std::optional<CoilGeometry> coils_;                      // set: near field
+  std::vector<Eigen::Vector3d> coil_offsets_m_;            // empty: the coils at the centres of mass
   std::shared_ptr<const physics::CircleQuadrature> rule_;  // the coils' quadrature, shared by copies
 };
 

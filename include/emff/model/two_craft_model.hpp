@@ -68,8 +68,14 @@ class TwoCraftModel {
   /// near-field plant is what a far-field design meets in practice. Throws std::invalid_argument for a radius not in
   /// (0, r0) or an order not in [2, 512].
   [[nodiscard]] TwoCraftModel with_near_field(const CoilGeometry& coils) const;
-  /// The point-dipole model of the same array (the design model).
+  /// The point-dipole model of the same array (the design model: no near field, no coil offsets).
   [[nodiscard]] TwoCraftModel far_field() const { return TwoCraftModel(parameters_); }
+  /// The same model with each craft's coils centred at an offset from its centre of mass (body components; A's,
+  /// then B's): the loads act between the coils' centres, and each craft's torque about its centre of mass gains the
+  /// lever arm's moment of its force. Throws std::invalid_argument for a non-finite offset.
+  [[nodiscard]] TwoCraftModel with_coil_offsets(const Eigen::Vector3d& offset_A_m,
+                                                const Eigen::Vector3d& offset_B_m) const;
+  [[nodiscard]] bool has_coil_offsets() const { return has_coil_offsets_; }
   [[nodiscard]] ForceModel force_model() const { return coils_ ? ForceModel::kNearField : ForceModel::kFarField; }
   /// The coils of a near-field model (unset for the far field).
   [[nodiscard]] const std::optional<CoilGeometry>& coils() const { return coils_; }
@@ -123,7 +129,9 @@ class TwoCraftModel {
 
  private:
   TwoCraftParameters parameters_;
-  std::optional<CoilGeometry> coils_;                      // set: near field
+  std::optional<CoilGeometry> coils_;  // set: near field
+  Eigen::Vector3d coil_offset_A_m_ = Eigen::Vector3d::Zero(), coil_offset_B_m_ = Eigen::Vector3d::Zero();
+  bool has_coil_offsets_ = false;
   std::shared_ptr<const physics::CircleQuadrature> rule_;  // the coils' quadrature, shared by copies
 };
 

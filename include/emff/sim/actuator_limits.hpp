@@ -21,6 +21,9 @@ struct CraftActuatorLimits {
   [[nodiscard]] bool has_coil_errors() const {
     return coil_gain != 1.0 || coil_misalignment_rad != std::array<double, 3>{0.0, 0.0, 0.0};
   }
+  /// The coils' centre from the craft's centre of mass (body components, m): the model's loads act there.
+  std::array<double, 3> coil_offset_m = {0.0, 0.0, 0.0};
+  [[nodiscard]] bool has_coil_offset() const { return coil_offset_m != std::array<double, 3>{0.0, 0.0, 0.0}; }
   bool operator==(const CraftActuatorLimits&) const = default;
 };
 
@@ -45,6 +48,8 @@ struct ActuatorLimits {
   [[nodiscard]] bool any() const;
   /// Any craft's coils make another dipole than the one commanded.
   [[nodiscard]] bool any_coil_errors() const;
+  /// Any craft's coils are off its centre of mass.
+  [[nodiscard]] bool any_coil_offsets() const;
   bool operator==(const ActuatorLimits&) const = default;
 };
 

@@ -16,4 +16,7 @@ Eigen::Matrix3d coil_map(const CraftActuatorLimits& craft);
 /// coil_map of each of `craft_count` craft (the identity for a craft the limits do not list).
 std::vector<Eigen::Matrix3d> coil_maps(const ActuatorLimits& limits, int craft_count);
 
+/// Each of `craft_count` craft's coil_offset_m (zero for a craft the limits do not list).
+std::vector<Eigen::Vector3d> coil_offsets(const ActuatorLimits& limits, int craft_count);
+
 }  // namespace emff::sim

@@ -55,7 +55,9 @@ class PairClosedLoop {
   /// The parameters the law was designed for (the plant's own unless the constructor was given others).
   [[nodiscard]] const model::TwoCraftParameters& design_parameters() const { return design_; }
   /// The plant's parameters are not the design's: the steady spin under u0 is in general no equilibrium of the plant.
-  [[nodiscard]] bool plant_differs_from_design() const { return plant_differs_ || coil_errors_; }
+  [[nodiscard]] bool plant_differs_from_design() const {
+    return plant_differs_ || coil_errors_ || model_.has_coil_offsets();
+  }
   [[nodiscard]] const Gain& gain() const { return gain_; }
   [[nodiscard]] const ActuatorLimits& limits() const { return limits_; }
   /// The clamp on each input (Eq. 52 order), resolved from the limits: unset where there is none.
